@@ -1,0 +1,115 @@
+//! `carsim car`: the car's specification and dyno report.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use carsim_core::dyno::{DynoReport, DynoSetup, dyno_report};
+use carsim_core::{CarParams, Transmission};
+use serde::Serialize;
+
+/// Loads car parameters from a TOML file, or the bundled Boxster S.
+pub fn load_params(path: Option<&Path>) -> Result<CarParams> {
+    let Some(path) = path else {
+        return Ok(CarParams::boxster_s());
+    };
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read car file {}", path.display()))?;
+    Ok(CarParams::from_toml_str(&text, &path.display().to_string())?)
+}
+
+#[derive(Serialize)]
+struct CarJson<'a> {
+    params: &'a CarParams,
+    dyno: &'a [DynoReport],
+}
+
+/// Runs every dyno setup and prints the report.
+pub fn run(params_path: Option<&Path>, json: bool) -> Result<()> {
+    let params = load_params(params_path)?;
+    let mut reports = Vec::new();
+    for transmission in [Transmission::Automatic, Transmission::Manual] {
+        for traction_limit in [true, false] {
+            reports.push(dyno_report(&params, DynoSetup { transmission, traction_limit })?);
+        }
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&CarJson { params: &params, dyno: &reports })?);
+    } else {
+        print_spec(&params);
+        for report in &reports {
+            print_report(report);
+        }
+    }
+    Ok(())
+}
+
+fn print_spec(p: &CarParams) {
+    let b = &p.body;
+    println!("{}", p.name);
+    println!("  mass {:.0} kg, C_D {:.2}, frontal area {:.2} m², wheelbase {:.2} m", b.mass, b.drag_coefficient, b.frontal_area, b.wheelbase);
+    println!(
+        "  engine: idle {:.0} rpm, redline {:.0} rpm, torque curve {}",
+        p.engine.idle_rpm,
+        p.engine.redline_rpm,
+        p.engine
+            .torque_curve
+            .iter()
+            .map(|s| format!("[≥{:.0} rpm: {}·Ω + {}]", s.from_rpm, s.b, s.d))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    let ratios: Vec<String> = p.drivetrain.gear_ratios.iter().map(|r| format!("{r}")).collect();
+    println!(
+        "  gears {} (R {}), final drive {}, wheel radius {} m",
+        ratios.join(" / "),
+        p.drivetrain.reverse_ratio,
+        p.drivetrain.final_drive,
+        p.tyres.wheel_radius
+    );
+    println!(
+        "  tyres μ_s {} μ_k {} μ_r {}, brakes {} m/s²",
+        p.tyres.static_friction, p.tyres.kinetic_friction, p.tyres.rolling_friction, p.brakes.deceleration
+    );
+}
+
+fn opt(value: Option<f64>, decimals: usize, unit: &str) -> String {
+    value.map_or_else(|| "—".to_owned(), |v| format!("{v:.decimals$} {unit}"))
+}
+
+fn print_report(r: &DynoReport) {
+    let mode = match r.setup.transmission {
+        Transmission::Automatic => "automatic gearbox",
+        Transmission::Manual => "manual, shifting at the redline",
+    };
+    let traction = if r.setup.traction_limit { "traction limit on" } else { "traction limit off (book)" };
+    println!("\nDyno: {mode}, {traction}");
+    println!("  0–100 km/h          {}", opt(r.zero_to_100_s, 2, "s"));
+    println!("  0–200 km/h          {}", opt(r.zero_to_200_s, 2, "s"));
+    println!(
+        "  quarter mile        {} at {}",
+        opt(r.quarter_mile_s, 2, "s"),
+        opt(r.quarter_mile_trap_kmh, 1, "km/h")
+    );
+    println!(
+        "  top speed           {:.1} km/h in gear {} at {:.0} rpm",
+        r.top_speed_kmh, r.top_speed_gear, r.top_speed_rpm
+    );
+    let per_gear: Vec<String> = r
+        .gear_top_speeds
+        .iter()
+        .map(|g| format!("{}: {:.0}{}", g.gear, g.speed_kmh, if g.redline_limited { "" } else { " (drag)" }))
+        .collect();
+    println!("  max speed per gear  {} km/h", per_gear.join(", "));
+    println!(
+        "  coast 100→50 km/h   {} over {}",
+        opt(r.coast_100_50_s, 1, "s"),
+        opt(r.coast_100_50_m, 0, "m")
+    );
+    println!("  braking 100→0 km/h  {}", opt(r.braking_100_0_m, 1, "m"));
+    let shifts: Vec<String> = r
+        .shift_points
+        .iter()
+        .map(|s| format!("{}→{} at {:.0} km/h / {:.0} rpm", s.from, s.to, s.speed_kmh, s.rpm))
+        .collect();
+    println!("  shift points        {}", shifts.join("; "));
+}

@@ -1,0 +1,606 @@
+//! The car: state, one fixed step of the model, and the slide model.
+//!
+//! # Coordinates
+//! The car moves on a ground plane with `x` and `y` axes (metres); `heading` is measured from
+//! `+x` toward `+y` (counter-clockwise seen from above, with `z` up). Speeds are along the road
+//! surface; the horizontal motion is their projection (× cos of the slope). A world that places
+//! the car in 3D adds the height.
+//!
+//! # Longitudinal model
+//! The seed's `a = c1·v² + c2·v + c3 + c4`, evaluated force by force so that throttle scales the
+//! engine's share, drag and rolling friction oppose motion whichever way the car moves, brakes
+//! decelerate, reverse turns the engine's push around, and a car at rest stays at rest until the
+//! drive (engine plus gravity along the slope) overcomes rolling friction and brakes (no creep).
+//!
+//! # Slide model
+//! The yaw rate is the seed's `v / r_c` with `r_c = l / sin δ`. The tyres push sideways to hold
+//! the curve and to damp any sideways velocity, up to the grip `μ_k·g·cosθ`. When the seed's
+//! lateral force `m·v²/r_c − μ_k·m·g·cosθ` is positive that is not enough: the car slides outward
+//! with the excess as sideways acceleration, and its heading may turn at most
+//! `1 + slide_yaw_margin` times as fast as the grip-limited path. So a slide is a steady,
+//! predictable drift that scrubs speed, never a spin; easing off the steering restores grip.
+
+use nalgebra::{SVector, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::engine::{rpm_after_shift, rpm_from_speed, torque_at};
+use crate::error::ParamsError;
+use crate::forces::{self, G};
+use crate::gearbox::{self, Gear, Shift, ShiftInputs, Transmission};
+use crate::input::{Controls, InputShaper};
+use crate::ode::rk4_step;
+use crate::params::{CarParams, TorqueSegment};
+
+/// The ground under the car for one step, as the caller (a world, a test) finds it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Ground {
+    /// Whether enough wheels touch the ground for the tyres to act.
+    pub grounded: bool,
+    /// Slope θ along the heading, radians, positive uphill.
+    pub slope: f64,
+    /// Bank φ across the heading, radians, positive when the left side is higher.
+    pub bank: f64,
+    /// Surface friction relative to dry asphalt (scales μ_s and μ_k).
+    pub friction: f64,
+}
+
+impl Ground {
+    /// Flat dry asphalt.
+    pub fn flat() -> Self {
+        Ground {
+            grounded: true,
+            slope: 0.0,
+            bank: 0.0,
+            friction: 1.0,
+        }
+    }
+
+    /// Dry asphalt sloping by `slope` radians along the heading (positive uphill).
+    pub fn sloped(slope: f64) -> Self {
+        Ground {
+            slope,
+            ..Ground::flat()
+        }
+    }
+
+    /// No ground contact: only drag acts on the horizontal motion.
+    pub fn airborne() -> Self {
+        Ground {
+            grounded: false,
+            ..Ground::flat()
+        }
+    }
+}
+
+/// Everything observable about the car after a step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CarState {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Position on the ground plane, m.
+    pub position: Vector2<f64>,
+    /// Heading, radians from `+x` toward `+y`.
+    pub heading: f64,
+    /// Forward speed V_x along the heading, m/s (negative when reversing).
+    pub speed: f64,
+    /// Sideways velocity, m/s, positive to the left: the slide.
+    pub lateral_slip: f64,
+    /// Forward acceleration over the last step, m/s².
+    pub acceleration: f64,
+    /// Yaw rate, rad/s.
+    pub yaw_rate: f64,
+    /// Engine speed Ω_e, rpm.
+    pub rpm: f64,
+    /// Current gear.
+    pub gear: Gear,
+    /// Shaped throttle, 0..1.
+    pub throttle: f64,
+    /// Shaped brake, 0..1.
+    pub brake: f64,
+    /// Shaped steering, −1..1 (positive left).
+    pub steer: f64,
+    /// Front-wheel angle δ, radians (positive left).
+    pub wheel_angle: f64,
+    /// The tyres could not hold the curve this step (the seed's lateral force was positive).
+    pub sliding: bool,
+    /// The drive force exceeded the rear tyres' grip this step.
+    pub wheelspin: bool,
+    /// Whether the car had ground contact this step.
+    pub grounded: bool,
+    /// Distance driven, m (odometer, always increasing).
+    pub distance: f64,
+}
+
+impl CarState {
+    /// Speed over the ground, m/s (forward and sideways together).
+    pub fn ground_speed(&self) -> f64 {
+        self.speed.hypot(self.lateral_slip)
+    }
+
+    /// Unit vector of the heading on the ground plane.
+    pub fn forward(&self) -> Vector2<f64> {
+        Vector2::new(self.heading.cos(), self.heading.sin())
+    }
+}
+
+/// What happened during one step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct StepOutcome {
+    /// A gear change at the start of this step.
+    pub shift: Option<Shift>,
+}
+
+/// Constants of one step: everything the right-hand side needs besides the state.
+struct StepConstants<'a> {
+    torque_curve: &'a [TorqueSegment],
+    mass: f64,
+    drag_per_v2: f64,
+    grounded: bool,
+    sin_slope: f64,
+    cos_slope: f64,
+    sin_bank: f64,
+    cos_bank: f64,
+    /// Engine push direction (+1 forward gear, −1 reverse, 0 neutral).
+    direction: f64,
+    gear_ratio: f64,
+    final_drive: f64,
+    wheel_radius: f64,
+    idle_rpm: f64,
+    redline_rpm: f64,
+    /// Throttle × the turning loss.
+    drive_share: f64,
+    /// Traction limit of the drive force, N (infinite when switched off).
+    traction_limit: f64,
+    /// Rolling friction plus brakes, N: Coulomb forces that oppose motion.
+    resistance: f64,
+    /// sin δ / l.
+    curvature_per_speed: f64,
+    /// Lateral grip μ_k·g·cosθ·cosφ, m/s².
+    lateral_grip: f64,
+    /// 1 + slide_yaw_margin.
+    slide_yaw_factor: f64,
+    /// 1 / slip_relaxation_time.
+    inverse_relaxation: f64,
+    /// The car starts this step at rest and static friction holds it.
+    held: bool,
+}
+
+/// State vector of the integrator: x, y, heading, forward speed, sideways speed.
+type Vector5 = SVector<f64, 5>;
+
+const X: usize = 0;
+const Y: usize = 1;
+const HEADING: usize = 2;
+const SPEED: usize = 3;
+const SLIP: usize = 4;
+
+/// Sideways speed below which a car at rest is considered still, m/s.
+const STILL_SLIP: f64 = 1e-3;
+
+/// Forward speed below which the automatic gearbox counts the car as stopped, m/s.
+const STOPPED_SPEED: f64 = 0.1;
+
+impl StepConstants<'_> {
+    /// Engine force at the wheels at forward speed `v`, N, before the traction limit.
+    fn engine_force(&self, v: f64) -> f64 {
+        if self.drive_share == 0.0 || self.direction == 0.0 {
+            return 0.0;
+        }
+        let wheel_rpm = rpm_from_speed(v, self.gear_ratio, self.final_drive, self.wheel_radius);
+        let rpm = wheel_rpm.max(self.idle_rpm);
+        // Fuel cut above the redline, ramped over 1 % so the integrator sees no step.
+        let cut = ((self.redline_rpm * 1.01 - rpm) / (self.redline_rpm * 0.01)).clamp(0.0, 1.0);
+        self.drive_share * cut * torque_at(self.torque_curve, rpm) * self.gear_ratio * self.final_drive
+            / self.wheel_radius
+    }
+
+    /// The engine's push after the traction limit, N, signed along the heading.
+    fn drive_force(&self, v: f64) -> f64 {
+        self.direction * self.engine_force(v).min(self.traction_limit)
+    }
+
+    /// Engine plus gravity along the heading, N: what static friction must hold at rest.
+    fn drive_at_rest(&self) -> f64 {
+        self.drive_force(0.0) - self.mass * G * self.sin_slope
+    }
+
+    fn derivatives(&self, y: &Vector5) -> Vector5 {
+        let (sin_h, cos_h) = y[HEADING].sin_cos();
+        let v = y[SPEED];
+        let slip = y[SLIP];
+        let ground_speed = v.hypot(slip);
+        // Drag opposes the motion over the ground, whichever way the car moves.
+        let mut dv = -self.drag_per_v2 * ground_speed * v;
+        let mut dslip = -self.drag_per_v2 * ground_speed * slip;
+        let mut yaw_rate = 0.0;
+        if self.grounded {
+            if !self.held {
+                let drive = self.drive_force(v) - self.mass * G * self.sin_slope;
+                let coulomb = if v != 0.0 {
+                    -v.signum() * self.resistance
+                } else {
+                    // Static friction: holds up to its limit, never pushes.
+                    (-drive).clamp(-self.resistance, self.resistance)
+                };
+                dv += (drive + coulomb) / self.mass;
+            }
+            let geometric = v * self.curvature_per_speed;
+            let limit = self.slide_yaw_factor * self.lateral_grip / v.abs().max(1e-9);
+            yaw_rate = geometric.clamp(-limit, limit);
+            let gravity_side = -G * self.sin_bank * self.cos_slope;
+            let wanted = yaw_rate * v - gravity_side - slip * self.inverse_relaxation;
+            let tyre = wanted.clamp(-self.lateral_grip, self.lateral_grip);
+            // Body-frame kinematics: turning rotates the velocity between the two axes.
+            dv += yaw_rate * slip;
+            dslip += tyre + gravity_side - yaw_rate * v;
+        }
+        let along = v * self.cos_slope;
+        let across = slip * self.cos_bank;
+        Vector5::new(
+            along * cos_h - across * sin_h,
+            along * sin_h + across * cos_h,
+            yaw_rate,
+            dv,
+            dslip,
+        )
+    }
+}
+
+/// A car: its parameters, gearbox and shaped inputs, and its state.
+#[derive(Debug, Clone)]
+pub struct Car {
+    params: CarParams,
+    transmission: Transmission,
+    shaper: InputShaper,
+    state: CarState,
+    since_shift: f64,
+    direction_hold: f64,
+    last_shift_up: bool,
+    last_shift_down: bool,
+}
+
+impl Car {
+    /// A car at rest at the origin, heading `+x`, in 1st gear with the automatic gearbox.
+    /// The parameters are validated.
+    pub fn new(params: CarParams) -> Result<Self, ParamsError> {
+        params.validate()?;
+        let idle = params.engine.idle_rpm;
+        Ok(Car {
+            params,
+            transmission: Transmission::Automatic,
+            shaper: InputShaper::default(),
+            state: CarState {
+                time: 0.0,
+                position: Vector2::zeros(),
+                heading: 0.0,
+                speed: 0.0,
+                lateral_slip: 0.0,
+                acceleration: 0.0,
+                yaw_rate: 0.0,
+                rpm: idle,
+                gear: Gear::Forward(1),
+                throttle: 0.0,
+                brake: 0.0,
+                steer: 0.0,
+                wheel_angle: 0.0,
+                sliding: false,
+                wheelspin: false,
+                grounded: true,
+                distance: 0.0,
+            },
+            since_shift: f64::INFINITY,
+            direction_hold: 0.0,
+            last_shift_up: false,
+            last_shift_down: false,
+        })
+    }
+
+    /// The same car with a different transmission mode.
+    pub fn with_transmission(mut self, transmission: Transmission) -> Self {
+        self.transmission = transmission;
+        self
+    }
+
+    /// The car's parameters.
+    pub fn params(&self) -> &CarParams {
+        &self.params
+    }
+
+    /// The transmission mode.
+    pub fn transmission(&self) -> Transmission {
+        self.transmission
+    }
+
+    /// The state after the last step.
+    pub fn state(&self) -> &CarState {
+        &self.state
+    }
+
+    /// The weighted inputs.
+    pub fn inputs(&self) -> &InputShaper {
+        &self.shaper
+    }
+
+    /// Places the car (a world's reset or collision response); speeds are kept.
+    pub fn set_pose(&mut self, position: Vector2<f64>, heading: f64) {
+        self.state.position = position;
+        self.state.heading = heading;
+    }
+
+    /// Sets the forward and sideways speeds (a world's collision response), m/s.
+    pub fn set_velocity(&mut self, speed: f64, lateral_slip: f64) {
+        self.state.speed = speed;
+        self.state.lateral_slip = lateral_slip;
+        self.refresh_rpm();
+    }
+
+    /// Stops the car dead and centres its controls (a reset onto the track).
+    pub fn reset_motion(&mut self) {
+        self.set_velocity(0.0, 0.0);
+        self.state.acceleration = 0.0;
+        self.state.yaw_rate = 0.0;
+        self.shaper = InputShaper::default();
+        if self.transmission == Transmission::Automatic {
+            self.state.gear = Gear::Forward(1);
+        }
+        self.refresh_rpm();
+    }
+
+    /// Puts the gearbox in a gear (for tests and manual-mode embedders).
+    pub fn set_gear(&mut self, gear: Gear) {
+        if let Gear::Forward(n) = gear {
+            assert!(
+                n >= 1 && usize::from(n) <= self.params.drivetrain.gear_ratios.len(),
+                "gear {n} does not exist"
+            );
+        }
+        self.state.gear = gear;
+        self.refresh_rpm();
+    }
+
+    /// Engine speed at the current speed and gear: from the wheels, never below idle.
+    fn refresh_rpm(&mut self) {
+        self.state.rpm = self.engine_rpm(self.state.speed, self.state.gear, self.state.throttle);
+    }
+
+    fn engine_rpm(&self, speed: f64, gear: Gear, throttle: f64) -> f64 {
+        let e = &self.params.engine;
+        let d = &self.params.drivetrain;
+        match gear {
+            // A free-revving engine follows the throttle.
+            Gear::Neutral => e.idle_rpm + throttle * (e.redline_rpm - e.idle_rpm),
+            _ => rpm_from_speed(speed, gear.ratio(d), d.final_drive, self.params.tyres.wheel_radius)
+                .max(e.idle_rpm),
+        }
+    }
+
+    /// Advances the car by `dt` seconds with the driver's raw `controls` on `ground`.
+    pub fn step(&mut self, dt: f64, controls: &Controls, ground: &Ground) -> StepOutcome {
+        let mut outcome = StepOutcome::default();
+        if !(dt > 0.0 && dt.is_finite()) {
+            return outcome;
+        }
+        let p = &self.params;
+        self.shaper.update(&p.inputs, controls, self.state.speed, dt);
+        let shift = self.choose_gear(controls, ground, dt);
+        if let Some(shift) = shift {
+            self.since_shift = 0.0;
+            self.state.gear = shift.to;
+            self.state.rpm = shift.rpm_after;
+            outcome.shift = Some(shift);
+        } else {
+            self.since_shift += dt;
+        }
+
+        let p = &self.params;
+        let (throttle, brake) = pedals(self.shaper.pedal_axis, self.state.gear, self.transmission);
+        let wheel_angle = self.shaper.steer_axis * p.steering.max_wheel_angle_deg.to_radians();
+        let friction = if ground.friction.is_finite() {
+            ground.friction.max(0.0)
+        } else {
+            1.0
+        };
+        let grounded = ground.grounded;
+        let slope = if grounded && ground.slope.is_finite() { ground.slope } else { 0.0 };
+        let bank = if grounded && ground.bank.is_finite() { ground.bank } else { 0.0 };
+        let (sin_slope, cos_slope) = slope.sin_cos();
+        let (sin_bank, cos_bank) = bank.sin_cos();
+        let mass = p.body.mass;
+        let mu_s = p.tyres.static_friction * friction;
+        let normal = mass * G * cos_slope * cos_bank;
+        let turn_share = wheel_angle.sin().abs() / p.steering.max_wheel_angle_deg.to_radians().sin();
+        let traction_limit = if p.drivetrain.traction_limit {
+            // Rear-axle load with the transfer that the drive force itself causes:
+            // N_r = m·g·cosθ·w_r + F·h/l and F ≤ μ_s·N_r give F ≤ μ_s·m·g·cosθ·w_r / (1 − μ_s·h/l).
+            let transfer = (mu_s * p.body.cg_height / p.body.wheelbase).min(0.9);
+            mu_s * normal * p.body.rear_weight_fraction / (1.0 - transfer)
+        } else {
+            f64::INFINITY
+        };
+        let brake_force = (brake * p.brakes.deceleration * mass).min(mu_s * normal);
+        let mut constants = StepConstants {
+            torque_curve: &p.engine.torque_curve,
+            mass,
+            drag_per_v2: 0.5 * p.body.drag_coefficient * p.body.air_density * p.body.frontal_area
+                / mass,
+            grounded,
+            sin_slope,
+            cos_slope,
+            sin_bank,
+            cos_bank,
+            direction: self.state.gear.direction(),
+            gear_ratio: self.state.gear.ratio(&p.drivetrain),
+            final_drive: p.drivetrain.final_drive,
+            wheel_radius: p.tyres.wheel_radius,
+            idle_rpm: p.engine.idle_rpm,
+            redline_rpm: p.engine.redline_rpm,
+            drive_share: throttle * (1.0 - p.steering.turn_drive_loss * turn_share),
+            traction_limit,
+            resistance: forces::rolling_friction_force(p.tyres.rolling_friction, mass, slope)
+                * cos_bank
+                + brake_force,
+            curvature_per_speed: wheel_angle.sin() / p.body.wheelbase,
+            lateral_grip: p.tyres.kinetic_friction * friction * G * cos_slope * cos_bank,
+            slide_yaw_factor: 1.0 + p.steering.slide_yaw_margin,
+            inverse_relaxation: 1.0 / p.steering.slip_relaxation_time,
+            held: false,
+        };
+        let v0 = self.state.speed;
+        constants.held = grounded && v0 == 0.0 && constants.drive_at_rest().abs() <= constants.resistance;
+
+        let y0 = Vector5::new(
+            self.state.position.x,
+            self.state.position.y,
+            self.state.heading,
+            v0,
+            self.state.lateral_slip,
+        );
+        let y1 = rk4_step(&|_t: f64, y: &Vector5| constants.derivatives(y), self.state.time, &y0, dt);
+
+        let mut v1 = y1[SPEED];
+        let mut slip1 = y1[SLIP];
+        if grounded {
+            // Crossing zero speed: stop there if static friction can hold the car.
+            let crossed = v0 != 0.0 && (v1 == 0.0 || v1.signum() != v0.signum());
+            if crossed && constants.drive_at_rest().abs() <= constants.resistance {
+                v1 = 0.0;
+            }
+            if v1 == 0.0 && slip1.abs() < STILL_SLIP {
+                slip1 = 0.0;
+            }
+        }
+
+        let s = &mut self.state;
+        s.time += dt;
+        s.position = Vector2::new(y1[X], y1[Y]);
+        s.heading = wrap_angle(y1[HEADING]);
+        s.distance += (y1 - y0).fixed_rows::<2>(0).norm();
+        s.speed = v1;
+        s.lateral_slip = slip1;
+        s.acceleration = (v1 - v0) / dt;
+        s.throttle = throttle;
+        s.brake = brake;
+        s.steer = self.shaper.steer_axis;
+        s.wheel_angle = wheel_angle;
+        s.grounded = grounded;
+        let demand = constants.engine_force(v1);
+        s.wheelspin = grounded && demand > traction_limit;
+        let geometric = v1 * constants.curvature_per_speed;
+        s.yaw_rate = if grounded {
+            let limit = constants.slide_yaw_factor * constants.lateral_grip / v1.abs().max(1e-9);
+            geometric.clamp(-limit, limit)
+        } else {
+            0.0
+        };
+        s.sliding = grounded && (v1 * geometric).abs() > constants.lateral_grip;
+        self.refresh_rpm();
+        outcome
+    }
+
+    /// The gear change, if any, at the start of this step.
+    fn choose_gear(&mut self, controls: &Controls, ground: &Ground, dt: f64) -> Option<Shift> {
+        let gear = self.state.gear;
+        let ready = self.since_shift >= self.params.gearbox.min_shift_interval;
+        let target = match self.transmission {
+            Transmission::Manual => {
+                let up = controls.shift_up && !self.last_shift_up;
+                let down = controls.shift_down && !self.last_shift_down;
+                self.last_shift_up = controls.shift_up;
+                self.last_shift_down = controls.shift_down;
+                let top = self.params.drivetrain.gear_ratios.len() as u8;
+                let wanted = if up {
+                    gearbox::manual_up(gear, top)
+                } else if down {
+                    gearbox::manual_down(gear)
+                } else {
+                    None
+                };
+                // Reverse and 1st only engage near standstill, as a real gate would allow.
+                wanted.filter(|&to| {
+                    ready
+                        && match (gear, to) {
+                            (_, Gear::Reverse) | (Gear::Reverse, _) => {
+                                self.state.speed.abs() < 1.0
+                            }
+                            _ => true,
+                        }
+                })
+            }
+            Transmission::Automatic => self.automatic_target(ground, ready, dt),
+        }?;
+        let p = &self.params;
+        let rpm_before = self.state.rpm;
+        let d = &p.drivetrain;
+        let rpm_after = match (gear, target) {
+            (Gear::Forward(_), Gear::Forward(_)) => {
+                rpm_after_shift(rpm_before, gear.ratio(d), target.ratio(d)).max(p.engine.idle_rpm)
+            }
+            _ => self.engine_rpm(self.state.speed, target, self.state.throttle),
+        };
+        Some(Shift {
+            from: gear,
+            to: target,
+            rpm_before,
+            rpm_after,
+        })
+    }
+
+    fn automatic_target(&mut self, ground: &Ground, ready: bool, dt: f64) -> Option<Gear> {
+        let p = &self.params;
+        let axis = self.shaper.pedal_axis;
+        let speed = self.state.speed;
+        // Holding the "wrong" pedal at standstill changes direction.
+        let wants_other_way = match self.state.gear {
+            Gear::Reverse => axis > 0.0 && speed > -STOPPED_SPEED,
+            _ => axis < 0.0 && speed < STOPPED_SPEED,
+        };
+        if wants_other_way && speed.abs() < STOPPED_SPEED {
+            self.direction_hold += dt;
+        } else {
+            self.direction_hold = 0.0;
+        }
+        if self.direction_hold >= p.inputs.reverse_hold_time {
+            self.direction_hold = 0.0;
+            return Some(match self.state.gear {
+                Gear::Reverse => Gear::Forward(1),
+                _ => Gear::Reverse,
+            });
+        }
+        let Gear::Forward(current) = self.state.gear else {
+            return (self.state.gear == Gear::Neutral).then_some(Gear::Forward(1));
+        };
+        if !ready || !ground.grounded {
+            return None;
+        }
+        let slope = if ground.slope.is_finite() { ground.slope } else { 0.0 };
+        let inputs = ShiftInputs {
+            rpm: self.state.rpm,
+            speed,
+            acceleration: self.state.acceleration,
+            gravity_parallel: forces::gravity_parallel(p.body.mass, slope),
+            throttle: pedals(axis, self.state.gear, self.transmission).0,
+        };
+        gearbox::automatic_choice(&p.gearbox, &p.drivetrain, p.engine.redline_rpm, current, &inputs).map(Gear::Forward)
+    }
+}
+
+/// Throttle and brake from the pedal axis. With the automatic gearbox in reverse the pedals swap
+/// roles, so the brake pedal drives backward and the throttle pedal brakes (arcade convention).
+fn pedals(axis: f64, gear: Gear, transmission: Transmission) -> (f64, f64) {
+    let forward = (axis.max(0.0), (-axis).max(0.0));
+    match (transmission, gear) {
+        (Transmission::Automatic, Gear::Reverse) => (forward.1, forward.0),
+        _ => forward,
+    }
+}
+
+/// An angle in (−π, π].
+fn wrap_angle(angle: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if angle > -PI && angle <= PI {
+        angle
+    } else {
+        let wrapped = (angle + PI).rem_euclid(TAU) - PI;
+        if wrapped == -PI { PI } else { wrapped }
+    }
+}
