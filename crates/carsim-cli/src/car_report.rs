@@ -14,7 +14,10 @@ pub fn load_params(path: Option<&Path>) -> Result<CarParams> {
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read car file {}", path.display()))?;
-    Ok(CarParams::from_toml_str(&text, &path.display().to_string())?)
+    Ok(CarParams::from_toml_str(
+        &text,
+        &path.display().to_string(),
+    )?)
 }
 
 #[derive(Serialize)]
@@ -29,11 +32,23 @@ pub fn run(params_path: Option<&Path>, json: bool) -> Result<()> {
     let mut reports = Vec::new();
     for transmission in [Transmission::Automatic, Transmission::Manual] {
         for traction_limit in [true, false] {
-            reports.push(dyno_report(&params, DynoSetup { transmission, traction_limit })?);
+            reports.push(dyno_report(
+                &params,
+                DynoSetup {
+                    transmission,
+                    traction_limit,
+                },
+            )?);
         }
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&CarJson { params: &params, dyno: &reports })?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&CarJson {
+                params: &params,
+                dyno: &reports
+            })?
+        );
     } else {
         print_spec(&params);
         for report in &reports {
@@ -46,7 +61,10 @@ pub fn run(params_path: Option<&Path>, json: bool) -> Result<()> {
 fn print_spec(p: &CarParams) {
     let b = &p.body;
     println!("{}", p.name);
-    println!("  mass {:.0} kg, C_D {:.2}, frontal area {:.2} m², wheelbase {:.2} m", b.mass, b.drag_coefficient, b.frontal_area, b.wheelbase);
+    println!(
+        "  mass {:.0} kg, C_D {:.2}, frontal area {:.2} m², wheelbase {:.2} m",
+        b.mass, b.drag_coefficient, b.frontal_area, b.wheelbase
+    );
     println!(
         "  engine: idle {:.0} rpm, redline {:.0} rpm, torque curve {}",
         p.engine.idle_rpm,
@@ -58,7 +76,12 @@ fn print_spec(p: &CarParams) {
             .collect::<Vec<_>>()
             .join(" ")
     );
-    let ratios: Vec<String> = p.drivetrain.gear_ratios.iter().map(|r| format!("{r}")).collect();
+    let ratios: Vec<String> = p
+        .drivetrain
+        .gear_ratios
+        .iter()
+        .map(|r| format!("{r}"))
+        .collect();
     println!(
         "  gears {} (R {}), final drive {}, wheel radius {} m",
         ratios.join(" / "),
@@ -68,7 +91,10 @@ fn print_spec(p: &CarParams) {
     );
     println!(
         "  tyres μ_s {} μ_k {} μ_r {}, brakes {} m/s²",
-        p.tyres.static_friction, p.tyres.kinetic_friction, p.tyres.rolling_friction, p.brakes.deceleration
+        p.tyres.static_friction,
+        p.tyres.kinetic_friction,
+        p.tyres.rolling_friction,
+        p.brakes.deceleration
     );
 }
 
@@ -81,7 +107,11 @@ fn print_report(r: &DynoReport) {
         Transmission::Automatic => "automatic gearbox",
         Transmission::Manual => "manual, shifting at the redline",
     };
-    let traction = if r.setup.traction_limit { "traction limit on" } else { "traction limit off (book)" };
+    let traction = if r.setup.traction_limit {
+        "traction limit on"
+    } else {
+        "traction limit off (book)"
+    };
     println!("\nDyno: {mode}, {traction}");
     println!("  0–100 km/h          {}", opt(r.zero_to_100_s, 2, "s"));
     println!("  0–200 km/h          {}", opt(r.zero_to_200_s, 2, "s"));
@@ -97,7 +127,14 @@ fn print_report(r: &DynoReport) {
     let per_gear: Vec<String> = r
         .gear_top_speeds
         .iter()
-        .map(|g| format!("{}: {:.0}{}", g.gear, g.speed_kmh, if g.redline_limited { "" } else { " (drag)" }))
+        .map(|g| {
+            format!(
+                "{}: {:.0}{}",
+                g.gear,
+                g.speed_kmh,
+                if g.redline_limited { "" } else { " (drag)" }
+            )
+        })
         .collect();
     println!("  max speed per gear  {} km/h", per_gear.join(", "));
     println!(
@@ -109,7 +146,12 @@ fn print_report(r: &DynoReport) {
     let shifts: Vec<String> = r
         .shift_points
         .iter()
-        .map(|s| format!("{}→{} at {:.0} km/h / {:.0} rpm", s.from, s.to, s.speed_kmh, s.rpm))
+        .map(|s| {
+            format!(
+                "{}→{} at {:.0} km/h / {:.0} rpm",
+                s.from, s.to, s.speed_kmh, s.rpm
+            )
+        })
         .collect();
     println!("  shift points        {}", shifts.join("; "));
 }

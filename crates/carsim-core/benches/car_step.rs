@@ -7,7 +7,11 @@ use criterion::{Criterion, criterion_group, criterion_main};
 
 fn car_step(c: &mut Criterion) {
     let mut car = Car::new(CarParams::boxster_s()).expect("valid parameters");
-    let controls = Controls { throttle: 0.8, steer: 0.1, ..Controls::default() };
+    let controls = Controls {
+        throttle: 0.8,
+        steer: 0.1,
+        ..Controls::default()
+    };
     let ground = Ground::sloped(0.03);
     // Get the car rolling so every force term is active.
     for _ in 0..500 {

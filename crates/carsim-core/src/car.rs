@@ -19,17 +19,20 @@
 //! with the excess as sideways acceleration, and its heading may turn at most
 //! `1 + slide_yaw_margin` times as fast as the grip-limited path. So a slide is a steady,
 //! predictable drift that scrubs speed, never a spin; easing off the steering restores grip.
+//! The front tyres' share of the side force acts at right angles to the steered wheels, so its
+//! backward part `F_y · (1 − w_r) · sin δ` slows a car that turns hard (cornering drag).
 
 use nalgebra::{SVector, Vector2};
 use serde::{Deserialize, Serialize};
 
 use crate::engine::{rpm_after_shift, rpm_from_speed, torque_at};
 use crate::error::ParamsError;
-use crate::forces::{self, G};
+use crate::forces::G;
 use crate::gearbox::{self, Gear, Shift, ShiftInputs, Transmission};
 use crate::input::{Controls, InputShaper};
-use crate::ode::rk4_step;
+use crate::ode::{Ode, rk4_step};
 use crate::params::{CarParams, TorqueSegment};
+use crate::trig;
 
 /// The ground under the car for one step, as the caller (a world, a test) finds it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -114,7 +117,7 @@ pub struct CarState {
 impl CarState {
     /// Speed over the ground, m/s (forward and sideways together).
     pub fn ground_speed(&self) -> f64 {
-        self.speed.hypot(self.lateral_slip)
+        (self.speed * self.speed + self.lateral_slip * self.lateral_slip).sqrt()
     }
 
     /// Unit vector of the heading on the ground plane.
@@ -133,36 +136,66 @@ pub struct StepOutcome {
 /// Constants of one step: everything the right-hand side needs besides the state.
 struct StepConstants<'a> {
     torque_curve: &'a [TorqueSegment],
-    mass: f64,
     drag_per_v2: f64,
     grounded: bool,
-    sin_slope: f64,
     cos_slope: f64,
-    sin_bank: f64,
     cos_bank: f64,
+    /// 1 / m.
+    inverse_mass: f64,
+    /// Gravity along the slope, m·g·sinθ, N.
+    gravity_along: f64,
     /// Engine push direction (+1 forward gear, −1 reverse, 0 neutral).
     direction: f64,
-    gear_ratio: f64,
-    final_drive: f64,
-    wheel_radius: f64,
+    /// Engine rpm per m/s of road speed in the current gear, 60·g_k·G/(2π·r_w).
+    rpm_per_speed: f64,
     idle_rpm: f64,
     redline_rpm: f64,
-    /// Throttle × the turning loss.
-    drive_share: f64,
+    /// Where the fuel cut is complete, and 1 / the width of its ramp.
+    cut_end_rpm: f64,
+    inverse_cut_width: f64,
+    /// The torque segment at the step's starting rpm, valid on [window_from, window_to): the
+    /// stages of a step nearly always stay on it, which saves searching the curve.
+    window_from: f64,
+    window_to: f64,
+    window_b: f64,
+    window_d: f64,
+    /// Wheel force per N·m of engine torque, × throttle × the turning loss: g_k·G/r_w·share.
+    force_per_torque: f64,
     /// Traction limit of the drive force, N (infinite when switched off).
     traction_limit: f64,
     /// Rolling friction plus brakes, N: Coulomb forces that oppose motion.
     resistance: f64,
     /// sin δ / l.
     curvature_per_speed: f64,
+    /// Front axle's share of the side force × |sin δ|: the backward part of the side force of
+    /// steered front wheels (cornering drag).
+    cornering_drag: f64,
     /// Lateral grip μ_k·g·cosθ·cosφ, m/s².
     lateral_grip: f64,
-    /// 1 + slide_yaw_margin.
-    slide_yaw_factor: f64,
+    /// (1 + slide_yaw_margin) × the lateral grip: the most v·yaw rate a slide allows, m/s².
+    slide_lateral_limit: f64,
+    /// Gravity across the car on a bank, −g·sinφ·cosθ, m/s² (positive to the left).
+    gravity_side: f64,
     /// 1 / slip_relaxation_time.
     inverse_relaxation: f64,
     /// The car starts this step at rest and static friction holds it.
     held: bool,
+    /// Heading at the start of the step, and its sine and cosine.
+    heading0: f64,
+    sin_heading0: f64,
+    cos_heading0: f64,
+}
+
+/// `a.max(b)` without NaN handling (inputs here are never NaN): a single `maxsd`.
+#[inline(always)]
+fn max(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// `a.min(b)` without NaN handling: a single `minsd`.
+#[inline(always)]
+fn min(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
 }
 
 /// State vector of the integrator: x, y, heading, forward speed, sideways speed.
@@ -182,57 +215,113 @@ const STOPPED_SPEED: f64 = 0.1;
 
 impl StepConstants<'_> {
     /// Engine force at the wheels at forward speed `v`, N, before the traction limit.
+    #[inline(always)]
     fn engine_force(&self, v: f64) -> f64 {
-        if self.drive_share == 0.0 || self.direction == 0.0 {
+        if self.force_per_torque == 0.0 {
             return 0.0;
         }
-        let wheel_rpm = rpm_from_speed(v, self.gear_ratio, self.final_drive, self.wheel_radius);
-        let rpm = wheel_rpm.max(self.idle_rpm);
-        // Fuel cut above the redline, ramped over 1 % so the integrator sees no step.
-        let cut = ((self.redline_rpm * 1.01 - rpm) / (self.redline_rpm * 0.01)).clamp(0.0, 1.0);
-        self.drive_share * cut * torque_at(self.torque_curve, rpm) * self.gear_ratio * self.final_drive
-            / self.wheel_radius
+        let rpm = max(self.rpm_per_speed * v.abs(), self.idle_rpm);
+        let torque = if rpm >= self.window_from && rpm < self.window_to {
+            self.window_b * rpm + self.window_d
+        } else {
+            torque_at(self.torque_curve, rpm)
+        };
+        if rpm <= self.redline_rpm {
+            self.force_per_torque * torque
+        } else {
+            // Fuel cut above the redline, ramped over 1 % so the integrator sees no step.
+            let cut = max(
+                min((self.cut_end_rpm - rpm) * self.inverse_cut_width, 1.0),
+                0.0,
+            );
+            self.force_per_torque * cut * torque
+        }
     }
 
     /// The engine's push after the traction limit, N, signed along the heading.
+    #[inline(always)]
     fn drive_force(&self, v: f64) -> f64 {
-        self.direction * self.engine_force(v).min(self.traction_limit)
+        self.direction * min(self.engine_force(v), self.traction_limit)
     }
 
     /// Engine plus gravity along the heading, N: what static friction must hold at rest.
     fn drive_at_rest(&self) -> f64 {
-        self.drive_force(0.0) - self.mass * G * self.sin_slope
+        self.drive_force(0.0) - self.gravity_along
     }
 
-    fn derivatives(&self, y: &Vector5) -> Vector5 {
-        let (sin_h, cos_h) = y[HEADING].sin_cos();
+    /// sin and cos of a stage's heading, by angle addition from the step's start: the heading
+    /// changes by a few hundredths of a radian per step, where a short series is exact to
+    /// double precision and much cheaper than a full `sin_cos` at every RK4 stage.
+    #[inline(always)]
+    fn heading_sin_cos(&self, heading: f64) -> (f64, f64) {
+        let d = heading - self.heading0;
+        if d == 0.0 {
+            return (self.sin_heading0, self.cos_heading0);
+        }
+        if d.abs() > 0.05 {
+            return trig::sin_cos(heading);
+        }
+        let d2 = d * d;
+        // Taylor terms to d⁷ / d⁸: the remainders d⁹/9! and d¹⁰/10! are below 1e-17 for |d| ≤ 0.05.
+        let sin_d =
+            d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
+        let cos_d = 1.0
+            - d2 * 0.5
+                * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
+        (
+            self.sin_heading0 * cos_d + self.cos_heading0 * sin_d,
+            self.cos_heading0 * cos_d - self.sin_heading0 * sin_d,
+        )
+    }
+
+    /// The seed's yaw rate v / r_c = v·sin δ / l, limited while sliding to
+    /// (1 + slide_yaw_margin) × the grip-limited path's rate, grip / |v|.
+    #[inline(always)]
+    fn yaw_rate(&self, v: f64) -> f64 {
+        let geometric = v * self.curvature_per_speed;
+        if (geometric * v).abs() <= self.slide_lateral_limit {
+            geometric
+        } else {
+            geometric.signum() * self.slide_lateral_limit / v.abs()
+        }
+    }
+
+    #[inline(always)]
+    /// The right-hand side of the car's ODE: d/dt of (x, y, heading, speed, sideways speed).
+    fn rates(&self, y: &Vector5) -> Vector5 {
+        let (sin_h, cos_h) = self.heading_sin_cos(y[HEADING]);
         let v = y[SPEED];
         let slip = y[SLIP];
-        let ground_speed = v.hypot(slip);
+        let ground_speed = (v * v + slip * slip).sqrt();
         // Drag opposes the motion over the ground, whichever way the car moves.
         let mut dv = -self.drag_per_v2 * ground_speed * v;
         let mut dslip = -self.drag_per_v2 * ground_speed * slip;
         let mut yaw_rate = 0.0;
         if self.grounded {
+            // The direction of motion: 0 at rest, where Coulomb forces act as static friction.
+            let moving = if v > 0.0 {
+                1.0
+            } else if v < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
             if !self.held {
-                let drive = self.drive_force(v) - self.mass * G * self.sin_slope;
-                let coulomb = if v != 0.0 {
-                    -v.signum() * self.resistance
+                let drive = self.drive_force(v) - self.gravity_along;
+                let coulomb = if moving != 0.0 {
+                    -moving * self.resistance
                 } else {
                     // Static friction: holds up to its limit, never pushes.
-                    (-drive).clamp(-self.resistance, self.resistance)
+                    min(max(-drive, -self.resistance), self.resistance)
                 };
-                dv += (drive + coulomb) / self.mass;
+                dv += (drive + coulomb) * self.inverse_mass;
             }
-            let geometric = v * self.curvature_per_speed;
-            let limit = self.slide_yaw_factor * self.lateral_grip / v.abs().max(1e-9);
-            yaw_rate = geometric.clamp(-limit, limit);
-            let gravity_side = -G * self.sin_bank * self.cos_slope;
-            let wanted = yaw_rate * v - gravity_side - slip * self.inverse_relaxation;
-            let tyre = wanted.clamp(-self.lateral_grip, self.lateral_grip);
+            yaw_rate = self.yaw_rate(v);
+            let wanted = yaw_rate * v - self.gravity_side - slip * self.inverse_relaxation;
+            let tyre = min(max(wanted, -self.lateral_grip), self.lateral_grip);
             // Body-frame kinematics: turning rotates the velocity between the two axes.
-            dv += yaw_rate * slip;
-            dslip += tyre + gravity_side - yaw_rate * v;
+            dv += yaw_rate * slip - moving * tyre.abs() * self.cornering_drag;
+            dslip += tyre + self.gravity_side - yaw_rate * v;
         }
         let along = v * self.cos_slope;
         let across = slip * self.cos_bank;
@@ -246,10 +335,92 @@ impl StepConstants<'_> {
     }
 }
 
+impl Ode<5> for StepConstants<'_> {
+    #[inline(always)]
+    fn derivatives(&self, _t: f64, y: &Vector5) -> Vector5 {
+        self.rates(y)
+    }
+}
+
+/// The last angle whose sine and cosine were computed: a pure memo (the same angle always gives
+/// the same values), so it saves the library call on constant slopes and held steering without
+/// making results depend on history.
+#[derive(Debug, Clone, Copy)]
+struct SinCosMemo {
+    angle: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl Default for SinCosMemo {
+    fn default() -> Self {
+        SinCosMemo {
+            angle: 0.0,
+            sin: 0.0,
+            cos: 1.0,
+        }
+    }
+}
+
+impl SinCosMemo {
+    fn get(&mut self, angle: f64) -> (f64, f64) {
+        if angle.to_bits() != self.angle.to_bits() {
+            let (sin, cos) = trig::sin_cos(angle);
+            *self = SinCosMemo { angle, sin, cos };
+        }
+        (self.sin, self.cos)
+    }
+}
+
+/// Constants derived once from the parameters, kept out of the per-step work.
+#[derive(Debug, Clone, Copy)]
+struct Derived {
+    max_wheel_angle: f64,
+    drag_per_v2: f64,
+    /// h / l, for the load transfer of the traction limit.
+    cg_over_wheelbase: f64,
+    inverse_mass: f64,
+    inverse_wheelbase: f64,
+    inverse_sin_max_wheel_angle: f64,
+    inverse_cut_width: f64,
+    inverse_relaxation: f64,
+    /// Engine rpm per m/s and wheel force per N·m, per unit gear ratio: 60·G/(2π·r_w), G/r_w.
+    rpm_per_speed_per_ratio: f64,
+    force_per_torque_per_ratio: f64,
+}
+
+impl Derived {
+    fn new(p: &CarParams) -> Self {
+        let max_wheel_angle = p.steering.max_wheel_angle_deg.to_radians();
+        Derived {
+            max_wheel_angle,
+            drag_per_v2: 0.5 * p.body.drag_coefficient * p.body.air_density * p.body.frontal_area
+                / p.body.mass,
+            cg_over_wheelbase: p.body.cg_height / p.body.wheelbase,
+            inverse_mass: 1.0 / p.body.mass,
+            inverse_wheelbase: 1.0 / p.body.wheelbase,
+            inverse_sin_max_wheel_angle: 1.0 / max_wheel_angle.sin(),
+            inverse_cut_width: 1.0 / (p.engine.redline_rpm * 0.01),
+            inverse_relaxation: 1.0 / p.steering.slip_relaxation_time,
+            rpm_per_speed_per_ratio: rpm_from_speed(
+                1.0,
+                1.0,
+                p.drivetrain.final_drive,
+                p.tyres.wheel_radius,
+            ),
+            force_per_torque_per_ratio: p.drivetrain.final_drive / p.tyres.wheel_radius,
+        }
+    }
+}
+
 /// A car: its parameters, gearbox and shaped inputs, and its state.
 #[derive(Debug, Clone)]
 pub struct Car {
     params: CarParams,
+    derived: Derived,
+    slope_trig: SinCosMemo,
+    bank_trig: SinCosMemo,
+    wheel_trig: SinCosMemo,
     transmission: Transmission,
     shaper: InputShaper,
     state: CarState,
@@ -266,6 +437,10 @@ impl Car {
         params.validate()?;
         let idle = params.engine.idle_rpm;
         Ok(Car {
+            derived: Derived::new(&params),
+            slope_trig: SinCosMemo::default(),
+            bank_trig: SinCosMemo::default(),
+            wheel_trig: SinCosMemo::default(),
             params,
             transmission: Transmission::Automatic,
             shaper: InputShaper::default(),
@@ -321,6 +496,14 @@ impl Car {
         &self.shaper
     }
 
+    /// Replaces the weighted inputs (to restore a saved car, or to start a test at full pedal).
+    pub fn set_inputs(&mut self, inputs: InputShaper) {
+        self.shaper = InputShaper {
+            pedal_axis: inputs.pedal_axis.clamp(-1.0, 1.0),
+            steer_axis: inputs.steer_axis.clamp(-1.0, 1.0),
+        };
+    }
+
     /// Places the car (a world's reset or collision response); speeds are kept.
     pub fn set_pose(&mut self, position: Vector2<f64>, heading: f64) {
         self.state.position = position;
@@ -369,8 +552,11 @@ impl Car {
         match gear {
             // A free-revving engine follows the throttle.
             Gear::Neutral => e.idle_rpm + throttle * (e.redline_rpm - e.idle_rpm),
-            _ => rpm_from_speed(speed, gear.ratio(d), d.final_drive, self.params.tyres.wheel_radius)
-                .max(e.idle_rpm),
+            // Ω_e = 60·g_k·G·v/(2π·r_w), with the constant part precomputed.
+            _ => max(
+                speed.abs() * gear.ratio(d) * self.derived.rpm_per_speed_per_ratio,
+                e.idle_rpm,
+            ),
         }
     }
 
@@ -381,7 +567,8 @@ impl Car {
             return outcome;
         }
         let p = &self.params;
-        self.shaper.update(&p.inputs, controls, self.state.speed, dt);
+        self.shaper
+            .update(&p.inputs, controls, self.state.speed, dt);
         let shift = self.choose_gear(controls, ground, dt);
         if let Some(shift) = shift {
             self.since_shift = 0.0;
@@ -394,59 +581,92 @@ impl Car {
 
         let p = &self.params;
         let (throttle, brake) = pedals(self.shaper.pedal_axis, self.state.gear, self.transmission);
-        let wheel_angle = self.shaper.steer_axis * p.steering.max_wheel_angle_deg.to_radians();
+        let derived = self.derived;
+        let wheel_angle = self.shaper.steer_axis * derived.max_wheel_angle;
+        let sin_wheel_angle = self.wheel_trig.get(wheel_angle).0;
         let friction = if ground.friction.is_finite() {
             ground.friction.max(0.0)
         } else {
             1.0
         };
         let grounded = ground.grounded;
-        let slope = if grounded && ground.slope.is_finite() { ground.slope } else { 0.0 };
-        let bank = if grounded && ground.bank.is_finite() { ground.bank } else { 0.0 };
-        let (sin_slope, cos_slope) = slope.sin_cos();
-        let (sin_bank, cos_bank) = bank.sin_cos();
+        let slope = if grounded && ground.slope.is_finite() {
+            ground.slope
+        } else {
+            0.0
+        };
+        let bank = if grounded && ground.bank.is_finite() {
+            ground.bank
+        } else {
+            0.0
+        };
+        let (sin_slope, cos_slope) = self.slope_trig.get(slope);
+        let (sin_bank, cos_bank) = self.bank_trig.get(bank);
         let mass = p.body.mass;
         let mu_s = p.tyres.static_friction * friction;
         let normal = mass * G * cos_slope * cos_bank;
-        let turn_share = wheel_angle.sin().abs() / p.steering.max_wheel_angle_deg.to_radians().sin();
+        let turn_share = sin_wheel_angle.abs() * derived.inverse_sin_max_wheel_angle;
         let traction_limit = if p.drivetrain.traction_limit {
             // Rear-axle load with the transfer that the drive force itself causes:
             // N_r = m·g·cosθ·w_r + F·h/l and F ≤ μ_s·N_r give F ≤ μ_s·m·g·cosθ·w_r / (1 − μ_s·h/l).
-            let transfer = (mu_s * p.body.cg_height / p.body.wheelbase).min(0.9);
+            let transfer = (mu_s * derived.cg_over_wheelbase).min(0.9);
             mu_s * normal * p.body.rear_weight_fraction / (1.0 - transfer)
         } else {
             f64::INFINITY
         };
         let brake_force = (brake * p.brakes.deceleration * mass).min(mu_s * normal);
+        let (sin_heading0, cos_heading0) = trig::sin_cos(self.state.heading);
+        let lateral_grip = p.tyres.kinetic_friction * friction * G * cos_slope * cos_bank;
+        let gear_ratio = self.state.gear.ratio(&p.drivetrain);
+        let curve = &p.engine.torque_curve;
+        let start_rpm = self.state.rpm;
+        let window = curve
+            .iter()
+            .rposition(|seg| seg.from_rpm <= start_rpm)
+            .unwrap_or(0);
+        let window_to = curve
+            .get(window + 1)
+            .map_or(f64::INFINITY, |next| next.from_rpm);
         let mut constants = StepConstants {
             torque_curve: &p.engine.torque_curve,
-            mass,
-            drag_per_v2: 0.5 * p.body.drag_coefficient * p.body.air_density * p.body.frontal_area
-                / mass,
+            drag_per_v2: derived.drag_per_v2,
             grounded,
-            sin_slope,
             cos_slope,
-            sin_bank,
             cos_bank,
+            inverse_mass: derived.inverse_mass,
+            gravity_along: mass * G * sin_slope,
             direction: self.state.gear.direction(),
-            gear_ratio: self.state.gear.ratio(&p.drivetrain),
-            final_drive: p.drivetrain.final_drive,
-            wheel_radius: p.tyres.wheel_radius,
+            rpm_per_speed: gear_ratio * derived.rpm_per_speed_per_ratio,
             idle_rpm: p.engine.idle_rpm,
             redline_rpm: p.engine.redline_rpm,
-            drive_share: throttle * (1.0 - p.steering.turn_drive_loss * turn_share),
+            cut_end_rpm: p.engine.redline_rpm * 1.01,
+            inverse_cut_width: derived.inverse_cut_width,
+            window_from: curve[window].from_rpm,
+            window_to,
+            window_b: curve[window].b,
+            window_d: curve[window].d,
+            force_per_torque: gear_ratio
+                * derived.force_per_torque_per_ratio
+                * throttle
+                * (1.0 - p.steering.turn_drive_loss * turn_share)
+                * self.state.gear.direction().abs(),
             traction_limit,
-            resistance: forces::rolling_friction_force(p.tyres.rolling_friction, mass, slope)
-                * cos_bank
-                + brake_force,
-            curvature_per_speed: wheel_angle.sin() / p.body.wheelbase,
-            lateral_grip: p.tyres.kinetic_friction * friction * G * cos_slope * cos_bank,
-            slide_yaw_factor: 1.0 + p.steering.slide_yaw_margin,
-            inverse_relaxation: 1.0 / p.steering.slip_relaxation_time,
+            // Rolling friction μ_r·m·g·cosθ (cosφ for the bank) plus the brakes.
+            resistance: p.tyres.rolling_friction * normal + brake_force,
+            curvature_per_speed: sin_wheel_angle * derived.inverse_wheelbase,
+            cornering_drag: (1.0 - p.body.rear_weight_fraction) * sin_wheel_angle.abs(),
+            lateral_grip,
+            slide_lateral_limit: (1.0 + p.steering.slide_yaw_margin) * lateral_grip,
+            gravity_side: -G * sin_bank * cos_slope,
+            inverse_relaxation: derived.inverse_relaxation,
             held: false,
+            heading0: self.state.heading,
+            sin_heading0,
+            cos_heading0,
         };
         let v0 = self.state.speed;
-        constants.held = grounded && v0 == 0.0 && constants.drive_at_rest().abs() <= constants.resistance;
+        constants.held =
+            grounded && v0 == 0.0 && constants.drive_at_rest().abs() <= constants.resistance;
 
         let y0 = Vector5::new(
             self.state.position.x,
@@ -455,7 +675,7 @@ impl Car {
             v0,
             self.state.lateral_slip,
         );
-        let y1 = rk4_step(&|_t: f64, y: &Vector5| constants.derivatives(y), self.state.time, &y0, dt);
+        let y1 = rk4_step(&constants, self.state.time, &y0, dt);
 
         let mut v1 = y1[SPEED];
         let mut slip1 = y1[SLIP];
@@ -485,14 +705,13 @@ impl Car {
         s.grounded = grounded;
         let demand = constants.engine_force(v1);
         s.wheelspin = grounded && demand > traction_limit;
-        let geometric = v1 * constants.curvature_per_speed;
         s.yaw_rate = if grounded {
-            let limit = constants.slide_yaw_factor * constants.lateral_grip / v1.abs().max(1e-9);
-            geometric.clamp(-limit, limit)
+            constants.yaw_rate(v1)
         } else {
             0.0
         };
-        s.sliding = grounded && (v1 * geometric).abs() > constants.lateral_grip;
+        s.sliding =
+            grounded && (v1 * v1 * constants.curvature_per_speed).abs() > constants.lateral_grip;
         self.refresh_rpm();
         outcome
     }
@@ -519,9 +738,7 @@ impl Car {
                 wanted.filter(|&to| {
                     ready
                         && match (gear, to) {
-                            (_, Gear::Reverse) | (Gear::Reverse, _) => {
-                                self.state.speed.abs() < 1.0
-                            }
+                            (_, Gear::Reverse) | (Gear::Reverse, _) => self.state.speed.abs() < 1.0,
                             _ => true,
                         }
                 })
@@ -572,15 +789,29 @@ impl Car {
         if !ready || !ground.grounded {
             return None;
         }
-        let slope = if ground.slope.is_finite() { ground.slope } else { 0.0 };
+        let slope = if ground.slope.is_finite() {
+            ground.slope
+        } else {
+            0.0
+        };
+        let sin_slope = self.slope_trig.get(slope).0;
+        let p = &self.params;
         let inputs = ShiftInputs {
             rpm: self.state.rpm,
             speed,
             acceleration: self.state.acceleration,
-            gravity_parallel: forces::gravity_parallel(p.body.mass, slope),
+            // F_gp = m·g·sinθ, positive uphill (the same as forces::gravity_parallel).
+            gravity_parallel: p.body.mass * G * sin_slope,
             throttle: pedals(axis, self.state.gear, self.transmission).0,
         };
-        gearbox::automatic_choice(&p.gearbox, &p.drivetrain, p.engine.redline_rpm, current, &inputs).map(Gear::Forward)
+        gearbox::automatic_choice(
+            &p.gearbox,
+            &p.drivetrain,
+            p.engine.redline_rpm,
+            current,
+            &inputs,
+        )
+        .map(Gear::Forward)
     }
 }
 

@@ -150,16 +150,30 @@ fn full_throttle_run(mut car: Car, setup: DynoSetup) -> DynoReport {
             });
         }
         let kmh = |s: &crate::CarState| s.speed * 3.6;
-        for (level, slot) in [(100.0, &mut report.zero_to_100_s), (200.0, &mut report.zero_to_200_s)] {
+        for (level, slot) in [
+            (100.0, &mut report.zero_to_100_s),
+            (200.0, &mut report.zero_to_200_s),
+        ] {
             if slot.is_none() && kmh(&after) >= level {
-                *slot = Some(crossing(level, (before.time, kmh(&before)), (after.time, kmh(&after))));
+                *slot = Some(crossing(
+                    level,
+                    (before.time, kmh(&before)),
+                    (after.time, kmh(&after)),
+                ));
             }
         }
         if report.quarter_mile_s.is_none() && after.distance >= QUARTER_MILE {
             let span = (before.distance, after.distance);
-            report.quarter_mile_s = Some(crossing(QUARTER_MILE, (before.time, span.0), (after.time, span.1)));
-            report.quarter_mile_trap_kmh =
-                Some(crossing(QUARTER_MILE, (kmh(&before), span.0), (kmh(&after), span.1)));
+            report.quarter_mile_s = Some(crossing(
+                QUARTER_MILE,
+                (before.time, span.0),
+                (after.time, span.1),
+            ));
+            report.quarter_mile_trap_kmh = Some(crossing(
+                QUARTER_MILE,
+                (kmh(&before), span.0),
+                (kmh(&after), span.1),
+            ));
         }
         steady_for = if after.time > 10.0 && after.acceleration.abs() < 1e-3 {
             steady_for + DYNO_STEP
@@ -174,7 +188,10 @@ fn full_throttle_run(mut car: Car, setup: DynoSetup) -> DynoReport {
     report
 }
 
-fn gear_top_speed(car: Result<Car, crate::ParamsError>, gear: u8) -> Result<GearTopSpeed, crate::ParamsError> {
+fn gear_top_speed(
+    car: Result<Car, crate::ParamsError>,
+    gear: u8,
+) -> Result<GearTopSpeed, crate::ParamsError> {
     let mut car = car?.with_transmission(Transmission::Manual);
     car.set_gear(Gear::Forward(gear));
     let redline = car.params().engine.redline_rpm;
@@ -200,7 +217,9 @@ fn gear_top_speed(car: Result<Car, crate::ParamsError>, gear: u8) -> Result<Gear
 fn slow_down(mut car: Car, controls: &Controls, target_kmh: f64) -> (Option<f64>, Option<f64>) {
     car.set_velocity(100.0 / 3.6, 0.0);
     if car.transmission() == Transmission::Manual {
-        car.set_gear(Gear::Forward(car.params().drivetrain.gear_ratios.len() as u8));
+        car.set_gear(Gear::Forward(
+            car.params().drivetrain.gear_ratios.len() as u8
+        ));
     }
     let target = target_kmh / 3.6;
     while car.state().time < MAX_RUN_TIME {
@@ -209,8 +228,16 @@ fn slow_down(mut car: Car, controls: &Controls, target_kmh: f64) -> (Option<f64>
         let after = *car.state();
         if after.speed <= target {
             // Speeds fall, so interpolate on the negated speed.
-            let t = crossing(-target, (before.time, -before.speed), (after.time, -after.speed));
-            let d = crossing(-target, (before.distance, -before.speed), (after.distance, -after.speed));
+            let t = crossing(
+                -target,
+                (before.time, -before.speed),
+                (after.time, -after.speed),
+            );
+            let d = crossing(
+                -target,
+                (before.distance, -before.speed),
+                (after.distance, -after.speed),
+            );
             return (Some(t), Some(d));
         }
     }

@@ -5,6 +5,7 @@ use std::f64::consts::PI;
 use crate::params::TorqueSegment;
 
 /// The segment of the torque curve in force at `rpm`: the last one starting at or below it.
+#[inline]
 pub fn segment_at(curve: &[TorqueSegment], rpm: f64) -> TorqueSegment {
     let mut found = curve.first().copied().unwrap_or(TorqueSegment {
         from_rpm: 0.0,
@@ -22,6 +23,7 @@ pub fn segment_at(curve: &[TorqueSegment], rpm: f64) -> TorqueSegment {
 }
 
 /// Engine torque T_e = b·Ω_e + d at `rpm`, N·m.
+#[inline]
 pub fn torque_at(curve: &[TorqueSegment], rpm: f64) -> f64 {
     let seg = segment_at(curve, rpm);
     seg.b * rpm + seg.d

@@ -54,6 +54,12 @@ pub fn turn_radius(wheelbase: f64, wheel_angle: f64) -> f64 {
 
 /// Lateral force around a curve, `F_lateral = m · v² / r_c − μ_k · m · g · cosθ`, N: when it is
 /// positive the tyres cannot hold the curve and the car slides outward.
-pub fn lateral_force(mass: f64, speed: f64, turn_radius: f64, kinetic_friction: f64, slope: f64) -> f64 {
+pub fn lateral_force(
+    mass: f64,
+    speed: f64,
+    turn_radius: f64,
+    kinetic_friction: f64,
+    slope: f64,
+) -> f64 {
     mass * speed * speed / turn_radius.abs() - kinetic_friction * mass * G * slope.cos()
 }

@@ -64,9 +64,11 @@ fn sanitize(value: f64, low: f64, high: f64) -> f64 {
 /// Moves `value` toward `target` by at most `max_change`.
 fn approach(value: f64, target: f64, max_change: f64) -> f64 {
     if value < target {
-        (value + max_change).min(target)
+        let next = value + max_change;
+        if next < target { next } else { target }
     } else {
-        (value - max_change).max(target)
+        let next = value - max_change;
+        if next > target { next } else { target }
     }
 }
 
@@ -86,7 +88,8 @@ impl InputShaper {
             approach(axis, target, p.pedal_rise_rate * dt)
         };
 
-        let slow_down = 1.0 / (1.0 + speed.abs() / p.steer_speed_halving);
+        // 1 / (1 + |v| / v_half), with one division.
+        let slow_down = p.steer_speed_halving / (p.steer_speed_halving + speed.abs());
         let steer_target = sanitize(controls.steer, -1.0, 1.0);
         let rate = if steer_target == 0.0 {
             p.steer_return_rate

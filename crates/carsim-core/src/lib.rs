@@ -30,6 +30,7 @@ pub mod gearbox;
 pub mod input;
 pub mod ode;
 pub mod params;
+pub mod trig;
 
 pub use car::{Car, CarState, Ground, StepOutcome};
 pub use error::ParamsError;

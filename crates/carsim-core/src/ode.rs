@@ -16,6 +16,7 @@ impl<const N: usize, F> Ode<N> for F
 where
     F: Fn(f64, &SVector<f64, N>) -> SVector<f64, N>,
 {
+    #[inline(always)]
     fn derivatives(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
         self(t, y)
     }
@@ -27,6 +28,7 @@ where
 /// y(t + h) = y + h/6·(k1 + 2k2 + 2k3 + k4).
 ///
 /// Its local error is O(h⁵), its global error O(h⁴).
+#[inline]
 pub fn rk4_step<const N: usize, O: Ode<N> + ?Sized>(
     ode: &O,
     t: f64,

@@ -314,7 +314,10 @@ impl CarParams {
         if b.length.is_finite() && b.wheelbase.is_finite() && b.wheelbase >= b.length {
             check.fail(
                 "body.wheelbase",
-                format!("{} m is not shorter than the car ({} m)", b.wheelbase, b.length),
+                format!(
+                    "{} m is not shorter than the car ({} m)",
+                    b.wheelbase, b.length
+                ),
             );
         }
 
@@ -437,7 +440,10 @@ impl CarParams {
         if curve[0].from_rpm != 0.0 {
             check.fail(
                 "engine.torque_curve[0].from_rpm",
-                format!("{} rpm; the first segment must start at 0 rpm", curve[0].from_rpm),
+                format!(
+                    "{} rpm; the first segment must start at 0 rpm",
+                    curve[0].from_rpm
+                ),
             );
         }
         for (i, seg) in curve.iter().enumerate() {

@@ -1,0 +1,61 @@
+//! `carsim car`, run as a user would.
+
+use std::process::Command;
+
+fn carsim(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(args)
+        .output()
+        .expect("the carsim binary runs")
+}
+
+#[test]
+fn the_car_report_is_printed_as_json_with_every_figure() {
+    let out = carsim(&["car", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    let dyno = json["dyno"].as_array().expect("dyno reports");
+    assert_eq!(dyno.len(), 4, "automatic/manual × traction on/off");
+    for report in dyno {
+        for key in [
+            "zero_to_100_s",
+            "zero_to_200_s",
+            "quarter_mile_s",
+            "quarter_mile_trap_kmh",
+            "top_speed_kmh",
+            "coast_100_50_s",
+            "coast_100_50_m",
+            "braking_100_0_m",
+        ] {
+            assert!(
+                report[key].as_f64().is_some_and(f64::is_finite),
+                "{key} missing in {report}"
+            );
+        }
+        assert_eq!(report["shift_points"].as_array().map(Vec::len), Some(5));
+        assert_eq!(report["gear_top_speeds"].as_array().map(Vec::len), Some(6));
+    }
+    assert_eq!(json["params"]["name"], "Porsche Boxster S");
+}
+
+#[test]
+fn a_broken_car_file_is_reported_with_file_line_and_column() {
+    let dir = std::env::temp_dir().join(format!("carsim-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("broken.toml");
+    std::fs::write(&path, "name = \"x\"\n[body]\nmass = = 3\n").unwrap();
+    let out = carsim(&["car", "--params", path.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(&format!("{}:3:8", path.display())), "{err}");
+    let missing = carsim(&["car", "--params", "/nonexistent/car.toml"]);
+    assert!(
+        String::from_utf8_lossy(&missing.stderr)
+            .contains("cannot read car file /nonexistent/car.toml")
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
