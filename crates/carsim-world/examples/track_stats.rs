@@ -1,0 +1,33 @@
+fn main() {
+    for name in carsim_world::bundled_names() {
+        let t = match carsim_world::bundled_track(name).unwrap() {
+            Ok(t) => t,
+            Err(e) => {
+                println!("{e}");
+                continue;
+            }
+        };
+        let max_grade = t
+            .samples
+            .iter()
+            .map(|s| s.slope.tan().abs())
+            .fold(0.0, f64::max);
+        let min_radius = t
+            .samples
+            .iter()
+            .map(|s| 1.0 / s.curvature.abs().max(1e-9))
+            .fold(f64::INFINITY, f64::min);
+        let w = carsim_world::World::new(t.clone());
+        println!(
+            "{name}: {:.0} m, {} samples, z {:.1}..{:.1}, max grade {:.1} %, min radius {:.0} m, {} triangles, {} walls",
+            t.length,
+            t.samples.len(),
+            t.elevation_range.0,
+            t.elevation_range.1,
+            max_grade * 100.0,
+            min_radius,
+            w.ground().triangle_count(),
+            w.walls().len()
+        );
+    }
+}

@@ -1,0 +1,71 @@
+//! A simple centreline follower: pure pursuit toward a point ahead, and a speed limited by the
+//! curvature ahead. It is a test helper and a baseline, not the race AI.
+
+use carsim_core::Controls;
+use nalgebra::Vector2;
+
+use crate::track::Track;
+use crate::world::WorldCar;
+
+/// Settings of the follower.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Autopilot {
+    /// Share of the tyres' lateral grip used in curves.
+    pub grip_use: f64,
+    /// Highest speed it aims for, m/s.
+    pub max_speed: f64,
+    /// Lateral offset from the centreline it follows, m (positive left).
+    pub lane: f64,
+}
+
+impl Default for Autopilot {
+    fn default() -> Self {
+        Autopilot {
+            grip_use: 0.75,
+            max_speed: 75.0,
+            lane: 0.0,
+        }
+    }
+}
+
+impl Autopilot {
+    /// Controls for one step.
+    pub fn drive(&self, track: &Track, car: &WorldCar) -> Controls {
+        let s = car.state();
+        let tp = car.track_point();
+        let v = s.speed.max(0.0);
+        let look = 6.0 + 0.5 * v;
+        let (centre, direction, _) = track.at_distance(tp.distance + look);
+        let left = Vector2::new(-direction.y, direction.x);
+        let target = centre.xy() + left * self.lane;
+        let to_target = target - s.position;
+        let heading = Vector2::new(s.heading.cos(), s.heading.sin());
+        let alpha = heading.perp(&to_target).atan2(heading.dot(&to_target));
+        let params = car.car().params();
+        let wheelbase = params.body.wheelbase;
+        let max_angle = params.steering.max_wheel_angle_deg.to_radians();
+        // Pure pursuit: δ = atan(2·l·sin α / L).
+        let delta = (2.0 * wheelbase * alpha.sin() / to_target.norm().max(1.0)).atan();
+        let steer = (delta / max_angle).clamp(-1.0, 1.0);
+        // Speed for the sharpest curve within braking distance.
+        let grip =
+            params.tyres.kinetic_friction * track.friction * carsim_core::forces::G * self.grip_use;
+        let brake_look = 20.0 + v * v / (2.0 * 7.0);
+        let kappa = track.max_curvature_ahead(tp.distance, brake_look).max(1e-4);
+        let target_speed = (grip / kappa).sqrt().min(self.max_speed);
+        let error = target_speed - v;
+        let (throttle, brake) = if error > 0.0 {
+            ((error * 0.5).min(1.0), 0.0)
+        } else if error < -1.5 {
+            (0.0, (-error * 0.3).min(1.0))
+        } else {
+            (0.0, 0.0)
+        };
+        Controls {
+            throttle,
+            brake,
+            steer,
+            ..Controls::default()
+        }
+    }
+}

@@ -1,0 +1,30 @@
+//! The tracks that ship with carsim, compiled in so every build can race without a data path.
+
+use crate::error::TrackError;
+use crate::track::Track;
+
+/// The default track of `cargo run`.
+pub const DEFAULT_TRACK: &str = "hill";
+
+/// (name, file text) of every bundled track.
+pub const BUNDLED_TRACKS: [(&str, &str); 3] = [
+    ("oval", include_str!("../../../assets/tracks/oval.toml")),
+    ("hill", include_str!("../../../assets/tracks/hill.toml")),
+    (
+        "figure8",
+        include_str!("../../../assets/tracks/figure8.toml"),
+    ),
+];
+
+/// Loads a bundled track by name.
+pub fn bundled_track(name: &str) -> Option<Result<Track, TrackError>> {
+    BUNDLED_TRACKS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(n, text)| Track::from_toml_str(text, &format!("assets/tracks/{n}.toml")))
+}
+
+/// Names of the bundled tracks.
+pub fn bundled_names() -> impl Iterator<Item = &'static str> {
+    BUNDLED_TRACKS.iter().map(|(n, _)| *n)
+}

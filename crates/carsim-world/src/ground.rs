@@ -1,0 +1,248 @@
+//! Ground contact: ray casts against the road and terrain meshes.
+//!
+//! Each wheel first tests the triangle it touched last step, with a small tolerance on the
+//! barycentric coordinates, so a ray that lands exactly on an edge or a vertex shared by two
+//! triangles (or on the seam between two meshes) still hits (rapier issues #165 and #524 report
+//! misses there). Only when the wheel has moved off that triangle is rapier's query pipeline
+//! asked, and if even that misses, the neighbours of the last triangle are tried.
+
+use nalgebra::Vector3;
+use rapier3d::dynamics::{IntegrationParameters, RigidBodySet};
+use rapier3d::geometry::{BroadPhaseBvh, ColliderBuilder, ColliderHandle, ColliderSet, Ray};
+use rapier3d::parry::query::DefaultQueryDispatcher;
+use rapier3d::pipeline::QueryFilter;
+
+use crate::convert::{to_glam, to_na};
+use crate::mesh::{Mesh, SurfaceKind};
+
+/// Barycentric slack of the cached-triangle test: about a micrometre on a 3 m triangle.
+const EDGE_TOLERANCE: f64 = 1e-7;
+/// How many triangles on either side of the cached one the last-resort search tries.
+const NEIGHBOUR_SEARCH: usize = 8;
+
+/// A triangle of one of the ground meshes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TriangleRef {
+    /// Index of the mesh.
+    pub mesh: u32,
+    /// Index of the triangle in the mesh.
+    pub triangle: u32,
+}
+
+/// Where a ray met the ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GroundHit {
+    /// The contact point.
+    pub point: Vector3<f64>,
+    /// Distance along the ray.
+    pub distance: f64,
+    /// Unit normal of the surface, pointing up.
+    pub normal: Vector3<f64>,
+    /// The triangle hit.
+    pub triangle: TriangleRef,
+    /// Road or terrain.
+    pub kind: SurfaceKind,
+}
+
+/// How a hit was found (for tests and statistics).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HitSource {
+    /// The triangle touched last time.
+    Cached,
+    /// Rapier's query pipeline.
+    Pipeline,
+    /// The neighbours of the last triangle, after the pipeline missed.
+    Neighbours,
+}
+
+/// The ground meshes and their rapier colliders.
+pub struct GroundIndex {
+    meshes: Vec<Mesh>,
+    /// Triangle corners, per mesh, ready for the cached test.
+    corners: Vec<Vec<[Vector3<f64>; 3]>>,
+    colliders: ColliderSet,
+    bodies: RigidBodySet,
+    broad_phase: BroadPhaseBvh,
+}
+
+impl std::fmt::Debug for GroundIndex {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GroundIndex")
+            .field("meshes", &self.meshes.len())
+            .finish()
+    }
+}
+
+impl GroundIndex {
+    /// Builds colliders for the meshes. Meshes with no triangles are skipped.
+    pub fn new(meshes: Vec<Mesh>) -> Self {
+        let meshes: Vec<Mesh> = meshes
+            .into_iter()
+            .filter(|m| !m.triangles.is_empty())
+            .collect();
+        let mut colliders = ColliderSet::new();
+        let mut handles: Vec<ColliderHandle> = Vec::new();
+        let mut corners = Vec::with_capacity(meshes.len());
+        for (i, mesh) in meshes.iter().enumerate() {
+            let vertices = mesh.vertices.iter().map(to_glam).collect();
+            // A mesh of non-degenerate triangles built by carsim itself cannot be refused.
+            let builder = ColliderBuilder::trimesh(vertices, mesh.triangles.clone())
+                .expect("track meshes are valid")
+                .user_data(i as u128);
+            handles.push(colliders.insert(builder));
+            corners.push(
+                mesh.triangles
+                    .iter()
+                    .map(|t| t.map(|k| mesh.vertices[k as usize]))
+                    .collect(),
+            );
+        }
+        let bodies = RigidBodySet::new();
+        let mut broad_phase = BroadPhaseBvh::new();
+        broad_phase.update(
+            &IntegrationParameters::default(),
+            &colliders,
+            &bodies,
+            &handles,
+            &[],
+            &mut Vec::new(),
+        );
+        GroundIndex {
+            meshes,
+            corners,
+            colliders,
+            bodies,
+            broad_phase,
+        }
+    }
+
+    /// The meshes.
+    pub fn meshes(&self) -> &[Mesh] {
+        &self.meshes
+    }
+
+    /// Number of triangles in all meshes.
+    pub fn triangle_count(&self) -> usize {
+        self.corners.iter().map(Vec::len).sum()
+    }
+
+    /// Casts a ray (unit `direction`) up to `max_distance`, trying `cached` first.
+    pub fn cast(
+        &self,
+        origin: &Vector3<f64>,
+        direction: &Vector3<f64>,
+        max_distance: f64,
+        cached: Option<TriangleRef>,
+    ) -> Option<(GroundHit, HitSource)> {
+        if let Some(tri) = cached {
+            if let Some(hit) = self.cast_triangle(tri, origin, direction, max_distance) {
+                return Some((hit, HitSource::Cached));
+            }
+        }
+        if let Some(hit) = self.cast_pipeline(origin, direction, max_distance) {
+            return Some((hit, HitSource::Pipeline));
+        }
+        let tri = cached?;
+        let count = self.corners[tri.mesh as usize].len();
+        (1..=NEIGHBOUR_SEARCH)
+            .flat_map(|k| {
+                [
+                    tri.triangle as usize + k,
+                    (tri.triangle as usize + count - k % count) % count,
+                ]
+            })
+            .filter(|&t| t < count)
+            .find_map(|t| {
+                self.cast_triangle(
+                    TriangleRef {
+                        mesh: tri.mesh,
+                        triangle: t as u32,
+                    },
+                    origin,
+                    direction,
+                    max_distance,
+                )
+            })
+            .map(|hit| (hit, HitSource::Neighbours))
+    }
+
+    /// Rapier's query pipeline alone (no cache, no tolerance).
+    pub fn cast_pipeline(
+        &self,
+        origin: &Vector3<f64>,
+        direction: &Vector3<f64>,
+        max_distance: f64,
+    ) -> Option<GroundHit> {
+        let pipeline = self.broad_phase.as_query_pipeline(
+            &DefaultQueryDispatcher,
+            &self.bodies,
+            &self.colliders,
+            QueryFilter::default(),
+        );
+        let ray = Ray::new(to_glam(origin), to_glam(direction));
+        let (handle, hit) = pipeline.cast_ray_and_get_normal(&ray, max_distance, false)?;
+        let mesh = self.colliders.get(handle)?.user_data as u32;
+        let triangle = TriangleRef {
+            mesh,
+            triangle: hit.subshape,
+        };
+        let mut normal = to_na(hit.normal);
+        if normal.z < 0.0 {
+            normal = -normal;
+        }
+        Some(GroundHit {
+            point: origin + direction * hit.time_of_impact,
+            distance: hit.time_of_impact,
+            normal,
+            triangle,
+            kind: self.meshes[mesh as usize].kind,
+        })
+    }
+
+    /// One triangle, Möller–Trumbore with a tolerance on the edges; both faces count.
+    pub fn cast_triangle(
+        &self,
+        tri: TriangleRef,
+        origin: &Vector3<f64>,
+        direction: &Vector3<f64>,
+        max_distance: f64,
+    ) -> Option<GroundHit> {
+        let [a, b, c] = *self
+            .corners
+            .get(tri.mesh as usize)?
+            .get(tri.triangle as usize)?;
+        let ab = b - a;
+        let ac = c - a;
+        let p = direction.cross(&ac);
+        let det = ab.dot(&p);
+        if det.abs() < 1e-12 {
+            return None;
+        }
+        let inv = 1.0 / det;
+        let s = origin - a;
+        let u = s.dot(&p) * inv;
+        if !(-EDGE_TOLERANCE..=1.0 + EDGE_TOLERANCE).contains(&u) {
+            return None;
+        }
+        let q = s.cross(&ab);
+        let v = direction.dot(&q) * inv;
+        if v < -EDGE_TOLERANCE || u + v > 1.0 + EDGE_TOLERANCE {
+            return None;
+        }
+        let t = ac.dot(&q) * inv;
+        if !(0.0..=max_distance).contains(&t) {
+            return None;
+        }
+        let mut normal = ab.cross(&ac).normalize();
+        if normal.z < 0.0 {
+            normal = -normal;
+        }
+        Some(GroundHit {
+            point: origin + direction * t,
+            distance: t,
+            normal,
+            triangle: tri,
+            kind: self.meshes[tri.mesh as usize].kind,
+        })
+    }
+}

@@ -1,0 +1,583 @@
+//! A validated track: the centreline sampled at a uniform spacing from the start line, its
+//! checkpoint gates and start grid, and queries for timing and AI.
+
+use std::collections::HashMap;
+
+use nalgebra::{Vector2, Vector3};
+use serde::Serialize;
+
+use crate::error::{TrackError, invalid, line_column};
+use crate::spline;
+use crate::track_file::{ControlPoint, TrackFile};
+
+/// The largest track file accepted, bytes.
+pub const MAX_TRACK_FILE_BYTES: usize = 1 << 20;
+/// The most control points accepted.
+pub const MAX_CONTROL_POINTS: usize = 4096;
+/// The longest lap accepted, m.
+pub const MAX_LAP_LENGTH: f64 = 100_000.0;
+/// Two stretches of road closer than their widths must differ in height by this much (a bridge).
+pub const BRIDGE_CLEARANCE: f64 = 5.0;
+/// Thickness of the walls, m.
+pub const WALL_THICKNESS: f64 = 0.5;
+
+/// One sample of the centreline.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    /// Centreline point (x, y horizontal, z up), m.
+    pub position: Vector3<f64>,
+    /// Horizontal unit direction of travel.
+    pub direction: Vector2<f64>,
+    /// Horizontal unit vector to the left of the direction of travel.
+    pub left: Vector2<f64>,
+    /// Slope along the direction of travel, rad (positive uphill).
+    pub slope: f64,
+    /// Banking, rad (positive when the left edge is higher).
+    pub bank: f64,
+    /// Road width, m.
+    pub width: f64,
+    /// Signed horizontal curvature, 1/m (positive turning left).
+    pub curvature: f64,
+    /// Distance along the lap from the start line, m.
+    pub distance: f64,
+    /// Part of a bridge (no terrain below).
+    pub bridge: bool,
+}
+
+impl Sample {
+    /// The road edge on one side (`side` = +1 left, −1 right), on the banked surface.
+    pub fn edge(&self, side: f64) -> Vector3<f64> {
+        let half = 0.5 * self.width;
+        let horizontal = self.left * (side * half * self.bank.cos());
+        self.position + Vector3::new(horizontal.x, horizontal.y, side * half * self.bank.sin())
+    }
+}
+
+/// A checkpoint gate: a line across the road.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Gate {
+    /// Index of the gate; gate 0 is the start/finish line.
+    pub index: usize,
+    /// Distance along the lap, m.
+    pub distance: f64,
+    /// Centre of the gate on the road.
+    pub centre: Vector3<f64>,
+    /// Direction of travel through the gate (horizontal unit vector).
+    pub direction: Vector2<f64>,
+    /// Half the road width here, m.
+    pub half_width: f64,
+}
+
+/// A start-grid slot.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GridSlot {
+    /// Position on the road surface.
+    pub position: Vector3<f64>,
+    /// Heading, rad.
+    pub heading: f64,
+    /// Distance along the lap (just behind the line, so close to the lap length), m.
+    pub distance: f64,
+}
+
+/// Where a point lies relative to the centreline.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TrackPoint {
+    /// Index of the sample that starts the nearest centreline segment.
+    pub index: usize,
+    /// Distance along the lap, m, in [0, lap length).
+    pub distance: f64,
+    /// Signed offset from the centreline, m (positive to the left).
+    pub lateral: f64,
+    /// Height above the centreline point, m.
+    pub height: f64,
+    /// Horizontal unit direction of travel here.
+    pub direction: Vector2<f64>,
+    /// Signed curvature here, 1/m.
+    pub curvature: f64,
+    /// Half the road width here, m.
+    pub half_width: f64,
+}
+
+/// A loaded, validated track.
+#[derive(Debug, Clone, Serialize)]
+pub struct Track {
+    /// Display name.
+    pub name: String,
+    /// One line about the track.
+    pub description: String,
+    /// Wall height, m.
+    pub wall_height: f64,
+    /// Surface friction relative to dry asphalt.
+    pub friction: f64,
+    /// Width of the terrain apron, m.
+    pub terrain_width: f64,
+    /// Centreline samples; sample 0 lies on the start/finish line.
+    pub samples: Vec<Sample>,
+    /// Lap length, m.
+    pub length: f64,
+    /// Checkpoint gates, gate 0 at the start line.
+    pub gates: Vec<Gate>,
+    /// Start grid, pole position first.
+    pub grid: Vec<GridSlot>,
+    /// Lowest and highest centreline elevation, m.
+    pub elevation_range: (f64, f64),
+}
+
+fn finite(origin: &str, what: &str, value: f64) -> Result<f64, TrackError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(invalid(
+            origin,
+            format!("{what} is {value}, not a finite number"),
+        ))
+    }
+}
+
+fn in_range(origin: &str, what: &str, value: f64, low: f64, high: f64) -> Result<f64, TrackError> {
+    let value = finite(origin, what, value)?;
+    if value < low || value > high {
+        return Err(invalid(
+            origin,
+            format!("{what} is {value}; it must lie between {low} and {high}"),
+        ));
+    }
+    Ok(value)
+}
+
+impl Track {
+    /// Parses and validates a track file's text; `origin` (the file path) is named in errors.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Track, TrackError> {
+        if text.len() > MAX_TRACK_FILE_BYTES {
+            return Err(invalid(
+                origin,
+                format!(
+                    "the file is {} bytes; track files are at most {MAX_TRACK_FILE_BYTES} bytes",
+                    text.len()
+                ),
+            ));
+        }
+        let file: TrackFile = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+            TrackError::Syntax {
+                origin: origin.to_owned(),
+                line,
+                column,
+                message: e.message().to_owned(),
+            }
+        })?;
+        Track::from_file(&file, origin)
+    }
+
+    /// Reads, parses and validates a track file. An oversized file is refused before it is read.
+    pub fn load(path: &std::path::Path) -> Result<Track, TrackError> {
+        let origin = path.display().to_string();
+        let io = |e: std::io::Error| TrackError::Io {
+            origin: origin.clone(),
+            message: e.to_string(),
+        };
+        let size = std::fs::metadata(path).map_err(io)?.len();
+        if size > MAX_TRACK_FILE_BYTES as u64 {
+            return Err(invalid(
+                &origin,
+                format!(
+                    "the file is {size} bytes; track files are at most {MAX_TRACK_FILE_BYTES} bytes"
+                ),
+            ));
+        }
+        let text = std::fs::read_to_string(path).map_err(io)?;
+        Track::from_toml_str(&text, &origin)
+    }
+
+    /// Validates a parsed track file and builds the track.
+    pub fn from_file(file: &TrackFile, origin: &str) -> Result<Track, TrackError> {
+        let points = &file.points;
+        if points.len() < 4 {
+            return Err(invalid(
+                origin,
+                format!(
+                    "{} control points given; a track needs at least 4",
+                    points.len()
+                ),
+            ));
+        }
+        if points.len() > MAX_CONTROL_POINTS {
+            return Err(invalid(
+                origin,
+                format!(
+                    "{} control points given; at most {MAX_CONTROL_POINTS} are accepted",
+                    points.len()
+                ),
+            ));
+        }
+        let width = finite(origin, "width", file.width)?;
+        if width <= 0.0 {
+            return Err(invalid(
+                origin,
+                format!("width is {width}; the road width must be greater than zero"),
+            ));
+        }
+        in_range(origin, "width", width, 0.0, 100.0)?;
+        in_range(origin, "wall_height", file.wall_height, 0.1, 20.0)?;
+        in_range(origin, "friction", file.friction, 0.05, 2.0)?;
+        in_range(origin, "terrain_width", file.terrain_width, 0.0, 500.0)?;
+        in_range(origin, "sample_spacing", file.sample_spacing, 0.5, 20.0)?;
+        in_range(origin, "grid_spacing", file.grid_spacing, 5.0, 50.0)?;
+        finite(origin, "start_distance", file.start_distance)?;
+        if !(2..=256).contains(&file.checkpoints) {
+            return Err(invalid(
+                origin,
+                format!(
+                    "checkpoints is {}; 2 to 256 gates are supported",
+                    file.checkpoints
+                ),
+            ));
+        }
+        if !(8..=64).contains(&file.grid_slots) {
+            return Err(invalid(
+                origin,
+                format!("grid_slots is {}; 8 to 64 are supported", file.grid_slots),
+            ));
+        }
+        for (i, p) in points.iter().enumerate() {
+            let at = |field: &str| format!("points[{i}].{field}");
+            finite(origin, &at("x"), p.x)?;
+            finite(origin, &at("y"), p.y)?;
+            finite(origin, &at("z"), p.z)?;
+            if p.x.abs() > MAX_LAP_LENGTH || p.y.abs() > MAX_LAP_LENGTH || p.z.abs() > 10_000.0 {
+                return Err(invalid(
+                    origin,
+                    format!("{} lies absurdly far from the origin", at("x/y/z")),
+                ));
+            }
+            if let Some(w) = p.width {
+                let w = finite(origin, &at("width"), w)?;
+                if w <= 0.0 {
+                    return Err(invalid(
+                        origin,
+                        format!(
+                            "{} is {w}; the road width must be greater than zero",
+                            at("width")
+                        ),
+                    ));
+                }
+                in_range(origin, &at("width"), w, 0.0, 100.0)?;
+            }
+            in_range(origin, &at("bank"), p.bank, -45.0, 45.0)?;
+            let next = &points[(i + 1) % points.len()];
+            let gap =
+                ((next.x - p.x).powi(2) + (next.y - p.y).powi(2) + (next.z - p.z).powi(2)).sqrt();
+            if gap < 1.0 {
+                return Err(invalid(
+                    origin,
+                    format!(
+                        "points[{i}] and points[{}] are {gap:.2} m apart; control points must be at least 1 m apart",
+                        (i + 1) % points.len()
+                    ),
+                ));
+            }
+        }
+        let track = Track::sample(file, origin)?;
+        track.check_no_crossing(origin)?;
+        Ok(track)
+    }
+
+    fn sample(file: &TrackFile, origin: &str) -> Result<Track, TrackError> {
+        let points: Vec<ControlPoint> = file
+            .points
+            .iter()
+            .map(|p| ControlPoint {
+                bank: p.bank.to_radians(),
+                ..*p
+            })
+            .collect();
+        let dense = spline::dense_polyline(&points, file.width);
+        let lengths = spline::cumulative_lengths(&dense);
+        let length = *lengths.last().unwrap_or(&0.0);
+        if !(length.is_finite() && length > 0.0) {
+            return Err(invalid(origin, "the centreline has no length"));
+        }
+        if length > MAX_LAP_LENGTH {
+            return Err(invalid(
+                origin,
+                format!("the lap is {length:.0} m long; at most {MAX_LAP_LENGTH} m are accepted"),
+            ));
+        }
+        let count = ((length / file.sample_spacing).round() as usize).max(16);
+        let spacing = length / count as f64;
+        let start = file.start_distance.rem_euclid(length);
+        // Resample from the start line; the cursor restarts once when the lap wraps.
+        let mut raw = Vec::with_capacity(count);
+        let mut cursor = 0;
+        let mut wrapped = false;
+        for k in 0..count {
+            let mut s = start + k as f64 * spacing;
+            if s >= length {
+                s -= length;
+                if !wrapped {
+                    cursor = 0;
+                    wrapped = true;
+                }
+            }
+            raw.push(spline::point_at(&dense, &lengths, s, &mut cursor));
+        }
+        let mut samples = Vec::with_capacity(count);
+        for k in 0..count {
+            let prev = &raw[(k + count - 1) % count];
+            let next = &raw[(k + 1) % count];
+            let delta = next.position - prev.position;
+            let horizontal = Vector2::new(delta.x, delta.y);
+            let run = horizontal.norm();
+            if run < 1e-6 {
+                return Err(invalid(
+                    origin,
+                    format!(
+                        "the centreline is vertical near {:.0} m along the lap",
+                        k as f64 * spacing
+                    ),
+                ));
+            }
+            let direction = horizontal / run;
+            samples.push(Sample {
+                position: raw[k].position,
+                direction,
+                left: Vector2::new(-direction.y, direction.x),
+                slope: delta.z.atan2(run),
+                bank: raw[k].bank,
+                width: raw[k].width,
+                curvature: 0.0,
+                distance: k as f64 * spacing,
+                bridge: raw[k].bridge,
+            });
+        }
+        for k in 0..count {
+            let a = samples[(k + count - 1) % count].direction;
+            let b = samples[(k + 1) % count].direction;
+            let turn = (a.x * b.y - a.y * b.x).atan2(a.dot(&b));
+            samples[k].curvature = turn / (2.0 * spacing);
+        }
+        let low = samples
+            .iter()
+            .map(|s| s.position.z)
+            .fold(f64::INFINITY, f64::min);
+        let high = samples
+            .iter()
+            .map(|s| s.position.z)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let mut track = Track {
+            name: file.name.clone(),
+            description: file.description.clone(),
+            wall_height: file.wall_height,
+            friction: file.friction,
+            terrain_width: file.terrain_width,
+            samples,
+            length,
+            gates: Vec::new(),
+            grid: Vec::new(),
+            elevation_range: (low, high),
+        };
+        let grid_length = (file.grid_slots as f64 / 2.0 + 1.0) * file.grid_spacing;
+        if grid_length > 0.5 * length {
+            return Err(invalid(
+                origin,
+                format!(
+                    "the start grid needs {grid_length:.0} m of road, more than half the {length:.0} m lap"
+                ),
+            ));
+        }
+        track.gates = (0..file.checkpoints)
+            .map(|i| {
+                let distance = i as f64 * length / file.checkpoints as f64;
+                let at = track.at_distance(distance);
+                Gate {
+                    index: i,
+                    distance,
+                    centre: at.0,
+                    direction: at.1,
+                    half_width: 0.5 * at.2,
+                }
+            })
+            .collect();
+        track.grid = (0..file.grid_slots)
+            .map(|slot| {
+                let row = (slot / 2) as f64;
+                let stagger = if slot % 2 == 1 { 0.5 } else { 0.0 };
+                let distance = length - (row + 1.0 + stagger) * file.grid_spacing;
+                let (centre, direction, road_width) = track.at_distance(distance);
+                let side = if slot % 2 == 0 { 0.25 } else { -0.25 } * road_width;
+                let left = Vector2::new(-direction.y, direction.x) * side;
+                let sample = track.sample_near(distance);
+                let position = centre + Vector3::new(left.x, left.y, side * sample.bank.sin());
+                GridSlot {
+                    position,
+                    heading: direction.y.atan2(direction.x),
+                    distance,
+                }
+            })
+            .collect();
+        Ok(track)
+    }
+
+    /// Refuses a road that crosses or overlaps itself without a bridge's clearance.
+    fn check_no_crossing(&self, origin: &str) -> Result<(), TrackError> {
+        let max_width = self.samples.iter().map(|s| s.width).fold(0.0, f64::max);
+        let cell = max_width + 2.0 * WALL_THICKNESS + 1.0;
+        let key = |p: &Vector3<f64>| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+        let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+        for (i, s) in self.samples.iter().enumerate() {
+            grid.entry(key(&s.position)).or_default().push(i);
+        }
+        let neighbourhood = 2.0 * max_width + 20.0;
+        for (i, a) in self.samples.iter().enumerate() {
+            let (cx, cy) = key(&a.position);
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    let Some(bucket) = grid.get(&(cx + dx, cy + dy)) else {
+                        continue;
+                    };
+                    for &j in bucket {
+                        if j <= i {
+                            continue;
+                        }
+                        let b = &self.samples[j];
+                        let along = (b.distance - a.distance).abs();
+                        if along.min(self.length - along) < neighbourhood {
+                            continue;
+                        }
+                        let gap = (b.position.xy() - a.position.xy()).norm();
+                        let reach = 0.5 * (a.width + b.width) + 2.0 * WALL_THICKNESS;
+                        let rise = (b.position.z - a.position.z).abs();
+                        if gap < reach && rise < BRIDGE_CLEARANCE {
+                            return Err(invalid(
+                                origin,
+                                format!(
+                                    "the road at {:.0} m and at {:.0} m along the lap crosses or overlaps itself at the same level \
+                                     (elevations {:.1} m and {:.1} m; a bridge needs {BRIDGE_CLEARANCE} m of clearance)",
+                                    a.distance, b.distance, a.position.z, b.position.z
+                                ),
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Spacing of the samples, m.
+    pub fn spacing(&self) -> f64 {
+        self.length / self.samples.len() as f64
+    }
+
+    /// The sample at or just before `distance` along the lap.
+    pub fn sample_near(&self, distance: f64) -> &Sample {
+        let d = distance.rem_euclid(self.length);
+        let i = ((d / self.spacing()) as usize).min(self.samples.len() - 1);
+        &self.samples[i]
+    }
+
+    /// Centreline point, horizontal direction and road width at `distance` along the lap.
+    pub fn at_distance(&self, distance: f64) -> (Vector3<f64>, Vector2<f64>, f64) {
+        let n = self.samples.len();
+        let d = distance.rem_euclid(self.length);
+        let f = d / self.spacing();
+        let i = (f as usize).min(n - 1);
+        let u = f - i as f64;
+        let (a, b) = (&self.samples[i], &self.samples[(i + 1) % n]);
+        let dir = (a.direction * (1.0 - u) + b.direction * u).normalize();
+        (
+            a.position + (b.position - a.position) * u,
+            dir,
+            a.width + (b.width - a.width) * u,
+        )
+    }
+
+    /// Projects a point onto the centreline. `hint` (the index of a previous projection)
+    /// makes it a local search; without it, or when the local result is far off, the whole
+    /// centreline is searched. Heights count, so the two levels at a bridge are told apart.
+    pub fn project(&self, point: &Vector3<f64>, hint: Option<usize>) -> TrackPoint {
+        let n = self.samples.len();
+        if let Some(h) = hint.filter(|&h| h < n) {
+            let best = self.nearest_segment((0..48).map(|k| (h + n - 16 + k) % n), point);
+            let sample = &self.samples[best.0];
+            if best.1 < (sample.width + 10.0).powi(2) {
+                return self.track_point(best.0, point);
+            }
+        }
+        let best = self.nearest_segment(0..n, point);
+        self.track_point(best.0, point)
+    }
+
+    fn segment_param(&self, i: usize, point: &Vector3<f64>) -> (f64, f64) {
+        let a = &self.samples[i];
+        let b = &self.samples[(i + 1) % self.samples.len()];
+        let ab = b.position - a.position;
+        let ap = point - a.position;
+        let horizontal = ab.xy().norm_squared();
+        let t = if horizontal > 0.0 {
+            (ap.xy().dot(&ab.xy()) / horizontal).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let q = a.position + ab * t;
+        (t, (point - q).norm_squared())
+    }
+
+    fn nearest_segment(
+        &self,
+        indices: impl Iterator<Item = usize>,
+        point: &Vector3<f64>,
+    ) -> (usize, f64) {
+        let mut best = (0, f64::INFINITY);
+        for i in indices {
+            let (_, d2) = self.segment_param(i, point);
+            if d2 < best.1 {
+                best = (i, d2);
+            }
+        }
+        best
+    }
+
+    fn track_point(&self, i: usize, point: &Vector3<f64>) -> TrackPoint {
+        let n = self.samples.len();
+        let (t, _) = self.segment_param(i, point);
+        let a = &self.samples[i];
+        let b = &self.samples[(i + 1) % n];
+        let q = a.position + (b.position - a.position) * t;
+        let direction = (a.direction * (1.0 - t) + b.direction * t).normalize();
+        let left = Vector2::new(-direction.y, direction.x);
+        TrackPoint {
+            index: i,
+            distance: (a.distance + t * self.spacing()).rem_euclid(self.length),
+            lateral: (point.xy() - q.xy()).dot(&left),
+            height: point.z - q.z,
+            direction,
+            curvature: a.curvature * (1.0 - t) + b.curvature * t,
+            half_width: 0.5 * (a.width * (1.0 - t) + b.width * t),
+        }
+    }
+
+    /// The largest |curvature| between `from` and `from + ahead` along the lap, 1/m.
+    pub fn max_curvature_ahead(&self, from: f64, ahead: f64) -> f64 {
+        let spacing = self.spacing();
+        let steps = (ahead.max(0.0) / spacing).ceil() as usize + 1;
+        let start = (from.rem_euclid(self.length) / spacing) as usize;
+        (0..steps.min(self.samples.len()))
+            .map(|k| {
+                self.samples[(start + k) % self.samples.len()]
+                    .curvature
+                    .abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Signed distance from `a` forward to `b` along the lap, in (−L/2, L/2].
+    pub fn signed_gap(&self, a: f64, b: f64) -> f64 {
+        let d = (b - a).rem_euclid(self.length);
+        if d > 0.5 * self.length {
+            d - self.length
+        } else {
+            d
+        }
+    }
+}

@@ -1,0 +1,86 @@
+//! The track file format (TOML), as documented in `assets/tracks/README.md`.
+
+use serde::{Deserialize, Serialize};
+
+/// A track as written in its file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackFile {
+    /// Display name.
+    pub name: String,
+    /// One line about the track.
+    #[serde(default)]
+    pub description: String,
+    /// Default road width, m.
+    pub width: f64,
+    /// Wall height above the road edge, m.
+    #[serde(default = "default_wall_height")]
+    pub wall_height: f64,
+    /// Surface friction relative to dry asphalt.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+    /// Width of the terrain apron outside each wall, m.
+    #[serde(default = "default_terrain_width")]
+    pub terrain_width: f64,
+    /// Distance between centreline samples, m.
+    #[serde(default = "default_sample_spacing")]
+    pub sample_spacing: f64,
+    /// Distance along the lap of the start/finish line from the first control point, m.
+    #[serde(default)]
+    pub start_distance: f64,
+    /// Checkpoint gates: a count placed evenly from the start line (gate 0 is the line).
+    #[serde(default = "default_checkpoints")]
+    pub checkpoints: usize,
+    /// Distance between grid rows, m.
+    #[serde(default = "default_grid_spacing")]
+    pub grid_spacing: f64,
+    /// Number of grid slots.
+    #[serde(default = "default_grid_slots")]
+    pub grid_slots: usize,
+    /// The closed centreline, in driving order; the last point joins the first.
+    pub points: Vec<ControlPoint>,
+}
+
+/// One control point of the centreline.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlPoint {
+    /// East, m.
+    pub x: f64,
+    /// North, m.
+    pub y: f64,
+    /// Elevation, m.
+    #[serde(default)]
+    pub z: f64,
+    /// Road width here, m (the track's width when omitted).
+    #[serde(default)]
+    pub width: Option<f64>,
+    /// Banking, degrees, positive when the left edge is higher.
+    #[serde(default)]
+    pub bank: f64,
+    /// Part of a bridge: no terrain is laid under the road here.
+    #[serde(default)]
+    pub bridge: bool,
+}
+
+fn default_wall_height() -> f64 {
+    1.0
+}
+fn default_friction() -> f64 {
+    1.0
+}
+fn default_terrain_width() -> f64 {
+    25.0
+}
+fn default_sample_spacing() -> f64 {
+    3.0
+}
+fn default_checkpoints() -> usize {
+    8
+}
+fn default_grid_spacing() -> f64 {
+    8.0
+}
+fn default_grid_slots() -> usize {
+    8
+}
