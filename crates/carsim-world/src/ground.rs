@@ -138,32 +138,45 @@ impl GroundIndex {
             if let Some(hit) = self.cast_triangle(tri, origin, direction, max_distance) {
                 return Some((hit, HitSource::Cached));
             }
+            // A wheel that left its triangle is nearly always on one of the next few of the
+            // same ribbon (meshes are laid out along the road).
+            if let Some(hit) = self.cast_neighbours(tri, 3, origin, direction, max_distance) {
+                return Some((hit, HitSource::Cached));
+            }
         }
         if let Some(hit) = self.cast_pipeline(origin, direction, max_distance) {
             return Some((hit, HitSource::Pipeline));
         }
-        let tri = cached?;
-        let count = self.corners[tri.mesh as usize].len();
-        (1..=NEIGHBOUR_SEARCH)
-            .flat_map(|k| {
-                [
-                    tri.triangle as usize + k,
-                    (tri.triangle as usize + count - k % count) % count,
-                ]
-            })
-            .filter(|&t| t < count)
-            .find_map(|t| {
+        let hit =
+            self.cast_neighbours(cached?, NEIGHBOUR_SEARCH, origin, direction, max_distance)?;
+        Some((hit, HitSource::Neighbours))
+    }
+
+    fn cast_neighbours(
+        &self,
+        tri: TriangleRef,
+        reach: usize,
+        origin: &Vector3<f64>,
+        direction: &Vector3<f64>,
+        max_distance: f64,
+    ) -> Option<GroundHit> {
+        let count = self.corners.get(tri.mesh as usize)?.len();
+        let t = tri.triangle as usize;
+        (1..=reach)
+            .flat_map(|k| [t.checked_add(k), t.checked_sub(k)])
+            .flatten()
+            .filter(|&n| n < count)
+            .find_map(|n| {
                 self.cast_triangle(
                     TriangleRef {
                         mesh: tri.mesh,
-                        triangle: t as u32,
+                        triangle: n as u32,
                     },
                     origin,
                     direction,
                     max_distance,
                 )
             })
-            .map(|hit| (hit, HitSource::Neighbours))
     }
 
     /// Rapier's query pipeline alone (no cache, no tolerance).

@@ -498,10 +498,17 @@ impl Track {
     pub fn project(&self, point: &Vector3<f64>, hint: Option<usize>) -> TrackPoint {
         let n = self.samples.len();
         if let Some(h) = hint.filter(|&h| h < n) {
-            let best = self.nearest_segment((0..48).map(|k| (h + n - 16 + k) % n), point);
-            let sample = &self.samples[best.0];
-            if best.1 < (sample.width + 10.0).powi(2) {
-                return self.track_point(best.0, point);
+            // A car moves a fraction of a segment per step: look a little around the hint
+            // first, and more widely only when the best segment lies on the window's edge.
+            for (behind, ahead) in [(2, 6), (16, 32)] {
+                let best = self
+                    .nearest_segment((0..behind + ahead).map(|k| (h + n - behind + k) % n), point);
+                let offset = (best.0 + n - h + behind) % n;
+                let inside = offset > 0 && offset + 1 < behind + ahead;
+                let sample = &self.samples[best.0];
+                if (inside || behind == 16) && best.1 < (sample.width + 10.0).powi(2) {
+                    return self.track_point(best.0, point);
+                }
             }
         }
         let best = self.nearest_segment(0..n, point);

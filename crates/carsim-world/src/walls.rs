@@ -36,6 +36,19 @@ impl OrientedBox {
         Cuboid::new(to_glam(&self.half_extents))
     }
 
+    /// The eight corners.
+    pub fn corners(&self) -> [Vector3<f64>; 8] {
+        let mut out = [Vector3::zeros(); 8];
+        for (k, corner) in out.iter_mut().enumerate() {
+            let sign = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+            *corner = self.centre
+                + self.axes[0] * (sign(1) * self.half_extents.x)
+                + self.axes[1] * (sign(2) * self.half_extents.y)
+                + self.axes[2] * (sign(4) * self.half_extents.z);
+        }
+        out
+    }
+
     /// Radius of the sphere around the box, m.
     pub fn bounding_radius(&self) -> f64 {
         self.half_extents.norm()
@@ -54,7 +67,7 @@ pub struct SweepHit {
 /// A penetration of a box into a wall.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Penetration {
-    /// Horizontal unit normal pointing out of the wall.
+    /// Horizontal unit normal of the wall face, pointing toward the box.
     pub normal: Vector2<f64>,
     /// How deep, m.
     pub depth: f64,
@@ -144,16 +157,30 @@ impl WallIndex {
             stop_at_penetration: false,
             compute_impact_geometry_on_penetration: true,
         };
-        let (_, hit) = pipeline.cast_shape(&car.pose(), to_glam(motion), &car.cuboid(), options)?;
-        let normal = horizontal(&to_na(hit.normal1))?;
-        // A wall the box is leaving does not stop it.
+        let (handle, hit) =
+            pipeline.cast_shape(&car.pose(), to_glam(motion), &car.cuboid(), options)?;
+        // The contact normal of a box wall can come from an end face at a joint between two
+        // segments; the only meaningful normal of a wall is its face toward the car.
+        let wall = &self.boxes[self.colliders.get(handle)?.user_data as usize];
+        let normal = self.face_normal(wall, &car.centre);
         if normal.dot(&motion.xy()) >= 0.0 {
+            // Moving away from (or along) the wall: it does not stop the box.
             return None;
         }
         Some(SweepHit {
             fraction: hit.time_of_impact.clamp(0.0, 1.0),
             normal,
         })
+    }
+
+    /// The wall's horizontal face normal on the side where `point` lies.
+    fn face_normal(&self, wall: &WallBox, point: &Vector3<f64>) -> Vector2<f64> {
+        let inward = crate::mesh::inward(wall);
+        if (point - wall.centre).xy().dot(&inward) >= 0.0 {
+            inward
+        } else {
+            -inward
+        }
     }
 
     /// Every wall the box overlaps, with the depth and the way out.
@@ -168,20 +195,18 @@ impl WallIndex {
         let shape = car.cuboid();
         let mut found = Vec::new();
         for (_, collider) in pipeline.intersect_shape(pose, &shape) {
-            let Ok(Some(contact)) =
-                query::contact(&pose, &shape, collider.position(), collider.shape(), 0.0)
-            else {
-                continue;
-            };
-            if contact.dist >= 0.0 {
-                continue;
-            }
-            // normal2 is the wall's outward normal at the contact.
-            if let Some(normal) = horizontal(&to_na(contact.normal2)) {
-                found.push(Penetration {
-                    normal,
-                    depth: -contact.dist,
-                });
+            let wall = &self.boxes[collider.user_data as usize];
+            let normal = self.face_normal(wall, &car.centre);
+            // Depth along the face normal: how far the box's deepest corner is behind the face.
+            let face = wall.centre.xy().dot(&normal) + wall.half_extents.y;
+            let deepest = car
+                .corners()
+                .iter()
+                .map(|c| c.xy().dot(&normal))
+                .fold(f64::INFINITY, f64::min);
+            let depth = face - deepest;
+            if depth > 0.0 {
+                found.push(Penetration { normal, depth });
             }
         }
         found

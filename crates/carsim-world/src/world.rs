@@ -268,6 +268,11 @@ impl WorldCar {
         self.options
     }
 
+    /// Time the driver has pressed a pedal without progress, s.
+    pub fn stuck_time(&self) -> f64 {
+        self.stuck_time
+    }
+
     /// Contact statistics.
     pub fn contact_stats(&self) -> ContactStats {
         self.stats
@@ -325,6 +330,12 @@ impl World {
     /// The same with chosen settings.
     pub fn with_settings(track: Track, settings: WorldSettings) -> Self {
         let geometry = mesh::build(&track);
+        World::with_geometry(track, geometry, settings)
+    }
+
+    /// A world from a track and geometry built (or altered) by the caller: tests use it to cut
+    /// holes in the road.
+    pub fn with_geometry(track: Track, geometry: TrackGeometry, settings: WorldSettings) -> Self {
         let ground = GroundIndex::new(geometry.ground.clone());
         let walls = WallIndex::new(geometry.walls.clone());
         World {
@@ -458,6 +469,17 @@ impl World {
         wc.stuck_time = 0.0;
     }
 
+    /// Moves a car to a position and heading (settled on the ground there) with a forward
+    /// speed: for test scenarios and editors. The gate and progress bookkeeping follow.
+    pub fn place_car(&mut self, id: CarId, position: Vector3<f64>, heading: f64, speed: f64) {
+        let mut wc = self.cars[id.0].clone();
+        wc.track_point = self.track.project(&position, None);
+        wc.last_gate = self.gate_before(wc.track_point.distance);
+        self.place(&mut wc, position, heading);
+        wc.car.set_velocity(speed, 0.0);
+        self.cars[id.0] = wc;
+    }
+
     /// Puts a car back on the track at its last gate, at rest.
     pub fn reset_car(&mut self, id: CarId) {
         let mut wc = self.cars[id.0].clone();
@@ -545,11 +567,9 @@ impl World {
         self.resolve_walls(wc, &old_box, motion, &before, events, id);
         self.settle_vertical(wc, dt, events, id);
         self.track_progress(wc, dt, input);
-        if wc.options.auto_reset {
-            if let Some(reason) = self.needs_reset(wc) {
-                self.reset(wc);
-                push(events, WorldEventKind::Reset(reason));
-            }
+        if let Some(reason) = self.needs_reset(wc).filter(|_| wc.options.auto_reset) {
+            self.reset(wc);
+            push(events, WorldEventKind::Reset(reason));
         }
     }
 
@@ -650,7 +670,7 @@ impl World {
             }
         }
         if hit_any || pushed {
-            let offset = start.centre - old_box.centre - (Vector3::new(0.0, 0.0, 0.0));
+            let offset = start.centre - old_box.centre;
             let position = before.position + offset.xy();
             wc.car.set_pose(position, heading);
             let (hs, hc) = heading.sin_cos();
@@ -703,21 +723,19 @@ impl World {
         let mut contact = self.probe(wc, reach);
         if grounded_before {
             // A wheel that touched last step and misses now keeps its last height for a moment.
-            if let Some(c) = contact.as_mut() {
-                c.wheels += 0;
-            }
-            let mut heights = [None; 4];
+            let mut heights = contact.map_or([None; 4], |c| c.heights);
             let mut bridged = false;
-            if let Some(c) = &contact {
-                heights = c.heights;
-            }
-            for k in 0..4 {
-                if heights[k].is_none() && wc.wheel_missing[k] < MISS_GRACE {
-                    heights[k] = Some(wc.wheel_heights[k]);
-                    wc.wheel_missing[k] += dt;
+            for ((height, missing), last) in heights
+                .iter_mut()
+                .zip(&mut wc.wheel_missing)
+                .zip(wc.wheel_heights)
+            {
+                if height.is_some() {
+                    *missing = 0.0;
+                } else if *missing < MISS_GRACE {
+                    *height = Some(last);
+                    *missing += dt;
                     bridged = true;
-                } else if heights[k].is_some() {
-                    wc.wheel_missing[k] = 0.0;
                 }
             }
             if bridged {
@@ -768,9 +786,9 @@ impl World {
         wc.roll = c.across.atan();
         wc.grounded = true;
         wc.surface = c.surface;
-        for k in 0..4 {
-            if let Some(h) = c.heights[k] {
-                wc.wheel_heights[k] = h;
+        for (last, height) in wc.wheel_heights.iter_mut().zip(c.heights) {
+            if let Some(h) = height {
+                *last = h;
             }
         }
     }

@@ -1,0 +1,89 @@
+//! 10,000 steps of random controls on every track: no NaN, no fall-through, no wall
+//! penetration over 5 cm, and no car left stuck beyond the reset timeout.
+
+mod common;
+
+use carsim_core::Controls;
+use carsim_world::{CarInput, CarOptions, World};
+use common::*;
+use proptest::prelude::*;
+
+fn random_drive(track_index: usize, seed: u64) -> Result<(), TestCaseError> {
+    let track = tracks().swap_remove(track_index);
+    let mut world = World::new(track);
+    let id = world
+        .add_car(
+            carsim_core::CarParams::boxster_s(),
+            (seed % 8) as usize,
+            CarOptions::default(),
+        )
+        .unwrap();
+    let timeout = world.settings().stuck_timeout;
+    let mut rng = seed | 1;
+    let mut next = move || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut controls = Controls::default();
+    for step in 0..10_000 {
+        // Hold each random choice for half a second, so the car actually gets somewhere.
+        if step % 50 == 0 {
+            controls = Controls {
+                throttle: if next() < 0.7 { next() } else { 0.0 },
+                brake: if next() < 0.2 { next() } else { 0.0 },
+                steer: next() * 2.0 - 1.0,
+                ..Controls::default()
+            };
+        }
+        world.step(
+            0.01,
+            &[CarInput {
+                controls,
+                reset: false,
+            }],
+        );
+        let car = world.car(id);
+        let p = car.pose().position;
+        let s = car.state();
+        prop_assert!(
+            p.iter().all(|v| v.is_finite()) && s.speed.is_finite() && s.heading.is_finite(),
+            "NaN at step {step}"
+        );
+        if car.grounded() {
+            let sunk = wheel_sinkage(&world, car)
+                .into_iter()
+                .filter(|v| v.is_finite())
+                .fold(0.0, f64::max);
+            prop_assert!(
+                sunk < 0.02,
+                "a wheel {sunk:.3} m into the ground at step {step}"
+            );
+        }
+        prop_assert!(
+            p.z > world.track().elevation_range.0 - 5.0,
+            "fell through at step {step}"
+        );
+        prop_assert!(
+            wall_penetration(&world, car) <= 0.05,
+            "inside a wall at step {step}"
+        );
+        prop_assert!(
+            car.stuck_time() <= timeout + 0.011,
+            "stuck for {:.2} s",
+            car.stuck_time()
+        );
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2, ..ProptestConfig::default() })]
+    #[test]
+    fn random_controls_on_the_oval(seed in any::<u64>()) { random_drive(0, seed)?; }
+    #[test]
+    fn random_controls_on_the_hill(seed in any::<u64>()) { random_drive(1, seed)?; }
+    #[test]
+    fn random_controls_on_the_figure_eight(seed in any::<u64>()) { random_drive(2, seed)?; }
+}

@@ -1,0 +1,211 @@
+//! Malformed track files give errors that name the file and the problem; never a panic.
+
+use carsim_world::{Track, TrackError};
+
+const HEADER: &str = "name = \"Test\"\nwidth = 12.0\n";
+
+fn square(size: f64, z: [f64; 4]) -> String {
+    let corners = [(0.0, 0.0), (size, 0.0), (size, size), (0.0, size)];
+    corners
+        .iter()
+        .zip(z)
+        .map(|((x, y), z)| format!("[[points]]\nx = {x}\ny = {y}\nz = {z}\n"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn load(text: &str) -> Result<Track, TrackError> {
+    Track::from_toml_str(text, "tracks/test.toml")
+}
+
+fn message(text: &str) -> String {
+    let err = load(text).expect_err("the track must be refused");
+    let message = err.to_string();
+    assert!(
+        message.starts_with("tracks/test.toml"),
+        "the file is not named: {message}"
+    );
+    message
+}
+
+#[test]
+fn a_valid_square_loads() {
+    let track = load(&format!("{HEADER}{}", square(200.0, [0.0; 4]))).unwrap();
+    // A smooth loop through the corners of an 800 m square: within 10 % of its perimeter.
+    assert!((track.length - 800.0).abs() < 80.0, "{}", track.length);
+    assert_eq!(track.gates.len(), 8);
+    assert!(track.grid.len() >= 8);
+}
+
+#[test]
+fn syntax_errors_name_line_and_column() {
+    let text = format!("{HEADER}{}\n[[points]]\nx = = 3\n", square(200.0, [0.0; 4]));
+    match load(&text) {
+        Err(TrackError::Syntax { line, column, .. }) => {
+            let expected = text.lines().position(|l| l == "x = = 3").unwrap() + 1;
+            assert_eq!((line, column), (expected, 5));
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn every_kind_of_bad_track_is_refused_with_its_reason() {
+    let good = square(200.0, [0.0; 4]);
+    let cases: Vec<(String, &str)> = vec![
+        (good.clone(), "missing field `name`"),
+        (format!("name = \"x\"\n{good}"), "missing field `width`"),
+        (
+            format!(
+                "{HEADER}{}",
+                square(200.0, [0.0; 4])
+                    .split("\n\n")
+                    .take(3)
+                    .collect::<Vec<_>>()
+                    .join("\n\n")
+            ),
+            "3 control points given; a track needs at least 4",
+        ),
+        (
+            format!("name = \"x\"\nwidth = 0.0\n{good}"),
+            "the road width must be greater than zero",
+        ),
+        (
+            format!("name = \"x\"\nwidth = -4.0\n{good}"),
+            "the road width must be greater than zero",
+        ),
+        (
+            format!(
+                "{HEADER}{}",
+                good.replacen("y = 0\n", "y = 0\nwidth = -1.0\n", 1)
+            ),
+            "points[0].width is -1",
+        ),
+        (
+            format!("{HEADER}{}", good.replacen("x = 200", "x = nan", 1)),
+            "points[1].x is NaN, not a finite number",
+        ),
+        (
+            format!("{HEADER}{}", good.replacen("x = 200", "x = inf", 1)),
+            "points[1].x is inf",
+        ),
+        (
+            format!("{HEADER}mystery = 3\n{good}"),
+            "unknown field `mystery`",
+        ),
+        (
+            format!(
+                "{HEADER}{}",
+                good.replacen("x = 200\ny = 0", "x = 0.2\ny = 0.1", 1)
+            ),
+            "must be at least 1 m apart",
+        ),
+        (
+            format!("{HEADER}checkpoints = 1\n{good}"),
+            "checkpoints is 1",
+        ),
+    ];
+    for (text, expected) in cases {
+        let m = message(&text);
+        assert!(m.contains(expected), "expected {expected:?} in {m:?}");
+    }
+}
+
+/// A figure eight through (0, 0) whose two branches are at heights `low` and `high` there.
+fn figure_eight(low: f64, high: f64) -> String {
+    let mut text = String::from(HEADER);
+    for i in 0..24 {
+        let t = std::f64::consts::TAU * i as f64 / 24.0 + 0.1;
+        let (x, y) = (200.0 * t.sin(), 120.0 * t.sin() * t.cos());
+        let z = low + (high - low) * 0.5 * (1.0 - t.cos());
+        text += &format!("[[points]]\nx = {x}\ny = {y}\nz = {z}\n\n");
+    }
+    text
+}
+
+#[test]
+fn a_road_that_crosses_itself_needs_a_bridge() {
+    let m = message(&figure_eight(0.0, 0.0));
+    assert!(
+        m.contains("crosses or overlaps itself at the same level"),
+        "{m}"
+    );
+    let m = message(&figure_eight(0.0, 3.0));
+    assert!(
+        m.contains("crosses or overlaps itself at the same level"),
+        "3 m is not enough clearance: {m}"
+    );
+    load(&figure_eight(0.0, 9.0)).expect("9 m of clearance is a bridge");
+}
+
+#[test]
+fn absurd_sizes_are_refused_before_they_cost_memory() {
+    let huge = format!(
+        "{HEADER}#{}",
+        "x".repeat(carsim_world::track::MAX_TRACK_FILE_BYTES)
+    );
+    assert!(message(&huge).contains("track files are at most"));
+    let mut many = String::from(HEADER);
+    for i in 0..5000 {
+        let t = std::f64::consts::TAU * i as f64 / 5000.0;
+        many += &format!(
+            "[[points]]\nx={:.1}\ny={:.1}\n",
+            5000.0 * t.cos(),
+            5000.0 * t.sin()
+        );
+    }
+    assert!(message(&many).contains("at most 4096 are accepted"));
+    // A huge lap with few points.
+    let giant = format!("{HEADER}{}", square(90_000.0, [0.0; 4]));
+    assert!(message(&giant).contains("long; at most"));
+}
+
+#[test]
+fn a_missing_file_is_named() {
+    let err = Track::load(std::path::Path::new("/no/such/track.toml")).unwrap_err();
+    assert!(
+        err.to_string()
+            .starts_with("/no/such/track.toml: cannot read the track file"),
+        "{err}"
+    );
+}
+
+#[test]
+fn every_bundled_track_meets_its_brief() {
+    let get = |n: &str| carsim_world::bundled_track(n).unwrap().unwrap();
+    let oval = get("oval");
+    assert_eq!(oval.elevation_range, (0.0, 0.0));
+    let hill = get("hill");
+    let rise = hill.elevation_range.1 - hill.elevation_range.0;
+    let grade = hill
+        .samples
+        .iter()
+        .map(|s| s.slope.tan().abs())
+        .fold(0.0, f64::max);
+    assert!(rise >= 30.0, "hill rises only {rise:.1} m");
+    assert!(
+        (0.10..=0.13).contains(&grade),
+        "hill's steepest grade {:.1} %",
+        grade * 100.0
+    );
+    let eight = get("figure8");
+    // The centreline passes (0, 0) twice, at least the bridge clearance apart in height.
+    let near: Vec<f64> = eight
+        .samples
+        .iter()
+        .filter(|s| s.position.xy().norm() < 3.0)
+        .map(|s| s.position.z)
+        .collect();
+    let (lo, hi) = near
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &z| {
+            (a.min(z), b.max(z))
+        });
+    assert!(
+        hi - lo >= carsim_world::track::BRIDGE_CLEARANCE,
+        "crossing heights {near:?}"
+    );
+    for track in [oval, hill, eight] {
+        assert!(track.grid.len() >= 8 && track.gates.len() >= 4);
+    }
+}

@@ -1,0 +1,186 @@
+//! Wall hits at 250 km/h at 10°, 45° and 90°: no tunnelling, no trapping, the speed along the
+//! wall kept on a glancing hit, and reversing out after a head-on one.
+
+mod common;
+
+use carsim_core::{Controls, Gear};
+use carsim_world::{CarId, CarInput, CarOptions, World, WorldEventKind};
+use common::*;
+use nalgebra::Vector3;
+
+/// The oval's main straight runs along +x at y = −90, 16 m wide: its right wall is at y = −98.
+const WALL_Y: f64 = -98.0;
+
+fn world_with_car() -> (World, CarId) {
+    let track = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let mut world = World::new(track);
+    let id = world
+        .add_car(
+            carsim_core::CarParams::boxster_s(),
+            0,
+            CarOptions::default(),
+        )
+        .unwrap();
+    (world, id)
+}
+
+/// Drives at the right wall at `angle` below the straight's direction at 250 km/h, coasting,
+/// with 0.02 s steps; checks every step for tunnelling and returns (world, id, impact speeds).
+fn hit_wall(angle_deg: f64) -> (World, CarId, Vec<f64>) {
+    let (mut world, id) = world_with_car();
+    let heading = -angle_deg.to_radians();
+    world.place_car(id, Vector3::new(-150.0, -91.0, 0.0), heading, 250.0 / 3.6);
+    let mut impacts = Vec::new();
+    for _ in 0..100 {
+        for e in world.step(0.02, &[CarInput::default()]) {
+            if let WorldEventKind::WallHit { impact_speed } = e.kind {
+                impacts.push(impact_speed);
+            }
+        }
+        let car = world.car(id);
+        let b = car.collision_box();
+        // No corner of the box beyond the wall's face by more than 5 cm.
+        for sx in [-1.0, 1.0] {
+            for sy in [-1.0, 1.0] {
+                let corner = b.centre
+                    + b.axes[0] * (sx * b.half_extents.x)
+                    + b.axes[1] * (sy * b.half_extents.y);
+                assert!(
+                    corner.y > WALL_Y - 0.05,
+                    "{angle_deg}°: corner at y = {:.3} is through the wall",
+                    corner.y
+                );
+            }
+        }
+        assert!(
+            wall_penetration(&world, car) <= 0.05,
+            "{angle_deg}°: inside the wall"
+        );
+    }
+    (world, id, impacts)
+}
+
+#[test]
+fn a_ten_degree_hit_keeps_most_of_its_speed_along_the_wall() {
+    let v0 = 250.0 / 3.6;
+    let (world, id, impacts) = hit_wall(10.0);
+    // Speed into the wall: v·sin 10° ≈ 12.1 m/s.
+    let first = impacts.first().copied().expect("the car hits the wall");
+    assert!(
+        (first - v0 * 10_f64.to_radians().sin()).abs() < 1.0,
+        "impact {first}"
+    );
+    let s = world.car(id).state();
+    // Tangential v·cos 10° ≈ 68.4 m/s, less friction 0.3 × 12.1 and 2 s of drag: most is kept.
+    assert!(
+        s.ground_speed() > 0.75 * v0,
+        "kept {:.1} of {v0:.1} m/s",
+        s.ground_speed()
+    );
+    assert!(
+        s.heading.abs() < 5_f64.to_radians(),
+        "turned along the wall: heading {:.1}°",
+        s.heading.to_degrees()
+    );
+    assert!(s.position.x > -150.0 + 80.0, "it went on along the wall");
+}
+
+#[test]
+fn a_forty_five_degree_hit_does_not_tunnel() {
+    let v0 = 250.0 / 3.6;
+    let (world, id, impacts) = hit_wall(45.0);
+    let first = impacts.first().copied().expect("the car hits the wall");
+    assert!(
+        (first - v0 * 45_f64.to_radians().sin()).abs() < 1.5,
+        "impact {first}"
+    );
+    assert!(
+        world.car(id).track_point().lateral > -8.0,
+        "the car is on the road"
+    );
+}
+
+#[test]
+fn after_a_head_on_hit_the_car_can_reverse_out() {
+    let (mut world, id, impacts) = hit_wall(90.0);
+    assert!(
+        impacts.first().is_some_and(|&v| v > 60.0),
+        "head-on at {impacts:?}"
+    );
+    let y_at_wall = world.car(id).state().position.y;
+    // The bounce is capped: the crash is dead, not a trampoline.
+    assert!(world.car(id).state().ground_speed() < 2.0);
+    let brake = CarInput {
+        controls: Controls::full_brake(),
+        reset: false,
+    };
+    for _ in 0..150 {
+        world.step(0.02, &[brake]);
+    }
+    let s = world.car(id).state();
+    assert_eq!(s.gear, Gear::Reverse);
+    assert!(
+        s.position.y > y_at_wall + 3.0,
+        "reversed from {y_at_wall:.2} to {:.2}",
+        s.position.y
+    );
+}
+
+#[test]
+fn steering_into_the_wall_slides_along_it_and_never_sticks() {
+    let (mut world, id) = world_with_car();
+    world.place_car(id, Vector3::new(-180.0, -95.0, 0.0), -0.05, 25.0);
+    let push = CarInput {
+        controls: Controls {
+            throttle: 1.0,
+            steer: -0.3,
+            ..Controls::default()
+        },
+        reset: false,
+    };
+    let start_x = world.car(id).state().position.x;
+    for _ in 0..300 {
+        world.step(0.01, &[push]);
+        assert!(wall_penetration(&world, world.car(id)) <= 0.05);
+    }
+    let car = world.car(id);
+    // Grinding along the wall costs speed, but the car keeps going and is never held.
+    let travelled = car.state().position.x - start_x;
+    assert!(
+        travelled > 60.0,
+        "it kept moving along the wall: {travelled:.1} m"
+    );
+    assert!(
+        car.state().speed > 20.0,
+        "still moving at {:.1} m/s",
+        car.state().speed
+    );
+    assert!(
+        car.stuck_time() < 0.5,
+        "counted as stuck for {:.2} s",
+        car.stuck_time()
+    );
+    // Steering away, the car leaves the wall at once: nothing holds it there.
+    let away = CarInput {
+        controls: Controls {
+            throttle: 1.0,
+            steer: 0.15,
+            ..Controls::default()
+        },
+        reset: false,
+    };
+    for _ in 0..300 {
+        world.step(0.01, &[away]);
+    }
+    let car = world.car(id);
+    assert!(
+        car.state().speed > 15.0,
+        "accelerated away to {:.1} m/s",
+        car.state().speed
+    );
+    assert!(
+        car.state().position.y > WALL_Y + 3.0,
+        "left the wall: y = {:.1}",
+        car.state().position.y
+    );
+}
