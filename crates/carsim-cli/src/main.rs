@@ -1,13 +1,17 @@
 //! The `carsim` command: a thin layer that parses flags, calls the carsim crates and prints.
 
+mod bench;
 mod car_report;
+mod race_cmd;
+mod tracks;
 
 use std::path::PathBuf;
 
 use anyhow::Result;
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 
-/// carsim: a 3D driving simulator with real car physics.
+/// carsim: a 3D driving simulator with real car physics. With no command it runs a 3-lap race
+/// on the default track against three AI ghost racers and prints the results.
 #[derive(Debug, Parser)]
 #[command(version, about, long_about = None)]
 struct Cli {
@@ -15,8 +19,65 @@ struct Cli {
     command: Option<Command>,
 }
 
+/// Options shared by `race` and `trial`.
+#[derive(Debug, Clone, Args)]
+pub struct SessionArgs {
+    /// A bundled track name (see `carsim tracks`) or a track file.
+    #[arg(long, default_value = carsim_world::DEFAULT_TRACK, value_name = "NAME|FILE")]
+    pub track: String,
+    /// A car parameter file (TOML); the bundled Boxster S when omitted.
+    #[arg(long, value_name = "FILE")]
+    pub car: Option<PathBuf>,
+    /// Laps to drive.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub laps: u32,
+    /// Seed of all randomness: the same seed and inputs give the same run to the last bit.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Who drives the player's car: `autopilot`, or `script` with --script FILE.
+    #[arg(long, default_value = "autopilot", value_parser = ["autopilot", "script"])]
+    pub player: String,
+    /// The controls script (CSV: time,throttle,brake,steer) for --player script.
+    #[arg(long, value_name = "FILE")]
+    pub script: Option<PathBuf>,
+    /// Skill of the autopilot, 0.1 to 1.
+    #[arg(long, default_value_t = 0.8)]
+    pub skill: f64,
+    /// Physics step, s.
+    #[arg(long, default_value_t = 0.01)]
+    pub dt: f64,
+    /// Print JSON instead of tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run a race headless against AI ghost racers and print the results.
+    Race {
+        #[command(flatten)]
+        session: SessionArgs,
+        /// Number of AI opponents, 0 to 7.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(0..=7))]
+        opponents: u8,
+        /// Turn rubber-banding off (opponents ignore the player's speed).
+        #[arg(long)]
+        no_rubber_band: bool,
+    },
+    /// Drive a time trial headless: laps, the best lap, and the track record.
+    Trial {
+        #[command(flatten)]
+        session: SessionArgs,
+        /// The records file (default: carsim/records.json in the user's data directory).
+        #[arg(long, value_name = "PATH")]
+        records: Option<PathBuf>,
+    },
+    /// List the bundled tracks with their length and elevation range.
+    Tracks {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the car's specification and a dyno report simulated on flat ground.
     Car {
         /// A car parameter file (TOML); the bundled Boxster S when omitted.
@@ -26,13 +87,39 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Measure simulation speed: core and world car-steps/s and a race's real-time factor.
+    Bench {
+        /// Runs of each measurement.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
+        runs: u32,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Some(Command::Race {
+            session,
+            opponents,
+            no_rubber_band,
+        }) => race_cmd::race(&session, usize::from(opponents), !no_rubber_band),
+        Some(Command::Trial { session, records }) => race_cmd::trial(&session, records),
+        Some(Command::Tracks { json }) => tracks::list(json),
         Some(Command::Car { params, json }) => car_report::run(params.as_deref(), json),
-        // Until the race lands, the default job is the car's dyno report.
-        None => car_report::run(None, false),
+        Some(Command::Bench { runs, json }) => bench::run(runs, json),
+        None => {
+            let defaults = Cli::parse_from(["carsim", "race"]);
+            match defaults.command {
+                Some(Command::Race {
+                    session,
+                    opponents,
+                    no_rubber_band,
+                }) => race_cmd::race(&session, usize::from(opponents), !no_rubber_band),
+                _ => unreachable!("`carsim race` parses as the race command"),
+            }
+        }
     }
 }

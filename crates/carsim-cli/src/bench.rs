@@ -1,0 +1,137 @@
+//! `carsim bench`: simulation speed, measured over several runs.
+
+use std::time::Instant;
+
+use anyhow::Result;
+use carsim_core::{Car, CarParams, Controls, Ground};
+use carsim_race::{Race, RaceConfig};
+use carsim_world::autopilot::Autopilot;
+use carsim_world::{CarInput, CarOptions, World};
+use serde::Serialize;
+
+#[derive(Serialize)]
+struct Stat {
+    name: &'static str,
+    unit: &'static str,
+    median: f64,
+    min: f64,
+    max: f64,
+}
+
+fn stat(name: &'static str, unit: &'static str, mut values: Vec<f64>) -> Stat {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    let median = if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        0.5 * (values[n / 2 - 1] + values[n / 2])
+    };
+    Stat {
+        name,
+        unit,
+        median,
+        min: values[0],
+        max: values[n - 1],
+    }
+}
+
+fn core_steps_per_second() -> f64 {
+    let mut car = Car::new(CarParams::boxster_s()).expect("the bundled car is valid");
+    let controls = Controls {
+        throttle: 0.8,
+        steer: 0.1,
+        ..Controls::default()
+    };
+    let ground = Ground::sloped(0.03);
+    let steps = 2_000_000;
+    let start = Instant::now();
+    for _ in 0..steps {
+        car.step(0.01, &controls, &ground);
+    }
+    std::hint::black_box(car.state());
+    steps as f64 / start.elapsed().as_secs_f64()
+}
+
+fn world_steps_per_second() -> f64 {
+    let track = carsim_world::bundled_track("hill")
+        .expect("bundled")
+        .expect("valid");
+    let mut world = World::new(track.clone());
+    let ghost = CarOptions {
+        collides_with_cars: false,
+        auto_reset: true,
+    };
+    let ids: Vec<_> = (0..4)
+        .map(|s| {
+            world
+                .add_car(CarParams::boxster_s(), s, ghost)
+                .expect("valid")
+        })
+        .collect();
+    let pilots: Vec<Autopilot> = (0..4)
+        .map(|k| Autopilot {
+            lane: 1.5 * k as f64 - 2.0,
+            ..Autopilot::default()
+        })
+        .collect();
+    let mut inputs = vec![CarInput::default(); 4];
+    let steps = 50_000;
+    let start = Instant::now();
+    for _ in 0..steps {
+        for (k, id) in ids.iter().enumerate() {
+            inputs[k].controls = pilots[k].drive(&track, world.car(*id));
+        }
+        world.step(0.01, &inputs);
+    }
+    (steps * ids.len()) as f64 / start.elapsed().as_secs_f64()
+}
+
+fn race_real_time_factor() -> f64 {
+    let track = carsim_world::bundled_track("hill")
+        .expect("bundled")
+        .expect("valid");
+    let mut race = Race::new(track, CarParams::boxster_s(), RaceConfig::default()).expect("valid");
+    let start = Instant::now();
+    let results = race.run(|_| {});
+    results.race_time / start.elapsed().as_secs_f64()
+}
+
+/// Runs every measurement `runs` times.
+pub fn run(runs: u32, json: bool) -> Result<()> {
+    let repeat = |f: fn() -> f64| (0..runs).map(|_| f()).collect::<Vec<_>>();
+    let stats = vec![
+        stat(
+            "core car-steps/s (one Car::step: RK4, gearbox, inputs)",
+            "steps/s",
+            repeat(core_steps_per_second),
+        ),
+        stat(
+            "world car-steps/s (4 cars on the hill: rays, walls, core, autopilot)",
+            "steps/s",
+            repeat(world_steps_per_second),
+        ),
+        stat(
+            "real-time factor of a 4-car 3-lap race on the hill",
+            "×",
+            repeat(race_real_time_factor),
+        ),
+    ];
+    if json {
+        println!("{}", serde_json::to_string_pretty(&stats)?);
+        return Ok(());
+    }
+    println!(
+        "{:<72} {:>12} {:>12} {:>12}",
+        format!("benchmark ({runs} runs)"),
+        "median",
+        "min",
+        "max"
+    );
+    for s in &stats {
+        println!(
+            "{:<72} {:>12.0} {:>12.0} {:>12.0}  {}",
+            s.name, s.median, s.min, s.max, s.unit
+        );
+    }
+    Ok(())
+}

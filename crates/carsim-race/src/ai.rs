@@ -1,0 +1,211 @@
+//! The AI driver: a route follower in the spirit of Unity's standard car AI, driving the same
+//! car physics as the player through the same controls.
+//!
+//! * Steering: pure pursuit toward a point ahead on the route, the look-ahead growing with
+//!   speed, the route shifted across the road by a smooth seeded wander.
+//! * Speed: a profile along the lap, computed once per track, of the highest speed from which it
+//!   can still brake in time for every curve ahead (`v² = v_curve² + 2·b·d`, with
+//!   `v_curve = √(grip_use·μ_k·g / κ)`), capped by its maximum speed. Rubber-banding scales
+//!   this whole pace toward the player's.
+//! * Recovery: a car that makes no headway reverses out with opposite lock; one off the route
+//!   or facing the wrong way slows down while it steers back.
+
+use carsim_core::Controls;
+use carsim_world::{Track, WorldCar};
+use nalgebra::Vector2;
+use serde::Serialize;
+
+use crate::personality::Personality;
+use crate::rng::SplitMix64;
+
+/// Time constant of the speed averages rubber-banding compares, s.
+const SPEED_AVERAGE_TIME: f64 = 3.0;
+/// Rubber-banding keeps the pace within these factors of the driver's own.
+const RUBBER_BAND_RANGE: (f64, f64) = (0.5, 1.1);
+
+/// What the AI is doing, for telemetry.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AiState {
+    /// Speed it aims for now, m/s.
+    pub target_speed: f64,
+    /// Its maximum speed after rubber-banding, m/s.
+    pub max_speed: f64,
+    /// The rubber-band factor on its pace (1 = no effect).
+    pub rubber_band: f64,
+    /// Its wander offset from the centreline, m.
+    pub lane: f64,
+    /// Seconds of recovery manoeuvre left.
+    pub recovering: f64,
+}
+
+/// An AI driver.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AiDriver {
+    personality: Personality,
+    rubber_band: bool,
+    phases: [f64; 2],
+    player_speed: f64,
+    own_speed: f64,
+    no_headway: f64,
+    state: AiState,
+    /// Highest speed at each track sample, braking for the curves ahead (no rubber-banding).
+    profile: Vec<f64>,
+}
+
+/// The speed profile of a driver on a track: at each sample the curve speed
+/// `√(grip / |κ|)`, lowered wherever a later curve needs braking (`v_i ≤ √(v_{i+1}² + 2·b·Δs)`),
+/// found by sweeping backward twice around the closed lap.
+fn speed_profile(track: &Track, grip: f64, braking: f64, max_speed: f64) -> Vec<f64> {
+    let n = track.samples.len();
+    let mut v: Vec<f64> = track
+        .samples
+        .iter()
+        .map(|s| (grip / s.curvature.abs().max(1e-5)).sqrt().min(max_speed))
+        .collect();
+    let reach = 2.0 * braking * track.spacing();
+    for k in (0..2 * n).rev() {
+        let i = k % n;
+        let next = v[(i + 1) % n];
+        v[i] = v[i].min((next * next + reach).sqrt());
+    }
+    v
+}
+
+impl AiDriver {
+    /// A driver with a personality for a track and car; `rng` seeds its wander.
+    pub fn new(
+        personality: Personality,
+        rubber_band: bool,
+        rng: &mut SplitMix64,
+        track: &Track,
+        car: &carsim_core::CarParams,
+    ) -> Self {
+        let phases = [
+            rng.next_f64() * std::f64::consts::TAU,
+            rng.next_f64() * std::f64::consts::TAU,
+        ];
+        let max = personality.max_speed;
+        let grip = personality.grip_use
+            * car.tyres.kinetic_friction
+            * track.friction
+            * carsim_core::forces::G;
+        let profile = speed_profile(track, grip, personality.braking, max);
+        AiDriver {
+            personality,
+            rubber_band,
+            phases,
+            player_speed: 0.0,
+            own_speed: 0.0,
+            no_headway: 0.0,
+            state: AiState {
+                target_speed: 0.0,
+                max_speed: max,
+                rubber_band: 1.0,
+                lane: 0.0,
+                recovering: 0.0,
+            },
+            profile,
+        }
+    }
+
+    /// Its personality.
+    pub fn personality(&self) -> &Personality {
+        &self.personality
+    }
+
+    /// What it is doing.
+    pub fn state(&self) -> &AiState {
+        &self.state
+    }
+
+    /// The rubber-band factor for the player's and its own averaged speeds:
+    /// `1 + gain · (v_player − v_own) / v_own`, within [0.5, 1.15].
+    pub fn rubber_band_factor(gain: f64, player_speed: f64, own_speed: f64) -> f64 {
+        let reference = own_speed.max(10.0);
+        (1.0 + gain * (player_speed - own_speed) / reference)
+            .clamp(RUBBER_BAND_RANGE.0, RUBBER_BAND_RANGE.1)
+    }
+
+    /// Controls for the next step of `dt`, seeing its car and the player's current speed.
+    pub fn drive(&mut self, track: &Track, car: &WorldCar, player_speed: f64, dt: f64) -> Controls {
+        let s = car.state();
+        let tp = car.track_point();
+        let p = &self.personality;
+        let v = s.speed;
+        let blend = (dt / SPEED_AVERAGE_TIME).min(1.0);
+        self.player_speed += (player_speed - self.player_speed) * blend;
+        self.own_speed += (v.max(0.0) - self.own_speed) * blend;
+        self.state.rubber_band = if self.rubber_band && p.rubber_band_gain > 0.0 {
+            Self::rubber_band_factor(p.rubber_band_gain, self.player_speed, self.own_speed)
+        } else {
+            1.0
+        };
+        self.state.max_speed = p.max_speed * self.state.rubber_band;
+
+        // Recovery: pressing on without headway for a second means something is in the way.
+        if self.state.recovering > 0.0 {
+            self.state.recovering -= dt;
+            let steer = if tp.lateral > 0.0 { 1.0 } else { -1.0 };
+            return Controls {
+                brake: 1.0,
+                steer,
+                ..Controls::default()
+            };
+        }
+        if v.abs() < 1.0 && s.throttle > 0.5 {
+            self.no_headway += dt;
+            if self.no_headway > 1.0 {
+                self.no_headway = 0.0;
+                self.state.recovering = 1.5;
+            }
+        } else {
+            self.no_headway = 0.0;
+        }
+
+        // The route: the centreline shifted by a smooth wander, kept clear of the walls.
+        let wander = |d: f64| {
+            let w = 0.6 * (std::f64::consts::TAU * d / 310.0 + self.phases[0]).sin()
+                + 0.4 * (std::f64::consts::TAU * d / 137.0 + self.phases[1]).sin();
+            p.wander * w
+        };
+        let look = 5.0 + 0.45 * v.max(0.0);
+        let (centre, direction, width) = track.at_distance(tp.distance + look);
+        let lane = wander(tp.distance + look)
+            .clamp(-(0.5 * width - 2.0).max(0.0), (0.5 * width - 2.0).max(0.0));
+        self.state.lane = lane;
+        let left = Vector2::new(-direction.y, direction.x);
+        let to_target = centre.xy() + left * lane - s.position;
+        let heading = Vector2::new(s.heading.cos(), s.heading.sin());
+        let alpha = heading.perp(&to_target).atan2(heading.dot(&to_target));
+        let params = car.car().params();
+        let delta = (2.0 * params.body.wheelbase * alpha.sin() / to_target.norm().max(1.0)).atan();
+        let steer = (delta / params.steering.max_wheel_angle_deg.to_radians()).clamp(-1.0, 1.0);
+
+        // Speed: the profile here, scaled by the rubber band.
+        let spacing = track.spacing();
+        let f = tp.distance / spacing;
+        let i = (f as usize).min(self.profile.len() - 1);
+        let u = f - i as f64;
+        let here = self.profile[i] * (1.0 - u) + self.profile[(i + 1) % self.profile.len()] * u;
+        let mut target = here * self.state.rubber_band;
+        let off_route = tp.lateral.abs() > tp.half_width + 1.0;
+        if off_route || alpha.abs() > std::f64::consts::FRAC_PI_2 {
+            target = target.min(10.0);
+        }
+        self.state.target_speed = target;
+        let error = target - v;
+        let (throttle, brake) = if error > 0.0 {
+            ((0.3 + error * 0.4).min(1.0), 0.0)
+        } else if error < -1.0 {
+            (0.0, (-error * 0.25).min(1.0))
+        } else {
+            (0.0, 0.0)
+        };
+        Controls {
+            throttle,
+            brake,
+            steer,
+            ..Controls::default()
+        }
+    }
+}

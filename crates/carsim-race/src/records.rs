@@ -1,0 +1,233 @@
+//! Best-lap records per track and car, persisted in a JSON file.
+//!
+//! Saving writes a temporary file beside the target, flushes it to disk and renames it over the
+//! target, so a crash or kill during a save leaves either the old file or the new one, never a
+//! torn one. A file that cannot be read as records is reported, kept aside as a backup
+//! (`NAME.corrupt-N`) and replaced, never silently lost and never a crash.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// The largest records file read, bytes.
+pub const MAX_RECORDS_BYTES: u64 = 16 << 20;
+const FORMAT: &str = "carsim-records";
+const VERSION: u32 = 1;
+
+/// Why records could not be loaded or saved.
+#[derive(Debug, Error)]
+pub enum RecordsError {
+    /// A file operation failed.
+    #[error("{path}: {action}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What was being done.
+        action: &'static str,
+        /// The system's error.
+        source: std::io::Error,
+    },
+}
+
+/// One record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Record {
+    /// Track name.
+    pub track: String,
+    /// Car name.
+    pub car: String,
+    /// Best lap, s.
+    pub best_lap: f64,
+    /// Its sector splits, s.
+    pub splits: Vec<f64>,
+}
+
+/// All records.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Records {
+    format: String,
+    version: u32,
+    records: Vec<Record>,
+}
+
+impl Default for Records {
+    fn default() -> Self {
+        Records {
+            format: FORMAT.to_owned(),
+            version: VERSION,
+            records: Vec::new(),
+        }
+    }
+}
+
+/// Records read from disk, with a warning if the file had to be set aside.
+#[derive(Debug)]
+pub struct Loaded {
+    /// The records.
+    pub records: Records,
+    /// What went wrong with the old file, and where its backup is.
+    pub warning: Option<String>,
+}
+
+fn io<'a>(
+    path: &'a Path,
+    action: &'static str,
+) -> impl FnOnce(std::io::Error) -> RecordsError + 'a {
+    move |source| RecordsError::Io {
+        path: path.to_owned(),
+        action,
+        source,
+    }
+}
+
+impl Records {
+    /// Loads records; a missing file is no records; a corrupt one is backed up and reported.
+    pub fn load(path: &Path) -> Result<Loaded, RecordsError> {
+        let meta = match std::fs::metadata(path) {
+            Ok(m) => m,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Ok(Loaded {
+                    records: Records::default(),
+                    warning: None,
+                });
+            }
+            Err(e) => return Err(io(path, "cannot read the records file")(e)),
+        };
+        let problem = if meta.len() > MAX_RECORDS_BYTES {
+            Some(format!(
+                "it is {} bytes, more than a records file can be",
+                meta.len()
+            ))
+        } else {
+            let bytes = std::fs::read(path).map_err(io(path, "cannot read the records file"))?;
+            match serde_json::from_slice::<Records>(&bytes) {
+                Ok(r)
+                    if r.format == FORMAT
+                        && r.version == VERSION
+                        && r.records
+                            .iter()
+                            .all(|x| x.best_lap.is_finite() && x.best_lap > 0.0) =>
+                {
+                    return Ok(Loaded {
+                        records: r,
+                        warning: None,
+                    });
+                }
+                Ok(r) if r.format != FORMAT => Some(format!(
+                    "it is not a carsim records file (format {:?})",
+                    r.format
+                )),
+                Ok(r) if r.version != VERSION => Some(format!(
+                    "it has version {}, this carsim reads version {VERSION}",
+                    r.version
+                )),
+                Ok(_) => Some("it holds an impossible lap time".to_owned()),
+                Err(e) => Some(format!("it is not valid records JSON ({e})")),
+            }
+        };
+        let backup = Self::backup_path(path);
+        std::fs::rename(path, &backup)
+            .map_err(io(path, "cannot set the corrupt records file aside"))?;
+        let warning = format!(
+            "{}: {}; kept it as {} and started new records",
+            path.display(),
+            problem.unwrap_or_default(),
+            backup.display()
+        );
+        Ok(Loaded {
+            records: Records::default(),
+            warning: Some(warning),
+        })
+    }
+
+    fn backup_path(path: &Path) -> PathBuf {
+        (1..)
+            .map(|n| {
+                let mut name = path.as_os_str().to_owned();
+                name.push(format!(".corrupt-{n}"));
+                PathBuf::from(name)
+            })
+            .find(|p| !p.exists())
+            .unwrap_or_else(|| path.with_extension("corrupt"))
+    }
+
+    /// The record for a track and car.
+    pub fn best(&self, track: &str, car: &str) -> Option<&Record> {
+        self.records
+            .iter()
+            .find(|r| r.track == track && r.car == car)
+    }
+
+    /// Offers a lap; returns true if it is a new record.
+    pub fn submit(&mut self, track: &str, car: &str, lap_time: f64, splits: &[f64]) -> bool {
+        if !(lap_time.is_finite() && lap_time > 0.0) {
+            return false;
+        }
+        let record = Record {
+            track: track.to_owned(),
+            car: car.to_owned(),
+            best_lap: lap_time,
+            splits: splits.to_vec(),
+        };
+        match self
+            .records
+            .iter_mut()
+            .find(|r| r.track == track && r.car == car)
+        {
+            Some(old) if old.best_lap <= lap_time => false,
+            Some(old) => {
+                *old = record;
+                true
+            }
+            None => {
+                self.records.push(record);
+                true
+            }
+        }
+    }
+
+    /// Writes the records atomically (temporary file, flush, rename).
+    pub fn save(&self, path: &Path) -> Result<(), RecordsError> {
+        self.write(path, None)
+    }
+
+    /// Simulates a crash during a save: writes only `bytes` bytes of the temporary file and
+    /// stops, as a killed process would. For tests of the atomic save.
+    #[doc(hidden)]
+    pub fn save_interrupted(&self, path: &Path, bytes: usize) -> Result<(), RecordsError> {
+        self.write(path, Some(bytes))
+    }
+
+    fn write(&self, path: &Path, crash_after: Option<usize>) -> Result<(), RecordsError> {
+        let dir = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        std::fs::create_dir_all(dir).map_err(io(dir, "cannot create the records directory"))?;
+        let mut tmp_name = path.file_name().unwrap_or_default().to_owned();
+        tmp_name.push(format!(".tmp-{}", std::process::id()));
+        let tmp = dir.join(tmp_name);
+        // Serialising plain structs of strings and numbers cannot fail.
+        let text = serde_json::to_vec_pretty(self).unwrap_or_default();
+        let mut file = std::fs::File::create(&tmp)
+            .map_err(io(&tmp, "cannot create a temporary records file"))?;
+        if let Some(bytes) = crash_after {
+            file.write_all(&text[..bytes.min(text.len())])
+                .map_err(io(&tmp, "cannot write the records"))?;
+            return Ok(());
+        }
+        file.write_all(&text)
+            .map_err(io(&tmp, "cannot write the records"))?;
+        file.sync_all()
+            .map_err(io(&tmp, "cannot flush the records to disk"))?;
+        drop(file);
+        std::fs::rename(&tmp, path).map_err(io(path, "cannot replace the records file"))?;
+        if let Ok(d) = std::fs::File::open(dir) {
+            // Persist the rename itself; not every platform can sync a directory.
+            let _ = d.sync_all();
+        }
+        Ok(())
+    }
+}
