@@ -395,35 +395,33 @@ impl Race {
         }
         self.time += dt;
         self.steps += 1;
-        for i in 0..self.timers.len() {
+        for (i, start) in before.iter().enumerate() {
             let car = self.world.car(CarId(i));
             let after = car.pose().position;
             let s = car.state();
-            let along = Vector3::new(s.heading.cos(), s.heading.sin(), 0.0)
-                .xy()
+            let along = nalgebra::Vector2::new(s.heading.cos(), s.heading.sin())
                 .dot(&car.track_point().direction)
                 * s.speed;
-            for event in
-                self.timers[i].update(self.world.track(), &before[i], &after, t0, dt, along)
-            {
+            for event in self.timers[i].update(self.world.track(), start, &after, t0, dt, along) {
                 events.push(RaceEvent::Timing {
                     car: CarId(i),
                     event,
                 });
             }
-            if self.finish[i].is_none() {
-                if let Some(t) = self.timers[i].time_at_laps(self.config.laps) {
-                    self.finish[i] = Some(t);
-                    self.finishers += 1;
-                    events.push(RaceEvent::Finished {
-                        car: CarId(i),
-                        time: t,
-                        position: self.finishers,
-                    });
-                    if self.finishers == 1 {
-                        let grace = t * self.config.grace_share + self.config.grace_seconds;
-                        self.deadline = self.deadline.min(t + grace);
-                    }
+            let finished_now = self.timers[i]
+                .time_at_laps(self.config.laps)
+                .filter(|_| self.finish[i].is_none());
+            if let Some(t) = finished_now {
+                self.finish[i] = Some(t);
+                self.finishers += 1;
+                events.push(RaceEvent::Finished {
+                    car: CarId(i),
+                    time: t,
+                    position: self.finishers,
+                });
+                if self.finishers == 1 {
+                    let grace = t * self.config.grace_share + self.config.grace_seconds;
+                    self.deadline = self.deadline.min(t + grace);
                 }
             }
             for word in [

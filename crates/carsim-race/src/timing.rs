@@ -187,11 +187,11 @@ impl LapTimer {
                     events.push(TimingEvent::LapCompleted(self.lap(self.laps_completed())));
                 }
             }
-        } else if let Some(gate) = last_passed {
-            if let Some((_, false)) = gate_crossing(&track.gates[gate], p0, p1) {
-                self.passages.pop();
-                events.push(TimingEvent::GateRevoked { gate });
-            }
+        } else if let Some(gate) = last_passed
+            .filter(|&g| matches!(gate_crossing(&track.gates[g], p0, p1), Some((_, false))))
+        {
+            self.passages.pop();
+            events.push(TimingEvent::GateRevoked { gate });
         }
         if along < -WRONG_WAY_SPEED {
             self.wrong_way_time += dt;

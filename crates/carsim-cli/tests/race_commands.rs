@@ -1,0 +1,139 @@
+//! `carsim race`, `trial`, `tracks` and `bench`, run as a user would.
+
+use std::process::{Command, Output};
+
+fn carsim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(args)
+        .output()
+        .expect("the carsim binary runs")
+}
+
+fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "carsim failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout.clone()).unwrap()
+}
+
+#[test]
+fn with_no_arguments_carsim_runs_a_race_and_prints_the_results() {
+    let text = ok(&carsim(&[]));
+    assert!(text.starts_with("Hill Circuit: 3 laps"), "{text}");
+    for driver in ["Player", "Blue", "Green", "Yellow"] {
+        assert!(text.contains(driver), "{driver} missing from\n{text}");
+    }
+    assert!(text.contains("real time"));
+}
+
+#[test]
+fn the_same_seed_gives_identical_results_in_two_processes() {
+    let args = [
+        "race", "--json", "--seed", "7", "--laps", "1", "--track", "oval",
+    ];
+    let (a, b) = (ok(&carsim(&args)), ok(&carsim(&args)));
+    assert_eq!(a, b);
+    let json: serde_json::Value = serde_json::from_str(&a).unwrap();
+    assert_eq!(json["rows"].as_array().unwrap().len(), 4);
+    let other = ok(&carsim(&[
+        "race", "--json", "--seed", "8", "--laps", "1", "--track", "oval",
+    ]));
+    let other: serde_json::Value = serde_json::from_str(&other).unwrap();
+    assert_ne!(json["state_digest"], other["state_digest"]);
+}
+
+#[test]
+fn race_options_are_honoured_and_bad_ones_explained() {
+    let json: serde_json::Value = serde_json::from_str(&ok(&carsim(&[
+        "race",
+        "--json",
+        "--laps",
+        "1",
+        "--opponents",
+        "0",
+        "--no-rubber-band",
+        "--track",
+        "figure8",
+    ])))
+    .unwrap();
+    assert_eq!(json["rows"].as_array().unwrap().len(), 1);
+    assert_eq!(json["rubber_band"], false);
+    assert_eq!(json["track"], "Figure Eight");
+    let bad = carsim(&["race", "--track", "moon"]);
+    assert!(!bad.status.success());
+    assert!(
+        String::from_utf8_lossy(&bad.stderr)
+            .contains("no bundled track or track file named \"moon\"")
+    );
+    let bad = carsim(&["race", "--opponents", "9"]);
+    assert!(!bad.status.success());
+    let bad = carsim(&["race", "--player", "script"]);
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--player script needs --script FILE"));
+}
+
+#[test]
+fn a_time_trial_keeps_its_record_in_the_records_file() {
+    let dir = std::env::temp_dir().join(format!("carsim-trial-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let records = dir.join("records.json");
+    let records = records.to_str().unwrap();
+    let args = [
+        "trial",
+        "--json",
+        "--laps",
+        "2",
+        "--track",
+        "oval",
+        "--records",
+        records,
+    ];
+    let first: serde_json::Value = serde_json::from_str(&ok(&carsim(&args))).unwrap();
+    assert_eq!(first["laps"].as_array().unwrap().len(), 2);
+    assert_eq!(first["new_record"], true);
+    let second: serde_json::Value = serde_json::from_str(&ok(&carsim(&args))).unwrap();
+    assert_eq!(
+        second["new_record"], false,
+        "the same run does not beat itself"
+    );
+    assert_eq!(second["previous_record"], first["best_lap"]["time"]);
+    // A corrupt records file is reported and kept aside, and the trial still runs.
+    std::fs::write(records, "garbage").unwrap();
+    let out = carsim(&args);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("kept it as"));
+    assert!(dir.join("records.json.corrupt-1").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn tracks_are_listed_with_length_and_elevation() {
+    let json: serde_json::Value =
+        serde_json::from_str(&ok(&carsim(&["tracks", "--json"]))).unwrap();
+    let names: Vec<&str> = json
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["oval", "hill", "figure8"]);
+    let table = ok(&carsim(&["tracks"]));
+    assert!(table.contains("hill") && table.contains("(default)"));
+}
+
+#[test]
+fn bench_reports_median_min_and_max() {
+    let json: serde_json::Value =
+        serde_json::from_str(&ok(&carsim(&["bench", "--runs", "1", "--json"]))).unwrap();
+    let stats = json.as_array().unwrap();
+    assert_eq!(stats.len(), 3);
+    for s in stats {
+        let (median, min, max) = (
+            s["median"].as_f64().unwrap(),
+            s["min"].as_f64().unwrap(),
+            s["max"].as_f64().unwrap(),
+        );
+        assert!(min > 0.0 && min <= median && median <= max, "{s}");
+    }
+}

@@ -1,0 +1,280 @@
+//! Whole races: every car finishes on every track, the countdown holds everyone, the
+//! personalities keep their order, rubber-banding closes the gap to a slow player, and the
+//! same seed gives the same race to the last bit.
+
+use carsim_core::CarParams;
+use carsim_race::{ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceEvent, RaceResults};
+
+fn race(track: &str, config: RaceConfig) -> RaceResults {
+    let track = carsim_world::bundled_track(track).unwrap().unwrap();
+    Race::new(track, CarParams::boxster_s(), config)
+        .unwrap()
+        .run(|_| {})
+}
+
+fn total(results: &RaceResults, driver: &str) -> f64 {
+    let row = results.rows.iter().find(|r| r.driver == driver).unwrap();
+    row.total_time
+        .unwrap_or_else(|| panic!("{driver} did not finish"))
+}
+
+#[test]
+fn a_three_lap_race_finishes_on_every_track() {
+    for name in carsim_world::bundled_names() {
+        let r = race(name, RaceConfig::default());
+        assert_eq!(r.rows.len(), 4);
+        for row in &r.rows {
+            assert!(row.finished, "{name}: {} did not finish", row.driver);
+            assert_eq!(row.lap_times.len(), 3, "{name}: {}", row.driver);
+            assert_eq!(
+                row.resets, 0,
+                "{name}: {} was reset (stuck or off the world)",
+                row.driver
+            );
+            let sum: f64 = row.lap_times.iter().sum();
+            // Total time runs from GO; lap 1 is timed from the first crossing of the line, at
+            // most 20 m ahead of the grid: a few seconds from a standing start.
+            let to_line = row.total_time.unwrap() - sum;
+            assert!(
+                (0.5..5.0).contains(&to_line),
+                "{name}: {} reached the line {to_line:.2} s after GO",
+                row.driver
+            );
+        }
+        for pair in r.rows.windows(2) {
+            assert!(
+                pair[0].total_time <= pair[1].total_time,
+                "{name}: results out of order"
+            );
+        }
+        assert_eq!(r.rows[0].gap, Some(0.0));
+    }
+}
+
+#[test]
+fn nothing_moves_before_go() {
+    let track = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let mut race = Race::new(track, CarParams::boxster_s(), RaceConfig::default()).unwrap();
+    let start: Vec<_> = race
+        .world()
+        .cars()
+        .iter()
+        .map(|c| c.pose().position)
+        .collect();
+    let mut counted = Vec::new();
+    while !matches!(race.phase(), Phase::Running) {
+        for e in race.step() {
+            match e {
+                RaceEvent::Countdown(n) => counted.push(n),
+                RaceEvent::Go => counted.push(0),
+                _ => {}
+            }
+        }
+        let now: Vec<_> = race
+            .world()
+            .cars()
+            .iter()
+            .map(|c| c.pose().position)
+            .collect();
+        assert_eq!(now, start, "a car moved at {:.2} s", race.time());
+    }
+    assert_eq!(counted, vec![3, 2, 1, 0]);
+    assert_eq!(race.time(), 0.0);
+    for _ in 0..100 {
+        race.step();
+    }
+    assert!(
+        race.world()
+            .cars()
+            .iter()
+            .zip(&start)
+            .all(|(c, s)| (c.pose().position - s).norm() > 1.0),
+        "everyone moves after GO"
+    );
+}
+
+#[test]
+fn without_rubber_banding_blue_is_slowest_and_green_and_yellow_close() {
+    for name in ["oval", "hill"] {
+        let r = race(
+            name,
+            RaceConfig {
+                rubber_band: false,
+                ..RaceConfig::default()
+            },
+        );
+        let (blue, green, yellow) = (total(&r, "Blue"), total(&r, "Green"), total(&r, "Yellow"));
+        assert!(
+            blue > green + 2.0 && blue > yellow + 2.0,
+            "{name}: blue {blue}, green {green}, yellow {yellow}"
+        );
+        assert!(
+            (green - yellow).abs() < 0.02 * green,
+            "{name}: green {green} and yellow {yellow} should be close"
+        );
+    }
+}
+
+#[test]
+fn rubber_banding_shrinks_the_gap_to_a_slow_player() {
+    let slow = PlayerDriver::Autopilot { skill: 0.1 };
+    let config = |rubber_band| RaceConfig {
+        player: slow.clone(),
+        rubber_band,
+        laps: 2,
+        ..RaceConfig::default()
+    };
+    let gap = |r: &RaceResults| {
+        let player = total(r, "Player");
+        let others: Vec<f64> = ["Blue", "Green", "Yellow"]
+            .iter()
+            .map(|d| total(r, d))
+            .collect();
+        player - others.iter().sum::<f64>() / others.len() as f64
+    };
+    let (with, without) = (race("hill", config(true)), race("hill", config(false)));
+    let (g_with, g_without) = (gap(&with), gap(&without));
+    assert!(
+        g_without > 5.0,
+        "the slow player is well behind without help: {g_without}"
+    );
+    assert!(
+        g_with < 0.85 * g_without,
+        "rubber-banding: gap {g_with:.2} s vs {g_without:.2} s without"
+    );
+    // Yellow reacts most: it gives up the most time.
+    let slowed = |d: &str| total(&with, d) - total(&without, d);
+    assert!(
+        slowed("Yellow") > slowed("Green"),
+        "yellow {:.2} vs green {:.2}",
+        slowed("Yellow"),
+        slowed("Green")
+    );
+}
+
+#[test]
+fn the_rubber_band_effect_is_part_of_each_ai_cars_state() {
+    let track = carsim_world::bundled_track("hill").unwrap().unwrap();
+    let config = RaceConfig {
+        player: PlayerDriver::Autopilot { skill: 0.1 },
+        ..RaceConfig::default()
+    };
+    let mut race = Race::new(track, CarParams::boxster_s(), config).unwrap();
+    for _ in 0..6000 {
+        race.step();
+    }
+    for car in 1..4 {
+        let factor = race.ai_state(carsim_world::CarId(car)).unwrap().rubber_band;
+        assert!(
+            factor < 1.0,
+            "car {car}: factor {factor} with a slow player"
+        );
+    }
+    assert_eq!(
+        race.ai_state(carsim_world::CarId(0)).unwrap().rubber_band,
+        1.0,
+        "the player's autopilot ignores itself"
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_race_and_another_seed_another() {
+    let a = race(
+        "figure8",
+        RaceConfig {
+            laps: 1,
+            seed: 42,
+            ..RaceConfig::default()
+        },
+    );
+    let b = race(
+        "figure8",
+        RaceConfig {
+            laps: 1,
+            seed: 42,
+            ..RaceConfig::default()
+        },
+    );
+    let c = race(
+        "figure8",
+        RaceConfig {
+            laps: 1,
+            seed: 43,
+            ..RaceConfig::default()
+        },
+    );
+    assert_eq!(a, b);
+    assert_ne!(a.state_digest, c.state_digest);
+}
+
+#[test]
+fn more_opponents_get_their_own_settings() {
+    let r = race(
+        "oval",
+        RaceConfig {
+            opponents: 7,
+            laps: 1,
+            ..RaceConfig::default()
+        },
+    );
+    assert_eq!(r.rows.len(), 8);
+    let mut totals: Vec<f64> = r.rows.iter().map(|row| row.total_time.unwrap()).collect();
+    totals.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    assert_eq!(totals.len(), 8, "no two cars identical");
+}
+
+#[test]
+fn a_scripted_player_drives_through_the_same_input_shaping() {
+    let script =
+        ControlsScript::parse("time,throttle,brake,steer\n0,1,0,0\n3,0,1,0\n", "test.csv").unwrap();
+    let track = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let config = RaceConfig {
+        player: PlayerDriver::Script(script),
+        laps: 1,
+        opponents: 0,
+        time_limit: Some(8.0),
+        ..RaceConfig::default()
+    };
+    let mut race = Race::new(track, CarParams::boxster_s(), config).unwrap();
+    while race.time() < 0.1 {
+        race.step();
+    }
+    // About 0.1 s after GO with the pedal floored, the shaped throttle has only reached 3/s × t.
+    let steps = (race.time() / 0.01).round();
+    let shaped = race.world().car(carsim_world::CarId(0)).state().throttle;
+    assert!(
+        (shaped - 0.03 * steps).abs() < 1e-9,
+        "shaped throttle {shaped} after {steps} steps"
+    );
+    let results = race.run(|_| {});
+    assert!(!results.rows[0].finished, "8 s are not a lap: DNF");
+}
+
+#[test]
+fn script_errors_name_the_file_and_line() {
+    for (text, expected) in [
+        ("", "test.csv:1: the script is empty"),
+        ("t,a,b,c\n", "test.csv:1: the header"),
+        ("time,throttle,brake,steer\n0,1,0\n", "test.csv:2: 3 fields"),
+        (
+            "time,throttle,brake,steer\n0,1,0,0\n1,x,0,0\n",
+            "test.csv:3: throttle \"x\" is not a number",
+        ),
+        (
+            "time,throttle,brake,steer\n0,2,0,0\n",
+            "test.csv:2: throttle and brake must lie in 0..1",
+        ),
+        (
+            "time,throttle,brake,steer\n5,1,0,0\n4,1,0,0\n",
+            "test.csv:3: time 4 goes back",
+        ),
+    ] {
+        let err = ControlsScript::parse(text, "test.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with(expected),
+            "{err:?} should start with {expected:?}"
+        );
+    }
+}

@@ -1,0 +1,81 @@
+//! The records file: atomic saves that survive a crash, and corrupt files kept aside.
+
+use carsim_race::Records;
+
+fn dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("carsim-records-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn records_survive_a_crash_during_save() {
+    let d = dir("crash");
+    let path = d.join("records.json");
+    let mut records = Records::default();
+    assert!(records.submit("Hill Circuit", "Boxster", 70.0, &[7.0; 10]));
+    records.save(&path).unwrap();
+    // A faster lap, and the process dies half-way through writing it.
+    assert!(records.submit("Hill Circuit", "Boxster", 65.0, &[6.5; 10]));
+    let full = serde_json::to_vec_pretty(&records).unwrap().len();
+    records.save_interrupted(&path, full / 2).unwrap();
+    let loaded = Records::load(&path).unwrap();
+    assert!(loaded.warning.is_none());
+    assert_eq!(
+        loaded
+            .records
+            .best("Hill Circuit", "Boxster")
+            .unwrap()
+            .best_lap,
+        70.0,
+        "the old record is intact"
+    );
+    // The next save goes through and replaces the leftover.
+    records.save(&path).unwrap();
+    assert_eq!(
+        Records::load(&path)
+            .unwrap()
+            .records
+            .best("Hill Circuit", "Boxster")
+            .unwrap()
+            .best_lap,
+        65.0
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_corrupt_records_file_is_backed_up_and_reported() {
+    let d = dir("corrupt");
+    let path = d.join("records.json");
+    std::fs::write(&path, b"{ this is not json").unwrap();
+    let loaded = Records::load(&path).unwrap();
+    let warning = loaded.warning.expect("reported");
+    assert!(
+        warning.contains("records.json") && warning.contains("corrupt-1"),
+        "{warning}"
+    );
+    assert!(loaded.records.best("x", "y").is_none());
+    assert_eq!(
+        std::fs::read(d.join("records.json.corrupt-1")).unwrap(),
+        b"{ this is not json",
+        "kept byte for byte"
+    );
+    // A second corrupt file gets its own backup, the first is not overwritten.
+    std::fs::write(&path, b"[]").unwrap();
+    Records::load(&path).unwrap();
+    assert!(d.join("records.json.corrupt-2").exists());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn only_a_faster_lap_replaces_a_record() {
+    let mut records = Records::default();
+    assert!(records.submit("T", "C", 60.0, &[]));
+    assert!(!records.submit("T", "C", 61.0, &[]));
+    assert!(!records.submit("T", "C", f64::NAN, &[]));
+    assert!(records.submit("T", "C", 59.5, &[]));
+    assert!(records.submit("T", "Other car", 80.0, &[]));
+    assert_eq!(records.best("T", "C").unwrap().best_lap, 59.5);
+}
