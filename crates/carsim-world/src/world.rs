@@ -196,6 +196,11 @@ pub struct WorldCar {
     vertical_speed: f64,
     pitch: f64,
     roll: f64,
+    /// tan pitch and tan roll: the ground plane's slopes along and across the heading.
+    slope_along: f64,
+    slope_across: f64,
+    /// The pose after the last step (kept, as it is read many times per step).
+    pose: Pose3,
     grounded: bool,
     surface: SurfaceKind,
     wheel_triangles: [Option<TriangleRef>; 4],
@@ -222,15 +227,19 @@ impl WorldCar {
 
     /// The car's 3D pose.
     pub fn pose(&self) -> Pose3 {
+        self.pose
+    }
+
+    /// Recomputes the kept pose from the state.
+    fn refresh_pose(&mut self) {
         let s = self.car.state();
-        let axes = axes(s.heading, self.pitch.tan(), self.roll.tan());
-        Pose3 {
+        self.pose = Pose3 {
             position: Vector3::new(s.position.x, s.position.y, self.z),
             heading: s.heading,
             pitch: self.pitch,
             roll: self.roll,
-            axes,
-        }
+            axes: axes(s.heading, self.slope_along, self.slope_across),
+        };
     }
 
     /// Vertical speed, m/s.
@@ -417,6 +426,15 @@ impl World {
             vertical_speed: 0.0,
             pitch: 0.0,
             roll: 0.0,
+            slope_along: 0.0,
+            slope_across: 0.0,
+            pose: Pose3 {
+                position,
+                heading,
+                pitch: 0.0,
+                roll: 0.0,
+                axes: axes(heading, 0.0, 0.0),
+            },
             grounded: true,
             surface: SurfaceKind::Road,
             wheel_triangles: [None; 4],
@@ -450,6 +468,8 @@ impl World {
         wc.vertical_speed = 0.0;
         wc.pitch = 0.0;
         wc.roll = 0.0;
+        wc.slope_along = 0.0;
+        wc.slope_across = 0.0;
         wc.wheel_triangles = [None; 4];
         wc.wheel_missing = [0.0; 4];
         wc.grounded = false;
@@ -458,6 +478,8 @@ impl World {
             wc.z = contact.height;
             wc.pitch = contact.along.atan();
             wc.roll = contact.across.atan();
+            wc.slope_along = contact.along;
+            wc.slope_across = contact.across;
             wc.grounded = contact.wheels >= 3;
             wc.surface = contact.surface;
         }
@@ -467,6 +489,7 @@ impl World {
         );
         wc.progress_mark = wc.progress;
         wc.stuck_time = 0.0;
+        wc.refresh_pose();
     }
 
     /// Moves a car to a position and heading (settled on the ground there) with a forward
@@ -566,6 +589,7 @@ impl World {
         );
         self.resolve_walls(wc, &old_box, motion, &before, events, id);
         self.settle_vertical(wc, dt, events, id);
+        wc.refresh_pose();
         self.track_progress(wc, dt, input);
         if let Some(reason) = self.needs_reset(wc).filter(|_| wc.options.auto_reset) {
             self.reset(wc);
@@ -592,7 +616,7 @@ impl World {
         }
         let s = *wc.car.state();
         let mut start = OrientedBox {
-            axes: axes(s.heading, wc.pitch.tan(), wc.roll.tan()),
+            axes: axes(s.heading, wc.slope_along, wc.slope_across),
             ..*old_box
         };
         let mut remaining = motion;
@@ -684,7 +708,7 @@ impl World {
     /// Ground contact of the four wheels at the car's current horizontal position.
     fn probe(&self, wc: &mut WorldCar, reach: f64) -> Option<Contact> {
         let s = *wc.car.state();
-        let [forward, left, up] = axes(s.heading, wc.pitch.tan(), wc.roll.tan());
+        let [forward, left, up] = axes(s.heading, wc.slope_along, wc.slope_across);
         let centre = Vector3::new(s.position.x, s.position.y, wc.z);
         let down = -up;
         let mut heights = [None; 4];
@@ -784,6 +808,8 @@ impl World {
         wc.z = c.height;
         wc.pitch = c.along.atan();
         wc.roll = c.across.atan();
+        wc.slope_along = c.along;
+        wc.slope_across = c.across;
         wc.grounded = true;
         wc.surface = c.surface;
         for (last, height) in wc.wheel_heights.iter_mut().zip(c.heights) {
@@ -868,6 +894,7 @@ impl World {
                     let wc = &mut cars[k];
                     let s = *wc.car.state();
                     wc.car.set_pose(s.position + shift * sign, s.heading);
+                    wc.refresh_pose();
                     let mut v = v;
                     if closing > 0.0 {
                         // Equal masses, restitution 0.2: each takes half the closing speed back.
