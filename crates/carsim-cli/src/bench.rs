@@ -96,6 +96,61 @@ fn race_real_time_factor() -> f64 {
     results.race_time / start.elapsed().as_secs_f64()
 }
 
+fn recorded_race_real_time_factor() -> f64 {
+    use carsim_telemetry::{Recorder, RecordingMeta};
+    let text = carsim_world::bundled::BUNDLED_TRACKS
+        .iter()
+        .find(|(n, _)| *n == "hill")
+        .map(|t| t.1)
+        .unwrap_or_default();
+    let track = carsim_world::Track::from_toml_str(text, "hill").expect("valid");
+    let params = CarParams::boxster_s();
+    let config = RaceConfig::default();
+    let mut race = Race::new(track, params.clone(), config.clone()).expect("valid");
+    let path = std::env::temp_dir().join(format!("carsim-bench-{}.mcap", std::process::id()));
+    let meta = RecordingMeta {
+        carsim_version: env!("CARGO_PKG_VERSION").to_owned(),
+        physics_version: carsim_core::PHYSICS_VERSION,
+        mode: "race".to_owned(),
+        track: "Hill Circuit".to_owned(),
+        track_hash: carsim_telemetry::content_hash(text.as_bytes()),
+        car: params.name.clone(),
+        seed: config.seed,
+        dt: config.dt,
+        laps: config.laps,
+        opponents: config.opponents,
+        rubber_band: config.rubber_band,
+        countdown: config.countdown,
+        time_limit: None,
+        autopilot_skill: Some(0.8),
+        command_line: "carsim bench".to_owned(),
+    };
+    let start = Instant::now();
+    let Ok(file) = std::fs::File::create(&path) else {
+        return f64::NAN;
+    };
+    let Ok(mut recorder) = Recorder::new(
+        std::io::BufWriter::new(file),
+        "bench",
+        &meta,
+        text,
+        &params.to_toml_string(),
+        &race,
+    ) else {
+        return f64::NAN;
+    };
+    while race.phase() != carsim_race::Phase::Finished {
+        let events = race.step();
+        if recorder.record(&race, &events).is_err() {
+            return f64::NAN;
+        }
+    }
+    let ok = recorder.finish(&race.results()).is_ok();
+    let factor = race.time() / start.elapsed().as_secs_f64();
+    let _ = std::fs::remove_file(&path);
+    if ok { factor } else { f64::NAN }
+}
+
 /// Runs every measurement `runs` times.
 pub fn run(runs: u32, json: bool) -> Result<()> {
     let repeat = |f: fn() -> f64| (0..runs).map(|_| f()).collect::<Vec<_>>();
@@ -114,6 +169,11 @@ pub fn run(runs: u32, json: bool) -> Result<()> {
             "real-time factor of a 4-car 3-lap race on the hill",
             "×",
             repeat(race_real_time_factor),
+        ),
+        stat(
+            "the same race recorded to MCAP (every step, 4 cars)",
+            "×",
+            repeat(recorded_race_real_time_factor),
         ),
     ];
     if json {

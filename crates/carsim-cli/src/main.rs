@@ -3,6 +3,7 @@
 mod bench;
 mod car_report;
 mod race_cmd;
+mod replay_cmd;
 mod tracks;
 
 use std::path::PathBuf;
@@ -63,6 +64,9 @@ enum Command {
         /// Turn rubber-banding off (opponents ignore the player's speed).
         #[arg(long)]
         no_rubber_band: bool,
+        /// Record every physics step to an MCAP file (default: carsim/recordings/ in the user's data directory).
+        #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "")]
+        record: Option<String>,
     },
     /// Drive a time trial headless: laps, the best lap, and the track record.
     Trial {
@@ -71,6 +75,39 @@ enum Command {
         /// The records file (default: carsim/records.json in the user's data directory).
         #[arg(long, value_name = "PATH")]
         records: Option<PathBuf>,
+        /// Race against the ghost of the best lap kept beside the records file.
+        #[arg(long)]
+        ghost: bool,
+        /// Record every physics step to an MCAP file (default: carsim/recordings/ in the user's data directory).
+        #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "")]
+        record: Option<String>,
+    },
+    /// Summarise a recording; with --verify, re-simulate it and check it bit for bit.
+    Replay {
+        /// The MCAP recording.
+        file: PathBuf,
+        /// Re-simulate and compare every state and lap time.
+        #[arg(long)]
+        verify: bool,
+        /// Print the verdict as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Plot speed, rpm, gear, pedals and the driven line of a recorded car to a PNG.
+    Plot {
+        /// The MCAP recording.
+        file: PathBuf,
+        /// The car to plot (0 is the player).
+        #[arg(long, default_value_t = 0)]
+        car: usize,
+        /// The PNG to write.
+        #[arg(
+            short = 'o',
+            long = "out",
+            value_name = "PNG",
+            default_value = "plot.png"
+        )]
+        out: PathBuf,
     },
     /// List the bundled tracks with their length and elevation range.
     Tracks {
@@ -99,27 +136,29 @@ enum Command {
 }
 
 fn main() -> Result<()> {
-    let cli = Cli::parse();
+    // With no command, carsim runs `carsim race` with its defaults.
+    let cli = match Cli::parse() {
+        Cli { command: None } => Cli::parse_from(["carsim", "race"]),
+        cli => cli,
+    };
     match cli.command {
         Some(Command::Race {
             session,
             opponents,
             no_rubber_band,
-        }) => race_cmd::race(&session, usize::from(opponents), !no_rubber_band),
-        Some(Command::Trial { session, records }) => race_cmd::trial(&session, records),
+            record,
+        }) => race_cmd::race(&session, usize::from(opponents), !no_rubber_band, &record),
+        Some(Command::Trial {
+            session,
+            records,
+            ghost,
+            record,
+        }) => race_cmd::trial(&session, records, ghost, &record),
+        Some(Command::Replay { file, verify, json }) => replay_cmd::replay(&file, verify, json),
+        Some(Command::Plot { file, car, out }) => replay_cmd::plot(&file, car, &out),
         Some(Command::Tracks { json }) => tracks::list(json),
         Some(Command::Car { params, json }) => car_report::run(params.as_deref(), json),
         Some(Command::Bench { runs, json }) => bench::run(runs, json),
-        None => {
-            let defaults = Cli::parse_from(["carsim", "race"]);
-            match defaults.command {
-                Some(Command::Race {
-                    session,
-                    opponents,
-                    no_rubber_band,
-                }) => race_cmd::race(&session, usize::from(opponents), !no_rubber_band),
-                _ => unreachable!("`carsim race` parses as the race command"),
-            }
-        }
+        None => Ok(()),
     }
 }

@@ -1,11 +1,16 @@
-//! `carsim race` and `carsim trial`.
+//! `carsim race` and `carsim trial`, with recording to MCAP and ghosts.
 
-use std::path::PathBuf;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use carsim_core::CarParams;
 use carsim_race::{
-    ControlsScript, PlayerDriver, Race, RaceConfig, RaceResults, Records, Trial, TrialResults,
+    ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceEvent, RaceResults, Records, Trial,
+    TrialResults,
 };
+use carsim_telemetry::{Recorder, RecordingMeta, content_hash};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::SessionArgs;
@@ -65,10 +70,124 @@ fn time(t: Option<f64>) -> String {
     )
 }
 
+fn data_dir() -> Result<PathBuf> {
+    let Some(dir) = dirs::data_dir() else {
+        bail!("cannot find the user's data directory; give a path explicitly");
+    };
+    Ok(dir.join("carsim"))
+}
+
+/// Where `--record` without a path writes.
+fn default_recording(mode: &str, track: &str, seed: u64) -> Result<PathBuf> {
+    let slug: String = track
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    Ok(data_dir()?
+        .join("recordings")
+        .join(format!("{mode}-{slug}-seed{seed}.mcap")))
+}
+
+/// A recorder for a session, if `--record` was given.
+struct Recording {
+    recorder: Recorder<BufWriter<File>>,
+    path: PathBuf,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn start_recording(
+    record: &Option<String>,
+    mode: &str,
+    session: &SessionArgs,
+    config: &RaceConfig,
+    track_name: &str,
+    track_text: &str,
+    params: &CarParams,
+    race: &Race,
+) -> Result<Option<Recording>> {
+    let Some(path) = record else { return Ok(None) };
+    let path = if path.is_empty() {
+        default_recording(mode, track_name, session.seed)?
+    } else {
+        PathBuf::from(path)
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let file = File::create(&path)
+        .with_context(|| format!("cannot create the recording {}", path.display()))?;
+    let meta = RecordingMeta {
+        carsim_version: env!("CARGO_PKG_VERSION").to_owned(),
+        physics_version: carsim_core::PHYSICS_VERSION,
+        mode: mode.to_owned(),
+        track: track_name.to_owned(),
+        track_hash: content_hash(track_text.as_bytes()),
+        car: params.name.clone(),
+        seed: config.seed,
+        dt: config.dt,
+        laps: config.laps,
+        opponents: config.opponents,
+        rubber_band: config.rubber_band,
+        countdown: config.countdown,
+        time_limit: config.time_limit,
+        autopilot_skill: match config.player {
+            PlayerDriver::Autopilot { skill } => Some(skill),
+            _ => None,
+        },
+        command_line: std::env::args().collect::<Vec<_>>().join(" "),
+    };
+    let recorder = Recorder::new(
+        BufWriter::new(file),
+        &path.display().to_string(),
+        &meta,
+        track_text,
+        &params.to_toml_string(),
+        race,
+    )?;
+    Ok(Some(Recording { recorder, path }))
+}
+
+/// Steps a race to its end, recording each step if asked.
+fn drive(
+    race: &mut Race,
+    recording: &mut Option<Recording>,
+    mut each: impl FnMut(&Race, &[RaceEvent]),
+) -> Result<RaceResults> {
+    let bar = progress_bar(race.config().laps as f64 * race.world().track().length / 30.0);
+    while race.phase() != Phase::Finished {
+        let events = race.step();
+        if let Some(r) = recording.as_mut() {
+            r.recorder.record(race, &events)?;
+        }
+        each(race, &events);
+        bar.set_position(race.time().max(0.0) as u64);
+    }
+    bar.finish_and_clear();
+    let results = race.results();
+    if let Some(r) = recording.take() {
+        let mut file = r.recorder.finish(&results)?;
+        std::io::Write::flush(&mut file)
+            .with_context(|| format!("cannot write {}", r.path.display()))?;
+        eprintln!("recorded to {}", r.path.display());
+    }
+    Ok(results)
+}
+
 /// Runs a race.
-pub fn race(session: &SessionArgs, opponents: usize, rubber_band: bool) -> Result<()> {
+pub fn race(
+    session: &SessionArgs,
+    opponents: usize,
+    rubber_band: bool,
+    record: &Option<String>,
+) -> Result<()> {
     check_dt(session.dt)?;
-    let track = crate::tracks::load(&session.track)?;
+    let (track, track_text) = crate::tracks::load_with_text(&session.track)?;
     let params = load_params(session.car.as_deref())?;
     let config = RaceConfig {
         laps: session.laps,
@@ -79,16 +198,20 @@ pub fn race(session: &SessionArgs, opponents: usize, rubber_band: bool) -> Resul
         dt: session.dt,
         ..RaceConfig::default()
     };
-    let estimate = session.laps as f64 * track.length / 30.0;
-    let mut race = Race::new(track, params, config)?;
-    let bar = progress_bar(estimate);
+    let track_name = track.name.clone();
+    let mut race = Race::new(track, params.clone(), config.clone())?;
+    let mut recording = start_recording(
+        record,
+        "race",
+        session,
+        &config,
+        &track_name,
+        &track_text,
+        &params,
+        &race,
+    )?;
     let started = std::time::Instant::now();
-    let results = race.run(|r| {
-        if r.world().time() as u64 != bar.position() {
-            bar.set_position(r.time().max(0.0) as u64);
-        }
-    });
-    bar.finish_and_clear();
+    let results = drive(&mut race, &mut recording, |_, _| {})?;
     let wall = started.elapsed().as_secs_f64();
     if session.json {
         println!("{}", serde_json::to_string_pretty(&results)?);
@@ -142,19 +265,21 @@ fn print_race(r: &RaceResults, wall: f64) {
 }
 
 fn records_path(explicit: Option<PathBuf>) -> Result<PathBuf> {
-    if let Some(p) = explicit {
-        return Ok(p);
+    match explicit {
+        Some(p) => Ok(p),
+        None => Ok(data_dir()?.join("records.json")),
     }
-    let Some(dir) = dirs::data_dir() else {
-        bail!("cannot find the user's data directory; give the records file with --records PATH");
-    };
-    Ok(dir.join("carsim").join("records.json"))
 }
 
-/// Runs a time trial and updates the records.
-pub fn trial(session: &SessionArgs, records: Option<PathBuf>) -> Result<()> {
+/// Runs a time trial, updates the records and keeps the best lap as a ghost.
+pub fn trial(
+    session: &SessionArgs,
+    records: Option<PathBuf>,
+    ghost: bool,
+    record: &Option<String>,
+) -> Result<()> {
     check_dt(session.dt)?;
-    let track = crate::tracks::load(&session.track)?;
+    let (track, track_text) = crate::tracks::load_with_text(&session.track)?;
     let params = load_params(session.car.as_deref())?;
     let path = records_path(records)?;
     let loaded = Records::load(&path)?;
@@ -162,11 +287,58 @@ pub fn trial(session: &SessionArgs, records: Option<PathBuf>) -> Result<()> {
         eprintln!("warning: {warning}");
     }
     let mut book = loaded.records;
-    let limit = session.laps as f64 * track.length / 5.0 + 60.0;
-    let mut trial = Trial::new(track, params, player(session)?, session.seed, session.dt)?;
-    let bar = progress_bar(session.laps as f64 * trial.world().track().length / 30.0);
-    let results = trial.run(session.laps, limit, |t| bar.set_position(t.time() as u64));
-    bar.finish_and_clear();
+    let ghost_file = carsim_telemetry::ghost::ghost_path(&path, &track.name, &params.name);
+    let ghost_inputs = if ghost {
+        if !ghost_file.exists() {
+            bail!(
+                "no ghost yet for {} with the {}: drive a trial first (it keeps the best lap at {})",
+                track.name,
+                params.name,
+                ghost_file.display()
+            );
+        }
+        Some(carsim_telemetry::ghost::read_ghost(&ghost_file)?.1)
+    } else {
+        None
+    };
+    let track_name = track.name.clone();
+    let mut trial = Trial::new(
+        track,
+        params.clone(),
+        player(session)?,
+        session.seed,
+        session.dt,
+        session.laps,
+        ghost_inputs,
+    )?;
+    let config = trial.race().config().clone();
+    let mut recording = start_recording(
+        record,
+        "trial",
+        session,
+        &config,
+        &track_name,
+        &track_text,
+        &params,
+        trial.race(),
+    )?;
+    let mut inputs = Vec::new();
+    while !trial.finished() {
+        let events = trial.step();
+        if let Some(r) = recording.as_mut() {
+            r.recorder.record(trial.race(), &events)?;
+        }
+        if trial.race().steps() as usize > inputs.len() {
+            inputs.push(trial.race().last_inputs()[0].controls);
+        }
+    }
+    let results = trial.results();
+    if let Some(r) = recording.take() {
+        let mut file = r.recorder.finish(&trial.race().results())?;
+        std::io::Write::flush(&mut file)
+            .with_context(|| format!("cannot write {}", r.path.display()))?;
+        eprintln!("recorded to {}", r.path.display());
+    }
     let previous = book.best(&results.track, &results.car).map(|r| r.best_lap);
     let improved = results
         .best_lap
@@ -174,8 +346,53 @@ pub fn trial(session: &SessionArgs, records: Option<PathBuf>) -> Result<()> {
         .is_some_and(|lap| book.submit(&results.track, &results.car, lap.time, &lap.splits));
     if improved {
         book.save(&path)?;
+        if let Some(end) = results.best_lap_end_step {
+            inputs.truncate(end as usize);
+            let meta = RecordingMeta {
+                carsim_version: env!("CARGO_PKG_VERSION").to_owned(),
+                physics_version: carsim_core::PHYSICS_VERSION,
+                mode: "ghost".to_owned(),
+                track: track_name.clone(),
+                track_hash: content_hash(track_text.as_bytes()),
+                car: params.name.clone(),
+                seed: session.seed,
+                dt: session.dt,
+                laps: session.laps,
+                opponents: 0,
+                rubber_band: false,
+                countdown: 0.0,
+                time_limit: None,
+                autopilot_skill: None,
+                command_line: std::env::args().collect::<Vec<_>>().join(" "),
+            };
+            carsim_telemetry::ghost::write_ghost(
+                &ghost_file,
+                &meta,
+                &track_text,
+                &params.to_toml_string(),
+                &inputs,
+            )?;
+        }
     }
-    if session.json {
+    print_trial(
+        session.json,
+        &results,
+        previous,
+        improved,
+        &path,
+        &ghost_file,
+    )
+}
+
+fn print_trial(
+    json: bool,
+    results: &TrialResults,
+    previous: Option<f64>,
+    improved: bool,
+    path: &Path,
+    ghost: &Path,
+) -> Result<()> {
+    if json {
         #[derive(serde::Serialize)]
         struct Out<'a> {
             #[serde(flatten)]
@@ -183,43 +400,53 @@ pub fn trial(session: &SessionArgs, records: Option<PathBuf>) -> Result<()> {
             previous_record: Option<f64>,
             new_record: bool,
             records_file: String,
+            ghost_file: String,
         }
         let out = Out {
-            results: &results,
+            results,
             previous_record: previous,
             new_record: improved,
             records_file: path.display().to_string(),
+            ghost_file: ghost.display().to_string(),
         };
         println!("{}", serde_json::to_string_pretty(&out)?);
-    } else {
+        return Ok(());
+    }
+    println!(
+        "{} — {}: time trial, {} laps",
+        results.track,
+        results.car,
+        results.laps.len()
+    );
+    for lap in &results.laps {
+        let splits: Vec<String> = lap.splits.iter().map(|s| format!("{s:.2}")).collect();
         println!(
-            "{} — {}: time trial, {} laps",
-            results.track,
-            results.car,
-            results.laps.len()
+            "  lap {:>2}  {}   sectors {}",
+            lap.number,
+            time(Some(lap.time)),
+            splits.join(" ")
         );
-        for lap in &results.laps {
-            let splits: Vec<String> = lap.splits.iter().map(|s| format!("{s:.2}")).collect();
-            println!(
-                "  lap {:>2}  {}   sectors {}",
-                lap.number,
-                time(Some(lap.time)),
-                splits.join(" ")
-            );
-        }
-        println!(
-            "  best     {}",
-            time(results.best_lap.as_ref().map(|l| l.time))
-        );
-        match (improved, previous) {
-            (true, Some(p)) => println!(
-                "  new record! (was {}) saved to {}",
-                time(Some(p)),
-                path.display()
-            ),
-            (true, None) => println!("  first record, saved to {}", path.display()),
-            (false, p) => println!("  record {}", time(p)),
-        }
+    }
+    println!(
+        "  best     {}",
+        time(results.best_lap.as_ref().map(|l| l.time))
+    );
+    if let Some(g) = results.ghost_best_lap {
+        println!("  ghost    {}", time(Some(g)));
+    }
+    match (improved, previous) {
+        (true, Some(p)) => println!(
+            "  new record! (was {}) saved to {}; ghost kept at {}",
+            time(Some(p)),
+            path.display(),
+            ghost.display()
+        ),
+        (true, None) => println!(
+            "  first record, saved to {}; ghost kept at {}",
+            path.display(),
+            ghost.display()
+        ),
+        (false, p) => println!("  record {}", time(p)),
     }
     Ok(())
 }

@@ -8,8 +8,17 @@ use serde::Serialize;
 
 /// A bundled track by name, or a track file by path.
 pub fn load(name_or_path: &str) -> Result<Track> {
-    if let Some(track) = carsim_world::bundled_track(name_or_path) {
-        return Ok(track?);
+    Ok(load_with_text(name_or_path)?.0)
+}
+
+/// The same, with the track file's text (recordings keep it to re-simulate the run).
+pub fn load_with_text(name_or_path: &str) -> Result<(Track, String)> {
+    let bundled = carsim_world::bundled::BUNDLED_TRACKS
+        .iter()
+        .find(|(n, _)| *n == name_or_path);
+    if let Some((name, text)) = bundled {
+        let track = Track::from_toml_str(text, &format!("assets/tracks/{name}.toml"))?;
+        return Ok((track, (*text).to_owned()));
     }
     let path = Path::new(name_or_path);
     if !path.exists() {
@@ -19,7 +28,11 @@ pub fn load(name_or_path: &str) -> Result<Track> {
             names.join(", ")
         );
     }
-    Track::load(path).with_context(|| format!("cannot load track {}", path.display()))
+    let track =
+        Track::load(path).with_context(|| format!("cannot load track {}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read track {}", path.display()))?;
+    Ok((track, text))
 }
 
 #[derive(Serialize)]

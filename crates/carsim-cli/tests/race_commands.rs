@@ -127,7 +127,7 @@ fn bench_reports_median_min_and_max() {
     let json: serde_json::Value =
         serde_json::from_str(&ok(&carsim(&["bench", "--runs", "1", "--json"]))).unwrap();
     let stats = json.as_array().unwrap();
-    assert_eq!(stats.len(), 3);
+    assert_eq!(stats.len(), 4);
     for s in stats {
         let (median, min, max) = (
             s["median"].as_f64().unwrap(),

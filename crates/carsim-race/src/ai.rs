@@ -193,13 +193,13 @@ impl AiDriver {
             target = target.min(10.0);
         }
         self.state.target_speed = target;
+        // Speed control with a dead band: part throttle around the target and the brake only
+        // well above it, so the pedals do not flap between throttle and brake.
         let error = target - v;
-        let (throttle, brake) = if error > 0.0 {
-            ((0.3 + error * 0.4).min(1.0), 0.0)
-        } else if error < -1.0 {
-            (0.0, (-error * 0.25).min(1.0))
+        let (throttle, brake) = if error > -2.0 {
+            ((0.3 + 0.35 * error).clamp(0.0, 1.0), 0.0)
         } else {
-            (0.0, 0.0)
+            (0.0, (0.15 * (-error - 2.0) + 0.1).min(1.0))
         };
         Controls {
             throttle,

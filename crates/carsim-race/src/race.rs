@@ -22,6 +22,8 @@ pub enum PlayerDriver {
     },
     /// A controls script.
     Script(ControlsScript),
+    /// Raw controls recorded step by step from GO (a replay).
+    Recorded(Vec<carsim_core::Controls>),
 }
 
 /// How a race is set up.
@@ -49,6 +51,10 @@ pub struct RaceConfig {
     pub grace_share: f64,
     /// See `grace_share`, s.
     pub grace_seconds: f64,
+    /// A ghost: raw controls recorded step by step from GO in an earlier session on the same
+    /// track and car. It starts beside the player on pole and drives through the world with no
+    /// presence for other cars.
+    pub ghost: Option<Vec<carsim_core::Controls>>,
 }
 
 impl Default for RaceConfig {
@@ -64,6 +70,7 @@ impl Default for RaceConfig {
             time_limit: None,
             grace_share: 0.25,
             grace_seconds: 30.0,
+            ghost: None,
         }
     }
 }
@@ -124,7 +131,7 @@ pub struct Standing {
 }
 
 /// One line of the results.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct ResultRow {
     /// Position, 1-based.
     pub position: usize,
@@ -147,7 +154,7 @@ pub struct ResultRow {
 }
 
 /// The results of a race.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct RaceResults {
     /// Track name.
     pub track: String,
@@ -170,6 +177,7 @@ pub struct RaceResults {
 enum Driver {
     Ai(AiDriver),
     Script(ControlsScript),
+    Recorded(Vec<carsim_core::Controls>),
 }
 
 /// A race in progress.
@@ -178,6 +186,8 @@ pub struct Race {
     config: RaceConfig,
     names: Vec<String>,
     drivers: Vec<Driver>,
+    /// Ghosts do not hold the race open: it ends when every other car is done.
+    ghosts: Vec<bool>,
     timers: Vec<LapTimer>,
     finish: Vec<Option<f64>>,
     resets: Vec<u32>,
@@ -221,11 +231,18 @@ impl Race {
                 &params,
             )),
             PlayerDriver::Script(script) => Driver::Script(script.clone()),
+            PlayerDriver::Recorded(inputs) => Driver::Recorded(inputs.clone()),
         });
+        if let Some(inputs) = &config.ghost {
+            world.add_car(params.clone(), 0, ghost)?;
+            names.push("Ghost".to_owned());
+            drivers.push(Driver::Recorded(inputs.clone()));
+        }
         for (k, p) in personality::opponents(config.opponents.min(7))
             .into_iter()
             .enumerate()
         {
+            // The ghost shares pole with the player; opponents take the slots behind.
             world.add_car(params.clone(), k + 1, ghost)?;
             names.push(p.name.clone());
             drivers.push(Driver::Ai(AiDriver::new(
@@ -237,6 +254,7 @@ impl Race {
             )));
         }
         let n = drivers.len();
+        let has_ghost = config.ghost.is_some();
         let track = world.track();
         let timers = (0..n).map(|_| LapTimer::new(track)).collect();
         let deadline = config
@@ -253,6 +271,7 @@ impl Race {
             last_countdown: config.countdown.ceil() as u32 + 1,
             config,
             names,
+            ghosts: (0..n).map(|i| i == 1 && has_ghost).collect(),
             drivers,
             timers,
             finish: vec![None; n],
@@ -294,8 +313,18 @@ impl Race {
     pub fn ai_state(&self, car: CarId) -> Option<&AiState> {
         match &self.drivers[car.0] {
             Driver::Ai(ai) => Some(ai.state()),
-            Driver::Script(_) => None,
+            Driver::Script(_) | Driver::Recorded(_) => None,
         }
+    }
+
+    /// Steps taken since GO.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Whether a car is driven by the AI (its inputs are re-derived on replay, not recorded).
+    pub fn is_ai(&self, car: CarId) -> bool {
+        matches!(self.drivers[car.0], Driver::Ai(_))
     }
 
     /// The raw inputs of the last step.
@@ -374,6 +403,9 @@ impl Race {
             let controls = match driver {
                 Driver::Ai(ai) => ai.drive(self.world.track(), car, player_speed, dt),
                 Driver::Script(script) => script.controls_at(self.time),
+                Driver::Recorded(inputs) => {
+                    inputs.get(self.steps as usize).copied().unwrap_or_default()
+                }
             };
             self.inputs[i] = CarInput {
                 controls,
@@ -393,8 +425,9 @@ impl Race {
             }
             events.push(RaceEvent::World(event));
         }
-        self.time += dt;
         self.steps += 1;
+        // Race time is counted in steps, so it carries no rounding drift from repeated sums.
+        self.time = self.steps as f64 * dt;
         for (i, start) in before.iter().enumerate() {
             let car = self.world.car(CarId(i));
             let after = car.pose().position;
@@ -434,7 +467,9 @@ impl Race {
                 self.digest = fnv(self.digest, word);
             }
         }
-        if self.finishers == self.timers.len() || self.time >= self.deadline {
+        let racing_done =
+            (0..self.timers.len()).all(|i| self.ghosts[i] || self.finish[i].is_some());
+        if racing_done || self.time >= self.deadline {
             self.phase = Phase::Finished;
             events.push(RaceEvent::RaceOver);
         }

@@ -1,16 +1,13 @@
-//! Time trial: one car, laps until stopped (headless: a number of laps), current and best lap.
+//! Time trial: one car, laps until stopped (headless: a number of laps), current and best lap,
+//! optionally against the ghost of an earlier session. It is a race of one car with no
+//! countdown, so timing, recording and replay are the race's own.
 
 use carsim_core::{CarParams, ParamsError};
-use carsim_world::{CarId, CarInput, CarOptions, Track, World, WorldEvent};
-use nalgebra::Vector3;
+use carsim_world::{CarId, Track};
 use serde::Serialize;
 
-use crate::ai::AiDriver;
-use crate::personality::Personality;
-use crate::race::PlayerDriver;
-use crate::rng::SplitMix64;
-use crate::script::ControlsScript;
-use crate::timing::{Lap, LapTimer, TimingEvent};
+use crate::race::{PlayerDriver, Race, RaceConfig, RaceEvent};
+use crate::timing::Lap;
 
 /// The results of a time trial.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -23,118 +20,90 @@ pub struct TrialResults {
     pub laps: Vec<Lap>,
     /// The fastest of them.
     pub best_lap: Option<Lap>,
+    /// The step (from the start) at which the best lap ended.
+    pub best_lap_end_step: Option<u64>,
+    /// The ghost's fastest lap, when racing one.
+    pub ghost_best_lap: Option<f64>,
     /// Simulated time, s.
     pub time: f64,
 }
 
+/// The race set-up of a time trial: one car, no countdown, a generous time limit (5 m/s on
+/// average), an optional ghost.
+pub fn trial_config(
+    laps: u32,
+    track_length: f64,
+    player: PlayerDriver,
+    seed: u64,
+    dt: f64,
+    ghost: Option<Vec<carsim_core::Controls>>,
+) -> RaceConfig {
+    RaceConfig {
+        laps,
+        opponents: 0,
+        seed,
+        rubber_band: false,
+        player,
+        dt,
+        countdown: 0.0,
+        time_limit: Some(laps as f64 * track_length / 5.0 + 60.0),
+        grace_share: f64::INFINITY,
+        grace_seconds: f64::INFINITY,
+        ghost,
+    }
+}
+
 /// A time trial in progress.
 pub struct Trial {
-    world: World,
-    timer: LapTimer,
-    ai: Option<AiDriver>,
-    script: Option<ControlsScript>,
-    dt: f64,
-    time: f64,
-    input: CarInput,
+    race: Race,
+    best_end_step: Option<u64>,
 }
 
 impl Trial {
-    /// A trial with the car on the grid's pole slot.
+    /// A trial of `laps` laps (see [`trial_config`]).
     pub fn new(
         track: Track,
         params: CarParams,
         player: PlayerDriver,
         seed: u64,
         dt: f64,
+        laps: u32,
+        ghost: Option<Vec<carsim_core::Controls>>,
     ) -> Result<Self, ParamsError> {
-        let mut world = World::new(track);
-        world.add_car(params, 0, CarOptions::default())?;
-        let timer = LapTimer::new(world.track());
-        let mut rng = SplitMix64::new(seed);
-        let (ai, script) = match player {
-            PlayerDriver::Autopilot { skill } => (
-                Some(AiDriver::new(
-                    Personality::autopilot(skill),
-                    false,
-                    &mut rng,
-                    world.track(),
-                    world.car(CarId(0)).car().params(),
-                )),
-                None,
-            ),
-            PlayerDriver::Script(s) => (None, Some(s)),
-        };
+        let config = trial_config(laps, track.length, player, seed, dt, ghost);
         Ok(Trial {
-            world,
-            timer,
-            ai,
-            script,
-            dt,
-            time: 0.0,
-            input: CarInput::default(),
+            race: Race::new(track, params, config)?,
+            best_end_step: None,
         })
     }
 
-    /// The world.
-    pub fn world(&self) -> &World {
-        &self.world
-    }
-
-    /// The lap timer.
-    pub fn timer(&self) -> &LapTimer {
-        &self.timer
-    }
-
-    /// Trial time, s.
-    pub fn time(&self) -> f64 {
-        self.time
-    }
-
-    /// The raw input of the last step.
-    pub fn last_input(&self) -> CarInput {
-        self.input
+    /// The race underneath (world, timers, inputs).
+    pub fn race(&self) -> &Race {
+        &self.race
     }
 
     /// One step.
-    pub fn step(&mut self) -> (Vec<WorldEvent>, Vec<TimingEvent>) {
-        let car = self.world.car(CarId(0));
-        let controls = match (&mut self.ai, &self.script) {
-            (Some(ai), _) => ai.drive(self.world.track(), car, 0.0, self.dt),
-            (None, Some(script)) => script.controls_at(self.time),
-            (None, None) => Default::default(),
-        };
-        self.input = CarInput {
-            controls,
-            reset: false,
-        };
-        let before: Vector3<f64> = car.pose().position;
-        let world_events = self.world.step(self.dt, &[self.input]);
-        let t0 = self.time;
-        self.time += self.dt;
-        let car = self.world.car(CarId(0));
-        let s = car.state();
-        let along = nalgebra::Vector2::new(s.heading.cos(), s.heading.sin())
-            .dot(&car.track_point().direction)
-            * s.speed;
-        let timing = self.timer.update(
-            self.world.track(),
-            &before,
-            &car.pose().position,
-            t0,
-            self.dt,
-            along,
-        );
-        (world_events, timing)
+    pub fn step(&mut self) -> Vec<RaceEvent> {
+        let events = self.race.step();
+        let best = self.race.timer(CarId(0)).best_lap().map(|l| l.number);
+        let best_just_ended = events.iter().any(|event| {
+            matches!(event, RaceEvent::Timing { car: CarId(0), event: crate::timing::TimingEvent::LapCompleted(lap) }
+                if best == Some(lap.number))
+        });
+        if best_just_ended {
+            self.best_end_step = Some(self.race.steps());
+        }
+        events
     }
 
-    /// Runs until `laps` laps are done or `time_limit` seconds have passed.
-    pub fn run(
-        &mut self,
-        laps: u32,
-        time_limit: f64,
-        mut progress: impl FnMut(&Trial),
-    ) -> TrialResults {
-        while self.timer.laps_completed() < laps && self.time < time_limit {
+    /// Whether the trial is over.
+    pub fn finished(&self) -> bool {
+        self.race.phase() == crate::race::Phase::Finished
+    }
+
+    /// Runs to the end.
+    pub fn run(&mut self, mut progress: impl FnMut(&Trial)) -> TrialResults {
+        while !self.finished() {
             self.step();
             progress(self);
         }
@@ -143,12 +112,18 @@ impl Trial {
 
     /// The results so far.
     pub fn results(&self) -> TrialResults {
+        let timer = self.race.timer(CarId(0));
+        let ghost = (self.race.names().len() > 1)
+            .then(|| self.race.timer(CarId(1)).best_lap().map(|l| l.time))
+            .flatten();
         TrialResults {
-            track: self.world.track().name.clone(),
-            car: self.world.car(CarId(0)).car().params().name.clone(),
-            laps: self.timer.laps(),
-            best_lap: self.timer.best_lap(),
-            time: self.time,
+            track: self.race.world().track().name.clone(),
+            car: self.race.world().car(CarId(0)).car().params().name.clone(),
+            laps: timer.laps(),
+            best_lap: timer.best_lap(),
+            best_lap_end_step: self.best_end_step,
+            ghost_best_lap: ghost,
+            time: self.race.time(),
         }
     }
 }

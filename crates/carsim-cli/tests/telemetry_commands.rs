@@ -1,0 +1,119 @@
+//! `--record`, `replay --verify`, `plot` and `trial --ghost`, run as a user would.
+
+use std::process::{Command, Output};
+
+fn carsim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(args)
+        .output()
+        .expect("the carsim binary runs")
+}
+
+fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "carsim failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout.clone()).unwrap()
+}
+
+fn dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("carsim-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn a_recorded_race_verifies_plots_and_a_broken_one_is_refused() {
+    let d = dir("record");
+    let file = d.join("race.mcap");
+    let file_s = file.to_str().unwrap();
+    ok(&carsim(&[
+        "race", "--laps", "1", "--track", "oval", "--record", file_s,
+    ]));
+    let summary = ok(&carsim(&["replay", file_s]));
+    assert!(
+        summary.contains("race on Oval") && summary.contains("4 cars"),
+        "{summary}"
+    );
+    let verified = ok(&carsim(&["replay", file_s, "--verify"]));
+    assert!(verified.contains("verified"), "{verified}");
+    let png = d.join("plot.png");
+    ok(&carsim(&[
+        "plot",
+        file_s,
+        "-o",
+        png.to_str().unwrap(),
+        "--car",
+        "2",
+    ]));
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    // A truncated copy is refused with the file named.
+    let bytes = std::fs::read(&file).unwrap();
+    let cut = d.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
+    let out = carsim(&["replay", cut.to_str().unwrap(), "--verify"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("cut.mcap") && err.contains("truncated"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_time_trial_keeps_its_best_lap_as_a_ghost_to_race_against() {
+    let d = dir("ghost");
+    let records = d.join("records.json");
+    let records_s = records.to_str().unwrap();
+    let out = carsim(&[
+        "trial",
+        "--laps",
+        "1",
+        "--track",
+        "oval",
+        "--records",
+        records_s,
+        "--ghost",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no ghost yet"));
+    let first: serde_json::Value = serde_json::from_str(&ok(&carsim(&[
+        "trial",
+        "--json",
+        "--laps",
+        "2",
+        "--skill",
+        "0.6",
+        "--track",
+        "oval",
+        "--records",
+        records_s,
+    ])))
+    .unwrap();
+    assert_eq!(first["new_record"], true);
+    let ghost_file = first["ghost_file"].as_str().unwrap().to_owned();
+    assert!(std::path::Path::new(&ghost_file).exists());
+    // The same driver against the ghost: the ghost drives the recorded inputs, so its best lap
+    // is the recorded best lap to the last bit.
+    let args = [
+        "trial",
+        "--json",
+        "--laps",
+        "2",
+        "--skill",
+        "0.6",
+        "--track",
+        "oval",
+        "--records",
+        records_s,
+        "--ghost",
+    ];
+    let second: serde_json::Value = serde_json::from_str(&ok(&carsim(&args))).unwrap();
+    assert_eq!(second["ghost_best_lap"], first["best_lap"]["time"]);
+    assert_eq!(second["new_record"], false);
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -1,0 +1,113 @@
+//! Ghosts: a time trial's player inputs from the start to the end of its best lap, kept as an
+//! MCAP recording beside the records file, and raced against as a car with no presence.
+
+use std::io::Cursor;
+use std::path::{Path, PathBuf};
+
+use carsim_core::Controls;
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Attachment, Compression, WriteOptions};
+
+use crate::error::TelemetryError;
+use crate::messages::{self, InputMessage};
+use crate::meta::RecordingMeta;
+use crate::recorder::{CAR_ATTACHMENT, METADATA_NAME, TRACK_ATTACHMENT, inputs_topic};
+use crate::replay::Recording;
+
+/// Where the ghost of a track and car lives, beside the records file.
+pub fn ghost_path(records_file: &Path, track: &str, car: &str) -> PathBuf {
+    let slug = |s: &str| {
+        s.chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() {
+                    c.to_ascii_lowercase()
+                } else {
+                    '-'
+                }
+            })
+            .collect::<String>()
+    };
+    let dir = records_file.parent().unwrap_or(Path::new("."));
+    dir.join("ghosts")
+        .join(format!("{}--{}.mcap", slug(track), slug(car)))
+}
+
+/// Writes a ghost atomically (temporary file, then rename).
+pub fn write_ghost(
+    path: &Path,
+    meta: &RecordingMeta,
+    track_toml: &str,
+    car_toml: &str,
+    inputs: &[Controls],
+) -> Result<(), TelemetryError> {
+    let fail = |m: String| TelemetryError::Write {
+        path: path.display().to_string(),
+        message: m,
+    };
+    let mut out = Cursor::new(Vec::new());
+    {
+        let mut w = WriteOptions::new()
+            .compression(Some(Compression::Lz4))
+            .profile("carsim")
+            .create(&mut out)
+            .map_err(|e| fail(e.to_string()))?;
+        w.write_metadata(&Metadata {
+            name: METADATA_NAME.to_owned(),
+            metadata: meta.to_map(),
+        })
+        .map_err(|e| fail(e.to_string()))?;
+        for (name, text) in [(TRACK_ATTACHMENT, track_toml), (CAR_ATTACHMENT, car_toml)] {
+            let attachment = Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: name.to_owned(),
+                media_type: "application/toml".to_owned(),
+                data: std::borrow::Cow::Borrowed(text.as_bytes()),
+            };
+            w.attach(&attachment).map_err(|e| fail(e.to_string()))?;
+        }
+        let schema = w
+            .add_schema(
+                "carsim.Inputs",
+                "jsonschema",
+                messages::input_schema().as_bytes(),
+            )
+            .map_err(|e| fail(e.to_string()))?;
+        let channel = w
+            .add_channel(schema, &inputs_topic(0), "json", &Default::default())
+            .map_err(|e| fail(e.to_string()))?;
+        for (step, c) in inputs.iter().enumerate() {
+            let m = InputMessage {
+                step: step as u64,
+                throttle: c.throttle,
+                brake: c.brake,
+                steer: c.steer,
+                shift_up: c.shift_up,
+                shift_down: c.shift_down,
+            };
+            let t = (step as f64 * meta.dt * 1e9).round() as u64;
+            let header = MessageHeader {
+                channel_id: channel,
+                sequence: step as u32,
+                log_time: t,
+                publish_time: t,
+            };
+            w.write_to_known_channel(&header, &serde_json::to_vec(&m).unwrap_or_default())
+                .map_err(|e| fail(e.to_string()))?;
+        }
+        w.finish().map_err(|e| fail(e.to_string()))?;
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
+    let tmp = path.with_extension(format!("mcap.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, out.into_inner()).map_err(|e| fail(e.to_string()))?;
+    std::fs::rename(&tmp, path).map_err(|e| fail(e.to_string()))?;
+    Ok(())
+}
+
+/// Reads a ghost: its metadata and the player's inputs.
+pub fn read_ghost(path: &Path) -> Result<(RecordingMeta, Vec<Controls>), TelemetryError> {
+    let rec = Recording::load(path)?;
+    let inputs = rec.inputs.into_iter().next().flatten().unwrap_or_default();
+    Ok((rec.meta, inputs))
+}

@@ -1,0 +1,370 @@
+//! The messages of a recording and their JSON Schemas.
+
+use carsim_core::Controls;
+use carsim_race::{Race, RaceEvent, RaceResults, TimingEvent};
+use carsim_world::{CarId, WorldEventKind};
+use serde::{Deserialize, Serialize};
+
+/// A car's state after a physics step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CarStateMessage {
+    /// Physics step since GO (1 after the first).
+    pub step: u64,
+    /// Race time, s.
+    pub time: f64,
+    /// Position, m.
+    pub x: f64,
+    /// Position, m.
+    pub y: f64,
+    /// Height, m.
+    pub z: f64,
+    /// Heading, rad.
+    pub heading: f64,
+    /// Pitch, rad.
+    pub pitch: f64,
+    /// Roll, rad.
+    pub roll: f64,
+    /// Forward speed, m/s.
+    pub speed: f64,
+    /// Forward acceleration, m/s².
+    pub acceleration: f64,
+    /// Engine speed, rpm.
+    pub rpm: f64,
+    /// Gear: R, N, 1–6.
+    pub gear: String,
+    /// Shaped throttle, 0..1.
+    pub throttle: f64,
+    /// Shaped brake, 0..1.
+    pub brake: f64,
+    /// Shaped steering, −1..1 (positive left).
+    pub steer: f64,
+    /// Front-wheel angle, rad.
+    pub wheel_angle: f64,
+    /// Whether the wheels touch the ground.
+    pub grounded: bool,
+    /// Sideways speed, m/s (positive left).
+    pub lateral_slip: f64,
+    /// Whether the driven wheels spin.
+    pub wheelspin: bool,
+    /// Laps completed.
+    pub lap: u32,
+    /// The next gate to cross.
+    pub gate: usize,
+    /// Distance along the lap, m.
+    pub distance: f64,
+    /// The AI's rubber-band factor on its pace; null for cars not driven by the AI.
+    pub rubber_band: Option<f64>,
+}
+
+impl CarStateMessage {
+    /// The state of car `car` in a race after its last step.
+    pub fn of(race: &Race, car: CarId) -> Self {
+        let wc = race.world().car(car);
+        let s = wc.state();
+        let pose = wc.pose();
+        let timer = race.timer(car);
+        CarStateMessage {
+            step: race.steps(),
+            time: race.time(),
+            x: pose.position.x,
+            y: pose.position.y,
+            z: pose.position.z,
+            heading: pose.heading,
+            pitch: pose.pitch,
+            roll: pose.roll,
+            speed: s.speed,
+            acceleration: s.acceleration,
+            rpm: s.rpm,
+            gear: s.gear.to_string(),
+            throttle: s.throttle,
+            brake: s.brake,
+            steer: s.steer,
+            wheel_angle: s.wheel_angle,
+            grounded: wc.grounded(),
+            lateral_slip: s.lateral_slip,
+            wheelspin: s.wheelspin,
+            lap: timer.laps_completed(),
+            gate: timer.next_gate(),
+            distance: wc.track_point().distance,
+            rubber_band: race.ai_state(car).map(|a| a.rubber_band),
+        }
+    }
+}
+
+/// A car's raw controls for a step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct InputMessage {
+    /// The step these controls drove (0 = the first after GO).
+    pub step: u64,
+    /// Throttle pedal, 0..1.
+    pub throttle: f64,
+    /// Brake pedal, 0..1.
+    pub brake: f64,
+    /// Steering, −1..1.
+    pub steer: f64,
+    /// Shift up (manual gearbox).
+    pub shift_up: bool,
+    /// Shift down (manual gearbox).
+    pub shift_down: bool,
+}
+
+impl InputMessage {
+    /// The controls.
+    pub fn controls(&self) -> Controls {
+        Controls {
+            throttle: self.throttle,
+            brake: self.brake,
+            steer: self.steer,
+            shift_up: self.shift_up,
+            shift_down: self.shift_down,
+        }
+    }
+}
+
+/// Something that happened.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum EventMessage {
+    /// 3, 2, 1.
+    Countdown {
+        /// The number shown.
+        count: u32,
+    },
+    /// The start.
+    Go,
+    /// A car passed its next gate.
+    GatePassed {
+        /// Car index.
+        car: usize,
+        /// Gate index.
+        gate: usize,
+        /// Interpolated time, s.
+        time: f64,
+    },
+    /// A car crossed its last gate backward.
+    GateRevoked {
+        /// Car index.
+        car: usize,
+        /// Gate index.
+        gate: usize,
+    },
+    /// A car began lap 1.
+    LapStarted {
+        /// Car index.
+        car: usize,
+        /// Interpolated time, s.
+        time: f64,
+    },
+    /// A car completed a lap.
+    LapCompleted {
+        /// Car index.
+        car: usize,
+        /// Lap number.
+        lap: u32,
+        /// Lap time, s.
+        lap_time: f64,
+        /// Sector splits, s.
+        splits: Vec<f64>,
+    },
+    /// A gear change.
+    Shift {
+        /// Car index.
+        car: usize,
+        /// Gear before.
+        from: String,
+        /// Gear after.
+        to: String,
+        /// Engine speed before, rpm.
+        rpm: f64,
+    },
+    /// A wall hit.
+    WallHit {
+        /// Car index.
+        car: usize,
+        /// Speed into the wall, m/s.
+        impact_speed: f64,
+    },
+    /// A car was reset onto the track.
+    Reset {
+        /// Car index.
+        car: usize,
+        /// Why.
+        reason: String,
+    },
+    /// A car finished.
+    Finished {
+        /// Car index.
+        car: usize,
+        /// Race time, s.
+        time: f64,
+        /// Position.
+        position: usize,
+    },
+    /// The race is over, with its results.
+    RaceFinished {
+        /// The results.
+        results: Box<RaceResults>,
+    },
+}
+
+impl EventMessage {
+    /// The recorded form of a race event, if it is one that is recorded.
+    pub fn from_race(event: &RaceEvent) -> Option<Self> {
+        Some(match event {
+            RaceEvent::Countdown(count) => EventMessage::Countdown { count: *count },
+            RaceEvent::Go => EventMessage::Go,
+            RaceEvent::Timing { car, event } => match event {
+                TimingEvent::GatePassed { gate, time } => EventMessage::GatePassed {
+                    car: car.0,
+                    gate: *gate,
+                    time: *time,
+                },
+                TimingEvent::GateRevoked { gate } => EventMessage::GateRevoked {
+                    car: car.0,
+                    gate: *gate,
+                },
+                TimingEvent::LapStarted { time } => EventMessage::LapStarted {
+                    car: car.0,
+                    time: *time,
+                },
+                TimingEvent::LapCompleted(lap) => EventMessage::LapCompleted {
+                    car: car.0,
+                    lap: lap.number,
+                    lap_time: lap.time,
+                    splits: lap.splits.clone(),
+                },
+            },
+            RaceEvent::Finished {
+                car,
+                time,
+                position,
+            } => EventMessage::Finished {
+                car: car.0,
+                time: *time,
+                position: *position,
+            },
+            RaceEvent::World(e) => match e.kind {
+                WorldEventKind::Shift(s) => EventMessage::Shift {
+                    car: e.car.0,
+                    from: s.from.to_string(),
+                    to: s.to.to_string(),
+                    rpm: s.rpm_before,
+                },
+                WorldEventKind::WallHit { impact_speed } => EventMessage::WallHit {
+                    car: e.car.0,
+                    impact_speed,
+                },
+                WorldEventKind::Reset(reason) => EventMessage::Reset {
+                    car: e.car.0,
+                    reason: format!("{reason:?}"),
+                },
+                _ => return None,
+            },
+            RaceEvent::RaceOver => return None,
+        })
+    }
+}
+
+/// `(field, JSON type, description)` of the car state message.
+const STATE_FIELDS: &[(&str, &str, &str)] = &[
+    ("step", "integer", "physics step since GO"),
+    ("time", "number", "race time, s"),
+    ("x", "number", "position east, m"),
+    ("y", "number", "position north, m"),
+    ("z", "number", "height, m"),
+    ("heading", "number", "heading, rad from +x toward +y"),
+    ("pitch", "number", "pitch, rad, nose up positive"),
+    ("roll", "number", "roll, rad, left side up positive"),
+    ("speed", "number", "forward speed, m/s"),
+    ("acceleration", "number", "forward acceleration, m/s²"),
+    ("rpm", "number", "engine speed, rpm"),
+    ("gear", "string", "gear: R, N, 1–6"),
+    ("throttle", "number", "shaped throttle, 0..1"),
+    ("brake", "number", "shaped brake, 0..1"),
+    ("steer", "number", "shaped steering, −1..1, positive left"),
+    ("wheel_angle", "number", "front-wheel angle, rad"),
+    ("grounded", "boolean", "wheels on the ground"),
+    (
+        "lateral_slip",
+        "number",
+        "sideways speed, m/s, positive left",
+    ),
+    ("wheelspin", "boolean", "driven wheels spinning"),
+    ("lap", "integer", "laps completed"),
+    ("gate", "integer", "next gate to cross"),
+    ("distance", "number", "distance along the lap, m"),
+    (
+        "rubber_band",
+        "number|null",
+        "the AI's rubber-band factor on its pace (null: not AI-driven)",
+    ),
+];
+
+const INPUT_FIELDS: &[(&str, &str, &str)] = &[
+    (
+        "step",
+        "integer",
+        "the step these controls drove (0 = first after GO)",
+    ),
+    ("throttle", "number", "raw throttle pedal, 0..1"),
+    ("brake", "number", "raw brake pedal, 0..1"),
+    ("steer", "number", "raw steering, −1..1, positive left"),
+    ("shift_up", "boolean", "shift up (manual gearbox)"),
+    ("shift_down", "boolean", "shift down (manual gearbox)"),
+];
+
+fn object_schema(title: &str, fields: &[(&str, &str, &str)]) -> String {
+    let properties: serde_json::Map<String, serde_json::Value> = fields
+        .iter()
+        .map(|(name, ty, description)| {
+            let ty = if ty.contains('|') {
+                serde_json::Value::from(ty.split('|').collect::<Vec<_>>())
+            } else {
+                serde_json::Value::from(*ty)
+            };
+            (
+                name.to_string(),
+                serde_json::json!({ "type": ty, "description": description }),
+            )
+        })
+        .collect();
+    let required: Vec<&str> = fields.iter().map(|f| f.0).collect();
+    serde_json::json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": title,
+        "type": "object",
+        "properties": properties,
+        "required": required,
+    })
+    .to_string()
+}
+
+/// The JSON Schema of the car state channel.
+pub fn state_schema() -> String {
+    object_schema("carsim.CarState", STATE_FIELDS)
+}
+
+/// The JSON Schema of the inputs channel.
+pub fn input_schema() -> String {
+    object_schema("carsim.Inputs", INPUT_FIELDS)
+}
+
+/// The JSON Schema of the events channel.
+pub fn event_schema() -> String {
+    serde_json::json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": "carsim.Event",
+        "type": "object",
+        "properties": {
+            "kind": { "type": "string", "enum": ["countdown", "go", "gate_passed", "gate_revoked", "lap_started", "lap_completed", "shift", "wall_hit", "reset", "finished", "race_finished"] },
+            "car": { "type": "integer", "description": "car index" },
+            "time": { "type": "number", "description": "race time, s" },
+            "lap": { "type": "integer" },
+            "lap_time": { "type": "number", "description": "lap time, s" },
+            "splits": { "type": "array", "items": { "type": "number" }, "description": "sector splits, s" },
+            "impact_speed": { "type": "number", "description": "speed into the wall, m/s" },
+        },
+        "required": ["kind"],
+    })
+    .to_string()
+}

@@ -1,0 +1,306 @@
+//! PNG plots of a recording: speed, rpm, gear and pedals against time for one car, and a map of
+//! the track with the driven line coloured by speed.
+
+use std::path::Path;
+
+use carsim_world::Track;
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+
+use crate::error::TelemetryError;
+use crate::replay::Recording;
+
+/// DejaVu Sans, bundled so plots have legible text on any machine.
+const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+const FONT_NAME: &str = "sans-serif";
+
+/// One time-series panel: caption, unit, y range, and its lines (points, colour, label).
+type Panel<'a> = (
+    &'a str,
+    &'a str,
+    f64,
+    f64,
+    Vec<(&'a [(f64, f64)], RGBColor, &'a str)>,
+);
+
+/// Plot size, pixels.
+pub const PLOT_SIZE: (u32, u32) = (1600, 1000);
+
+fn err(path: &Path) -> impl Fn(String) -> TelemetryError + '_ {
+    move |message| TelemetryError::Write {
+        path: path.display().to_string(),
+        message,
+    }
+}
+
+/// A colour from blue (slow) through green to red (fast) for `t` in 0..1.
+fn speed_colour(t: f64) -> RGBColor {
+    let t = t.clamp(0.0, 1.0);
+    let (r, g, b) = if t < 0.5 {
+        let u = t / 0.5;
+        (0.0, u, 1.0 - u)
+    } else {
+        let u = (t - 0.5) / 0.5;
+        (u, 1.0 - u, 0.0)
+    };
+    RGBColor(
+        (40.0 + 215.0 * r) as u8,
+        (40.0 + 180.0 * g) as u8,
+        (40.0 + 215.0 * b) as u8,
+    )
+}
+
+fn gear_number(gear: &str) -> f64 {
+    match gear {
+        "R" => -1.0,
+        "N" => 0.0,
+        g => g.parse().unwrap_or(0.0),
+    }
+}
+
+/// Draws car `car` of a recording to a PNG.
+pub fn plot(rec: &Recording, car: usize, out: &Path) -> Result<(), TelemetryError> {
+    let e = err(out);
+    let states = rec
+        .states
+        .get(car)
+        .filter(|s| !s.is_empty())
+        .ok_or_else(|| e(format!("the recording has no states for car {car}")))?;
+    let track = Track::from_toml_str(&rec.track_toml, "recording").map_err(|x| e(x.to_string()))?;
+    // Registering the same font twice is harmless; a failure only costs the text.
+    let _ = register_font(FONT_NAME, FontStyle::Normal, FONT);
+    let root = BitMapBackend::new(out, PLOT_SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let who = if car == 0 {
+        "the player".to_owned()
+    } else {
+        format!("car {car}")
+    };
+    let laps = if rec.meta.laps == 1 {
+        "1 lap".to_owned()
+    } else {
+        format!("{} laps", rec.meta.laps)
+    };
+    let title = format!(
+        "{} — {who} — {} ({laps}, seed {})",
+        rec.meta.track, rec.meta.car, rec.meta.seed
+    );
+    let root = root
+        .titled(&title, (FONT_NAME, 28))
+        .map_err(|x| e(x.to_string()))?;
+    let (left, right) = root.split_horizontally(1000);
+    let panels = left.split_evenly((4, 1));
+    let t_max = states.last().map_or(1.0, |s| s.time).max(1.0);
+    let series = |f: &dyn Fn(&crate::messages::CarStateMessage) -> f64| -> Vec<(f64, f64)> {
+        states.iter().map(|s| (s.time, f(s))).collect()
+    };
+
+    let speed = series(&|s| s.speed * 3.6);
+    let rpm = series(&|s| s.rpm);
+    let gear = series(&|s| gear_number(&s.gear));
+    let throttle = series(&|s| s.throttle * 100.0);
+    let brake = series(&|s| s.brake * 100.0);
+    let max_of = |v: &[(f64, f64)]| v.iter().map(|p| p.1).fold(0.0, f64::max);
+    let charts: [Panel<'_>; 4] = [
+        (
+            "Speed",
+            "km/h",
+            0.0,
+            (max_of(&speed) * 1.1).max(10.0),
+            vec![(&speed, RGBColor(30, 90, 200), "speed")],
+        ),
+        (
+            "Engine speed",
+            "rpm",
+            0.0,
+            (max_of(&rpm) * 1.1).max(1000.0),
+            vec![(&rpm, RGBColor(200, 60, 30), "rpm")],
+        ),
+        (
+            "Gear",
+            "gear",
+            -1.5,
+            6.5,
+            vec![(&gear, RGBColor(90, 90, 90), "gear")],
+        ),
+        (
+            "Pedals",
+            "%",
+            0.0,
+            105.0,
+            vec![
+                (&throttle, RGBColor(30, 160, 60), "throttle"),
+                (&brake, RGBColor(210, 40, 40), "brake"),
+            ],
+        ),
+    ];
+    for (area, (caption, unit, low, high, lines)) in panels.iter().zip(charts) {
+        let is_gear = caption == "Gear";
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, (FONT_NAME, 22))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(64)
+            .build_cartesian_2d(0.0..t_max, low..high)
+            .map_err(|x| e(x.to_string()))?;
+        let gear_label = |v: &f64| match v.round() as i64 {
+            -1 => "R".to_owned(),
+            0 => "N".to_owned(),
+            g => g.to_string(),
+        };
+        let number = |v: &f64| format!("{v:.0}");
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc(unit)
+            .x_label_formatter(&number)
+            .y_label_formatter(if is_gear { &gear_label } else { &number })
+            .y_labels(if is_gear { 8 } else { 6 })
+            .label_style((FONT_NAME, 15))
+            .axis_desc_style((FONT_NAME, 16))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        let many = lines.len() > 1;
+        for (points, colour, label) in lines {
+            let drawn = chart
+                .draw_series(LineSeries::new(
+                    points.iter().copied(),
+                    colour.stroke_width(2),
+                ))
+                .map_err(|x| e(x.to_string()))?;
+            if many {
+                drawn.label(label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
+                });
+            }
+        }
+        if many {
+            chart
+                .configure_series_labels()
+                .label_font((FONT_NAME, 15))
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(|x| e(x.to_string()))?;
+        }
+    }
+    draw_map(&right, &track, states, &e)?;
+    root.present().map_err(|x| e(x.to_string()))?;
+    Ok(())
+}
+
+fn draw_map(
+    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    track: &Track,
+    states: &[crate::messages::CarStateMessage],
+    e: &dyn Fn(String) -> TelemetryError,
+) -> Result<(), TelemetryError> {
+    let xs = track.samples.iter().map(|s| s.position.x);
+    let ys = track.samples.iter().map(|s| s.position.y);
+    let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    let (y0, y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+        (a.min(y), b.max(y))
+    });
+    let (w, h) = area.dim_in_pixel();
+    let (area, legend) = area.split_vertically(h - 70);
+    let plot_w = (w as f64 - 110.0).max(10.0);
+    let plot_h = (h as f64 - 230.0).max(10.0);
+    // Equal scales on both axes, so the track keeps its shape.
+    let scale = ((x1 - x0 + 40.0) / plot_w).max((y1 - y0 + 40.0) / plot_h);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let (hx, hy) = (0.5 * plot_w * scale, 0.5 * plot_h * scale);
+    let mut chart = ChartBuilder::on(&area)
+        .caption("Driven line, coloured by speed", (FONT_NAME, 22))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(56)
+        .build_cartesian_2d(cx - hx..cx + hx, cy - hy..cy + hy)
+        .map_err(|x| e(x.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("east (m)")
+        .y_desc("north (m)")
+        .x_label_formatter(&|v: &f64| format!("{v:.0}"))
+        .y_label_formatter(&|v: &f64| format!("{v:.0}"))
+        .label_style((FONT_NAME, 14))
+        .axis_desc_style((FONT_NAME, 15))
+        .light_line_style(RGBColor(240, 240, 240))
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    // The road, edge to edge, in grey.
+    for side in [1.0, -1.0] {
+        let edge: Vec<(f64, f64)> = track
+            .samples
+            .iter()
+            .chain(track.samples.first())
+            .map(|s| {
+                let p = s.edge(side);
+                (p.x, p.y)
+            })
+            .collect();
+        chart
+            .draw_series(LineSeries::new(
+                edge,
+                RGBColor(170, 170, 170).stroke_width(1),
+            ))
+            .map_err(|x| e(x.to_string()))?;
+    }
+    let (vmin, vmax) = states
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+            (a.min(s.speed), b.max(s.speed))
+        });
+    let span = (vmax - vmin).max(1e-6);
+    chart
+        .draw_series(states.windows(2).map(|w| {
+            let colour = speed_colour((0.5 * (w[0].speed + w[1].speed) - vmin) / span);
+            PathElement::new(
+                vec![(w[0].x, w[0].y), (w[1].x, w[1].y)],
+                colour.stroke_width(3),
+            )
+        }))
+        .map_err(|x| e(x.to_string()))?;
+    let start = &track.gates[0];
+    chart
+        .draw_series(std::iter::once(Circle::new(
+            (start.centre.x, start.centre.y),
+            6,
+            BLACK.filled(),
+        )))
+        .map_err(|x| e(x.to_string()))?
+        .label("start / finish")
+        .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
+    chart
+        .configure_series_labels()
+        .label_font((FONT_NAME, 14))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    // A colour bar for the speed scale, in its own strip below the map.
+    let (bar_x0, bar_y, bar_w) = (70, 10, w as i32 - 140);
+    for k in 0..bar_w {
+        let c = speed_colour(k as f64 / bar_w as f64);
+        legend
+            .draw(&Rectangle::new(
+                [(bar_x0 + k, bar_y), (bar_x0 + k + 1, bar_y + 16)],
+                c.filled(),
+            ))
+            .map_err(|x| e(x.to_string()))?;
+    }
+    let style = TextStyle::from((FONT_NAME, 15).into_font()).color(&BLACK);
+    let labels = [
+        (format!("{:.0} km/h", (vmin * 3.6).max(0.0)), bar_x0),
+        ("speed".to_owned(), bar_x0 + bar_w / 2 - 20),
+        (format!("{:.0} km/h", vmax * 3.6), bar_x0 + bar_w - 70),
+    ];
+    for (text, x) in labels {
+        legend
+            .draw(&Text::new(text, (x, bar_y + 22), style.clone()))
+            .map_err(|x| e(x.to_string()))?;
+    }
+    Ok(())
+}

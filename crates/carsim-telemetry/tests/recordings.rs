@@ -1,0 +1,352 @@
+//! Recording races to MCAP and reading them back, verifying replays, ghosts, plots, and
+//! refusing bad files.
+
+use std::io::Cursor;
+
+use carsim_core::CarParams;
+use carsim_race::{ControlsScript, PlayerDriver, Race, RaceConfig, Trial};
+use carsim_telemetry::messages::{CarStateMessage, EventMessage};
+use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict, content_hash, verify};
+use carsim_world::CarId;
+
+const TRACK: &str = "oval";
+
+fn track_text() -> &'static str {
+    carsim_world::bundled::BUNDLED_TRACKS
+        .iter()
+        .find(|(n, _)| *n == TRACK)
+        .unwrap()
+        .1
+}
+
+fn meta(config: &RaceConfig, mode: &str) -> RecordingMeta {
+    RecordingMeta {
+        carsim_version: "test".to_owned(),
+        physics_version: carsim_core::PHYSICS_VERSION,
+        mode: mode.to_owned(),
+        track: "Oval".to_owned(),
+        track_hash: content_hash(track_text().as_bytes()),
+        car: "Porsche Boxster S".to_owned(),
+        seed: config.seed,
+        dt: config.dt,
+        laps: config.laps,
+        opponents: config.opponents,
+        rubber_band: config.rubber_band,
+        countdown: config.countdown,
+        time_limit: config.time_limit,
+        autopilot_skill: match config.player {
+            PlayerDriver::Autopilot { skill } => Some(skill),
+            _ => None,
+        },
+        command_line: "test".to_owned(),
+    }
+}
+
+/// Records a race; returns the file bytes and every live state (per car) for comparison.
+fn record(config: RaceConfig) -> (Vec<u8>, Vec<Vec<CarStateMessage>>, u64) {
+    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let params = CarParams::boxster_s();
+    let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
+    let out = Cursor::new(Vec::new());
+    let mut recorder = Recorder::new(
+        out,
+        "test.mcap",
+        &meta(&config, "race"),
+        track_text(),
+        &params.to_toml_string(),
+        &race,
+    )
+    .unwrap();
+    let mut live = vec![Vec::new(); race.world().cars().len()];
+    let mut last = 0;
+    while race.phase() != carsim_race::Phase::Finished {
+        let events = race.step();
+        recorder.record(&race, &events).unwrap();
+        if race.steps() > last {
+            last = race.steps();
+            for (car, states) in live.iter_mut().enumerate() {
+                states.push(CarStateMessage::of(&race, CarId(car)));
+            }
+        }
+    }
+    let out = recorder.finish(&race.results()).unwrap();
+    (out.into_inner(), live, race.steps())
+}
+
+fn scripted() -> RaceConfig {
+    let script = ControlsScript::parse(
+        "time,throttle,brake,steer\n0,1,0,0\n2,0.6,0,0.05\n4,0,1,0\n6,1,0,-0.05\n",
+        "s.csv",
+    )
+    .unwrap();
+    RaceConfig {
+        laps: 1,
+        opponents: 2,
+        player: PlayerDriver::Script(script),
+        time_limit: Some(20.0),
+        ..RaceConfig::default()
+    }
+}
+
+#[test]
+fn a_recording_reads_back_exactly_with_a_schema_per_channel() {
+    let (bytes, live, steps) = record(scripted());
+    let rec = Recording::parse(&bytes, "test.mcap").unwrap();
+    // Every channel has a JSON Schema that is itself valid JSON describing an object.
+    assert_eq!(
+        rec.channels.len(),
+        3 + 1 + 1,
+        "3 state channels, 1 inputs, 1 events"
+    );
+    for (topic, name, encoding, schema) in &rec.channels {
+        assert_eq!(encoding, "jsonschema", "{topic}");
+        let schema: serde_json::Value =
+            serde_json::from_str(schema).unwrap_or_else(|e| panic!("{topic}: {name}: {e}"));
+        assert_eq!(schema["type"], "object");
+        assert!(
+            schema["properties"]
+                .as_object()
+                .is_some_and(|p| !p.is_empty())
+        );
+    }
+    // Message counts: one state per car per step, one input per step for the scripted player.
+    assert_eq!(rec.states.len(), 3);
+    for states in &rec.states {
+        assert_eq!(states.len() as u64, steps);
+    }
+    assert_eq!(rec.inputs[0].as_ref().map(Vec::len), Some(steps as usize));
+    assert!(
+        rec.inputs[1].is_none() && rec.inputs[2].is_none(),
+        "AI inputs are not recorded"
+    );
+    // Values read back equal the live values exactly (f64 round-trips).
+    assert_eq!(rec.states, live);
+    assert!(rec.events.iter().any(|e| matches!(e, EventMessage::Go)));
+    assert!(
+        rec.events
+            .iter()
+            .any(|e| matches!(e, EventMessage::Shift { .. }))
+    );
+    assert!(matches!(
+        rec.events.last(),
+        Some(EventMessage::RaceFinished { .. })
+    ));
+    let bytes_per_car_minute = bytes.len() as f64 / (3.0 * steps as f64 * 0.01 / 60.0);
+    eprintln!(
+        "{} bytes for {steps} steps × 3 cars: {:.0} kB per car-minute",
+        bytes.len(),
+        bytes_per_car_minute / 1000.0
+    );
+    assert!(bytes_per_car_minute < 2e6);
+}
+
+#[test]
+fn a_fresh_recording_verifies_bit_for_bit() {
+    let (bytes, _, steps) = record(RaceConfig {
+        laps: 1,
+        ..RaceConfig::default()
+    });
+    let rec = Recording::parse(&bytes, "test.mcap").unwrap();
+    match verify(&rec).unwrap() {
+        Verdict::Verified {
+            steps: s,
+            cars,
+            laps,
+        } => {
+            assert_eq!((s, cars), (steps, 4));
+            assert!(laps >= 4, "every car's lap time was compared");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn altered_inputs_fail_at_the_step_they_change() {
+    let (bytes, _, _) = record(scripted());
+    let mut rec = Recording::parse(&bytes, "test.mcap").unwrap();
+    assert!(matches!(verify(&rec).unwrap(), Verdict::Verified { .. }));
+    let k = 700;
+    rec.inputs[0].as_mut().unwrap()[k].steer += 0.2;
+    match verify(&rec).unwrap() {
+        Verdict::Mismatch { step, detail } => {
+            assert_eq!(step, k as u64 + 1, "{detail}");
+            assert!(detail.starts_with("car 0 (Player)"), "{detail}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn an_edited_lap_time_fails_verification() {
+    let (bytes, _, _) = record(RaceConfig {
+        laps: 1,
+        opponents: 1,
+        ..RaceConfig::default()
+    });
+    let mut rec = Recording::parse(&bytes, "test.mcap").unwrap();
+    let lap = rec.events.iter_mut().find_map(|e| match e {
+        EventMessage::LapCompleted { lap_time, .. } => Some(lap_time),
+        _ => None,
+    });
+    *lap.expect("a lap was completed") -= 1.0;
+    match verify(&rec).unwrap() {
+        Verdict::Mismatch { detail, .. } => assert!(detail.contains("lap_completed"), "{detail}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_recording_from_another_physics_version_is_reported_as_such() {
+    let (bytes, _, _) = record(RaceConfig {
+        laps: 1,
+        opponents: 0,
+        ..RaceConfig::default()
+    });
+    let mut rec = Recording::parse(&bytes, "test.mcap").unwrap();
+    rec.meta.physics_version += 1;
+    assert_eq!(
+        verify(&rec).unwrap(),
+        Verdict::OtherPhysicsVersion {
+            recorded: carsim_core::PHYSICS_VERSION + 1,
+            current: carsim_core::PHYSICS_VERSION
+        }
+    );
+}
+
+#[test]
+fn a_ghost_follows_the_recorded_positions_exactly() {
+    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let mut first = Trial::new(
+        track.clone(),
+        CarParams::boxster_s(),
+        PlayerDriver::Autopilot { skill: 0.7 },
+        3,
+        0.01,
+        2,
+        None,
+    )
+    .unwrap();
+    let (mut inputs, mut positions) = (Vec::new(), Vec::new());
+    while !first.finished() {
+        first.step();
+        let race = first.race();
+        inputs.push(race.last_inputs()[0].controls);
+        positions.push(race.world().car(CarId(0)).pose().position);
+    }
+    let best_end = first.results().best_lap_end_step.expect("a best lap") as usize;
+    inputs.truncate(best_end);
+    // Race a faster autopilot against the ghost of the best lap.
+    let mut second = Trial::new(
+        track,
+        CarParams::boxster_s(),
+        PlayerDriver::Autopilot { skill: 0.9 },
+        4,
+        0.01,
+        2,
+        Some(inputs),
+    )
+    .unwrap();
+    let mut k = 0;
+    while !second.finished() && k < best_end {
+        second.step();
+        let ghost = second.race().world().car(CarId(1)).pose().position;
+        assert_eq!(
+            ghost, positions[k],
+            "the ghost left the recorded line at step {k}"
+        );
+        k += 1;
+    }
+    // It matched at every step until the recording ran out or the faster player finished.
+    assert_eq!(k as u64, (best_end as u64).min(second.race().steps()));
+    assert!(
+        k > best_end / 2,
+        "the ghost was followed for most of its recording ({k} of {best_end} steps)"
+    );
+    let results = second.results();
+    assert!(
+        results.ghost_best_lap.is_some(),
+        "the ghost's lap is timed too"
+    );
+}
+
+#[test]
+fn the_plot_is_drawn_and_not_blank() {
+    let (bytes, _, _) = record(RaceConfig {
+        laps: 1,
+        opponents: 1,
+        ..RaceConfig::default()
+    });
+    let rec = Recording::parse(&bytes, "test.mcap").unwrap();
+    let out = std::env::temp_dir().join(format!("carsim-plot-{}.png", std::process::id()));
+    carsim_telemetry::plot::plot(&rec, 0, &out).unwrap();
+    let image = image::open(&out).unwrap().to_rgb8();
+    assert_eq!(image.dimensions(), carsim_telemetry::plot::PLOT_SIZE);
+    let pixels: Vec<[u8; 3]> = image.pixels().map(|p| p.0).collect();
+    let inked =
+        pixels.iter().filter(|p| **p != [255, 255, 255]).count() as f64 / pixels.len() as f64;
+    let mut colours: Vec<[u8; 3]> = pixels.clone();
+    colours.sort_unstable();
+    colours.dedup();
+    assert!(
+        inked > 0.03,
+        "only {:.1} % of the plot is drawn",
+        inked * 100.0
+    );
+    assert!(
+        colours.len() > 50,
+        "only {} colours: lines and the speed colouring are missing",
+        colours.len()
+    );
+    // The speed-coloured line uses both ends of the scale: some blue-ish and some red-ish pixels.
+    assert!(
+        pixels.iter().any(|p| p[2] > 200 && p[0] < 100),
+        "no slow (blue) segment"
+    );
+    assert!(
+        pixels
+            .iter()
+            .any(|p| p[0] > 200 && p[2] < 100 && p[1] < 120),
+        "no fast (red) segment"
+    );
+    std::fs::remove_file(&out).ok();
+}
+
+#[test]
+fn truncated_corrupt_and_random_files_give_errors_not_panics() {
+    let (bytes, _, _) = record(RaceConfig {
+        laps: 1,
+        opponents: 0,
+        time_limit: Some(5.0),
+        ..RaceConfig::default()
+    });
+    for k in 0..200 {
+        let cut = bytes.len() * k / 200;
+        let err =
+            Recording::parse(&bytes[..cut], "cut.mcap").expect_err("a truncated file is refused");
+        assert!(err.to_string().starts_with("cut.mcap: "), "{err}");
+    }
+    let mut state = 0x1234_5678_9ABC_DEF0u64;
+    let mut random = |n: usize| -> Vec<u8> {
+        (0..n)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                state as u8
+            })
+            .collect()
+    };
+    for n in [0, 1, 8, 100, 5000] {
+        assert!(Recording::parse(&random(n), "random.mcap").is_err());
+    }
+    // Valid magic around garbage, and single flipped bytes through the file: never a panic.
+    let mut framed = b"\x89MCAP0\r\n".to_vec();
+    framed.extend(random(4000));
+    framed.extend(b"\x89MCAP0\r\n");
+    assert!(Recording::parse(&framed, "framed.mcap").is_err());
+    for k in (8..bytes.len()).step_by(bytes.len() / 97 + 1) {
+        let mut flipped = bytes.clone();
+        flipped[k] ^= 0xFF;
+        let _ = Recording::parse(&flipped, "flipped.mcap");
+    }
+}
