@@ -91,6 +91,65 @@ impl CarStateMessage {
     }
 }
 
+impl CarStateMessage {
+    /// Appends the message's JSON to `out`: the same document serde writes (the same field
+    /// order, shortest round-trip floats), written directly because it is the hot path of
+    /// recording: four cars at a hundred steps a second.
+    pub fn write_json(&self, out: &mut Vec<u8>) {
+        let mut floats = zmij::Buffer::new();
+        let mut ints = itoa::Buffer::new();
+        let mut float = |out: &mut Vec<u8>, key: &str, v: f64| {
+            out.extend_from_slice(key.as_bytes());
+            if v.is_finite() {
+                out.extend_from_slice(floats.format_finite(v).as_bytes());
+            } else {
+                out.extend_from_slice(b"null");
+            }
+        };
+        out.extend_from_slice(b"{\"step\":");
+        out.extend_from_slice(ints.format(self.step).as_bytes());
+        float(out, ",\"time\":", self.time);
+        float(out, ",\"x\":", self.x);
+        float(out, ",\"y\":", self.y);
+        float(out, ",\"z\":", self.z);
+        float(out, ",\"heading\":", self.heading);
+        float(out, ",\"pitch\":", self.pitch);
+        float(out, ",\"roll\":", self.roll);
+        float(out, ",\"speed\":", self.speed);
+        float(out, ",\"acceleration\":", self.acceleration);
+        float(out, ",\"rpm\":", self.rpm);
+        // Gears are R, N or digits: nothing to escape.
+        out.extend_from_slice(b",\"gear\":\"");
+        out.extend_from_slice(self.gear.as_bytes());
+        out.push(b'"');
+        float(out, ",\"throttle\":", self.throttle);
+        float(out, ",\"brake\":", self.brake);
+        float(out, ",\"steer\":", self.steer);
+        float(out, ",\"wheel_angle\":", self.wheel_angle);
+        out.extend_from_slice(if self.grounded {
+            b",\"grounded\":true"
+        } else {
+            b",\"grounded\":false"
+        });
+        float(out, ",\"lateral_slip\":", self.lateral_slip);
+        out.extend_from_slice(if self.wheelspin {
+            b",\"wheelspin\":true"
+        } else {
+            b",\"wheelspin\":false"
+        });
+        out.extend_from_slice(b",\"lap\":");
+        out.extend_from_slice(ints.format(self.lap).as_bytes());
+        out.extend_from_slice(b",\"gate\":");
+        out.extend_from_slice(ints.format(self.gate).as_bytes());
+        float(out, ",\"distance\":", self.distance);
+        match self.rubber_band {
+            Some(v) => float(out, ",\"rubber_band\":", v),
+            None => out.extend_from_slice(b",\"rubber_band\":null"),
+        }
+        out.push(b'}');
+    }
+}
+
 /// A car's raw controls for a step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct InputMessage {

@@ -14,6 +14,12 @@ use crate::error::TelemetryError;
 use crate::messages::{self, CarStateMessage, EventMessage, InputMessage};
 use crate::meta::RecordingMeta;
 
+/// liblz4's "fast acceleration" mode: a negative `compressionLevel` (here −8, passed through
+/// the crates' unsigned level as its two's-complement bit pattern) trades some ratio for speed.
+/// Float-heavy JSON compresses only about 2:1 anyway, and the default level cost more time than
+/// the simulation itself.
+const LZ4_FAST_LEVEL: u32 = (-8i32) as u32;
+
 /// Name of the metadata record.
 pub const METADATA_NAME: &str = "carsim";
 /// Attachment holding the track file.
@@ -89,6 +95,7 @@ impl<W: Write + Seek + Send + 'static> Recorder<W> {
     ) -> Result<Self, TelemetryError> {
         let options = WriteOptions::new()
             .compression(Some(Compression::Lz4))
+            .compression_level(LZ4_FAST_LEVEL)
             .profile("carsim")
             .library(format!("carsim {}", meta.carsim_version));
         let mut writer = options.create(out).map_err(werr(path))?;
@@ -167,7 +174,10 @@ impl<W: Write + Seek + Send + 'static> Recorder<W> {
                     let start = batch.bytes.len();
                     // Plain structs of numbers and strings: writing JSON into a Vec cannot fail.
                     let _ = match &message {
-                        Pending::State(m) => serde_json::to_writer(&mut batch.bytes, m),
+                        Pending::State(m) => {
+                            m.write_json(&mut batch.bytes);
+                            Ok(())
+                        }
                         Pending::Input(m) => serde_json::to_writer(&mut batch.bytes, m),
                         Pending::Event(m) => serde_json::to_writer(&mut batch.bytes, m),
                     };

@@ -350,3 +350,31 @@ fn truncated_corrupt_and_random_files_give_errors_not_panics() {
         let _ = Recording::parse(&flipped, "flipped.mcap");
     }
 }
+
+#[test]
+fn the_fast_state_encoder_writes_exactly_what_serde_writes() {
+    let (bytes, live, _) = record(RaceConfig {
+        laps: 1,
+        opponents: 1,
+        time_limit: Some(20.0),
+        ..RaceConfig::default()
+    });
+    assert!(!bytes.is_empty());
+    let mut odd = live[1][100].clone();
+    odd.rubber_band = None;
+    odd.lateral_slip = -6.066621959638076e-19;
+    odd.speed = f64::MIN_POSITIVE;
+    for state in live
+        .iter()
+        .flatten()
+        .step_by(97)
+        .chain(std::iter::once(&odd))
+    {
+        let mut fast = Vec::new();
+        state.write_json(&mut fast);
+        assert_eq!(
+            String::from_utf8(fast).unwrap(),
+            serde_json::to_string(state).unwrap()
+        );
+    }
+}
