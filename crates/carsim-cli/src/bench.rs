@@ -108,23 +108,7 @@ fn recorded_race_real_time_factor() -> f64 {
     let config = RaceConfig::default();
     let mut race = Race::new(track, params.clone(), config.clone()).expect("valid");
     let path = std::env::temp_dir().join(format!("carsim-bench-{}.mcap", std::process::id()));
-    let meta = RecordingMeta {
-        carsim_version: env!("CARGO_PKG_VERSION").to_owned(),
-        physics_version: carsim_core::PHYSICS_VERSION,
-        mode: "race".to_owned(),
-        track: "Hill Circuit".to_owned(),
-        track_hash: carsim_telemetry::content_hash(text.as_bytes()),
-        car: params.name.clone(),
-        seed: config.seed,
-        dt: config.dt,
-        laps: config.laps,
-        opponents: config.opponents,
-        rubber_band: config.rubber_band,
-        countdown: config.countdown,
-        time_limit: None,
-        autopilot_skill: Some(0.8),
-        command_line: "carsim bench".to_owned(),
-    };
+    let meta = RecordingMeta::new("race", "Hill Circuit", text, &params, &config);
     let start = Instant::now();
     let Ok(file) = std::fs::File::create(&path) else {
         return f64::NAN;

@@ -10,7 +10,7 @@ use carsim_race::{
     ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceEvent, RaceResults, Records, Trial,
     TrialResults,
 };
-use carsim_telemetry::{Recorder, RecordingMeta, content_hash};
+use carsim_telemetry::{Recorder, RecordingMeta};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::SessionArgs;
@@ -122,26 +122,7 @@ fn start_recording(
     }
     let file = File::create(&path)
         .with_context(|| format!("cannot create the recording {}", path.display()))?;
-    let meta = RecordingMeta {
-        carsim_version: env!("CARGO_PKG_VERSION").to_owned(),
-        physics_version: carsim_core::PHYSICS_VERSION,
-        mode: mode.to_owned(),
-        track: track_name.to_owned(),
-        track_hash: content_hash(track_text.as_bytes()),
-        car: params.name.clone(),
-        seed: config.seed,
-        dt: config.dt,
-        laps: config.laps,
-        opponents: config.opponents,
-        rubber_band: config.rubber_band,
-        countdown: config.countdown,
-        time_limit: config.time_limit,
-        autopilot_skill: match config.player {
-            PlayerDriver::Autopilot { skill } => Some(skill),
-            _ => None,
-        },
-        command_line: std::env::args().collect::<Vec<_>>().join(" "),
-    };
+    let meta = RecordingMeta::new(mode, track_name, track_text, params, config);
     let recorder = Recorder::new(
         BufWriter::new(file),
         &path.display().to_string(),
@@ -348,23 +329,7 @@ pub fn trial(
         book.save(&path)?;
         if let Some(end) = results.best_lap_end_step {
             inputs.truncate(end as usize);
-            let meta = RecordingMeta {
-                carsim_version: env!("CARGO_PKG_VERSION").to_owned(),
-                physics_version: carsim_core::PHYSICS_VERSION,
-                mode: "ghost".to_owned(),
-                track: track_name.clone(),
-                track_hash: content_hash(track_text.as_bytes()),
-                car: params.name.clone(),
-                seed: session.seed,
-                dt: session.dt,
-                laps: session.laps,
-                opponents: 0,
-                rubber_band: false,
-                countdown: 0.0,
-                time_limit: None,
-                autopilot_skill: None,
-                command_line: std::env::args().collect::<Vec<_>>().join(" "),
-            };
+            let meta = RecordingMeta::new("ghost", &track_name, &track_text, &params, &config);
             carsim_telemetry::ghost::write_ghost(
                 &ghost_file,
                 &meta,

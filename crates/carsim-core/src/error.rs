@@ -53,8 +53,8 @@ impl ParamsError {
     }
 }
 
-/// Converts a byte offset in `text` into a 1-based (line, column) pair.
-pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
+/// Converts a byte offset in `text` into a 1-based (line, column) pair (for parse errors).
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let mut end = offset.min(text.len());
     while !text.is_char_boundary(end) {
         end -= 1;

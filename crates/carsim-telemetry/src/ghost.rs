@@ -5,13 +5,12 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use carsim_core::Controls;
-use mcap::records::{MessageHeader, Metadata};
-use mcap::{Attachment, Compression, WriteOptions};
+use mcap::records::MessageHeader;
 
 use crate::error::TelemetryError;
 use crate::messages::{self, InputMessage};
 use crate::meta::RecordingMeta;
-use crate::recorder::{CAR_ATTACHMENT, METADATA_NAME, TRACK_ATTACHMENT, inputs_topic};
+use crate::recorder::inputs_topic;
 use crate::replay::Recording;
 
 /// Where the ghost of a track and car lives, beside the records file.
@@ -46,26 +45,13 @@ pub fn write_ghost(
     };
     let mut out = Cursor::new(Vec::new());
     {
-        let mut w = WriteOptions::new()
-            .compression(Some(Compression::Lz4))
-            .profile("carsim")
-            .create(&mut out)
-            .map_err(|e| fail(e.to_string()))?;
-        w.write_metadata(&Metadata {
-            name: METADATA_NAME.to_owned(),
-            metadata: meta.to_map(),
-        })
-        .map_err(|e| fail(e.to_string()))?;
-        for (name, text) in [(TRACK_ATTACHMENT, track_toml), (CAR_ATTACHMENT, car_toml)] {
-            let attachment = Attachment {
-                log_time: 0,
-                create_time: 0,
-                name: name.to_owned(),
-                media_type: "application/toml".to_owned(),
-                data: std::borrow::Cow::Borrowed(text.as_bytes()),
-            };
-            w.attach(&attachment).map_err(|e| fail(e.to_string()))?;
-        }
+        let mut w = crate::recorder::start_writer(
+            &mut out,
+            &path.display().to_string(),
+            meta,
+            track_toml,
+            car_toml,
+        )?;
         let schema = w
             .add_schema(
                 "carsim.Inputs",

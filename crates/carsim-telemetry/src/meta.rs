@@ -50,6 +50,36 @@ pub fn content_hash(bytes: &[u8]) -> String {
 }
 
 impl RecordingMeta {
+    /// The metadata of a session on a track (its file text) and car, set up by `config`.
+    pub fn new(
+        mode: &str,
+        track_name: &str,
+        track_toml: &str,
+        car: &carsim_core::CarParams,
+        config: &carsim_race::RaceConfig,
+    ) -> Self {
+        RecordingMeta {
+            carsim_version: env!("CARGO_PKG_VERSION").to_owned(),
+            physics_version: carsim_core::PHYSICS_VERSION,
+            mode: mode.to_owned(),
+            track: track_name.to_owned(),
+            track_hash: content_hash(track_toml.as_bytes()),
+            car: car.name.clone(),
+            seed: config.seed,
+            dt: config.dt,
+            laps: config.laps,
+            opponents: config.opponents,
+            rubber_band: config.rubber_band,
+            countdown: config.countdown,
+            time_limit: config.time_limit,
+            autopilot_skill: match config.player {
+                carsim_race::PlayerDriver::Autopilot { skill } => Some(skill),
+                _ => None,
+            },
+            command_line: std::env::args().collect::<Vec<_>>().join(" "),
+        }
+    }
+
     /// As the string map of an MCAP metadata record.
     pub fn to_map(&self) -> BTreeMap<String, String> {
         // Serialising plain fields cannot fail; each value becomes its JSON text.

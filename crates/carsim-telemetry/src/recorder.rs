@@ -76,11 +76,45 @@ pub struct Recorder<W: Write + Seek + Send + 'static> {
     batch: Vec<(u16, u64, Pending)>,
 }
 
-fn werr(path: &str) -> impl Fn(mcap::McapError) -> TelemetryError + '_ {
+pub(crate) fn werr(path: &str) -> impl Fn(mcap::McapError) -> TelemetryError + '_ {
     move |e| TelemetryError::Write {
         path: path.to_owned(),
         message: e.to_string(),
     }
+}
+
+/// An MCAP writer (LZ4 fast mode) with the carsim metadata record and the track and car files
+/// attached: what every carsim recording, ghosts included, begins with.
+pub(crate) fn start_writer<W: Write + Seek>(
+    out: W,
+    path: &str,
+    meta: &RecordingMeta,
+    track_toml: &str,
+    car_toml: &str,
+) -> Result<mcap::Writer<W>, TelemetryError> {
+    let options = WriteOptions::new()
+        .compression(Some(Compression::Lz4))
+        .compression_level(LZ4_FAST_LEVEL)
+        .profile("carsim")
+        .library(format!("carsim {}", meta.carsim_version));
+    let mut writer = options.create(out).map_err(werr(path))?;
+    writer
+        .write_metadata(&Metadata {
+            name: METADATA_NAME.to_owned(),
+            metadata: meta.to_map(),
+        })
+        .map_err(werr(path))?;
+    for (name, text) in [(TRACK_ATTACHMENT, track_toml), (CAR_ATTACHMENT, car_toml)] {
+        let attachment = Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.to_owned(),
+            media_type: "application/toml".to_owned(),
+            data: std::borrow::Cow::Borrowed(text.as_bytes()),
+        };
+        writer.attach(&attachment).map_err(werr(path))?;
+    }
+    Ok(writer)
 }
 
 impl<W: Write + Seek + Send + 'static> Recorder<W> {
@@ -93,29 +127,7 @@ impl<W: Write + Seek + Send + 'static> Recorder<W> {
         car_toml: &str,
         race: &Race,
     ) -> Result<Self, TelemetryError> {
-        let options = WriteOptions::new()
-            .compression(Some(Compression::Lz4))
-            .compression_level(LZ4_FAST_LEVEL)
-            .profile("carsim")
-            .library(format!("carsim {}", meta.carsim_version));
-        let mut writer = options.create(out).map_err(werr(path))?;
-        writer
-            .write_metadata(&Metadata {
-                name: METADATA_NAME.to_owned(),
-                metadata: meta.to_map(),
-            })
-            .map_err(werr(path))?;
-        for (name, text) in [(TRACK_ATTACHMENT, track_toml), (CAR_ATTACHMENT, car_toml)] {
-            writer
-                .attach(&Attachment {
-                    log_time: 0,
-                    create_time: 0,
-                    name: name.to_owned(),
-                    media_type: "application/toml".to_owned(),
-                    data: std::borrow::Cow::Borrowed(text.as_bytes()),
-                })
-                .map_err(werr(path))?;
-        }
+        let mut writer = start_writer(out, path, meta, track_toml, car_toml)?;
         let state_schema = writer
             .add_schema(
                 "carsim.CarState",

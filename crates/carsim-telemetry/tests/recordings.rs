@@ -6,7 +6,7 @@ use std::io::Cursor;
 use carsim_core::CarParams;
 use carsim_race::{ControlsScript, PlayerDriver, Race, RaceConfig, Trial};
 use carsim_telemetry::messages::{CarStateMessage, EventMessage};
-use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict, content_hash, verify};
+use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict, verify};
 use carsim_world::CarId;
 
 const TRACK: &str = "oval";
@@ -20,26 +20,7 @@ fn track_text() -> &'static str {
 }
 
 fn meta(config: &RaceConfig, mode: &str) -> RecordingMeta {
-    RecordingMeta {
-        carsim_version: "test".to_owned(),
-        physics_version: carsim_core::PHYSICS_VERSION,
-        mode: mode.to_owned(),
-        track: "Oval".to_owned(),
-        track_hash: content_hash(track_text().as_bytes()),
-        car: "Porsche Boxster S".to_owned(),
-        seed: config.seed,
-        dt: config.dt,
-        laps: config.laps,
-        opponents: config.opponents,
-        rubber_band: config.rubber_band,
-        countdown: config.countdown,
-        time_limit: config.time_limit,
-        autopilot_skill: match config.player {
-            PlayerDriver::Autopilot { skill } => Some(skill),
-            _ => None,
-        },
-        command_line: "test".to_owned(),
-    }
+    RecordingMeta::new(mode, "Oval", track_text(), &CarParams::boxster_s(), config)
 }
 
 /// Records a race; returns the file bytes and every live state (per car) for comparison.

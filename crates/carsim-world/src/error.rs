@@ -42,14 +42,4 @@ pub(crate) fn invalid(origin: &str, reason: impl Into<String>) -> TrackError {
     }
 }
 
-/// 1-based (line, column) of a byte offset.
-pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let mut end = offset.min(text.len());
-    while !text.is_char_boundary(end) {
-        end -= 1;
-    }
-    let before = &text[..end];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |t| t.chars().count()) + 1;
-    (line, column)
-}
+pub(crate) use carsim_core::error::line_column;

@@ -7,10 +7,9 @@
 //! asked, and if even that misses, the neighbours of the last triangle are tried.
 
 use nalgebra::Vector3;
-use rapier3d::dynamics::{IntegrationParameters, RigidBodySet};
-use rapier3d::geometry::{BroadPhaseBvh, ColliderBuilder, ColliderHandle, ColliderSet, Ray};
-use rapier3d::parry::query::DefaultQueryDispatcher;
-use rapier3d::pipeline::QueryFilter;
+use rapier3d::geometry::{ColliderBuilder, Ray};
+
+use crate::colliders::StaticColliders;
 
 use crate::convert::{to_glam, to_na};
 use crate::mesh::{Mesh, SurfaceKind};
@@ -60,9 +59,7 @@ pub struct GroundIndex {
     meshes: Vec<Mesh>,
     /// Triangle corners, per mesh, ready for the cached test.
     corners: Vec<Vec<[Vector3<f64>; 3]>>,
-    colliders: ColliderSet,
-    bodies: RigidBodySet,
-    broad_phase: BroadPhaseBvh,
+    colliders: StaticColliders,
 }
 
 impl std::fmt::Debug for GroundIndex {
@@ -80,39 +77,31 @@ impl GroundIndex {
             .into_iter()
             .filter(|m| !m.triangles.is_empty())
             .collect();
-        let mut colliders = ColliderSet::new();
-        let mut handles: Vec<ColliderHandle> = Vec::new();
+        let mut builders = Vec::with_capacity(meshes.len());
         let mut corners = Vec::with_capacity(meshes.len());
-        for (i, mesh) in meshes.iter().enumerate() {
+        let mut kept = Vec::with_capacity(meshes.len());
+        for mesh in meshes {
             let vertices = mesh.vertices.iter().map(to_glam).collect();
-            // A mesh of non-degenerate triangles built by carsim itself cannot be refused.
-            let builder = ColliderBuilder::trimesh(vertices, mesh.triangles.clone())
-                .expect("track meshes are valid")
-                .user_data(i as u128);
-            handles.push(colliders.insert(builder));
+            // carsim builds these meshes itself from validated tracks; one rapier still refused
+            // would leave a hole that the cached-triangle path and the miss bridging cover.
+            let Ok(builder) = ColliderBuilder::trimesh(vertices, mesh.triangles.clone()) else {
+                continue;
+            };
+            builders.push(builder);
             corners.push(
                 mesh.triangles
                     .iter()
                     .map(|t| t.map(|k| mesh.vertices[k as usize]))
                     .collect(),
             );
+            kept.push(mesh);
         }
-        let bodies = RigidBodySet::new();
-        let mut broad_phase = BroadPhaseBvh::new();
-        broad_phase.update(
-            &IntegrationParameters::default(),
-            &colliders,
-            &bodies,
-            &handles,
-            &[],
-            &mut Vec::new(),
-        );
+        let meshes = kept;
+        let colliders = StaticColliders::new(builders);
         GroundIndex {
             meshes,
             corners,
             colliders,
-            bodies,
-            broad_phase,
         }
     }
 
@@ -186,15 +175,10 @@ impl GroundIndex {
         direction: &Vector3<f64>,
         max_distance: f64,
     ) -> Option<GroundHit> {
-        let pipeline = self.broad_phase.as_query_pipeline(
-            &DefaultQueryDispatcher,
-            &self.bodies,
-            &self.colliders,
-            QueryFilter::default(),
-        );
+        let pipeline = self.colliders.pipeline();
         let ray = Ray::new(to_glam(origin), to_glam(direction));
         let (handle, hit) = pipeline.cast_ray_and_get_normal(&ray, max_distance, false)?;
-        let mesh = self.colliders.get(handle)?.user_data as u32;
+        let mesh = self.colliders.index_of(handle)? as u32;
         let triangle = TriangleRef {
             mesh,
             triangle: hit.subshape,

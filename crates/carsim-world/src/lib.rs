@@ -8,6 +8,7 @@
 
 pub mod autopilot;
 pub mod bundled;
+mod colliders;
 pub(crate) mod convert;
 pub mod error;
 pub mod ground;

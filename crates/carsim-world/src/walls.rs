@@ -2,11 +2,11 @@
 //! box against them.
 
 use nalgebra::{Vector2, Vector3};
-use rapier3d::dynamics::{IntegrationParameters, RigidBodySet};
-use rapier3d::geometry::{BroadPhaseBvh, ColliderBuilder, ColliderHandle, ColliderSet, Cuboid};
+use rapier3d::geometry::{ColliderBuilder, Cuboid};
 use rapier3d::math::{Matrix, Pose, Rotation};
-use rapier3d::parry::query::{self, DefaultQueryDispatcher, ShapeCastOptions};
-use rapier3d::pipeline::QueryFilter;
+use rapier3d::parry::query::{self, ShapeCastOptions};
+
+use crate::colliders::StaticColliders;
 
 use crate::convert::{to_glam, to_na};
 use crate::mesh::WallBox;
@@ -76,10 +76,7 @@ pub struct Penetration {
 /// The walls.
 pub struct WallIndex {
     boxes: Vec<WallBox>,
-    handles: Vec<ColliderHandle>,
-    colliders: ColliderSet,
-    bodies: RigidBodySet,
-    broad_phase: BroadPhaseBvh,
+    colliders: StaticColliders,
 }
 
 impl std::fmt::Debug for WallIndex {
@@ -99,40 +96,20 @@ fn horizontal(v: &Vector3<f64>) -> Option<Vector2<f64>> {
 impl WallIndex {
     /// Colliders for the wall boxes.
     pub fn new(boxes: Vec<WallBox>) -> Self {
-        let mut colliders = ColliderSet::new();
-        let mut handles = Vec::with_capacity(boxes.len());
-        for (i, wall) in boxes.iter().enumerate() {
+        let colliders = StaticColliders::new(boxes.iter().map(|wall| {
             let as_box = OrientedBox {
                 centre: wall.centre,
                 axes: wall.axes,
                 half_extents: wall.half_extents,
             };
-            let builder = ColliderBuilder::cuboid(
+            ColliderBuilder::cuboid(
                 wall.half_extents.x,
                 wall.half_extents.y,
                 wall.half_extents.z,
             )
             .position(as_box.pose())
-            .user_data(i as u128);
-            handles.push(colliders.insert(builder));
-        }
-        let bodies = RigidBodySet::new();
-        let mut broad_phase = BroadPhaseBvh::new();
-        broad_phase.update(
-            &IntegrationParameters::default(),
-            &colliders,
-            &bodies,
-            &handles,
-            &[],
-            &mut Vec::new(),
-        );
-        WallIndex {
-            boxes,
-            handles,
-            colliders,
-            bodies,
-            broad_phase,
-        }
+        }));
+        WallIndex { boxes, colliders }
     }
 
     /// The wall boxes.
@@ -145,12 +122,7 @@ impl WallIndex {
         if motion.norm_squared() < 1e-18 {
             return None;
         }
-        let pipeline = self.broad_phase.as_query_pipeline(
-            &DefaultQueryDispatcher,
-            &self.bodies,
-            &self.colliders,
-            QueryFilter::default(),
-        );
+        let pipeline = self.colliders.pipeline();
         let options = ShapeCastOptions {
             max_time_of_impact: 1.0,
             target_distance: 0.0,
@@ -161,7 +133,7 @@ impl WallIndex {
             pipeline.cast_shape(&car.pose(), to_glam(motion), &car.cuboid(), options)?;
         // The contact normal of a box wall can come from an end face at a joint between two
         // segments; the only meaningful normal of a wall is its face toward the car.
-        let wall = &self.boxes[self.colliders.get(handle)?.user_data as usize];
+        let wall = &self.boxes[self.colliders.index_of(handle)?];
         let normal = self.face_normal(wall, &car.centre);
         if normal.dot(&motion.xy()) >= 0.0 {
             // Moving away from (or along) the wall: it does not stop the box.
@@ -185,12 +157,7 @@ impl WallIndex {
 
     /// Every wall the box overlaps, with the depth and the way out.
     pub fn penetrations(&self, car: &OrientedBox) -> Vec<Penetration> {
-        let pipeline = self.broad_phase.as_query_pipeline(
-            &DefaultQueryDispatcher,
-            &self.bodies,
-            &self.colliders,
-            QueryFilter::default(),
-        );
+        let pipeline = self.colliders.pipeline();
         let pose = car.pose();
         let shape = car.cuboid();
         let mut found = Vec::new();
@@ -214,12 +181,12 @@ impl WallIndex {
 
     /// Number of wall colliders.
     pub fn len(&self) -> usize {
-        self.handles.len()
+        self.colliders.len()
     }
 
     /// Whether there are no walls.
     pub fn is_empty(&self) -> bool {
-        self.handles.is_empty()
+        self.colliders.len() == 0
     }
 }
 
