@@ -4,6 +4,7 @@ mod bench;
 mod car_report;
 mod race_cmd;
 mod replay_cmd;
+mod snapshot;
 mod tracks;
 
 use std::path::PathBuf;
@@ -109,6 +110,26 @@ enum Command {
         )]
         out: PathBuf,
     },
+    /// Render one frame of the start grid (headless wgpu; any GPU or the software Vulkan driver).
+    Snapshot {
+        /// A bundled track name or a track file.
+        #[arg(long, default_value = carsim_world::DEFAULT_TRACK, value_name = "NAME|FILE")]
+        track: String,
+        /// The camera: chase (behind the player) or top (the whole track).
+        #[arg(long, default_value = "chase", value_parser = ["chase", "top"])]
+        camera: String,
+        /// Image size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_name = "WxH")]
+        size: String,
+        /// The PNG to write.
+        #[arg(
+            short = 'o',
+            long = "out",
+            value_name = "PNG",
+            default_value = "shot.png"
+        )]
+        out: PathBuf,
+    },
     /// List the bundled tracks with their length and elevation range.
     Tracks {
         /// Print JSON instead of a table.
@@ -156,6 +177,12 @@ fn main() -> Result<()> {
         }) => race_cmd::trial(&session, records, ghost, &record),
         Some(Command::Replay { file, verify, json }) => replay_cmd::replay(&file, verify, json),
         Some(Command::Plot { file, car, out }) => replay_cmd::plot(&file, car, &out),
+        Some(Command::Snapshot {
+            track,
+            camera,
+            size,
+            out,
+        }) => snapshot::run(&track, &camera, &size, &out),
         Some(Command::Tracks { json }) => tracks::list(json),
         Some(Command::Car { params, json }) => car_report::run(params.as_deref(), json),
         Some(Command::Bench { runs, json }) => bench::run(runs, json),

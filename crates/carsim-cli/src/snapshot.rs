@@ -1,0 +1,56 @@
+//! `carsim snapshot`: one frame of a start grid.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use carsim_core::CarParams;
+use carsim_render::{CameraKind, Hud, HudMode, Renderer};
+use carsim_world::{CarId, CarOptions, World};
+
+/// Parses "WIDTHxHEIGHT".
+fn size(text: &str) -> Result<(u32, u32)> {
+    let parsed = text
+        .split_once(['x', 'X'])
+        .and_then(|(w, h)| Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?)));
+    match parsed {
+        Some((w, h)) if (16..=8192).contains(&w) && (16..=8192).contains(&h) => Ok((w, h)),
+        _ => bail!(
+            "--size {text:?} is not WIDTHxHEIGHT with both between 16 and 8192 (say 1280x720)"
+        ),
+    }
+}
+
+/// Renders the start grid of a race (the player and three opponents) with the HUD.
+pub fn run(track: &str, camera: &str, size_text: &str, out: &Path) -> Result<()> {
+    let (width, height) = size(size_text)?;
+    let camera = CameraKind::parse(camera).unwrap_or(CameraKind::Chase);
+    let track = crate::tracks::load(track)?;
+    let mut world = World::new(track);
+    for slot in 0..4 {
+        world.add_car(CarParams::boxster_s(), slot, CarOptions::default())?;
+    }
+    let renderer = Renderer::new(&world)?;
+    let player = world.car(CarId(0)).state();
+    let hud = Hud {
+        speed_kmh: player.speed * 3.6,
+        rpm: player.rpm,
+        gear: player.gear.to_string(),
+        throttle: player.throttle,
+        mode: HudMode::Race {
+            lap: 1,
+            laps: 3,
+            position: 1,
+            cars: 4,
+        },
+    };
+    let image = renderer.frame(&world, camera, CarId(0), width, height, Some(&hud))?;
+    image
+        .save(out)
+        .with_context(|| format!("cannot write {}", out.display()))?;
+    println!(
+        "{}: {width}×{height} on {}",
+        out.display(),
+        renderer.adapter()
+    );
+    Ok(())
+}

@@ -1,0 +1,103 @@
+//! Cameras: a chase camera behind the player and a view of the whole track from above.
+
+use carsim_world::{Pose3, Track};
+use nalgebra::{Matrix4, Perspective3, Point3, Vector3};
+
+/// Which view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CameraKind {
+    /// Behind and above the followed car.
+    Chase,
+    /// Straight down over the whole track.
+    Top,
+}
+
+/// A camera ready to draw with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// Where it is.
+    pub eye: Vector3<f64>,
+    /// Clip-from-world, with wgpu's 0..1 depth.
+    pub view_proj: Matrix4<f64>,
+    /// Fog density per metre (the view from above has none: it would wash out the track).
+    pub fog: f64,
+}
+
+/// OpenGL-style clip depth (−1..1) to wgpu's (0..1).
+fn depth_zero_to_one() -> Matrix4<f64> {
+    Matrix4::new(
+        1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.5, 0.5, 0.0, 0.0, 0.0, 1.0,
+    )
+}
+
+fn look(
+    eye: Vector3<f64>,
+    target: Vector3<f64>,
+    up: Vector3<f64>,
+    aspect: f64,
+    fovy: f64,
+    far: f64,
+) -> Camera {
+    let view = Matrix4::look_at_rh(&Point3::from(eye), &Point3::from(target), &up);
+    let proj = Perspective3::new(aspect, fovy, 0.3, far).to_homogeneous();
+    Camera {
+        eye,
+        view_proj: depth_zero_to_one() * proj * view,
+        fog: 0.0012,
+    }
+}
+
+/// The chase camera for a car: 8.5 m behind and 3.2 m above, looking a little ahead.
+/// `smoothed_heading` lets a moving camera lag the car's turns (the caller eases it).
+pub fn chase(pose: &Pose3, smoothed_heading: f64, aspect: f64) -> Camera {
+    let behind = Vector3::new(smoothed_heading.cos(), smoothed_heading.sin(), 0.0);
+    let eye = pose.position - behind * 8.5 + Vector3::new(0.0, 0.0, 3.2);
+    let target = pose.position + behind * 6.0 + Vector3::new(0.0, 0.0, 0.8);
+    look(
+        eye,
+        target,
+        Vector3::z(),
+        aspect,
+        55_f64.to_radians(),
+        3000.0,
+    )
+}
+
+/// The whole track from above, north up.
+pub fn top(track: &Track, aspect: f64) -> Camera {
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for s in &track.samples {
+        lo = lo.inf(&s.position);
+        hi = hi.sup(&s.position);
+    }
+    let centre = (lo + hi) * 0.5;
+    let fovy = 50_f64.to_radians();
+    let extent = ((hi.x - lo.x) / aspect).max(hi.y - lo.y) * 0.5 + 40.0;
+    let height = extent / (0.5 * fovy).tan();
+    let eye = Vector3::new(centre.x, centre.y, hi.z + height);
+    Camera {
+        fog: 0.0,
+        ..look(
+            eye,
+            Vector3::new(centre.x, centre.y, centre.z),
+            Vector3::y(),
+            aspect,
+            fovy,
+            height * 2.0 + 1000.0,
+        )
+    }
+}
+
+impl CameraKind {
+    /// Parses "chase" or "top".
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "chase" => Some(CameraKind::Chase),
+            "top" => Some(CameraKind::Top),
+            _ => None,
+        }
+    }
+}

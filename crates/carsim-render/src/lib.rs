@@ -1,0 +1,114 @@
+//! # carsim-render
+//!
+//! A headless wgpu renderer for carsim: the track (road with markings, terrain, walls, the
+//! start line, a sky with fog toward the horizon), the cars as low-poly models posed from the
+//! simulation with wheels that spin and steer, chase and top-down cameras, and the HUD. It runs
+//! on any adapter, Mesa's software Vulkan driver (lavapipe) included, and reads frames back as
+//! images; a window can reuse it later.
+
+pub mod camera;
+pub mod gpu;
+pub mod hud;
+pub mod scene;
+
+pub use camera::{Camera, CameraKind};
+pub use gpu::RenderError;
+pub use hud::{Hud, HudMode};
+pub use scene::CarView;
+
+use carsim_world::{CarId, World};
+use image::RgbaImage;
+
+/// A renderer for one world's track.
+pub struct Renderer {
+    gpu: gpu::Gpu,
+    track: wgpu::Buffer,
+    track_vertices: u32,
+}
+
+/// How each car of a world looks: colours by grid order (the player red, then blue, green,
+/// yellow as in the seed), wheels turned and spun from the state.
+pub fn car_views(world: &World) -> Vec<CarView> {
+    world
+        .cars()
+        .iter()
+        .enumerate()
+        .map(|(k, car)| {
+            let p = car.car().params();
+            let s = car.state();
+            CarView {
+                pose: car.pose(),
+                colour: scene::colours::CARS[k % scene::colours::CARS.len()],
+                wheel_angle: s.wheel_angle,
+                wheel_spin: s.distance / p.tyres.wheel_radius,
+                size: [p.body.length, p.body.width, p.body.height],
+                wheelbase: p.body.wheelbase,
+                track_width: p.body.track_width,
+                wheel_radius: p.tyres.wheel_radius,
+            }
+        })
+        .collect()
+}
+
+impl Renderer {
+    /// Opens a device and uploads the world's track.
+    pub fn new(world: &World) -> Result<Self, RenderError> {
+        let gpu = gpu::Gpu::new()?;
+        let vertices = scene::track_vertices(world);
+        let track = gpu.upload(&vertices);
+        Ok(Renderer {
+            gpu,
+            track,
+            track_vertices: vertices.len() as u32,
+        })
+    }
+
+    /// The adapter in use.
+    pub fn adapter(&self) -> &str {
+        &self.gpu.adapter
+    }
+
+    /// Triangles of the static track.
+    pub fn track_triangles(&self) -> u32 {
+        self.track_vertices / 3
+    }
+
+    /// One frame of `world` seen by `camera` (following car `follow` for the chase camera),
+    /// with the HUD if given.
+    pub fn frame(
+        &self,
+        world: &World,
+        camera: CameraKind,
+        follow: CarId,
+        width: u32,
+        height: u32,
+        hud: Option<&Hud>,
+    ) -> Result<RgbaImage, RenderError> {
+        let aspect = width as f64 / height.max(1) as f64;
+        let cam = match camera {
+            CameraKind::Chase => {
+                let pose = world.car(follow).pose();
+                camera::chase(&pose, pose.heading, aspect)
+            }
+            CameraKind::Top => camera::top(world.track(), aspect),
+        };
+        let mut cars = Vec::new();
+        for view in car_views(world) {
+            scene::car_vertices(&view, &mut cars);
+        }
+        let car_buffer = self.gpu.upload(&cars);
+        let mut image = self.gpu.render(
+            &cam,
+            &[
+                (&self.track, self.track_vertices),
+                (&car_buffer, cars.len() as u32),
+            ],
+            width,
+            height,
+        )?;
+        if let Some(hud) = hud {
+            hud::draw(&mut image, hud);
+        }
+        Ok(image)
+    }
+}

@@ -1,0 +1,369 @@
+//! What is drawn: the track (road with markings, terrain, walls, the start line) built once,
+//! and low-poly cars (body, cabin, four wheels) posed from the simulation every frame.
+
+use carsim_world::mesh::SurfaceKind;
+use carsim_world::{Pose3, World};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+/// A vertex: position, normal and colour (linear RGB), as the shader reads them.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Vertex {
+    /// Position, m.
+    pub position: [f32; 3],
+    /// Unit normal.
+    pub normal: [f32; 3],
+    /// Linear RGB.
+    pub colour: [f32; 3],
+}
+
+/// Colours of the scene, linear RGB.
+pub mod colours {
+    /// Asphalt.
+    pub const ROAD: [f32; 3] = [0.045, 0.045, 0.05];
+    /// Paint.
+    pub const MARKING: [f32; 3] = [0.85, 0.85, 0.8];
+    /// Grass.
+    pub const TERRAIN: [f32; 3] = [0.07, 0.22, 0.05];
+    /// Concrete walls.
+    pub const WALL: [f32; 3] = [0.55, 0.55, 0.58];
+    /// Sky and fog.
+    pub const SKY: [f32; 3] = [0.42, 0.62, 0.92];
+    /// Tyres.
+    pub const TYRE: [f32; 3] = [0.02, 0.02, 0.02];
+    /// Windows.
+    pub const GLASS: [f32; 3] = [0.04, 0.06, 0.09];
+    /// The player's car, then the AI's in grid order (blue, green, yellow as the seed), then extras.
+    pub const CARS: [[f32; 3]; 8] = [
+        [0.80, 0.03, 0.02],
+        [0.03, 0.12, 0.80],
+        [0.03, 0.55, 0.08],
+        [0.85, 0.65, 0.02],
+        [0.90, 0.30, 0.02],
+        [0.40, 0.05, 0.60],
+        [0.02, 0.60, 0.70],
+        [0.85, 0.85, 0.85],
+    ];
+}
+
+fn f3(v: &Vector3<f64>) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
+}
+
+/// Appends a triangle with its face normal (flat shading). Faces are drawn from both sides,
+/// so a mostly horizontal face gets the normal that points up, whatever its winding.
+fn triangle(
+    out: &mut Vec<Vertex>,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    c: Vector3<f64>,
+    colour: [f32; 3],
+) {
+    let mut n = (b - a).cross(&(c - a));
+    let len = n.norm();
+    if len < 1e-12 {
+        return;
+    }
+    if n.z < -0.5 * len {
+        n = -n;
+    }
+    let normal = f3(&(n / len));
+    for p in [a, b, c] {
+        out.push(Vertex {
+            position: f3(&p),
+            normal,
+            colour,
+        });
+    }
+}
+
+fn quad(
+    out: &mut Vec<Vertex>,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    c: Vector3<f64>,
+    d: Vector3<f64>,
+    colour: [f32; 3],
+) {
+    triangle(out, a, b, c, colour);
+    triangle(out, a, c, d, colour);
+}
+
+/// A point `lateral` metres left of the centreline at sample `s`, on the banked surface, raised by `lift`.
+fn on_road(s: &carsim_world::Sample, lateral: f64, lift: f64) -> Vector3<f64> {
+    let left = s.left * (lateral * s.bank.cos());
+    s.position + Vector3::new(left.x, left.y, lateral * s.bank.sin() + lift)
+}
+
+/// The static triangles of a track.
+pub fn track_vertices(world: &World) -> Vec<Vertex> {
+    let mut out = Vec::new();
+    for mesh in &world.geometry().ground {
+        let colour = if mesh.kind == SurfaceKind::Road {
+            colours::ROAD
+        } else {
+            colours::TERRAIN
+        };
+        for t in &mesh.triangles {
+            let [a, b, c] = t.map(|k| mesh.vertices[k as usize]);
+            triangle(&mut out, a, b, c, colour);
+        }
+    }
+    let track = world.track();
+    // A wide plain under everything, so the world fades into the fog instead of ending.
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for s in &track.samples {
+        lo = lo.inf(&s.position);
+        hi = hi.sup(&s.position);
+    }
+    let z = lo.z - 0.6;
+    let (x0, x1, y0, y1) = (lo.x - 3000.0, hi.x + 3000.0, lo.y - 3000.0, hi.y + 3000.0);
+    let plain = colours::TERRAIN;
+    quad(
+        &mut out,
+        Vector3::new(x0, y0, z),
+        Vector3::new(x1, y0, z),
+        Vector3::new(x1, y1, z),
+        Vector3::new(x0, y1, z),
+        plain,
+    );
+    let n = track.samples.len();
+    // Skirts from the terrain aprons down to the plain, 150 m out: hillsides, not cliffs.
+    let apron = carsim_world::track::WALL_THICKNESS + track.terrain_width;
+    for i in 0..n {
+        let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
+        if a.bridge || b.bridge {
+            continue;
+        }
+        for side in [1.0, -1.0] {
+            let outer = |s: &carsim_world::Sample, reach: f64, height: Option<f64>| {
+                let edge = s.edge(side);
+                let out = s.left * (side * reach);
+                Vector3::new(
+                    edge.x + out.x,
+                    edge.y + out.y,
+                    height.unwrap_or(edge.z - carsim_world::mesh::TERRAIN_DROP),
+                )
+            };
+            let (a0, b0) = (outer(a, apron, None), outer(b, apron, None));
+            // They stop just above the plain, so the two never fight for the same depth.
+            let (a1, b1) = (
+                outer(a, apron + 150.0, Some(z + 0.3)),
+                outer(b, apron + 150.0, Some(z + 0.3)),
+            );
+            if side > 0.0 {
+                quad(&mut out, a0, b0, b1, a1, plain);
+            } else {
+                quad(&mut out, a0, a1, b1, b0, plain);
+            }
+        }
+    }
+    for i in 0..n {
+        let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
+        // Edge lines 30 cm in from the walls, and a dashed centre line.
+        for side in [1.0, -1.0] {
+            let (wa, wb) = (side * (0.5 * a.width - 0.3), side * (0.5 * b.width - 0.3));
+            let (ia, ib) = (wa - side * 0.2, wb - side * 0.2);
+            quad(
+                &mut out,
+                on_road(a, ia, 0.02),
+                on_road(b, ib, 0.02),
+                on_road(b, wb, 0.02),
+                on_road(a, wa, 0.02),
+                colours::MARKING,
+            );
+        }
+        if i % 2 == 0 {
+            quad(
+                &mut out,
+                on_road(a, -0.08, 0.02),
+                on_road(b, -0.08, 0.02),
+                on_road(b, 0.08, 0.02),
+                on_road(a, 0.08, 0.02),
+                colours::MARKING,
+            );
+        }
+    }
+    // Walls: the face toward the road and the top.
+    for wall in &world.geometry().walls {
+        let [along, outward, up] = wall.axes;
+        let h = wall.half_extents;
+        let corner = |sa: f64, so: f64, su: f64| {
+            wall.centre + along * (sa * h.x) + outward * (so * h.y) + up * (su * h.z)
+        };
+        quad(
+            &mut out,
+            corner(-1.0, -1.0, -1.0),
+            corner(1.0, -1.0, -1.0),
+            corner(1.0, -1.0, 1.0),
+            corner(-1.0, -1.0, 1.0),
+            colours::WALL,
+        );
+        quad(
+            &mut out,
+            corner(-1.0, -1.0, 1.0),
+            corner(1.0, -1.0, 1.0),
+            corner(1.0, 1.0, 1.0),
+            corner(-1.0, 1.0, 1.0),
+            colours::WALL,
+        );
+    }
+    // The start/finish line: a chequered band across the road.
+    let line = &track.samples[0];
+    let half = 0.5 * line.width;
+    let squares = (line.width / 1.0).round().max(2.0) as usize;
+    for row in 0..2 {
+        for k in 0..squares {
+            let (l0, l1) = (
+                -half + k as f64 * line.width / squares as f64,
+                -half + (k + 1) as f64 * line.width / squares as f64,
+            );
+            let forward = Vector3::new(line.direction.x, line.direction.y, 0.0);
+            let (f0, f1) = (row as f64 * 1.0 - 1.0, row as f64 * 1.0);
+            let colour = if (k + row) % 2 == 0 {
+                colours::MARKING
+            } else {
+                [0.01, 0.01, 0.01]
+            };
+            let p = |lat: f64, fwd: f64| on_road(line, lat, 0.03) + forward * fwd;
+            quad(&mut out, p(l0, f0), p(l0, f1), p(l1, f1), p(l1, f0), colour);
+        }
+    }
+    out
+}
+
+/// A car to draw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CarView {
+    /// Its pose.
+    pub pose: Pose3,
+    /// Body colour (linear RGB).
+    pub colour: [f32; 3],
+    /// Front-wheel angle, rad (positive left).
+    pub wheel_angle: f64,
+    /// Wheel rotation, rad (distance driven / wheel radius).
+    pub wheel_spin: f64,
+    /// Length, width, height, m.
+    pub size: [f64; 3],
+    /// Wheelbase and track width, m.
+    pub wheelbase: f64,
+    /// Track width, m.
+    pub track_width: f64,
+    /// Wheel radius, m.
+    pub wheel_radius: f64,
+}
+
+/// An oriented box: centre and rotation in the car's frame (x forward, y left, z up).
+fn cuboid(
+    out: &mut Vec<Vertex>,
+    to_world: &dyn Fn(Vector3<f64>) -> Vector3<f64>,
+    centre: Vector3<f64>,
+    rot: Matrix3<f64>,
+    half: Vector3<f64>,
+    colour: [f32; 3],
+) {
+    let c = |sx: f64, sy: f64, sz: f64| {
+        to_world(centre + rot * Vector3::new(sx * half.x, sy * half.y, sz * half.z))
+    };
+    let faces = [
+        [
+            c(1., -1., -1.),
+            c(1., 1., -1.),
+            c(1., 1., 1.),
+            c(1., -1., 1.),
+        ],
+        [
+            c(-1., 1., -1.),
+            c(-1., -1., -1.),
+            c(-1., -1., 1.),
+            c(-1., 1., 1.),
+        ],
+        [
+            c(-1., 1., -1.),
+            c(-1., 1., 1.),
+            c(1., 1., 1.),
+            c(1., 1., -1.),
+        ],
+        [
+            c(-1., -1., -1.),
+            c(1., -1., -1.),
+            c(1., -1., 1.),
+            c(-1., -1., 1.),
+        ],
+        [
+            c(-1., -1., 1.),
+            c(1., -1., 1.),
+            c(1., 1., 1.),
+            c(-1., 1., 1.),
+        ],
+        [
+            c(-1., -1., -1.),
+            c(-1., 1., -1.),
+            c(1., 1., -1.),
+            c(1., -1., -1.),
+        ],
+    ];
+    for [a, b, cc, d] in faces {
+        quad(out, a, b, cc, d, colour);
+    }
+}
+
+/// The triangles of a car.
+pub fn car_vertices(car: &CarView, out: &mut Vec<Vertex>) {
+    let [forward, left, up] = car.pose.axes;
+    let origin = car.pose.position;
+    let to_world = move |p: Vector3<f64>| origin + forward * p.x + left * p.y + up * p.z;
+    let [length, width, _height] = car.size;
+    let r = car.wheel_radius;
+    let id = Matrix3::identity();
+    // Body: a lower body a little narrower than the wheels, then a shorter cabin set back.
+    let body_half_width = 0.5 * width - 0.16;
+    cuboid(
+        out,
+        &to_world,
+        Vector3::new(0.0, 0.0, r + 0.1),
+        id,
+        Vector3::new(0.5 * length, body_half_width, 0.24),
+        car.colour,
+    );
+    let cabin_colour = [
+        car.colour[0] * 0.6,
+        car.colour[1] * 0.6,
+        car.colour[2] * 0.6,
+    ];
+    cuboid(
+        out,
+        &to_world,
+        Vector3::new(-0.12 * length, 0.0, r + 0.38 + 0.2),
+        id,
+        Vector3::new(0.22 * length, 0.42 * width, 0.2),
+        cabin_colour,
+    );
+    // Windscreen band: a dark slab on the cabin's front.
+    cuboid(
+        out,
+        &to_world,
+        Vector3::new(0.1 * length, 0.0, r + 0.55),
+        id,
+        Vector3::new(0.02, 0.4 * width, 0.14),
+        colours::GLASS,
+    );
+    for (fx, side) in [(0.5, 1.0), (0.5, -1.0), (-0.5, 1.0), (-0.5, -1.0)] {
+        let steer = if fx > 0.0 { car.wheel_angle } else { 0.0 };
+        let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), steer)
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), car.wheel_spin);
+        // Wheels stand proud of the body so they read as wheels; boxes, so their spin shows.
+        let centre = Vector3::new(fx * car.wheelbase, side * (0.5 * width - 0.1), r);
+        cuboid(
+            out,
+            &to_world,
+            centre,
+            *rot.matrix(),
+            Vector3::new(0.75 * r, 0.13, 0.75 * r),
+            colours::TYRE,
+        );
+    }
+}

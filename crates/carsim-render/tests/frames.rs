@@ -1,0 +1,203 @@
+//! Frames of every bundled track's start grid: their content is checked, and they are compared
+//! with a reference image with a tolerance that survives driver differences but not a black or
+//! garbled frame.
+//!
+//! Without a graphics adapter these tests skip with a message, unless CARSIM_REQUIRE_GPU=1
+//! (set by `.ci/run`, which installs Mesa's software Vulkan driver), when a missing adapter fails.
+
+use carsim_render::{CameraKind, Hud, HudMode, RenderError, Renderer};
+use carsim_world::{CarId, CarOptions, World};
+use image::RgbaImage;
+
+const SIZE: (u32, u32) = (320, 180);
+
+fn grid(track: &str) -> World {
+    let mut world = World::new(carsim_world::bundled_track(track).unwrap().unwrap());
+    for slot in 0..4 {
+        world
+            .add_car(
+                carsim_core::CarParams::boxster_s(),
+                slot,
+                CarOptions::default(),
+            )
+            .unwrap();
+    }
+    world
+}
+
+fn hud() -> Hud {
+    Hud {
+        speed_kmh: 0.0,
+        rpm: 1000.0,
+        gear: "1".into(),
+        throttle: 0.0,
+        mode: HudMode::Race {
+            lap: 1,
+            laps: 3,
+            position: 1,
+            cars: 4,
+        },
+    }
+}
+
+/// A renderer, or `None` (with a message) when no adapter exists and none is required.
+fn renderer(world: &World) -> Option<Renderer> {
+    match Renderer::new(world) {
+        Ok(r) => Some(r),
+        Err(RenderError::NoAdapter(why))
+            if std::env::var("CARSIM_REQUIRE_GPU").as_deref() != Ok("1") =>
+        {
+            eprintln!(
+                "SKIPPED: no graphics adapter ({why}); install mesa-vulkan-drivers, or set CARSIM_REQUIRE_GPU=1 to fail instead"
+            );
+            None
+        }
+        Err(e) => panic!("rendering is required here: {e}"),
+    }
+}
+
+fn count(
+    img: &RgbaImage,
+    x: std::ops::Range<u32>,
+    y: std::ops::Range<u32>,
+    f: impl Fn([u8; 3]) -> bool,
+) -> usize {
+    let mut n = 0;
+    for yy in y {
+        for xx in x.clone() {
+            let p = img.get_pixel(xx, yy).0;
+            if f([p[0], p[1], p[2]]) {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+#[test]
+fn the_start_grid_of_every_track_shows_sky_road_the_red_player_and_the_hud() {
+    for name in carsim_world::bundled_names() {
+        let world = grid(name);
+        let Some(r) = renderer(&world) else { return };
+        let img = r
+            .frame(
+                &world,
+                CameraKind::Chase,
+                CarId(0),
+                SIZE.0,
+                SIZE.1,
+                Some(&hud()),
+            )
+            .unwrap();
+        let (w, h) = SIZE;
+        let sky = |p: [u8; 3]| p[2] > 180 && p[2] > p[0] + 30;
+        assert!(
+            count(&img, 0..w, 0..4, sky) > (w * 4 * 8 / 10) as usize,
+            "{name}: no sky at the top"
+        );
+        let red = |p: [u8; 3]| p[0] > 140 && p[1] < 70 && p[2] < 70;
+        let reds = count(&img, w / 3..2 * w / 3, h / 2..h, red);
+        assert!(
+            reds > 300,
+            "{name}: only {reds} red pixels in the lower centre"
+        );
+        let road = |p: [u8; 3]| p[0] < 90 && p[1] < 90 && p[2] < 100 && p[0].abs_diff(p[1]) < 15;
+        let below = count(&img, 2 * w / 5..3 * w / 5, h - 12..h, road);
+        assert!(
+            below > 100,
+            "{name}: the road does not show under the player ({below})"
+        );
+        // Anti-aliased 9 px text at this size: count light pixels, not pure white ones.
+        let text = |p: [u8; 3]| p[0] > 160 && p[1] > 160 && p[2] > 160;
+        assert!(
+            count(&img, 0..w / 3, h / 2..h, text) > 20,
+            "{name}: the HUD is empty"
+        );
+        assert!(
+            count(&img, 2 * w / 3..w, 0..h / 4, text) > 20,
+            "{name}: the lap/position corner is empty"
+        );
+        compare_with_reference(name, &img);
+    }
+}
+
+#[test]
+fn the_top_view_shows_the_whole_track() {
+    let world = grid("figure8");
+    let Some(r) = renderer(&world) else { return };
+    let img = r
+        .frame(&world, CameraKind::Top, CarId(0), SIZE.0, SIZE.1, None)
+        .unwrap();
+    let road = |p: [u8; 3]| p[0] < 90 && p[1] < 90 && p[2] < 100 && p[0].abs_diff(p[1]) < 15;
+    let green = |p: [u8; 3]| p[1] > p[0] + 20 && p[1] > p[2] + 20;
+    let (w, h) = SIZE;
+    assert!(
+        count(&img, 0..w, 0..h, road) > 2000,
+        "the road is not drawn from above"
+    );
+    assert!(
+        count(&img, 0..w, 0..h, green) > (w * h / 2) as usize,
+        "the ground is not drawn from above"
+    );
+    // Both lobes of the figure eight: road on the left and on the right half.
+    assert!(count(&img, 0..w / 3, 0..h, road) > 300 && count(&img, 2 * w / 3..w, 0..h, road) > 300);
+}
+
+/// Mean difference below 10 of 255 and under 6 % of pixels off by more than 60: driver and
+/// rounding differences pass; a black, empty or garbled frame does not.
+fn difference(img: &RgbaImage, reference: &RgbaImage) -> Option<String> {
+    if reference.dimensions() != img.dimensions() {
+        return Some(format!(
+            "size {:?} vs {:?}",
+            img.dimensions(),
+            reference.dimensions()
+        ));
+    }
+    let mut total = 0u64;
+    let mut far = 0u64;
+    for (a, b) in img.pixels().zip(reference.pixels()) {
+        let d = (0..3)
+            .map(|k| a.0[k].abs_diff(b.0[k]) as u64)
+            .max()
+            .unwrap_or(0);
+        total += d;
+        far += u64::from(d > 60);
+    }
+    let n = u64::from(img.width() * img.height());
+    let mean = total as f64 / n as f64;
+    (mean >= 10.0 || far as f64 >= 0.06 * n as f64)
+        .then(|| format!("mean difference {mean:.1}, {far} pixels far off"))
+}
+
+/// Compares with `tests/reference/NAME.png`; CARSIM_UPDATE_REFERENCES=1 rewrites it instead.
+fn compare_with_reference(name: &str, img: &RgbaImage) {
+    let path = format!("{}/tests/reference/{name}.png", env!("CARGO_MANIFEST_DIR"));
+    if std::env::var("CARSIM_UPDATE_REFERENCES").as_deref() == Ok("1") {
+        img.save(&path).unwrap();
+        return;
+    }
+    let reference = image::open(&path)
+        .unwrap_or_else(|e| panic!("{path}: {e} (CARSIM_UPDATE_REFERENCES=1 writes it)"))
+        .to_rgba8();
+    if let Some(why) = difference(img, &reference) {
+        panic!("{name}: the frame differs from {path}: {why}");
+    }
+}
+
+#[test]
+fn a_black_or_shifted_frame_fails_the_reference_comparison() {
+    let path = format!("{}/tests/reference/oval.png", env!("CARGO_MANIFEST_DIR"));
+    let reference = image::open(&path).unwrap().to_rgba8();
+    let black = RgbaImage::from_pixel(SIZE.0, SIZE.1, image::Rgba([0, 0, 0, 255]));
+    assert!(
+        difference(&black, &reference).is_some(),
+        "a black frame must not pass"
+    );
+    let mut flipped = reference.clone();
+    image::imageops::flip_vertical_in_place(&mut flipped);
+    assert!(
+        difference(&flipped, &reference).is_some(),
+        "an upside-down frame must not pass"
+    );
+    assert!(difference(&reference, &reference).is_none());
+}
