@@ -3,6 +3,7 @@
 mod bench;
 mod car_report;
 mod race_cmd;
+mod render_cmd;
 mod replay_cmd;
 mod snapshot;
 mod tracks;
@@ -130,6 +131,23 @@ enum Command {
         )]
         out: PathBuf,
     },
+    /// Render the frames of a recorded run as PNGs.
+    Render {
+        /// The MCAP recording.
+        file: PathBuf,
+        /// The folder for the frames.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Frames per second of race time.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f64,
+        /// Image size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_name = "WxH")]
+        size: String,
+        /// The camera: chase (behind the player) or top (the whole track).
+        #[arg(long, default_value = "chase", value_parser = ["chase", "top"])]
+        camera: String,
+    },
     /// List the bundled tracks with their length and elevation range.
     Tracks {
         /// Print JSON instead of a table.
@@ -183,6 +201,19 @@ fn main() -> Result<()> {
             size,
             out,
         }) => snapshot::run(&track, &camera, &size, &out),
+        Some(Command::Render {
+            file,
+            out,
+            fps,
+            size,
+            camera,
+        }) => render_cmd::run(
+            &file,
+            &out,
+            fps,
+            snapshot::size(&size)?,
+            carsim_render::CameraKind::parse(&camera).unwrap_or(carsim_render::CameraKind::Chase),
+        ),
         Some(Command::Tracks { json }) => tracks::list(json),
         Some(Command::Car { params, json }) => car_report::run(params.as_deref(), json),
         Some(Command::Bench { runs, json }) => bench::run(runs, json),

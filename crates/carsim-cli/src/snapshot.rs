@@ -8,7 +8,7 @@ use carsim_render::{CameraKind, Hud, HudMode, Renderer};
 use carsim_world::{CarId, CarOptions, World};
 
 /// Parses "WIDTHxHEIGHT".
-fn size(text: &str) -> Result<(u32, u32)> {
+pub fn size(text: &str) -> Result<(u32, u32)> {
     let parsed = text
         .split_once(['x', 'X'])
         .and_then(|(w, h)| Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?)));

@@ -39,3 +39,55 @@ fn a_snapshot_of_the_start_grid_is_written_or_the_missing_driver_explained() {
         .unwrap();
     assert!(String::from_utf8_lossy(&bad.stderr).contains("is not WIDTHxHEIGHT"));
 }
+
+#[test]
+fn the_frames_of_a_recording_are_rendered() {
+    let dir = std::env::temp_dir().join(format!("carsim-render-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("r.mcap");
+    let carsim = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_carsim"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let rec = carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "1",
+        "--track",
+        "oval",
+        "--record",
+        file.to_str().unwrap(),
+    ]);
+    assert!(rec.status.success());
+    let frames = dir.join("frames");
+    let run = carsim(&[
+        "render",
+        file.to_str().unwrap(),
+        "--out",
+        frames.to_str().unwrap(),
+        "--fps",
+        "1",
+        "--size",
+        "160x90",
+    ]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    if !run.status.success()
+        && err.contains("no graphics adapter")
+        && std::env::var("CARSIM_REQUIRE_GPU").as_deref() != Ok("1")
+    {
+        eprintln!("SKIPPED: no graphics adapter");
+        return;
+    }
+    assert!(run.status.success(), "{err}");
+    let count = std::fs::read_dir(&frames).unwrap().count();
+    // One frame per second of the recorded race (a lap of the oval takes about 48 s).
+    assert!((40..70).contains(&count), "{count} frames");
+    let first = image::open(frames.join("frame-00000.png")).unwrap();
+    assert_eq!((first.width(), first.height()), (160, 90));
+    std::fs::remove_dir_all(&dir).ok();
+}

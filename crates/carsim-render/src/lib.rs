@@ -84,17 +84,40 @@ impl Renderer {
         height: u32,
         hud: Option<&Hud>,
     ) -> Result<RgbaImage, RenderError> {
+        let views = car_views(world);
+        let pose = world.car(follow).pose();
+        self.frame_of(
+            world.track(),
+            &views,
+            camera,
+            (pose, pose.heading),
+            width,
+            height,
+            hud,
+        )
+    }
+
+    /// One frame of cars given as views (a replay): the chase camera follows `chase.0` from the
+    /// direction `chase.1` (eased by the caller, so the camera lags the car's turns).
+    #[allow(clippy::too_many_arguments)]
+    pub fn frame_of(
+        &self,
+        track: &carsim_world::Track,
+        views: &[CarView],
+        camera: CameraKind,
+        chase: (carsim_world::Pose3, f64),
+        width: u32,
+        height: u32,
+        hud: Option<&Hud>,
+    ) -> Result<RgbaImage, RenderError> {
         let aspect = width as f64 / height.max(1) as f64;
         let cam = match camera {
-            CameraKind::Chase => {
-                let pose = world.car(follow).pose();
-                camera::chase(&pose, pose.heading, aspect)
-            }
-            CameraKind::Top => camera::top(world.track(), aspect),
+            CameraKind::Chase => camera::chase(&chase.0, chase.1, aspect),
+            CameraKind::Top => camera::top(track, aspect),
         };
         let mut cars = Vec::new();
-        for view in car_views(world) {
-            scene::car_vertices(&view, &mut cars);
+        for view in views {
+            scene::car_vertices(view, &mut cars);
         }
         let car_buffer = self.gpu.upload(&cars);
         let mut image = self.gpu.render(

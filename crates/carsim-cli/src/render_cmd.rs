@@ -1,0 +1,141 @@
+//! `carsim render`: the frames of a recorded run as PNGs.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use carsim_core::CarParams;
+use carsim_render::{CameraKind, CarView, Hud, HudMode, Renderer};
+use carsim_telemetry::Recording;
+use carsim_telemetry::messages::CarStateMessage;
+use carsim_world::{Pose3, Track, World};
+use indicatif::{ProgressBar, ProgressStyle};
+use nalgebra::Vector3;
+
+/// The pose of a recorded state: forward, left and up from heading, pitch and roll.
+fn pose(s: &CarStateMessage) -> Pose3 {
+    let (sin, cos) = s.heading.sin_cos();
+    let forward = Vector3::new(cos, sin, s.pitch.tan()).normalize();
+    let left0 = Vector3::new(-sin, cos, s.roll.tan());
+    let up = forward.cross(&left0).normalize();
+    let left = up.cross(&forward);
+    Pose3 {
+        position: Vector3::new(s.x, s.y, s.z),
+        heading: s.heading,
+        pitch: s.pitch,
+        roll: s.roll,
+        axes: [forward, left, up],
+    }
+}
+
+/// The smallest turn from `from` to `to`, rad.
+fn angle_between(from: f64, to: f64) -> f64 {
+    (to - from + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
+/// Renders a recording's frames to `out/frame-NNNNN.png`.
+pub fn run(file: &Path, out: &Path, fps: f64, size: (u32, u32), camera: CameraKind) -> Result<()> {
+    if !(1.0..=240.0).contains(&fps) {
+        bail!("--fps {fps} is out of range (1 to 240)");
+    }
+    let rec = Recording::load(file)?;
+    let track = Track::from_toml_str(&rec.track_toml, &format!("{}:track.toml", file.display()))?;
+    let params = CarParams::from_toml_str(&rec.car_toml, &format!("{}:car.toml", file.display()))?;
+    let steps = rec.states.iter().map(Vec::len).min().unwrap_or(0);
+    if steps == 0 {
+        bail!("{}: the recording holds no car states", file.display());
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let world = World::new(track);
+    let renderer = Renderer::new(&world)?;
+    let dt = rec.meta.dt;
+    let frames = ((steps as f64 * dt) * fps).floor() as usize;
+    let bar = ProgressBar::new(frames as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} frame {pos}/{len} [{bar:30}] {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    // Wheel rotation follows the distance each car has rolled.
+    let mut rolled = vec![0.0; rec.states.len()];
+    let mut step_done = 0;
+    let mut camera_heading = rec.states[0][0].heading;
+    let length = world.track().length;
+    for frame in 0..frames {
+        let step = (((frame as f64 / fps) / dt).round() as usize).min(steps - 1);
+        for (car, states) in rec.states.iter().enumerate() {
+            rolled[car] += states[step_done..=step]
+                .iter()
+                .map(|s| s.speed * dt)
+                .sum::<f64>();
+        }
+        step_done = step + 1;
+        let views: Vec<CarView> = rec
+            .states
+            .iter()
+            .enumerate()
+            .map(|(car, states)| {
+                let s = &states[step];
+                CarView {
+                    pose: pose(s),
+                    colour: carsim_render::scene::colours::CARS[car % 8],
+                    wheel_angle: s.wheel_angle,
+                    wheel_spin: rolled[car] / params.tyres.wheel_radius,
+                    size: [params.body.length, params.body.width, params.body.height],
+                    wheelbase: params.body.wheelbase,
+                    track_width: params.body.track_width,
+                    wheel_radius: params.tyres.wheel_radius,
+                }
+            })
+            .collect();
+        let player = &rec.states[0][step];
+        // The chase camera eases toward the car's heading with a 0.4 s time constant.
+        camera_heading +=
+            angle_between(camera_heading, player.heading) * (1.0 - (-1.0 / (fps * 0.4)).exp());
+        let progress = |s: &CarStateMessage| s.lap as f64 * length + s.distance;
+        let position = 1 + rec
+            .states
+            .iter()
+            .filter(|st| progress(&st[step]) > progress(player))
+            .count();
+        let mode = if rec.meta.mode == "trial" {
+            HudMode::Trial {
+                current: player.time,
+                best: None,
+            }
+        } else {
+            HudMode::Race {
+                lap: (player.lap + 1).min(rec.meta.laps),
+                laps: rec.meta.laps,
+                position,
+                cars: rec.states.len(),
+            }
+        };
+        let hud = Hud {
+            speed_kmh: player.speed * 3.6,
+            rpm: player.rpm,
+            gear: player.gear.clone(),
+            throttle: player.throttle,
+            mode,
+        };
+        let image = renderer.frame_of(
+            world.track(),
+            &views,
+            camera,
+            (pose(player), camera_heading),
+            size.0,
+            size.1,
+            Some(&hud),
+        )?;
+        let path = out.join(format!("frame-{frame:05}.png"));
+        image
+            .save(&path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    println!(
+        "{frames} frames of {} at {fps} fps written to {}",
+        file.display(),
+        out.display()
+    );
+    Ok(())
+}
