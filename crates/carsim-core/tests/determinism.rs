@@ -70,7 +70,8 @@ fn identical_inputs_give_bit_identical_states_over_ten_thousand_steps() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    // A fixed seed: CI explores the same random cases every run.
+    #![proptest_config(ProptestConfig { cases: 48, rng_seed: proptest::test_runner::RngSeed::Fixed(20261213), ..ProptestConfig::default() })]
     #[test]
     fn no_nan_or_infinity_for_any_controls_in_range(
         seed in any::<u64>(),

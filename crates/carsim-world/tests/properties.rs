@@ -37,6 +37,7 @@ fn random_drive(track_index: usize, seed: u64) -> Result<(), TestCaseError> {
                 ..Controls::default()
             };
         }
+        let before = world.car(id).pose().position;
         world.step(
             0.01,
             &[CarInput {
@@ -61,9 +62,25 @@ fn random_drive(track_index: usize, seed: u64) -> Result<(), TestCaseError> {
                 "a wheel {sunk:.3} m into the ground at step {step}"
             );
         }
+        // No fall-through: nothing solid between where the car was and where it is now.
+        let drop = before.z - p.z;
+        if drop > 0.0 && (p.xy() - before.xy()).norm() < 1.0 {
+            let origin = nalgebra::Vector3::new(p.x, p.y, before.z + 0.5);
+            let passed = world.ground().cast_pipeline(
+                &origin,
+                &nalgebra::Vector3::new(0.0, 0.0, -1.0),
+                drop + 0.5,
+            );
+            prop_assert!(
+                passed.is_none_or(|hit| hit.point.z <= p.z + 0.05),
+                "fell through the ground at step {step}"
+            );
+        }
+        // A car that left the world (past the terrain's edge) is reset before it falls far.
+        let floor = world.track().elevation_range.0 - world.settings().fall_depth - 2.0;
         prop_assert!(
-            p.z > world.track().elevation_range.0 - 5.0,
-            "fell through at step {step}"
+            p.z > floor,
+            "fell off the world and was not reset at step {step}"
         );
         prop_assert!(
             wall_penetration(&world, car) <= 0.05,
@@ -79,11 +96,19 @@ fn random_drive(track_index: usize, seed: u64) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2, ..ProptestConfig::default() })]
+    // A fixed seed: CI explores the same random cases every run (add regressions as tests).
+    #![proptest_config(ProptestConfig { cases: 2, rng_seed: proptest::test_runner::RngSeed::Fixed(20261213), ..ProptestConfig::default() })]
     #[test]
     fn random_controls_on_the_oval(seed in any::<u64>()) { random_drive(0, seed)?; }
     #[test]
     fn random_controls_on_the_hill(seed in any::<u64>()) { random_drive(1, seed)?; }
     #[test]
     fn random_controls_on_the_figure_eight(seed in any::<u64>()) { random_drive(2, seed)?; }
+}
+
+/// A car that jumped a wall on the hill and drove off the terrain's edge (found by the
+/// proptest): it must be reset, not counted as a fall through the ground.
+#[test]
+fn a_car_off_the_edge_of_the_world_is_reset() {
+    random_drive(1, 7749691176883783236).unwrap();
 }
