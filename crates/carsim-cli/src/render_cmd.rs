@@ -11,20 +11,9 @@ use carsim_world::{Pose3, Track, World};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Vector3;
 
-/// The pose of a recorded state: forward, left and up from heading, pitch and roll.
+/// The pose of a recorded state.
 fn pose(s: &CarStateMessage) -> Pose3 {
-    let (sin, cos) = s.heading.sin_cos();
-    let forward = Vector3::new(cos, sin, s.pitch.tan()).normalize();
-    let left0 = Vector3::new(-sin, cos, s.roll.tan());
-    let up = forward.cross(&left0).normalize();
-    let left = up.cross(&forward);
-    Pose3 {
-        position: Vector3::new(s.x, s.y, s.z),
-        heading: s.heading,
-        pitch: s.pitch,
-        roll: s.roll,
-        axes: [forward, left, up],
-    }
+    Pose3::from_angles(Vector3::new(s.x, s.y, s.z), s.heading, s.pitch, s.roll)
 }
 
 /// The smallest turn from `from` to `to`, rad.

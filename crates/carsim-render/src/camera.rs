@@ -65,14 +65,7 @@ pub fn chase(pose: &Pose3, smoothed_heading: f64, aspect: f64) -> Camera {
 
 /// The whole track from above, north up.
 pub fn top(track: &Track, aspect: f64) -> Camera {
-    let (mut lo, mut hi) = (
-        Vector3::repeat(f64::INFINITY),
-        Vector3::repeat(f64::NEG_INFINITY),
-    );
-    for s in &track.samples {
-        lo = lo.inf(&s.position);
-        hi = hi.sup(&s.position);
-    }
+    let (lo, hi) = track.bounds();
     let centre = (lo + hi) * 0.5;
     let fovy = 50_f64.to_radians();
     let extent = ((hi.x - lo.x) / aspect).max(hi.y - lo.y) * 0.5 + 40.0;

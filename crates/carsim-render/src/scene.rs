@@ -111,14 +111,7 @@ pub fn track_vertices(world: &World) -> Vec<Vertex> {
     }
     let track = world.track();
     // A wide plain under everything, so the world fades into the fog instead of ending.
-    let (mut lo, mut hi) = (
-        Vector3::repeat(f64::INFINITY),
-        Vector3::repeat(f64::NEG_INFINITY),
-    );
-    for s in &track.samples {
-        lo = lo.inf(&s.position);
-        hi = hi.sup(&s.position);
-    }
+    let (lo, hi) = track.bounds();
     let z = lo.z - 0.6;
     let (x0, x1, y0, y1) = (lo.x - 3000.0, hi.x + 3000.0, lo.y - 3000.0, hi.y + 3000.0);
     let plain = colours::TERRAIN;

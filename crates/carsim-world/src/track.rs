@@ -464,6 +464,17 @@ impl Track {
         Ok(())
     }
 
+    /// The corners of the box around the centreline: lowest and highest x, y and z.
+    pub fn bounds(&self) -> (Vector3<f64>, Vector3<f64>) {
+        let start = (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        );
+        self.samples.iter().fold(start, |(lo, hi), s| {
+            (lo.inf(&s.position), hi.sup(&s.position))
+        })
+    }
+
     /// Spacing of the samples, m.
     pub fn spacing(&self) -> f64 {
         self.length / self.samples.len() as f64

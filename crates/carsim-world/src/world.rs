@@ -174,6 +174,19 @@ pub struct Pose3 {
     pub axes: [Vector3<f64>; 3],
 }
 
+impl Pose3 {
+    /// The pose at `position` with a heading, pitch and roll, rad.
+    pub fn from_angles(position: Vector3<f64>, heading: f64, pitch: f64, roll: f64) -> Self {
+        Pose3 {
+            position,
+            heading,
+            pitch,
+            roll,
+            axes: axes(heading, pitch.tan(), roll.tan()),
+        }
+    }
+}
+
 /// Counters for tests and diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct ContactStats {
