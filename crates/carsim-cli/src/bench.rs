@@ -138,7 +138,18 @@ fn recorded_race_real_time_factor() -> f64 {
 /// Runs every measurement `runs` times.
 pub fn run(runs: u32, json: bool) -> Result<()> {
     let repeat = |f: fn() -> f64| (0..runs).map(|_| f()).collect::<Vec<_>>();
-    let stats = vec![
+    // The recording's cost is judged by pairs run back to back, so that a slow spell of this
+    // (shared, noisy) machine weighs on both halves of a pair rather than on one measure.
+    let mut plain = Vec::new();
+    let mut recorded = Vec::new();
+    let mut slowdown = Vec::new();
+    for _ in 0..runs {
+        let (a, b) = (race_real_time_factor(), recorded_race_real_time_factor());
+        plain.push(a);
+        recorded.push(b);
+        slowdown.push(a / b);
+    }
+    let mut stats = vec![
         stat(
             "core car-steps/s (one Car::step: RK4, gearbox, inputs)",
             "steps/s",
@@ -152,14 +163,19 @@ pub fn run(runs: u32, json: bool) -> Result<()> {
         stat(
             "real-time factor of a 4-car 3-lap race on the hill",
             "×",
-            repeat(race_real_time_factor),
+            plain,
         ),
         stat(
             "the same race recorded to MCAP (every step, 4 cars)",
             "×",
-            repeat(recorded_race_real_time_factor),
+            recorded,
         ),
     ];
+    stats.push(stat(
+        "slowdown from recording (pairs of the two above)",
+        "×",
+        slowdown,
+    ));
     if json {
         println!("{}", serde_json::to_string_pretty(&stats)?);
         return Ok(());
@@ -172,8 +188,9 @@ pub fn run(runs: u32, json: bool) -> Result<()> {
         "max"
     );
     for s in &stats {
+        let digits = if s.median < 100.0 { 2 } else { 0 };
         println!(
-            "{:<72} {:>12.0} {:>12.0} {:>12.0}  {}",
+            "{:<72} {:>12.digits$} {:>12.digits$} {:>12.digits$}  {}",
             s.name, s.median, s.min, s.max, s.unit
         );
     }

@@ -101,7 +101,7 @@ pub fn run(file: &Path, out: &Path, fps: f64, size: (u32, u32), camera: CameraKi
         let hud = Hud {
             speed_kmh: player.speed * 3.6,
             rpm: player.rpm,
-            gear: player.gear.clone(),
+            gear: player.gear.to_string(),
             throttle: player.throttle,
             mode,
         };

@@ -127,7 +127,8 @@ fn bench_reports_median_min_and_max() {
     let json: serde_json::Value =
         serde_json::from_str(&ok(&carsim(&["bench", "--runs", "1", "--json"]))).unwrap();
     let stats = json.as_array().unwrap();
-    assert_eq!(stats.len(), 4);
+    assert_eq!(stats.len(), 5, "four speeds and the recording's slowdown");
+    assert!(stats[4]["name"].as_str().unwrap().contains("slowdown"));
     for s in stats {
         let (median, min, max) = (
             s["median"].as_f64().unwrap(),

@@ -1,13 +1,12 @@
 //! Ghosts: a time trial's player inputs from the start to the end of its best lap, kept as an
 //! MCAP recording beside the records file, and raced against as a car with no presence.
 
-use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use carsim_core::Controls;
-use mcap::records::MessageHeader;
 
 use crate::error::TelemetryError;
+use crate::mcap_out::{CHUNK_BYTES, Chunk};
 use crate::messages::{self, InputMessage};
 use crate::meta::RecordingMeta;
 use crate::recorder::inputs_topic;
@@ -43,50 +42,44 @@ pub fn write_ghost(
         path: path.display().to_string(),
         message: m,
     };
-    let mut out = Cursor::new(Vec::new());
-    {
-        let mut w = crate::recorder::start_writer(
-            &mut out,
-            &path.display().to_string(),
-            meta,
-            track_toml,
-            car_toml,
-        )?;
-        let schema = w
-            .add_schema(
-                "carsim.Inputs",
-                "jsonschema",
-                messages::input_schema().as_bytes(),
-            )
-            .map_err(|e| fail(e.to_string()))?;
-        let channel = w
-            .add_channel(schema, &inputs_topic(0), "json", &Default::default())
-            .map_err(|e| fail(e.to_string()))?;
-        for (step, c) in inputs.iter().enumerate() {
-            let m = InputMessage {
-                step: step as u64,
-                throttle: c.throttle,
-                brake: c.brake,
-                steer: c.steer,
-                shift_up: c.shift_up,
-                shift_down: c.shift_down,
-            };
-            let t = (step as f64 * meta.dt * 1e9).round() as u64;
-            let header = MessageHeader {
-                channel_id: channel,
-                sequence: step as u32,
-                log_time: t,
-                publish_time: t,
-            };
-            w.write_to_known_channel(&header, &serde_json::to_vec(&m).unwrap_or_default())
-                .map_err(|e| fail(e.to_string()))?;
+    let origin = path.display().to_string();
+    let mut w = crate::recorder::start_writer(Vec::new(), &origin, meta, track_toml, car_toml)?;
+    let schema = w
+        .schema(
+            "carsim.Inputs",
+            "jsonschema",
+            messages::input_schema().as_bytes(),
+        )
+        .map_err(|e| fail(e.to_string()))?;
+    let channel = w
+        .channel(schema, &inputs_topic(0), "json", &Default::default())
+        .map_err(|e| fail(e.to_string()))?;
+    let mut chunk = Chunk::default();
+    for (step, c) in inputs.iter().enumerate() {
+        let m = InputMessage {
+            step: step as u64,
+            throttle: c.throttle,
+            brake: c.brake,
+            steer: c.steer,
+            shift_up: c.shift_up,
+            shift_down: c.shift_down,
+        };
+        let t = (step as f64 * meta.dt * 1e9).round() as u64;
+        // Writing JSON into a Vec cannot fail.
+        chunk.message(channel, step as u32 + 1, t, |out| {
+            let _ = serde_json::to_writer(out, &m);
+        });
+        if chunk.len() >= CHUNK_BYTES {
+            w.chunk(&chunk).map_err(|e| fail(e.to_string()))?;
+            chunk.clear();
         }
-        w.finish().map_err(|e| fail(e.to_string()))?;
     }
+    w.chunk(&chunk).map_err(|e| fail(e.to_string()))?;
+    let bytes = w.finish().map_err(|e| fail(e.to_string()))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
     let tmp = path.with_extension(format!("mcap.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, out.into_inner()).map_err(|e| fail(e.to_string()))?;
+    std::fs::write(&tmp, bytes).map_err(|e| fail(e.to_string()))?;
     std::fs::rename(&tmp, path).map_err(|e| fail(e.to_string()))?;
     Ok(())
 }

@@ -8,6 +8,7 @@
 
 pub mod error;
 pub mod ghost;
+mod mcap_out;
 pub mod messages;
 pub mod meta;
 pub mod plot;

@@ -1,5 +1,7 @@
 //! The messages of a recording and their JSON Schemas.
 
+use std::borrow::Cow;
+
 use carsim_core::Controls;
 use carsim_race::{Race, RaceEvent, RaceResults, TimingEvent};
 use carsim_world::{CarId, WorldEventKind};
@@ -30,8 +32,9 @@ pub struct CarStateMessage {
     pub acceleration: f64,
     /// Engine speed, rpm.
     pub rpm: f64,
-    /// Gear: R, N, 1–6.
-    pub gear: String,
+    /// Gear: R, N, 1–6. Borrowed from a static label when recorded live, so that recording
+    /// allocates nothing per message.
+    pub gear: Cow<'static, str>,
     /// Shaped throttle, 0..1.
     pub throttle: f64,
     /// Shaped brake, 0..1.
@@ -75,7 +78,7 @@ impl CarStateMessage {
             speed: s.speed,
             acceleration: s.acceleration,
             rpm: s.rpm,
-            gear: s.gear.to_string(),
+            gear: gear_label(s.gear),
             throttle: s.throttle,
             brake: s.brake,
             steer: s.steer,
@@ -91,62 +94,134 @@ impl CarStateMessage {
     }
 }
 
+/// A gear as the recordings write it: R, N or its number (without allocating, and without the
+/// formatting machinery, which showed in the profile of a recorded race).
+fn gear_label(gear: carsim_core::Gear) -> Cow<'static, str> {
+    const FORWARD: [&str; 9] = ["1", "2", "3", "4", "5", "6", "7", "8", "9"];
+    match gear {
+        carsim_core::Gear::Reverse => Cow::Borrowed("R"),
+        carsim_core::Gear::Neutral => Cow::Borrowed("N"),
+        carsim_core::Gear::Forward(n @ 1..=9) => Cow::Borrowed(FORWARD[usize::from(n - 1)]),
+        carsim_core::Gear::Forward(n) => Cow::Owned(n.to_string()),
+    }
+}
+
 impl CarStateMessage {
     /// Appends the message's JSON to `out`: the same document serde writes (the same field
     /// order, shortest round-trip floats), written directly because it is the hot path of
     /// recording: four cars at a hundred steps a second.
     pub fn write_json(&self, out: &mut Vec<u8>) {
-        let mut floats = zmij::Buffer::new();
-        let mut ints = itoa::Buffer::new();
-        let mut float = |out: &mut Vec<u8>, key: &str, v: f64| {
-            out.extend_from_slice(key.as_bytes());
-            if v.is_finite() {
-                out.extend_from_slice(floats.format_finite(v).as_bytes());
-            } else {
-                out.extend_from_slice(b"null");
-            }
-        };
-        out.extend_from_slice(b"{\"step\":");
-        out.extend_from_slice(ints.format(self.step).as_bytes());
-        float(out, ",\"time\":", self.time);
-        float(out, ",\"x\":", self.x);
-        float(out, ",\"y\":", self.y);
-        float(out, ",\"z\":", self.z);
-        float(out, ",\"heading\":", self.heading);
-        float(out, ",\"pitch\":", self.pitch);
-        float(out, ",\"roll\":", self.roll);
-        float(out, ",\"speed\":", self.speed);
-        float(out, ",\"acceleration\":", self.acceleration);
-        float(out, ",\"rpm\":", self.rpm);
-        // Gears are R, N or digits: nothing to escape.
-        out.extend_from_slice(b",\"gear\":\"");
-        out.extend_from_slice(self.gear.as_bytes());
-        out.push(b'"');
-        float(out, ",\"throttle\":", self.throttle);
-        float(out, ",\"brake\":", self.brake);
-        float(out, ",\"steer\":", self.steer);
-        float(out, ",\"wheel_angle\":", self.wheel_angle);
-        out.extend_from_slice(if self.grounded {
+        // Written in place into 1 KiB at the end of `out`, which holds the longest message
+        // (about 650 bytes) with room to spare, then cut to length.
+        let start = out.len();
+        out.resize(start + JsonLine::ROOM, 0);
+        let mut json = JsonLine::new(&mut out[start..]);
+        json.put(b"{\"step\":");
+        json.int(self.step);
+        json.float(b",\"time\":", self.time);
+        json.float(b",\"x\":", self.x);
+        json.float(b",\"y\":", self.y);
+        json.float(b",\"z\":", self.z);
+        json.float(b",\"heading\":", self.heading);
+        json.float(b",\"pitch\":", self.pitch);
+        json.float(b",\"roll\":", self.roll);
+        json.float(b",\"speed\":", self.speed);
+        json.float(b",\"acceleration\":", self.acceleration);
+        json.float(b",\"rpm\":", self.rpm);
+        // Gears are R, N or digits (at most three): nothing to escape.
+        json.put(b",\"gear\":\"");
+        json.put(&self.gear.as_bytes()[..self.gear.len().min(3)]);
+        json.put(b"\"");
+        json.float(b",\"throttle\":", self.throttle);
+        json.float(b",\"brake\":", self.brake);
+        json.float(b",\"steer\":", self.steer);
+        json.float(b",\"wheel_angle\":", self.wheel_angle);
+        json.put(if self.grounded {
             b",\"grounded\":true"
         } else {
             b",\"grounded\":false"
         });
-        float(out, ",\"lateral_slip\":", self.lateral_slip);
-        out.extend_from_slice(if self.wheelspin {
+        json.float(b",\"lateral_slip\":", self.lateral_slip);
+        json.put(if self.wheelspin {
             b",\"wheelspin\":true"
         } else {
             b",\"wheelspin\":false"
         });
-        out.extend_from_slice(b",\"lap\":");
-        out.extend_from_slice(ints.format(self.lap).as_bytes());
-        out.extend_from_slice(b",\"gate\":");
-        out.extend_from_slice(ints.format(self.gate).as_bytes());
-        float(out, ",\"distance\":", self.distance);
+        json.put(b",\"lap\":");
+        json.int(u64::from(self.lap));
+        json.put(b",\"gate\":");
+        json.int(self.gate as u64);
+        json.float(b",\"distance\":", self.distance);
         match self.rubber_band {
-            Some(v) => float(out, ",\"rubber_band\":", v),
-            None => out.extend_from_slice(b",\"rubber_band\":null"),
+            Some(v) => json.float(b",\"rubber_band\":", v),
+            None => json.put(b",\"rubber_band\":null"),
         }
-        out.push(b'}');
+        json.put(b"}");
+        let len = json.len;
+        out.truncate(start + len);
+    }
+}
+
+/// Copies a number's text (at most 24 bytes) in 8-byte words: a `copy_from_slice` of a length
+/// unknown at compile time calls `memmove`, and those calls were a tenth of a recording's time.
+#[inline(always)]
+fn copy_short(out: &mut [u8], text: &[u8]) {
+    let mut words = text.chunks_exact(8);
+    let mut at = 0;
+    for word in &mut words {
+        out[at..at + 8].copy_from_slice(word);
+        at += 8;
+    }
+    for &byte in words.remainder() {
+        out[at] = byte;
+        at += 1;
+    }
+}
+
+/// One state message's JSON, written into a slice: its keys are copied as constants and its
+/// numbers formatted in place, with no capacity checks and no `memmove` calls per piece.
+struct JsonLine<'a> {
+    buf: &'a mut [u8],
+    len: usize,
+    floats: zmij::Buffer,
+    ints: itoa::Buffer,
+}
+
+impl<'a> JsonLine<'a> {
+    const ROOM: usize = 1024;
+
+    fn new(buf: &'a mut [u8]) -> Self {
+        JsonLine {
+            buf,
+            len: 0,
+            floats: zmij::Buffer::new(),
+            ints: itoa::Buffer::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn put(&mut self, bytes: &[u8]) {
+        self.buf[self.len..self.len + bytes.len()].copy_from_slice(bytes);
+        self.len += bytes.len();
+    }
+
+    #[inline(always)]
+    fn float(&mut self, key: &[u8], v: f64) {
+        self.put(key);
+        if v.is_finite() {
+            let text = self.floats.format_finite(v).as_bytes();
+            copy_short(&mut self.buf[self.len..], text);
+            self.len += text.len();
+        } else {
+            self.put(b"null");
+        }
+    }
+
+    #[inline(always)]
+    fn int(&mut self, v: u64) {
+        let text = self.ints.format(v).as_bytes();
+        copy_short(&mut self.buf[self.len..], text);
+        self.len += text.len();
     }
 }
 

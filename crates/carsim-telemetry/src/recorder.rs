@@ -1,24 +1,21 @@
 //! Writing a race to MCAP: a state channel per car at every physics step, an events channel,
 //! the raw inputs of every car not driven by the AI, and the metadata and attachments needed to
-//! re-simulate it. Chunks are LZ4-compressed.
+//! re-simulate it. Chunks are zstd-compressed.
 
 use std::collections::BTreeMap;
-use std::io::{Seek, Write};
+use std::io::Write;
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
 
 use carsim_race::{Race, RaceEvent, RaceResults};
 use carsim_world::CarId;
-use mcap::records::{MessageHeader, Metadata};
-use mcap::{Attachment, Compression, WriteOptions};
+use mcap::records::Metadata;
 
 use crate::error::TelemetryError;
+use crate::mcap_out::{FileWriter, Sealed, compressor};
 use crate::messages::{self, CarStateMessage, EventMessage, InputMessage};
 use crate::meta::RecordingMeta;
-
-/// liblz4's "fast acceleration" mode: a negative `compressionLevel` (here −8, passed through
-/// the crates' unsigned level as its two's-complement bit pattern) trades some ratio for speed.
-/// Float-heavy JSON compresses only about 2:1 anyway, and the default level cost more time than
-/// the simulation itself.
-const LZ4_FAST_LEVEL: u32 = (-8i32) as u32;
 
 /// Name of the metadata record.
 pub const METADATA_NAME: &str = "carsim";
@@ -39,33 +36,57 @@ pub fn inputs_topic(car: usize) -> String {
     format!("/car/{car}/inputs")
 }
 
-/// Messages for the writer thread: their JSON back to back in one buffer, and for each the
-/// channel, log time and byte range. Buffers travel back to be reused, so the race thread
-/// neither allocates per message nor wakes the writer per step.
-#[derive(Default)]
-struct Batch {
-    bytes: Vec<u8>,
-    entries: Vec<(u16, u64, std::ops::Range<usize>)>,
-}
-
-/// A message on its way to the encoder.
+/// A message on its way to the writer thread.
 enum Pending {
     State(CarStateMessage),
     Input(InputMessage),
     Event(EventMessage),
 }
 
-/// Steps of messages handed on at a time (about a second of racing).
-const BATCH_STEPS: u64 = 100;
+/// A batch of messages, to become one chunk: its place in the file, and for each message its
+/// channel, sequence number, log time and content.
+#[derive(Default)]
+struct Batch {
+    index: u64,
+    messages: Vec<(u16, u32, u64, Pending)>,
+}
 
-/// Records a race as it runs. Messages are encoded here and handed, a step at a time, to a
-/// writer thread that compresses and writes them in the order they were made, so the file is
-/// the same byte for byte however the threads are scheduled.
-pub struct Recorder<W: Write + Seek + Send + 'static> {
-    jobs: Option<std::sync::mpsc::SyncSender<Vec<(u16, u64, Pending)>>>,
-    spare: std::sync::mpsc::Receiver<Vec<(u16, u64, Pending)>>,
-    encoder: Option<std::thread::JoinHandle<()>>,
-    worker: Option<std::thread::JoinHandle<Result<W, TelemetryError>>>,
+/// Steps of messages per batch, and so per chunk (two seconds of racing, about 0.5 MB of JSON
+/// for four cars).
+const BATCH_STEPS: u64 = 200;
+
+/// Batches in flight. They are allocated once, at full size, and travel back to be reused:
+/// a fresh batch each time cost more (page faults, reallocation) than the copying itself.
+const BATCHES: usize = 8;
+
+/// Threads that encode and compress batches: as many as there are cores, within 2..=4.
+fn worker_count() -> usize {
+    std::thread::available_parallelism().map_or(2, |n| n.get().clamp(2, 4))
+}
+
+/// Lowers the calling thread's priority to the least (nice 19). The race thread is the
+/// recording's critical path: under fair scheduling, two busy workers on two cores took a third
+/// of its core away and the race ran that much slower; at nice 19 they get what it leaves.
+fn yield_to_the_race() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: setpriority only changes the scheduling weight of the calling thread (on Linux,
+    // `who = 0` with PRIO_PROCESS is the calling thread); it touches no memory. Raising one's
+    // own niceness needs no privilege, and a failure just leaves the priority as it was.
+    unsafe {
+        libc::setpriority(libc::PRIO_PROCESS, 0, 19);
+    }
+}
+
+/// Records a race as it runs. The race thread copies each step's messages into a batch;
+/// worker threads turn whole batches into compressed MCAP chunks (JSON straight into the
+/// chunk, then zstd), and a writer thread writes the chunks in order. A chunk's bytes depend
+/// only on its batch, so the file is the same byte for byte however many workers there are and
+/// however they are scheduled.
+pub struct Recorder<W: Write + Send + 'static> {
+    jobs: Option<SyncSender<Batch>>,
+    spare: Receiver<Batch>,
+    workers: Vec<JoinHandle<()>>,
+    writer: Option<JoinHandle<Result<W, TelemetryError>>>,
     path: String,
     states: Vec<u16>,
     inputs: Vec<Option<u16>>,
@@ -73,51 +94,57 @@ pub struct Recorder<W: Write + Seek + Send + 'static> {
     frame: u64,
     last_steps: u64,
     dt: f64,
-    batch: Vec<(u16, u64, Pending)>,
+    batch: Batch,
+    batches: u64,
+    sequence: u32,
 }
 
-pub(crate) fn werr(path: &str) -> impl Fn(mcap::McapError) -> TelemetryError + '_ {
+pub(crate) fn werr(path: &str) -> impl Fn(std::io::Error) -> TelemetryError + '_ {
     move |e| TelemetryError::Write {
         path: path.to_owned(),
         message: e.to_string(),
     }
 }
 
-/// An MCAP writer (LZ4 fast mode) with the carsim metadata record and the track and car files
-/// attached: what every carsim recording, ghosts included, begins with.
-pub(crate) fn start_writer<W: Write + Seek>(
+/// An MCAP writer with the carsim metadata record and the track and car files attached: what
+/// every carsim recording, ghosts included, begins with.
+pub(crate) fn start_writer<W: Write>(
     out: W,
     path: &str,
     meta: &RecordingMeta,
     track_toml: &str,
     car_toml: &str,
-) -> Result<mcap::Writer<W>, TelemetryError> {
-    let options = WriteOptions::new()
-        .compression(Some(Compression::Lz4))
-        .compression_level(LZ4_FAST_LEVEL)
-        .profile("carsim")
-        .library(format!("carsim {}", meta.carsim_version));
-    let mut writer = options.create(out).map_err(werr(path))?;
+) -> Result<FileWriter<W>, TelemetryError> {
+    let library = format!("carsim {}", meta.carsim_version);
+    let mut writer = FileWriter::new(out, "carsim", &library).map_err(werr(path))?;
     writer
-        .write_metadata(&Metadata {
+        .metadata(&Metadata {
             name: METADATA_NAME.to_owned(),
             metadata: meta.to_map(),
         })
         .map_err(werr(path))?;
     for (name, text) in [(TRACK_ATTACHMENT, track_toml), (CAR_ATTACHMENT, car_toml)] {
-        let attachment = Attachment {
-            log_time: 0,
-            create_time: 0,
-            name: name.to_owned(),
-            media_type: "application/toml".to_owned(),
-            data: std::borrow::Cow::Borrowed(text.as_bytes()),
-        };
-        writer.attach(&attachment).map_err(werr(path))?;
+        writer
+            .attachment(name, "application/toml", text.as_bytes())
+            .map_err(werr(path))?;
     }
     Ok(writer)
 }
 
-impl<W: Write + Seek + Send + 'static> Recorder<W> {
+/// Encodes a message's JSON onto the end of `out`.
+fn write_message(message: &Pending, out: &mut Vec<u8>) {
+    // Plain structs of numbers and strings: writing JSON into a Vec cannot fail.
+    let _ = match message {
+        Pending::State(m) => {
+            m.write_json(out);
+            Ok(())
+        }
+        Pending::Input(m) => serde_json::to_writer(out, m),
+        Pending::Event(m) => serde_json::to_writer(out, m),
+    };
+}
+
+impl<W: Write + Send + 'static> Recorder<W> {
     /// Starts a recording of `race` (before its first step); `path` is named in errors.
     pub fn new(
         out: W,
@@ -129,21 +156,21 @@ impl<W: Write + Seek + Send + 'static> Recorder<W> {
     ) -> Result<Self, TelemetryError> {
         let mut writer = start_writer(out, path, meta, track_toml, car_toml)?;
         let state_schema = writer
-            .add_schema(
+            .schema(
                 "carsim.CarState",
                 "jsonschema",
                 messages::state_schema().as_bytes(),
             )
             .map_err(werr(path))?;
         let input_schema = writer
-            .add_schema(
+            .schema(
                 "carsim.Inputs",
                 "jsonschema",
                 messages::input_schema().as_bytes(),
             )
             .map_err(werr(path))?;
         let event_schema = writer
-            .add_schema(
+            .schema(
                 "carsim.Event",
                 "jsonschema",
                 messages::event_schema().as_bytes(),
@@ -157,7 +184,7 @@ impl<W: Write + Seek + Send + 'static> Recorder<W> {
             meta.insert("driver".to_owned(), race.names()[car].clone());
             states.push(
                 writer
-                    .add_channel(state_schema, &state_topic(car), "json", &meta)
+                    .channel(state_schema, &state_topic(car), "json", &meta)
                     .map_err(werr(path))?,
             );
             inputs.push(if race.is_ai(CarId(car)) {
@@ -165,72 +192,93 @@ impl<W: Write + Seek + Send + 'static> Recorder<W> {
             } else {
                 Some(
                     writer
-                        .add_channel(input_schema, &inputs_topic(car), "json", &meta)
+                        .channel(input_schema, &inputs_topic(car), "json", &meta)
                         .map_err(werr(path))?,
                 )
             });
         }
         let events = writer
-            .add_channel(event_schema, EVENTS_TOPIC, "json", &BTreeMap::new())
+            .channel(event_schema, EVENTS_TOPIC, "json", &BTreeMap::new())
             .map_err(werr(path))?;
-        // Three stages in order: this thread copies the messages, an encoder writes their JSON,
-        // a writer compresses and writes the MCAP records. Channels keep the order.
-        let (jobs, pending) = std::sync::mpsc::sync_channel::<Vec<(u16, u64, Pending)>>(8);
-        let (give_back_pending, spare) = std::sync::mpsc::channel::<Vec<(u16, u64, Pending)>>();
-        let (encoded, queue) = std::sync::mpsc::sync_channel::<Batch>(8);
-        let (give_back_batch, spare_batches) = std::sync::mpsc::channel::<Batch>();
-        let encoder = std::thread::spawn(move || {
-            for mut messages in pending {
-                let mut batch = spare_batches.try_recv().unwrap_or_default();
-                for (channel, log_time, message) in messages.drain(..) {
-                    let start = batch.bytes.len();
-                    // Plain structs of numbers and strings: writing JSON into a Vec cannot fail.
-                    let _ = match &message {
-                        Pending::State(m) => {
-                            m.write_json(&mut batch.bytes);
-                            Ok(())
-                        }
-                        Pending::Input(m) => serde_json::to_writer(&mut batch.bytes, m),
-                        Pending::Event(m) => serde_json::to_writer(&mut batch.bytes, m),
+        // The batches in flight: `BATCHES` of them, each with room for its messages.
+        let capacity = (BATCH_STEPS as usize + 1) * (2 * cars + 4);
+        let (jobs, queue) = sync_channel::<Batch>(BATCHES);
+        let queue = Arc::new(Mutex::new(queue));
+        let (give_back, spare) = sync_channel::<Batch>(BATCHES);
+        for _ in 1..BATCHES {
+            let _ = give_back.send(Batch {
+                index: 0,
+                messages: Vec::with_capacity(capacity),
+            });
+        }
+        let (sealed_out, sealed_in) = sync_channel::<(u64, std::io::Result<Sealed>)>(BATCHES);
+        let pool = Arc::new(Mutex::new(Vec::<Sealed>::new()));
+        let mut workers = Vec::new();
+        for _ in 0..worker_count() {
+            let mut compressor = compressor().map_err(werr(path))?;
+            let queue = Arc::clone(&queue);
+            let give_back = give_back.clone();
+            let sealed_out = sealed_out.clone();
+            let pool = Arc::clone(&pool);
+            workers.push(std::thread::spawn(move || {
+                yield_to_the_race();
+                loop {
+                    let job = match queue.lock() {
+                        Ok(queue) => queue.recv(),
+                        Err(_) => return,
                     };
-                    batch
-                        .entries
-                        .push((channel, log_time, start..batch.bytes.len()));
+                    let Ok(mut batch) = job else {
+                        return; // the race is over
+                    };
+                    let mut sealed = pool
+                        .lock()
+                        .ok()
+                        .and_then(|mut pool| pool.pop())
+                        .unwrap_or_default();
+                    sealed.chunk.clear();
+                    for (channel, sequence, log_time, message) in batch.messages.drain(..) {
+                        sealed.chunk.message(channel, sequence, log_time, |out| {
+                            write_message(&message, out)
+                        });
+                    }
+                    let index = batch.index;
+                    // The race may have finished already; then the batch is just dropped.
+                    let _ = give_back.try_send(batch);
+                    let result = sealed.seal(&mut compressor).map(|()| sealed);
+                    if sealed_out.send((index, result)).is_err() {
+                        return; // the writer failed; it reports why
+                    }
                 }
-                let _ = give_back_pending.send(messages);
-                if encoded.send(batch).is_err() {
-                    return;
-                }
-            }
-        });
+            }));
+        }
+        drop(sealed_out);
         let owned_path = path.to_owned();
-        let worker = std::thread::spawn(move || -> Result<W, TelemetryError> {
-            let mut sequence = 0u32;
-            for mut batch in queue {
-                for (channel, log_time, range) in batch.entries.drain(..) {
-                    sequence = sequence.wrapping_add(1);
-                    let header = MessageHeader {
-                        channel_id: channel,
-                        sequence,
-                        log_time,
-                        publish_time: log_time,
-                    };
-                    writer
-                        .write_to_known_channel(&header, &batch.bytes[range])
-                        .map_err(werr(&owned_path))?;
+        let writer = std::thread::spawn(move || -> Result<W, TelemetryError> {
+            let fail = werr(&owned_path);
+            // Chunks arrive in any order and are written in the order of their batches.
+            let mut waiting = BTreeMap::new();
+            let mut next = 0u64;
+            for (index, sealed) in sealed_in {
+                waiting.insert(index, sealed);
+                while let Some(sealed) = waiting.remove(&next) {
+                    let sealed = sealed.map_err(&fail)?;
+                    writer.sealed(&sealed).map_err(&fail)?;
+                    next += 1;
+                    if let Ok(mut pool) = pool.lock() {
+                        pool.push(sealed);
+                    }
                 }
-                batch.bytes.clear();
-                // The encoder may have finished already; then the buffer is just dropped.
-                let _ = give_back_batch.send(batch);
             }
-            writer.finish().map_err(werr(&owned_path))?;
-            Ok(writer.into_inner())
+            if !waiting.is_empty() {
+                return Err(fail(std::io::Error::other("a chunk was lost")));
+            }
+            writer.finish().map_err(&fail)
         });
         Ok(Recorder {
             jobs: Some(jobs),
             spare,
-            encoder: Some(encoder),
-            worker: Some(worker),
+            workers,
+            writer: Some(writer),
             path: path.to_owned(),
             states,
             inputs,
@@ -238,19 +286,30 @@ impl<W: Write + Seek + Send + 'static> Recorder<W> {
             frame: 0,
             last_steps: 0,
             dt: meta.dt,
-            batch: Vec::new(),
+            batch: Batch {
+                index: 0,
+                messages: Vec::with_capacity(capacity),
+            },
+            batches: 0,
+            sequence: 0,
         })
     }
 
     fn push(&mut self, channel: u16, message: Pending) {
         let log_time = (self.frame as f64 * self.dt * 1e9).round() as u64;
-        self.batch.push((channel, log_time, message));
+        self.sequence = self.sequence.wrapping_add(1);
+        self.batch
+            .messages
+            .push((channel, self.sequence, log_time, message));
     }
 
     /// Hands the buffered messages on; an error in the writer surfaces here or at `finish`.
     fn flush(&mut self) -> Result<(), TelemetryError> {
-        let reuse = self.spare.try_recv().unwrap_or_default();
-        let batch = std::mem::replace(&mut self.batch, reuse);
+        // Waiting for a spare batch is the back-pressure that keeps memory bounded.
+        let reuse = self.spare.recv().unwrap_or_default();
+        let mut batch = std::mem::replace(&mut self.batch, reuse);
+        batch.index = self.batches;
+        self.batches += 1;
         let sent = self
             .jobs
             .as_ref()
@@ -267,10 +326,10 @@ impl<W: Write + Seek + Send + 'static> Recorder<W> {
 
     fn join(&mut self) -> Result<W, TelemetryError> {
         self.jobs = None;
-        if let Some(encoder) = self.encoder.take() {
-            let _ = encoder.join();
+        for worker in self.workers.drain(..) {
+            let _ = worker.join();
         }
-        let worker = self.worker.take().ok_or_else(|| TelemetryError::Write {
+        let worker = self.writer.take().ok_or_else(|| TelemetryError::Write {
             path: self.path.clone(),
             message: "the recording is already closed".to_owned(),
         })?;

@@ -16,9 +16,9 @@ pub const MAX_RECORDING_BYTES: u64 = 2 << 30;
 /// The most cars a recording may hold.
 pub const MAX_CARS: usize = 64;
 /// A chunk may claim to expand to at most this many times its compressed size (LZ4 cannot
-/// exceed ~255×), and never past this many bytes: a hostile header must not decide how much
-/// memory is allocated.
-const MAX_EXPANSION: u64 = 256;
+/// exceed ~255×; zstd can, on a car standing still for minutes), and never past this many
+/// bytes: a hostile header must not decide how much memory is allocated.
+const MAX_EXPANSION: u64 = 4096;
 const MAX_CHUNK_BYTES: u64 = 1 << 30;
 
 /// A recording read into memory.
@@ -162,9 +162,11 @@ impl Parser<'_> {
                             .map_err(|e| self.bad(format!("corrupt LZ4 chunk: {e}")))?;
                         out
                     }
+                    "zstd" => zstd::bulk::decompress(&data, header.uncompressed_size as usize)
+                        .map_err(|e| self.bad(format!("corrupt zstd chunk: {e}")))?,
                     other => {
                         return Err(self.bad(format!(
-                            "chunk compression {other:?} is not supported (carsim writes lz4)"
+                            "chunk compression {other:?} is not supported (carsim reads zstd and lz4)"
                         )));
                     }
                 };

@@ -359,3 +359,103 @@ fn the_fast_state_encoder_writes_exactly_what_serde_writes() {
         );
     }
 }
+
+#[test]
+fn the_mcap_crates_readers_accept_every_index_and_checksum() {
+    let (bytes, live, steps) = record(scripted());
+    // Every message, through the mcap crate's own stream reader with chunk CRCs checked.
+    let options = mcap::read::Options::ValidateChunkCrcs.into();
+    let messages: Vec<_> = mcap::MessageStream::new_with_options(&bytes, options)
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    let states: Vec<_> = messages
+        .iter()
+        .filter(|m| m.channel.topic == "/car/1/state")
+        .map(|m| serde_json::from_slice::<CarStateMessage>(&m.data).unwrap())
+        .collect();
+    assert_eq!(states, live[1]);
+    for m in &messages {
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .expect("every channel has a schema");
+        assert_eq!(schema.encoding, "jsonschema");
+        assert_eq!(m.channel.message_encoding, "json");
+    }
+    // The summary: statistics agree with what was read, per channel too.
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
+    let stats = summary.stats.clone().expect("statistics");
+    assert_eq!(stats.message_count, messages.len() as u64);
+    assert_eq!(stats.channel_count, 5);
+    assert_eq!(stats.schema_count, 3);
+    assert_eq!(stats.attachment_count, 2);
+    assert_eq!(stats.metadata_count, 1);
+    assert_eq!(stats.chunk_count as usize, summary.chunk_indexes.len());
+    let state_channel = messages
+        .iter()
+        .find(|m| m.channel.topic == "/car/0/state")
+        .unwrap()
+        .channel
+        .id;
+    assert_eq!(stats.channel_message_counts[&state_channel], steps);
+    assert_eq!(
+        stats.message_start_time,
+        messages.iter().map(|m| m.log_time).min().unwrap()
+    );
+    assert_eq!(
+        stats.message_end_time,
+        messages.iter().map(|m| m.log_time).max().unwrap()
+    );
+    // Each chunk's message indexes point at its messages.
+    let mut indexed = 0;
+    for index in &summary.chunk_indexes {
+        let by_channel = summary.read_message_indexes(&bytes, index).unwrap();
+        for (channel, entries) in by_channel {
+            for entry in entries.iter().step_by(50) {
+                let m = summary.seek_message(&bytes, index, entry).unwrap();
+                assert_eq!(m.channel.id, channel.id);
+                assert_eq!(m.log_time, entry.log_time);
+            }
+            indexed += entries.len();
+        }
+    }
+    assert_eq!(indexed, messages.len());
+    // Attachments and metadata through their indexes.
+    let attachment = summary
+        .attachment_indexes
+        .iter()
+        .find(|a| a.name == "track.toml")
+        .unwrap();
+    let track = mcap::read::attachment(&bytes, attachment).unwrap();
+    assert_eq!(&track.data[..], track_text().as_bytes());
+    let meta = mcap::read::metadata(&bytes, &summary.metadata_indexes[0]).unwrap();
+    assert_eq!(meta.name, "carsim");
+    // The data section's CRC (in the data end record) and the summary's (in the footer).
+    let footer = mcap::read::footer(&bytes).unwrap();
+    let summary_start = footer.summary_start as usize;
+    let data_end = summary_start - (1 + 8 + 4);
+    assert_eq!(bytes[data_end], 0x0F, "the data end record");
+    let data_crc = u32::from_le_bytes(bytes[summary_start - 4..summary_start].try_into().unwrap());
+    assert_eq!(data_crc, crc32fast::hash(&bytes[..data_end]));
+    let footer_crc_at = bytes.len() - 8 - 4;
+    assert_eq!(
+        footer.summary_crc,
+        crc32fast::hash(&bytes[summary_start..footer_crc_at])
+    );
+}
+
+#[test]
+fn the_same_race_records_to_the_same_bytes() {
+    let config = RaceConfig {
+        laps: 1,
+        opponents: 3,
+        time_limit: Some(30.0),
+        ..RaceConfig::default()
+    };
+    let (a, _, _) = record(config.clone());
+    let (b, _, _) = record(config);
+    assert!(a.len() > 100_000);
+    assert!(a == b, "two recordings of one race differ");
+}
