@@ -91,3 +91,53 @@ fn the_frames_of_a_recording_are_rendered() {
     assert_eq!((first.width(), first.height()), (160, 90));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+fn snapshot_with(env: &[(&str, &str)]) -> std::process::Output {
+    let out = std::env::temp_dir().join(format!(
+        "carsim-shot-env-{}-{}.png",
+        std::process::id(),
+        env.len()
+    ));
+    let mut command = Command::new(env!("CARGO_BIN_EXE_carsim"));
+    command.args(["snapshot", "--size", "160x90", "-o", out.to_str().unwrap()]);
+    for (k, v) in env {
+        command.env(k, v);
+    }
+    let run = command.output().unwrap();
+    std::fs::remove_file(&out).ok();
+    run
+}
+
+#[test]
+fn without_any_adapter_the_snapshot_says_what_to_install() {
+    // Vulkan only, and no Vulkan driver: no adapter at all.
+    let run = snapshot_with(&[
+        ("WGPU_BACKEND", "vulkan"),
+        ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+        ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
+    ]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success(), "rendered without a driver: {err}");
+    assert!(err.contains("no graphics adapter"), "{err}");
+    assert!(err.contains("mesa-vulkan-drivers"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn without_vulkan_the_snapshot_falls_back_to_gl() {
+    let run = snapshot_with(&[
+        ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+        ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
+    ]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    if !run.status.success()
+        && err.contains("no graphics adapter")
+        && std::env::var("CARSIM_REQUIRE_GPU").as_deref() != Ok("1")
+    {
+        eprintln!("SKIPPED: no GL driver either (install libegl-mesa0)");
+        return;
+    }
+    assert!(run.status.success(), "{err}");
+    let said = String::from_utf8_lossy(&run.stdout);
+    assert!(said.contains("(Gl)"), "the GL backend drew it: {said}");
+}

@@ -36,10 +36,10 @@ fn look(
     up: Vector3<f64>,
     aspect: f64,
     fovy: f64,
-    far: f64,
+    (near, far): (f64, f64),
 ) -> Camera {
     let view = Matrix4::look_at_rh(&Point3::from(eye), &Point3::from(target), &up);
-    let proj = Perspective3::new(aspect, fovy, 0.3, far).to_homogeneous();
+    let proj = Perspective3::new(aspect, fovy, near, far).to_homogeneous();
     Camera {
         eye,
         view_proj: depth_zero_to_one() * proj * view,
@@ -59,7 +59,7 @@ pub fn chase(pose: &Pose3, smoothed_heading: f64, aspect: f64) -> Camera {
         Vector3::z(),
         aspect,
         55_f64.to_radians(),
-        3000.0,
+        (0.3, 3000.0),
     )
 }
 
@@ -68,9 +68,13 @@ pub fn top(track: &Track, aspect: f64) -> Camera {
     let (lo, hi) = track.bounds();
     let centre = (lo + hi) * 0.5;
     let fovy = 50_f64.to_radians();
-    let extent = ((hi.x - lo.x) / aspect).max(hi.y - lo.y) * 0.5 + 40.0;
+    let extent = top_extent(track, aspect);
     let height = extent / (0.5 * fovy).tan();
     let eye = Vector3::new(centre.x, centre.y, hi.z + height);
+    // Depth only has to span the track's heights, from a little above its highest point (cars drawn large included) to just
+    // below the plain: with a near plane at 0.3 m, a kilometre up, 32-bit depth could not tell
+    // a shadow 3 cm above the road from the road.
+    let depths = (height - 25.0, height + (hi.z - lo.z) + 10.0);
     Camera {
         fog: 0.0,
         ..look(
@@ -79,9 +83,15 @@ pub fn top(track: &Track, aspect: f64) -> Camera {
             Vector3::y(),
             aspect,
             fovy,
-            height * 2.0 + 1000.0,
+            depths,
         )
     }
+}
+
+/// Half the height of the ground the top view shows, m (the whole track plus a margin).
+pub fn top_extent(track: &Track, aspect: f64) -> f64 {
+    let (lo, hi) = track.bounds();
+    ((hi.x - lo.x) / aspect).max(hi.y - lo.y) * 0.5 + 40.0
 }
 
 impl CameraKind {

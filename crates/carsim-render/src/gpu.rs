@@ -33,11 +33,15 @@ struct Uniforms {
 const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+/// Toward the sun (not normalised; the shader normalises it).
+pub const LIGHT: [f32; 3] = [0.35, -0.45, 0.82];
+
 /// A headless renderer.
 pub struct Gpu {
     device: wgpu::Device,
     queue: wgpu::Queue,
     pipeline: wgpu::RenderPipeline,
+    shadow_pipeline: wgpu::RenderPipeline,
     uniforms: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     /// The adapter's name and backend, for reports.
@@ -59,8 +63,14 @@ struct Targets {
 impl Gpu {
     /// Finds an adapter (a real GPU first, a software one otherwise) and builds the pipeline.
     pub fn new() -> Result<Self, RenderError> {
+        // Vulkan first, GL (through EGL) where Vulkan is missing; `WGPU_BACKEND` (wgpu's own
+        // variable, e.g. `gl` or `vulkan`) narrows the choice.
+        let backends = std::env::var("WGPU_BACKEND")
+            .map_or(wgpu::Backends::VULKAN | wgpu::Backends::GL, |names| {
+                wgpu::Backends::from_comma_list(&names)
+            });
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
-            backends: wgpu::Backends::VULKAN | wgpu::Backends::GL,
+            backends,
             ..wgpu::InstanceDescriptor::new_without_display_handle()
         });
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
@@ -114,48 +124,56 @@ impl Gpu {
             immediate_size: 0,
         });
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3];
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("carsim"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<Vertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &attributes,
-                })],
-            },
-            primitive: wgpu::PrimitiveState {
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: COLOUR_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        // The scene is opaque; shadows are blended over it, tested against its depth but not
+        // writing any, so the road under them still decides what is in front.
+        let make_pipeline = |fragment: &str, blend: Option<wgpu::BlendState>, write_depth: bool| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(fragment),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &attributes,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(write_depth),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some(fragment),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOUR_FORMAT,
+                        blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let pipeline = make_pipeline("fs_main", None, true);
+        let shadow_pipeline =
+            make_pipeline("fs_shadow", Some(wgpu::BlendState::ALPHA_BLENDING), false);
         Ok(Gpu {
             device,
             queue,
             pipeline,
+            shadow_pipeline,
             uniforms,
             bind_group,
             adapter: format!("{} ({:?})", info.name, info.backend),
@@ -173,11 +191,13 @@ impl Gpu {
             })
     }
 
-    /// Draws `buffers` (each with its vertex count) with `camera` into a `width`×`height` image.
+    /// Draws `buffers` (each with the range of its vertices to draw), then blends `shadows`
+    /// over them, with `camera` into a `width`×`height` image.
     pub fn render(
         &self,
         camera: &Camera,
-        buffers: &[(&wgpu::Buffer, u32)],
+        buffers: &[(&wgpu::Buffer, std::ops::Range<u32>)],
+        shadows: Option<(&wgpu::Buffer, u32)>,
         width: u32,
         height: u32,
     ) -> Result<RgbaImage, RenderError> {
@@ -197,7 +217,7 @@ impl Gpu {
                 camera.eye.z as f32,
                 1.0,
             ],
-            light: [0.35, -0.45, 0.82, 0.0],
+            light: [LIGHT[0], LIGHT[1], LIGHT[2], 0.0],
             fog: [sky[0], sky[1], sky[2], camera.fog as f32],
         };
         self.queue
@@ -252,11 +272,16 @@ impl Gpu {
             });
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &self.bind_group, &[]);
-            for (buffer, count) in buffers {
-                if *count > 0 {
+            for (buffer, range) in buffers {
+                if !range.is_empty() {
                     pass.set_vertex_buffer(0, buffer.slice(..));
-                    pass.draw(0..*count, 0..1);
+                    pass.draw(range.clone(), 0..1);
                 }
+            }
+            if let Some((buffer, count)) = shadows.filter(|s| s.1 > 0) {
+                pass.set_pipeline(&self.shadow_pipeline);
+                pass.set_vertex_buffer(0, buffer.slice(..));
+                pass.draw(0..count, 0..1);
             }
         }
         encoder.copy_texture_to_buffer(

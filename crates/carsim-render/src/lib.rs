@@ -19,11 +19,15 @@ pub use scene::CarView;
 use carsim_world::{CarId, World};
 use image::RgbaImage;
 
+/// How long a car is drawn in the top view, in pixels, where its true size would be less.
+pub const TOP_VIEW_CAR_PIXELS: f64 = 10.0;
+
 /// A renderer for one world's track.
 pub struct Renderer {
     gpu: gpu::Gpu,
     track: wgpu::Buffer,
     track_vertices: u32,
+    skirts_start: u32,
 }
 
 /// How each car of a world looks: colours by grid order (the player red, then blue, green,
@@ -54,12 +58,13 @@ impl Renderer {
     /// Opens a device and uploads the world's track.
     pub fn new(world: &World) -> Result<Self, RenderError> {
         let gpu = gpu::Gpu::new()?;
-        let vertices = scene::track_vertices(world);
-        let track = gpu.upload(&vertices);
+        let mesh = scene::track_vertices(world);
+        let track = gpu.upload(&mesh.vertices);
         Ok(Renderer {
             gpu,
             track,
-            track_vertices: vertices.len() as u32,
+            track_vertices: mesh.vertices.len() as u32,
+            skirts_start: mesh.skirts_start,
         })
     }
 
@@ -115,17 +120,38 @@ impl Renderer {
             CameraKind::Chase => camera::chase(&chase.0, chase.1, aspect),
             CameraKind::Top => camera::top(track, aspect),
         };
-        let mut cars = Vec::new();
+        // From above, a car true to size is a few pixels: it is drawn larger, as a marker
+        // about `TOP_VIEW_CAR_PIXELS` long.
+        let marker = match camera {
+            CameraKind::Chase => 1.0,
+            CameraKind::Top => {
+                let pixels_per_metre =
+                    f64::from(height) / (2.0 * camera::top_extent(track, aspect));
+                views.first().map_or(1.0, |v| {
+                    (TOP_VIEW_CAR_PIXELS / (v.size[0] * pixels_per_metre)).clamp(1.0, 8.0)
+                })
+            }
+        };
+        let (mut cars, mut shadows) = (Vec::new(), Vec::new());
         for view in views {
-            scene::car_vertices(view, &mut cars);
+            let view = view.scaled(marker);
+            scene::car_vertices(&view, &mut cars);
+            scene::shadow_vertices(&view, gpu::LIGHT, &mut shadows);
         }
         let car_buffer = self.gpu.upload(&cars);
+        let shadow_buffer = self.gpu.upload(&shadows);
+        // Seen from above, the hillside skirts cannot be told from the plain: leave them out.
+        let track_end = match camera {
+            CameraKind::Chase => self.track_vertices,
+            CameraKind::Top => self.skirts_start,
+        };
         let mut image = self.gpu.render(
             &cam,
             &[
-                (&self.track, self.track_vertices),
-                (&car_buffer, cars.len() as u32),
+                (&self.track, 0..track_end),
+                (&car_buffer, 0..cars.len() as u32),
             ],
+            Some((&shadow_buffer, shadows.len() as u32)),
             width,
             height,
         )?;

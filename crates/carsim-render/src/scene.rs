@@ -96,7 +96,17 @@ fn on_road(s: &carsim_world::Sample, lateral: f64, lift: f64) -> Vector3<f64> {
 }
 
 /// The static triangles of a track.
-pub fn track_vertices(world: &World) -> Vec<Vertex> {
+pub struct TrackMesh {
+    /// Road, terrain, plain, markings, walls, start line, then the hillside skirts.
+    pub vertices: Vec<Vertex>,
+    /// Where the skirts begin. They run from the terrain's edge down to the plain, 150 m out,
+    /// overlapping each other inside every curve: the top view, in which they cannot be told
+    /// from the plain, leaves them out, and that halved its frame time.
+    pub skirts_start: u32,
+}
+
+/// The static triangles of a track.
+pub fn track_vertices(world: &World) -> TrackMesh {
     let mut out = Vec::new();
     for mesh in &world.geometry().ground {
         let colour = if mesh.kind == SurfaceKind::Road {
@@ -124,36 +134,6 @@ pub fn track_vertices(world: &World) -> Vec<Vertex> {
         plain,
     );
     let n = track.samples.len();
-    // Skirts from the terrain aprons down to the plain, 150 m out: hillsides, not cliffs.
-    let apron = carsim_world::track::WALL_THICKNESS + track.terrain_width;
-    for i in 0..n {
-        let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
-        if a.bridge || b.bridge {
-            continue;
-        }
-        for side in [1.0, -1.0] {
-            let outer = |s: &carsim_world::Sample, reach: f64, height: Option<f64>| {
-                let edge = s.edge(side);
-                let out = s.left * (side * reach);
-                Vector3::new(
-                    edge.x + out.x,
-                    edge.y + out.y,
-                    height.unwrap_or(edge.z - carsim_world::mesh::TERRAIN_DROP),
-                )
-            };
-            let (a0, b0) = (outer(a, apron, None), outer(b, apron, None));
-            // They stop just above the plain, so the two never fight for the same depth.
-            let (a1, b1) = (
-                outer(a, apron + 150.0, Some(z + 0.3)),
-                outer(b, apron + 150.0, Some(z + 0.3)),
-            );
-            if side > 0.0 {
-                quad(&mut out, a0, b0, b1, a1, plain);
-            } else {
-                quad(&mut out, a0, a1, b1, b0, plain);
-            }
-        }
-    }
     for i in 0..n {
         let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
         // Edge lines 30 cm in from the walls, and a dashed centre line.
@@ -225,7 +205,41 @@ pub fn track_vertices(world: &World) -> Vec<Vertex> {
             quad(&mut out, p(l0, f0), p(l0, f1), p(l1, f1), p(l1, f0), colour);
         }
     }
-    out
+    let skirts_start = out.len() as u32;
+    // Skirts from the terrain aprons down to the plain, 150 m out: hillsides, not cliffs.
+    let apron = carsim_world::track::WALL_THICKNESS + track.terrain_width;
+    for i in 0..n {
+        let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
+        if a.bridge || b.bridge {
+            continue;
+        }
+        for side in [1.0, -1.0] {
+            let outer = |s: &carsim_world::Sample, reach: f64, height: Option<f64>| {
+                let edge = s.edge(side);
+                let out = s.left * (side * reach);
+                Vector3::new(
+                    edge.x + out.x,
+                    edge.y + out.y,
+                    height.unwrap_or(edge.z - carsim_world::mesh::TERRAIN_DROP),
+                )
+            };
+            let (a0, b0) = (outer(a, apron, None), outer(b, apron, None));
+            // They stop just above the plain, so the two never fight for the same depth.
+            let (a1, b1) = (
+                outer(a, apron + 150.0, Some(z + 0.3)),
+                outer(b, apron + 150.0, Some(z + 0.3)),
+            );
+            if side > 0.0 {
+                quad(&mut out, a0, b0, b1, a1, plain);
+            } else {
+                quad(&mut out, a0, a1, b1, b0, plain);
+            }
+        }
+    }
+    TrackMesh {
+        vertices: out,
+        skirts_start,
+    }
 }
 
 /// A car to draw.
@@ -247,6 +261,19 @@ pub struct CarView {
     pub track_width: f64,
     /// Wheel radius, m.
     pub wheel_radius: f64,
+}
+
+impl CarView {
+    /// The same car drawn `k` times its size, standing where it stands.
+    pub fn scaled(&self, k: f64) -> CarView {
+        CarView {
+            size: self.size.map(|d| d * k),
+            wheelbase: self.wheelbase * k,
+            track_width: self.track_width * k,
+            wheel_radius: self.wheel_radius * k,
+            ..*self
+        }
+    }
 }
 
 /// An oriented box: centre and rotation in the car's frame (x forward, y left, z up).
@@ -358,5 +385,52 @@ pub fn car_vertices(car: &CarView, out: &mut Vec<Vertex>) {
             Vector3::new(0.75 * r, 0.13, 0.75 * r),
             colours::TYRE,
         );
+    }
+}
+
+/// Darkness at a shadow's centre (its alpha), fading to nothing at its rim.
+const SHADOW_ALPHA: f32 = 0.6;
+
+/// A soft blob shadow under a car: a quad a little larger than its footprint in the plane of its
+/// wheels, 3 cm up, and a ring around it fading out, all in proportion to the car (so a car
+/// drawn larger as a marker keeps its shadow). Its vertices carry the alpha in the colour's
+/// first channel (the shadow pipeline draws black with that alpha); it leans a little away
+/// from the sun.
+pub fn shadow_vertices(car: &CarView, light: [f32; 3], out: &mut Vec<Vertex>) {
+    let [forward, left, up] = car.pose.axes;
+    let [length, width, height] = car.size;
+    let lean = 0.2 * height / f64::from(light[2]).max(0.2);
+    let away = Vector3::new(
+        -f64::from(light[0]) * lean,
+        -f64::from(light[1]) * lean,
+        0.0,
+    );
+    let origin = car.pose.position + up * 0.03 + away;
+    let at = |x: f64, y: f64| origin + forward * x + left * y;
+    let (hx, hy) = (0.52 * length, 0.53 * width);
+    let fade = 0.25 * width;
+    let inner = [at(hx, hy), at(-hx, hy), at(-hx, -hy), at(hx, -hy)];
+    let outer = [
+        at(hx + fade, hy + fade),
+        at(-hx - fade, hy + fade),
+        at(-hx - fade, -hy - fade),
+        at(hx + fade, -hy - fade),
+    ];
+    let vertex = |p: Vector3<f64>, alpha: f32| Vertex {
+        position: f3(&p),
+        normal: f3(&up),
+        colour: [alpha, 0.0, 0.0],
+    };
+    let mut tri = |a: Vertex, b: Vertex, c: Vertex| out.extend([a, b, c]);
+    let (i, o) = (
+        inner.map(|p| vertex(p, SHADOW_ALPHA)),
+        outer.map(|p| vertex(p, 0.0)),
+    );
+    tri(i[0], i[1], i[2]);
+    tri(i[0], i[2], i[3]);
+    for k in 0..4 {
+        let n = (k + 1) % 4;
+        tri(i[k], o[k], o[n]);
+        tri(i[k], o[n], i[n]);
     }
 }

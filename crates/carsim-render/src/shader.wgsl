@@ -39,3 +39,9 @@ fn fs_main(v: VertexOut) -> @location(0) vec4<f32> {
     colour = mix(colour, u.fog.rgb, clamp(fog, 0.0, 1.0));
     return vec4<f32>(colour, 1.0);
 }
+
+// Blob shadows: black, with the alpha the vertex carries in its colour's first channel.
+@fragment
+fn fs_shadow(v: VertexOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(0.0, 0.0, 0.0, v.colour.x);
+}

@@ -201,3 +201,92 @@ fn a_black_or_shifted_frame_fails_the_reference_comparison() {
     );
     assert!(difference(&reference, &reference).is_none());
 }
+
+/// The pixel a world point lands on.
+fn pixel_of(
+    camera: &carsim_render::Camera,
+    p: nalgebra::Vector3<f64>,
+    w: u32,
+    h: u32,
+) -> (u32, u32) {
+    let clip = camera.view_proj * nalgebra::Vector4::new(p.x, p.y, p.z, 1.0);
+    let (x, y) = (clip.x / clip.w, clip.y / clip.w);
+    (
+        ((x + 1.0) * 0.5 * f64::from(w)) as u32,
+        ((1.0 - y) * 0.5 * f64::from(h)) as u32,
+    )
+}
+
+#[test]
+fn a_car_casts_a_soft_shadow_beside_it_in_both_views() {
+    let world = grid("oval");
+    let Some(r) = renderer(&world) else { return };
+    let views = carsim_render::car_views(&world);
+    let pose = world.car(CarId(0)).pose();
+    let (w, h) = (640, 360);
+    let aspect = f64::from(w) / f64::from(h);
+    for (kind, camera, scale) in [
+        (
+            CameraKind::Chase,
+            carsim_render::camera::chase(&pose, pose.heading, aspect),
+            1.0,
+        ),
+        (
+            CameraKind::Top,
+            carsim_render::camera::top(world.track(), aspect),
+            {
+                let per_metre =
+                    f64::from(h) / (2.0 * carsim_render::camera::top_extent(world.track(), aspect));
+                (carsim_render::TOP_VIEW_CAR_PIXELS / (views[0].size[0] * per_metre))
+                    .clamp(1.0, 8.0)
+            },
+        ),
+    ] {
+        let shot = |views: &[carsim_render::CarView]| {
+            r.frame_of(world.track(), views, kind, (pose, pose.heading), w, h, None)
+                .unwrap()
+        };
+        let (with, without) = (shot(&views[..1]), shot(&[]));
+        let luminance = |p: &image::Rgba<u8>| u32::from(p[0]) + u32::from(p[1]) + u32::from(p[2]);
+        // Beside the middle of the car, 15 cm (scaled with the car from above) out from its
+        // body: road, darkened by the shadow but not covered by the car.
+        let [_, left, _] = pose.axes;
+        let half_width = 0.5 * views[0].size[1];
+        for side in [1.0, -1.0] {
+            let point = pose.position + left * (side * (half_width + 0.15) * scale);
+            let (x, y) = pixel_of(&camera, point, w, h);
+            let (lit, shaded) = (
+                luminance(without.get_pixel(x, y)),
+                luminance(with.get_pixel(x, y)),
+            );
+            assert!(
+                shaded * 10 < lit * 9 && shaded * 10 > lit * 3,
+                "{kind:?}, side {side}: pixel ({x}, {y}) is {shaded} with the car and {lit} without: no soft shadow"
+            );
+        }
+        // Far from the car nothing changes.
+        let far = pose.position + pose.axes[0] * 40.0;
+        let (x, y) = pixel_of(&camera, far, w, h);
+        if x < w && y < h && kind == CameraKind::Chase {
+            assert_eq!(with.get_pixel(x, y), without.get_pixel(x, y));
+        }
+    }
+}
+
+#[test]
+fn from_above_the_cars_show_as_markers_in_their_colours() {
+    let world = grid("hill");
+    let Some(r) = renderer(&world) else { return };
+    let img = r
+        .frame(&world, CameraKind::Top, CarId(0), 640, 360, None)
+        .unwrap();
+    let (w, h) = (640, 360);
+    let red = |p: [u8; 3]| p[0] > 120 && p[1] < 60 && p[2] < 60;
+    let blue = |p: [u8; 3]| p[2] > 120 && p[0] < 60 && p[1] < 90;
+    let (reds, blues) = (count(&img, 0..w, 0..h, red), count(&img, 0..w, 0..h, blue));
+    // True to size the player would be about 3 pixels; as a 10-pixel marker, a few dozen.
+    assert!(
+        reds > 15 && blues > 8,
+        "{reds} red and {blues} blue pixels from above"
+    );
+}
