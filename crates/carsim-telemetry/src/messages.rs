@@ -243,6 +243,31 @@ pub struct InputMessage {
 }
 
 impl InputMessage {
+    /// Appends the message's JSON to `out`: the document serde writes, written directly like
+    /// [`CarStateMessage::write_json`] (the player's inputs are a message every step).
+    pub fn write_json(&self, out: &mut Vec<u8>) {
+        let start = out.len();
+        out.resize(start + JsonLine::ROOM, 0);
+        let mut json = JsonLine::new(&mut out[start..]);
+        json.put(b"{\"step\":");
+        json.int(self.step);
+        json.float(b",\"throttle\":", self.throttle);
+        json.float(b",\"brake\":", self.brake);
+        json.float(b",\"steer\":", self.steer);
+        json.put(if self.shift_up {
+            b",\"shift_up\":true"
+        } else {
+            b",\"shift_up\":false"
+        });
+        json.put(if self.shift_down {
+            b",\"shift_down\":true}"
+        } else {
+            b",\"shift_down\":false}"
+        });
+        let len = json.len;
+        out.truncate(start + len);
+    }
+
     /// The controls.
     pub fn controls(&self) -> Controls {
         Controls {

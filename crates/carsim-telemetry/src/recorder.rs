@@ -139,7 +139,10 @@ fn write_message(message: &Pending, out: &mut Vec<u8>) {
             m.write_json(out);
             Ok(())
         }
-        Pending::Input(m) => serde_json::to_writer(out, m),
+        Pending::Input(m) => {
+            m.write_json(out);
+            Ok(())
+        }
         Pending::Event(m) => serde_json::to_writer(out, m),
     };
 }
@@ -254,6 +257,8 @@ impl<W: Write + Send + 'static> Recorder<W> {
         drop(sealed_out);
         let owned_path = path.to_owned();
         let writer = std::thread::spawn(move || -> Result<W, TelemetryError> {
+            // Light work (copies and a CRC) that must not take the race's core either.
+            yield_to_the_race();
             let fail = werr(&owned_path);
             // Chunks arrive in any order and are written in the order of their batches.
             let mut waiting = BTreeMap::new();

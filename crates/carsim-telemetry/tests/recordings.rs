@@ -5,7 +5,7 @@ use std::io::Cursor;
 
 use carsim_core::CarParams;
 use carsim_race::{ControlsScript, PlayerDriver, Race, RaceConfig, Trial};
-use carsim_telemetry::messages::{CarStateMessage, EventMessage};
+use carsim_telemetry::messages::{CarStateMessage, EventMessage, InputMessage};
 use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict, verify};
 use carsim_world::CarId;
 
@@ -356,6 +356,32 @@ fn the_fast_state_encoder_writes_exactly_what_serde_writes() {
         assert_eq!(
             String::from_utf8(fast).unwrap(),
             serde_json::to_string(state).unwrap()
+        );
+    }
+    let inputs = [
+        InputMessage {
+            step: 0,
+            throttle: 1.0,
+            brake: 0.0,
+            steer: -0.1234567890123456,
+            shift_up: true,
+            shift_down: false,
+        },
+        InputMessage {
+            step: u64::MAX,
+            throttle: 5e-324,
+            brake: 0.30000000000000004,
+            steer: -0.0,
+            shift_up: false,
+            shift_down: true,
+        },
+    ];
+    for input in inputs {
+        let mut fast = b"prefix".to_vec();
+        input.write_json(&mut fast);
+        assert_eq!(
+            String::from_utf8(fast).unwrap(),
+            format!("prefix{}", serde_json::to_string(&input).unwrap())
         );
     }
 }
