@@ -38,6 +38,7 @@ pub use gearbox::{Gear, Shift, Transmission};
 pub use input::{Controls, InputShaper};
 pub use params::CarParams;
 
-/// Version of the physics model: bumped whenever a change alters simulated results, so stored
-/// replays from another version are recognised as such.
-pub const PHYSICS_VERSION: u32 = 1;
+/// Version of the physics model (the car, and the world it drives in): bumped whenever a change
+/// alters simulated results, so stored replays from another version are recognised as such.
+/// 2: the terrain's outer edge got boundary walls.
+pub const PHYSICS_VERSION: u32 = 2;

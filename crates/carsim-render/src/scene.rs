@@ -161,7 +161,7 @@ pub fn track_vertices(world: &World) -> TrackMesh {
         }
     }
     // Walls: the face toward the road and the top.
-    for wall in &world.geometry().walls {
+    for wall in world.geometry().walls.iter().filter(|w| !w.boundary) {
         let [along, outward, up] = wall.axes;
         let h = wall.half_extents;
         let corner = |sa: f64, so: f64, su: f64| {

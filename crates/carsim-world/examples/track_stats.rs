@@ -19,7 +19,7 @@ fn main() {
             .fold(f64::INFINITY, f64::min);
         let w = carsim_world::World::new(t.clone());
         println!(
-            "{name}: {:.0} m, {} samples, z {:.1}..{:.1}, max grade {:.1} %, min radius {:.0} m, {} triangles, {} walls",
+            "{name}: {:.0} m, {} samples, z {:.1}..{:.1}, max grade {:.1} %, min radius {:.0} m, {} triangles, {} walls ({} boundary)",
             t.length,
             t.samples.len(),
             t.elevation_range.0,
@@ -27,7 +27,8 @@ fn main() {
             max_grade * 100.0,
             min_radius,
             w.ground().triangle_count(),
-            w.walls().len()
+            w.walls().len(),
+            w.geometry().walls.iter().filter(|b| b.boundary).count()
         );
     }
 }

@@ -1,5 +1,6 @@
 //! The track's geometry: road surface and terrain as triangle meshes in chunks (so the world
-//! has seams, as real content does), and the walls as thin boxes along both road edges.
+//! has seams, as real content does), the walls as thin boxes along both road edges, and
+//! invisible boundary walls along the terrain's outer edges.
 
 use nalgebra::{Vector2, Vector3};
 use serde::Serialize;
@@ -12,6 +13,10 @@ pub const CHUNK_SAMPLES: usize = 64;
 pub const WALL_FOOTING: f64 = 0.5;
 /// Terrain lies this far below the road edge, m, so it never shows through the road.
 pub const TERRAIN_DROP: f64 = 0.05;
+/// Height of the invisible boundary walls at the terrain's outer edge, m.
+pub const BOUNDARY_HEIGHT: f64 = 4.0;
+/// A boundary wall is left out where it would come closer than this to any road's edge, m.
+pub const BOUNDARY_CLEARANCE: f64 = 4.0;
 
 /// What a triangle mesh is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -44,6 +49,8 @@ pub struct WallBox {
     pub half_extents: Vector3<f64>,
     /// +1 for the left wall, −1 for the right.
     pub side: f64,
+    /// An invisible wall at the terrain's outer edge (not drawn).
+    pub boundary: bool,
 }
 
 /// All of a track's geometry.
@@ -75,12 +82,13 @@ pub fn build(track: &Track) -> TrackGeometry {
             }
         }
     }
-    let mut walls = Vec::with_capacity(2 * n);
+    let mut walls = Vec::with_capacity(4 * n);
     for side in [1.0, -1.0] {
         for i in 0..n {
-            walls.push(wall_box(track, i, side));
+            walls.push(wall_box(track, i, side, 0.0));
         }
     }
+    walls.extend(boundary_walls(track));
     TrackGeometry { ground, walls }
 }
 
@@ -161,10 +169,17 @@ fn terrain_ribbon(track: &Track, start: usize, end: usize, side: f64) -> Mesh {
     }
 }
 
-fn wall_box(track: &Track, i: usize, side: f64) -> WallBox {
+/// The wall from sample `i` to the next on one side, `offset` metres out from the road edge
+/// (0 for the road's own walls; the terrain's width for a boundary wall).
+fn wall_box(track: &Track, i: usize, side: f64, offset: f64) -> WallBox {
     let n = track.samples.len();
     let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
-    let (ea, eb) = (a.edge(side), b.edge(side));
+    let out_from = |s: &crate::track::Sample| {
+        let out = s.left * (side * offset);
+        let drop = if offset > 0.0 { TERRAIN_DROP } else { 0.0 };
+        s.edge(side) + Vector3::new(out.x, out.y, -drop)
+    };
+    let (ea, eb) = (out_from(a), out_from(b));
     let along = (eb - ea).normalize();
     let out2 = (a.left + b.left).normalize() * side;
     let outward = Vector3::new(out2.x, out2.y, 0.0);
@@ -173,7 +188,12 @@ fn wall_box(track: &Track, i: usize, side: f64) -> WallBox {
     let up = along.cross(&outward) * side.signum();
     let up = if up.z < 0.0 { -up } else { up };
     let length = (eb - ea).norm();
-    let height = track.wall_height + WALL_FOOTING;
+    let boundary = offset > 0.0;
+    let height = if boundary {
+        BOUNDARY_HEIGHT
+    } else {
+        track.wall_height
+    } + WALL_FOOTING;
     let mid = (ea + eb) * 0.5;
     let centre = mid + outward * (0.5 * WALL_THICKNESS) + up * (0.5 * height - WALL_FOOTING);
     // Overlap neighbours a little so the joints have no gaps on curves.
@@ -184,7 +204,72 @@ fn wall_box(track: &Track, i: usize, side: f64) -> WallBox {
         axes: [along, outward, up],
         half_extents: Vector3::new(0.5 * length + overlap, 0.5 * WALL_THICKNESS, 0.5 * height),
         side,
+        boundary,
     }
+}
+
+/// Invisible walls along the terrain's outer edges, so that a car which jumps a wall cannot
+/// drive off the world. None where there is no terrain (bridges), where the edge folds back on
+/// itself (inside a curve tighter than the terrain is wide), or where a wall would stand within
+/// [`BOUNDARY_CLEARANCE`] of any road at its level: they must never be in anyone's way.
+fn boundary_walls(track: &Track) -> Vec<WallBox> {
+    let n = track.samples.len();
+    if track.terrain_width <= 0.0 || n < 3 {
+        return Vec::new();
+    }
+    let offset = WALL_THICKNESS + track.terrain_width;
+    let max_width = track.samples.iter().map(|s| s.width).fold(0.0, f64::max);
+    let cell = 0.5 * max_width + BOUNDARY_CLEARANCE + 10.0;
+    let key = |p: &Vector3<f64>| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+    for (i, s) in track.samples.iter().enumerate() {
+        grid.entry(key(&s.position)).or_default().push(i);
+    }
+    let clear_of_roads = |wall: &WallBox| {
+        let (cx, cy) = key(&wall.centre);
+        let along = Vector2::new(wall.axes[0].x, wall.axes[0].y);
+        let half_length = wall.half_extents.x * along.norm();
+        let along = along.normalize();
+        // Horizontal distance from a point to the wall's middle line.
+        let distance = |p: Vector2<f64>| {
+            let d = p - wall.centre.xy();
+            let t = d.dot(&along).clamp(-half_length, half_length);
+            (d - along * t).norm()
+        };
+        let (bottom, top) = (
+            wall.centre.z - wall.half_extents.z,
+            wall.centre.z + wall.half_extents.z,
+        );
+        (-1..=1).all(|dx| {
+            (-1..=1).all(|dy| {
+                grid.get(&(cx + dx, cy + dy)).is_none_or(|bucket| {
+                    bucket.iter().all(|&j| {
+                        let s = &track.samples[j];
+                        let gap = distance(s.position.xy()) - 0.5 * s.width;
+                        // A road passing well above or below the wall (a bridge) is not blocked.
+                        let apart = s.position.z > top + 3.0 || s.position.z + 1.0 < bottom;
+                        gap > BOUNDARY_CLEARANCE || apart
+                    })
+                })
+            })
+        })
+    };
+    let mut walls = Vec::new();
+    for side in [1.0, -1.0] {
+        for i in 0..n {
+            let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
+            if a.bridge || b.bridge {
+                continue;
+            }
+            let wall = wall_box(track, i, side, offset);
+            let forward = Vector2::new(wall.axes[0].x, wall.axes[0].y);
+            let folded = forward.dot(&(a.direction + b.direction)) <= 0.0;
+            if !folded && clear_of_roads(&wall) {
+                walls.push(wall);
+            }
+        }
+    }
+    walls
 }
 
 /// Horizontal outward normal of a wall: the direction that points into the road.

@@ -4,11 +4,13 @@
 mod common;
 
 use carsim_core::Controls;
-use carsim_world::{CarInput, CarOptions, World};
+use carsim_world::{CarInput, CarOptions, ResetReason, World, WorldEventKind};
 use common::*;
 use proptest::prelude::*;
 
-fn random_drive(track_index: usize, seed: u64) -> Result<(), TestCaseError> {
+/// Drives 10 000 random steps, checking the world's invariants at each; returns how often the
+/// car fell off the world and was reset.
+fn random_drive(track_index: usize, seed: u64) -> Result<usize, TestCaseError> {
     let track = tracks().swap_remove(track_index);
     let mut world = World::new(track);
     let id = world
@@ -27,6 +29,7 @@ fn random_drive(track_index: usize, seed: u64) -> Result<(), TestCaseError> {
         (rng >> 11) as f64 / (1u64 << 53) as f64
     };
     let mut controls = Controls::default();
+    let mut fell_off = 0;
     for step in 0..10_000 {
         // Hold each random choice for half a second, so the car actually gets somewhere.
         if step % 50 == 0 {
@@ -38,13 +41,17 @@ fn random_drive(track_index: usize, seed: u64) -> Result<(), TestCaseError> {
             };
         }
         let before = world.car(id).pose().position;
-        world.step(
+        let events = world.step(
             0.01,
             &[CarInput {
                 controls,
                 reset: false,
             }],
         );
+        fell_off += events
+            .iter()
+            .filter(|e| matches!(e.kind, WorldEventKind::Reset(ResetReason::FellOff)))
+            .count();
         let car = world.car(id);
         let p = car.pose().position;
         let s = car.state();
@@ -92,7 +99,7 @@ fn random_drive(track_index: usize, seed: u64) -> Result<(), TestCaseError> {
             car.stuck_time()
         );
     }
-    Ok(())
+    Ok(fell_off)
 }
 
 proptest! {
@@ -107,8 +114,8 @@ proptest! {
 }
 
 /// A car that jumped a wall on the hill and drove off the terrain's edge (found by the
-/// proptest): it must be reset, not counted as a fall through the ground.
+/// proptest, before the terrain had boundary walls): now the boundary stops it.
 #[test]
-fn a_car_off_the_edge_of_the_world_is_reset() {
-    random_drive(1, 7749691176883783236).unwrap();
+fn a_car_that_jumps_a_wall_stays_in_the_world() {
+    assert_eq!(random_drive(1, 7749691176883783236).unwrap(), 0);
 }
