@@ -239,11 +239,13 @@ impl<W: Write + Send + 'static> Recorder<W> {
                         .and_then(|mut pool| pool.pop())
                         .unwrap_or_default();
                     sealed.chunk.clear();
-                    for (channel, sequence, log_time, message) in batch.messages.drain(..) {
-                        sealed.chunk.message(channel, sequence, log_time, |out| {
-                            write_message(&message, out)
+                    // Read in place (a drain would move every 200-byte message once more).
+                    for (channel, sequence, log_time, message) in &batch.messages {
+                        sealed.chunk.message(*channel, *sequence, *log_time, |out| {
+                            write_message(message, out)
                         });
                     }
+                    batch.messages.clear();
                     let index = batch.index;
                     // The race may have finished already; then the batch is just dropped.
                     let _ = give_back.try_send(batch);
