@@ -1,10 +1,10 @@
 //! A chunked MCAP writer made for recording every physics step.
 //!
-//! Messages are framed straight into a [`Chunk`] buffer, and whole chunks are compressed with
-//! zstd by whoever holds the [`FileWriter`]: in a recording, a thread of its own. The mcap
-//! crate's writer compresses inside each `write`, on the thread that frames the messages, and
-//! passes every record through several counting and checksumming layers; on two cores that
-//! thread alone took longer than the race. The records themselves are the mcap crate's
+//! Messages are framed straight into a [`Chunk`] buffer; a whole chunk is compressed with zstd
+//! into a [`Sealed`] chunk on any thread (in a recording, by worker threads), and the
+//! [`FileWriter`] writes sealed chunks in order. The mcap crate's writer compresses inside each
+//! `write`, on the thread that frames the messages, and passes every record through several
+//! counting and checksumming layers; on two cores that thread alone took longer than the race. The records themselves are the mcap crate's
 //! (`mcap::records`, serialised with binrw), and the tests read the files back with the mcap
 //! crate's readers.
 
@@ -123,8 +123,10 @@ impl Sealed {
     }
 }
 
-/// Writes an MCAP file: header, schemas, channels, metadata and attachments, then compressed
-/// chunks each followed by its message indexes, then a summary with statistics and indexes.
+/// Writes an MCAP file: the header, then schemas, channels, metadata and attachments in the
+/// order they are added, then compressed chunks each followed by its message indexes, then a
+/// summary with statistics and indexes. After an error nothing more should be written: the
+/// callers stop at the first one.
 pub(crate) struct FileWriter<W: Write> {
     out: W,
     position: u64,
@@ -208,7 +210,9 @@ impl<W: Write> FileWriter<W> {
 
     /// Adds a schema; returns its id.
     pub(crate) fn schema(&mut self, name: &str, encoding: &str, data: &[u8]) -> io::Result<u16> {
-        let id = self.schemas.len() as u16 + 1;
+        // Schema id 0 means "no schema": ids start at 1.
+        let id = u16::try_from(self.schemas.len() + 1)
+            .map_err(|_| io::Error::other("too many schemas"))?;
         let mut body = Vec::new();
         body.extend_from_slice(&id.to_le_bytes());
         for s in [name, encoding] {
@@ -231,15 +235,16 @@ impl<W: Write> FileWriter<W> {
         encoding: &str,
         metadata: &BTreeMap<String, String>,
     ) -> io::Result<u16> {
+        let id = u16::try_from(self.channels.len())
+            .map_err(|_| io::Error::other("too many channels"))?;
         let channel = records::Channel {
-            id: self.channels.len() as u16,
+            id,
             schema_id: schema,
             topic: topic.to_owned(),
             message_encoding: encoding.to_owned(),
             metadata: metadata.clone(),
         };
         self.record(op::CHANNEL, &channel)?;
-        let id = channel.id;
         self.channels.push(channel);
         Ok(id)
     }

@@ -51,13 +51,16 @@ struct Batch {
     messages: Vec<(u16, u32, u64, Pending)>,
 }
 
-/// Steps of messages per batch, and so per chunk (two seconds of racing, about 0.5 MB of JSON
-/// for four cars).
+/// Frames (countdown frames included, which hold only events) per batch, and so per chunk:
+/// two seconds of racing, about 0.5 MB of JSON for four cars.
 const BATCH_STEPS: u64 = 200;
 
 /// Batches in flight. They are allocated once, at full size, and travel back to be reused:
 /// a fresh batch each time cost more (page faults, reallocation) than the copying itself.
-const BATCHES: usize = 8;
+const BATCHES: usize = 12;
+
+/// A batch (emptied, for reuse) and the chunk made of it, on their way to the writer.
+type SealedBatch = (Batch, std::io::Result<Sealed>);
 
 /// Threads that encode and compress batches: as many as there are cores, within 2..=4.
 fn worker_count() -> usize {
@@ -81,12 +84,13 @@ fn yield_to_the_race() {
 /// worker threads turn whole batches into compressed MCAP chunks (JSON straight into the
 /// chunk, then zstd), and a writer thread writes the chunks in order. A chunk's bytes depend
 /// only on its batch, so the file is the same byte for byte however many workers there are and
-/// however they are scheduled.
+/// however they are scheduled. Call [`Recorder::finish`]: a recorder dropped without it leaves
+/// a file without its last batch and the results.
 pub struct Recorder<W: Write + Send + 'static> {
     jobs: Option<SyncSender<Batch>>,
     spare: Receiver<Batch>,
     workers: Vec<JoinHandle<()>>,
-    writer: Option<JoinHandle<Result<W, TelemetryError>>>,
+    writer: Option<JoinHandle<Result<(W, u64), TelemetryError>>>,
     path: String,
     states: Vec<u16>,
     inputs: Vec<Option<u16>>,
@@ -214,16 +218,22 @@ impl<W: Write + Send + 'static> Recorder<W> {
                 messages: Vec::with_capacity(capacity),
             });
         }
-        let (sealed_out, sealed_in) = sync_channel::<(u64, std::io::Result<Sealed>)>(BATCHES);
+        // A sealed chunk travels with its (emptied) batch: the writer gives the batch back only
+        // once the chunk is written, so at most `BATCHES` chunks ever wait to be written.
+        let (sealed_out, sealed_in) = sync_channel::<SealedBatch>(BATCHES);
         let pool = Arc::new(Mutex::new(Vec::<Sealed>::new()));
+        let spawn = |name: &str| std::thread::Builder::new().name(format!("carsim-{name}"));
+        let spawn_error = |e: std::io::Error| TelemetryError::Write {
+            path: path.to_owned(),
+            message: format!("cannot start a recording thread: {e}"),
+        };
         let mut workers = Vec::new();
         for _ in 0..worker_count() {
             let mut compressor = compressor().map_err(werr(path))?;
             let queue = Arc::clone(&queue);
-            let give_back = give_back.clone();
             let sealed_out = sealed_out.clone();
             let pool = Arc::clone(&pool);
-            workers.push(std::thread::spawn(move || {
+            let worker = spawn("encoder").spawn(move || {
                 yield_to_the_race();
                 loop {
                     let job = match queue.lock() {
@@ -246,41 +256,42 @@ impl<W: Write + Send + 'static> Recorder<W> {
                         });
                     }
                     batch.messages.clear();
-                    let index = batch.index;
-                    // The race may have finished already; then the batch is just dropped.
-                    let _ = give_back.try_send(batch);
                     let result = sealed.seal(&mut compressor).map(|()| sealed);
-                    if sealed_out.send((index, result)).is_err() {
+                    if sealed_out.send((batch, result)).is_err() {
                         return; // the writer failed; it reports why
                     }
                 }
-            }));
+            });
+            workers.push(worker.map_err(spawn_error)?);
         }
         drop(sealed_out);
         let owned_path = path.to_owned();
-        let writer = std::thread::spawn(move || -> Result<W, TelemetryError> {
-            // Light work (copies and a CRC) that must not take the race's core either.
-            yield_to_the_race();
+        let writer = spawn("writer").spawn(move || -> Result<(W, u64), TelemetryError> {
+            // Light work (copies and a CRC) at normal priority: the race thread waits on it
+            // for spare batches.
             let fail = werr(&owned_path);
             // Chunks arrive in any order and are written in the order of their batches.
             let mut waiting = BTreeMap::new();
             let mut next = 0u64;
-            for (index, sealed) in sealed_in {
-                waiting.insert(index, sealed);
-                while let Some(sealed) = waiting.remove(&next) {
+            for (batch, sealed) in sealed_in {
+                waiting.insert(batch.index, (batch, sealed));
+                while let Some((batch, sealed)) = waiting.remove(&next) {
                     let sealed = sealed.map_err(&fail)?;
                     writer.sealed(&sealed).map_err(&fail)?;
                     next += 1;
                     if let Ok(mut pool) = pool.lock() {
                         pool.push(sealed);
                     }
+                    // The race may have finished already; then the batch is just dropped.
+                    let _ = give_back.try_send(batch);
                 }
             }
             if !waiting.is_empty() {
                 return Err(fail(std::io::Error::other("a chunk was lost")));
             }
-            writer.finish().map_err(&fail)
+            Ok((writer.finish().map_err(&fail)?, next))
         });
+        let writer = writer.map_err(spawn_error)?;
         Ok(Recorder {
             jobs: Some(jobs),
             spare,
@@ -332,20 +343,30 @@ impl<W: Write + Send + 'static> Recorder<W> {
     }
 
     fn join(&mut self) -> Result<W, TelemetryError> {
-        self.jobs = None;
-        for worker in self.workers.drain(..) {
-            let _ = worker.join();
-        }
-        let worker = self.writer.take().ok_or_else(|| TelemetryError::Write {
+        let failed = |message: &str| TelemetryError::Write {
             path: self.path.clone(),
-            message: "the recording is already closed".to_owned(),
-        })?;
-        worker.join().unwrap_or_else(|_| {
-            Err(TelemetryError::Write {
-                path: self.path.clone(),
-                message: "the writer thread failed".to_owned(),
-            })
-        })
+            message: message.to_owned(),
+        };
+        self.jobs = None;
+        let mut worker_failed = false;
+        for worker in self.workers.drain(..) {
+            worker_failed |= worker.join().is_err();
+        }
+        let writer = self
+            .writer
+            .take()
+            .ok_or_else(|| failed("the recording is already closed"))?;
+        let (out, chunks) = writer
+            .join()
+            .unwrap_or_else(|_| Err(failed("the writer thread failed")))?;
+        // A worker that died takes its batch with it; the file would look whole without it.
+        if worker_failed || chunks != self.batches {
+            return Err(failed(&format!(
+                "an encoder thread failed: {chunks} of {} chunks written",
+                self.batches
+            )));
+        }
+        Ok(out)
     }
 
     /// Records a step of `race` that produced `events` (call after every `race.step()`).

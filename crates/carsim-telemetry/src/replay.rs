@@ -69,7 +69,9 @@ impl Recording {
     }
 
     /// Parses recording bytes; `origin` is named in errors. Truncated, corrupt or hostile input
-    /// gives an error, never a panic; no allocation exceeds the size of the input.
+    /// gives an error, never a panic. A chunk is decompressed into a buffer of the size its
+    /// header claims, and that claim is refused beyond 4096× the chunk's compressed size or
+    /// 1 GiB; its CRC is checked.
     pub fn parse(bytes: &[u8], origin: &str) -> Result<Self, TelemetryError> {
         let records = mcap::read::LinearReader::new(bytes).map_err(|e| {
             read_error(
@@ -91,8 +93,8 @@ impl Recording {
 }
 
 /// Collects a recording record by record. Chunks are decompressed here, into a buffer no larger
-/// than their checked header says, and their records parsed by a reader limited to that buffer,
-/// so no length in the file can make it allocate more than the file could hold.
+/// than their checked header says, checked against their CRC, and their records parsed by a
+/// reader limited to that buffer, so no length inside a chunk decides an allocation.
 #[derive(Default)]
 struct Parser<'o> {
     origin: &'o str,
@@ -175,6 +177,15 @@ impl Parser<'_> {
                         "corrupt chunk: {} bytes instead of {}",
                         content.len(),
                         header.uncompressed_size
+                    )));
+                }
+                // 0 means the writer computed none.
+                if header.uncompressed_crc != 0
+                    && crc32fast::hash(&content) != header.uncompressed_crc
+                {
+                    return Err(self.bad(format!(
+                        "corrupt chunk: its content does not match its CRC ({} bytes)",
+                        content.len()
                     )));
                 }
                 for inner in mcap::read::LinearReader::sans_magic(&content) {

@@ -485,3 +485,84 @@ fn the_same_race_records_to_the_same_bytes() {
     assert!(a.len() > 100_000);
     assert!(a == b, "two recordings of one race differ");
 }
+
+#[test]
+fn a_chunk_whose_content_does_not_match_its_crc_is_refused() {
+    let (bytes, _, _) = record(scripted());
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let chunk = summary.chunk_indexes[0].chunk_start_offset as usize;
+    // opcode, record length, start and end times, uncompressed size: then the CRC.
+    let crc_at = chunk + 1 + 8 + 8 + 8 + 8;
+    let mut bad = bytes.clone();
+    bad[crc_at] ^= 0x01;
+    let err = Recording::parse(&bad, "bad-crc.mcap")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("bad-crc.mcap") && err.contains("CRC"),
+        "unexpected error: {err}"
+    );
+    Recording::parse(&bytes, "good.mcap").unwrap();
+}
+
+/// A sink that fails once `limit` bytes have been written, like a full disk.
+struct FullDisk {
+    written: usize,
+    limit: usize,
+}
+
+impl std::io::Write for FullDisk {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if self.written + buf.len() > self.limit {
+            return Err(std::io::Error::other("no space left on device"));
+        }
+        self.written += buf.len();
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_full_disk_stops_the_recording_with_an_error_not_a_hang() {
+    let config = RaceConfig {
+        laps: 1,
+        opponents: 3,
+        time_limit: Some(40.0),
+        ..RaceConfig::default()
+    };
+    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let params = CarParams::boxster_s();
+    let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
+    let sink = FullDisk {
+        written: 0,
+        limit: 300_000,
+    };
+    let mut recorder = Recorder::new(
+        sink,
+        "full.mcap",
+        &meta(&config, "race"),
+        track_text(),
+        &params.to_toml_string(),
+        &race,
+    )
+    .unwrap();
+    let mut failure = None;
+    while race.phase() != carsim_race::Phase::Finished {
+        let events = race.step();
+        if let Err(e) = recorder.record(&race, &events) {
+            failure = Some(e);
+            break;
+        }
+    }
+    let err = match failure {
+        Some(e) => e,
+        None => recorder.finish(&race.results()).map(|_| ()).unwrap_err(),
+    }
+    .to_string();
+    assert!(
+        err.contains("full.mcap") && err.contains("no space left"),
+        "unexpected error: {err}"
+    );
+}
