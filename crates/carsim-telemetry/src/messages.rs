@@ -111,11 +111,10 @@ impl CarStateMessage {
     /// order, shortest round-trip floats), written directly because it is the hot path of
     /// recording: four cars at a hundred steps a second.
     pub fn write_json(&self, out: &mut Vec<u8>) {
-        // Written in place into 1 KiB at the end of `out`, which holds the longest message
-        // (about 650 bytes) with room to spare, then cut to length.
-        let start = out.len();
-        out.resize(start + JsonLine::ROOM, 0);
-        let mut json = JsonLine::new(&mut out[start..]);
+        JsonLine::append(out, |json| self.write_fields(json));
+    }
+
+    fn write_fields(&self, json: &mut JsonLine<'_>) {
         json.put(b"{\"step\":");
         json.int(self.step);
         json.float(b",\"time\":", self.time);
@@ -136,17 +135,9 @@ impl CarStateMessage {
         json.float(b",\"brake\":", self.brake);
         json.float(b",\"steer\":", self.steer);
         json.float(b",\"wheel_angle\":", self.wheel_angle);
-        json.put(if self.grounded {
-            b",\"grounded\":true"
-        } else {
-            b",\"grounded\":false"
-        });
+        json.flag(b",\"grounded\":", self.grounded);
         json.float(b",\"lateral_slip\":", self.lateral_slip);
-        json.put(if self.wheelspin {
-            b",\"wheelspin\":true"
-        } else {
-            b",\"wheelspin\":false"
-        });
+        json.flag(b",\"wheelspin\":", self.wheelspin);
         json.put(b",\"lap\":");
         json.int(u64::from(self.lap));
         json.put(b",\"gate\":");
@@ -157,8 +148,6 @@ impl CarStateMessage {
             None => json.put(b",\"rubber_band\":null"),
         }
         json.put(b"}");
-        let len = json.len;
-        out.truncate(start + len);
     }
 }
 
@@ -190,6 +179,17 @@ struct JsonLine<'a> {
 impl<'a> JsonLine<'a> {
     const ROOM: usize = 1024;
 
+    /// Writes a message in place into `ROOM` bytes at the end of `out` (which hold the
+    /// longest message, about 650 bytes, with room to spare), then cuts `out` to length.
+    fn append(out: &mut Vec<u8>, write: impl FnOnce(&mut JsonLine<'_>)) {
+        let start = out.len();
+        out.resize(start + JsonLine::ROOM, 0);
+        let mut json = JsonLine::new(&mut out[start..]);
+        write(&mut json);
+        let len = json.len;
+        out.truncate(start + len);
+    }
+
     fn new(buf: &'a mut [u8]) -> Self {
         JsonLine {
             buf,
@@ -215,6 +215,12 @@ impl<'a> JsonLine<'a> {
         } else {
             self.put(b"null");
         }
+    }
+
+    #[inline(always)]
+    fn flag(&mut self, key: &[u8], v: bool) {
+        self.put(key);
+        self.put(if v { b"true" } else { b"false" });
     }
 
     #[inline(always)]
@@ -246,26 +252,16 @@ impl InputMessage {
     /// Appends the message's JSON to `out`: the document serde writes, written directly like
     /// [`CarStateMessage::write_json`] (the player's inputs are a message every step).
     pub fn write_json(&self, out: &mut Vec<u8>) {
-        let start = out.len();
-        out.resize(start + JsonLine::ROOM, 0);
-        let mut json = JsonLine::new(&mut out[start..]);
-        json.put(b"{\"step\":");
-        json.int(self.step);
-        json.float(b",\"throttle\":", self.throttle);
-        json.float(b",\"brake\":", self.brake);
-        json.float(b",\"steer\":", self.steer);
-        json.put(if self.shift_up {
-            b",\"shift_up\":true"
-        } else {
-            b",\"shift_up\":false"
+        JsonLine::append(out, |json| {
+            json.put(b"{\"step\":");
+            json.int(self.step);
+            json.float(b",\"throttle\":", self.throttle);
+            json.float(b",\"brake\":", self.brake);
+            json.float(b",\"steer\":", self.steer);
+            json.flag(b",\"shift_up\":", self.shift_up);
+            json.flag(b",\"shift_down\":", self.shift_down);
+            json.put(b"}");
         });
-        json.put(if self.shift_down {
-            b",\"shift_down\":true}"
-        } else {
-            b",\"shift_down\":false}"
-        });
-        let len = json.len;
-        out.truncate(start + len);
     }
 
     /// The controls.
