@@ -566,3 +566,38 @@ fn a_full_disk_stops_the_recording_with_an_error_not_a_hang() {
         "unexpected error: {err}"
     );
 }
+
+#[test]
+fn an_lz4_recording_from_the_mcap_crates_writer_still_reads() {
+    let (bytes, live, _) = record(scripted());
+    // Rewrite the recording with the mcap crate's writer and LZ4 chunks, as carsim once wrote.
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let mut writer = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Lz4))
+        .create(Cursor::new(Vec::new()))
+        .unwrap();
+    for index in &summary.metadata_indexes {
+        writer
+            .write_metadata(&mcap::read::metadata(&bytes, index).unwrap())
+            .unwrap();
+    }
+    for index in &summary.attachment_indexes {
+        writer
+            .attach(&mcap::read::attachment(&bytes, index).unwrap())
+            .unwrap();
+    }
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        writer.write(&message.unwrap()).unwrap();
+    }
+    writer.finish().unwrap();
+    let lz4 = writer.into_inner().into_inner();
+    assert!(
+        mcap::read::LinearReader::new(&lz4)
+            .unwrap()
+            .any(|r| matches!(r, Ok(mcap::records::Record::Chunk { header, .. }) if header.compression == "lz4")),
+        "the rewrite has LZ4 chunks"
+    );
+    let rec = Recording::parse(&lz4, "lz4.mcap").unwrap();
+    assert_eq!(rec.states, live);
+    assert!(matches!(verify(&rec), Ok(Verdict::Verified { .. })));
+}
