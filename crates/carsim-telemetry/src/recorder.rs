@@ -36,7 +36,7 @@ pub fn inputs_topic(car: usize) -> String {
     format!("/car/{car}/inputs")
 }
 
-/// A message on its way to the writer thread.
+/// A message on its way to the workers, who encode it.
 enum Pending {
     State(CarStateMessage),
     Input(InputMessage),
@@ -53,10 +53,11 @@ struct Batch {
 
 /// Frames (countdown frames included, which hold only events) per batch, and so per chunk:
 /// two seconds of racing, about 0.5 MB of JSON for four cars.
-const BATCH_STEPS: u64 = 200;
+const BATCH_FRAMES: u64 = 200;
 
-/// Batches in flight. They are allocated once, at full size, and travel back to be reused:
-/// a fresh batch each time cost more (page faults, reallocation) than the copying itself.
+/// Batches in all. They are allocated once, at full size, and come back through the writer,
+/// once their chunk is written, to be reused: a fresh batch each time cost more (page faults,
+/// reallocation) than the copying itself, and the fixed number bounds the memory in flight.
 const BATCHES: usize = 12;
 
 /// A batch (emptied, for reuse) and the chunk made of it, on their way to the writer.
@@ -208,7 +209,7 @@ impl<W: Write + Send + 'static> Recorder<W> {
             .channel(event_schema, EVENTS_TOPIC, "json", &BTreeMap::new())
             .map_err(werr(path))?;
         // The batches in flight: `BATCHES` of them, each with room for its messages.
-        let capacity = (BATCH_STEPS as usize + 1) * (2 * cars + 4);
+        let capacity = (BATCH_FRAMES as usize + 1) * (2 * cars + 4);
         let (jobs, queue) = sync_channel::<Batch>(BATCHES);
         let queue = Arc::new(Mutex::new(queue));
         let (give_back, spare) = sync_channel::<Batch>(BATCHES);
@@ -395,7 +396,7 @@ impl<W: Write + Send + 'static> Recorder<W> {
         for event in events.iter().filter_map(EventMessage::from_race) {
             self.push(self.events, Pending::Event(event));
         }
-        if self.frame.is_multiple_of(BATCH_STEPS) {
+        if self.frame.is_multiple_of(BATCH_FRAMES) {
             self.flush()
         } else {
             Ok(())
