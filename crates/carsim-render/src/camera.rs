@@ -71,9 +71,9 @@ pub fn top(track: &Track, aspect: f64) -> Camera {
     let extent = top_extent(track, aspect);
     let height = extent / (0.5 * fovy).tan();
     let eye = Vector3::new(centre.x, centre.y, hi.z + height);
-    // Depth only has to span the track's heights, from a little above its highest point (cars drawn large included) to just
-    // below the plain: with a near plane at 0.3 m, a kilometre up, 32-bit depth could not tell
-    // a shadow 3 cm above the road from the road.
+    // Depth only has to span the track's heights, from a little above its highest point (cars
+    // drawn large included) to just below the plain: with a near plane at 0.3 m a kilometre
+    // up, 32-bit depth could not tell a shadow 3 cm above the road from the road.
     let depths = (height - 25.0, height + (hi.z - lo.z) + 10.0);
     Camera {
         fog: 0.0,

@@ -22,6 +22,25 @@ use image::RgbaImage;
 /// How long a car is drawn in the top view, in pixels, where its true size would be less.
 pub const TOP_VIEW_CAR_PIXELS: f64 = 10.0;
 
+/// How many times its size a car `length` metres long is drawn by `camera` in an image
+/// `height` pixels high: 1 in the chase view; from above, enough to make it
+/// [`TOP_VIEW_CAR_PIXELS`] long, at most 8.
+pub fn car_scale(
+    camera: CameraKind,
+    track: &carsim_world::Track,
+    length: f64,
+    height: u32,
+    aspect: f64,
+) -> f64 {
+    match camera {
+        CameraKind::Chase => 1.0,
+        CameraKind::Top => {
+            let pixels_per_metre = f64::from(height) / (2.0 * camera::top_extent(track, aspect));
+            (TOP_VIEW_CAR_PIXELS / (length * pixels_per_metre)).clamp(1.0, 8.0)
+        }
+    }
+}
+
 /// A renderer for one world's track.
 pub struct Renderer {
     gpu: gpu::Gpu,
@@ -122,16 +141,9 @@ impl Renderer {
         };
         // From above, a car true to size is a few pixels: it is drawn larger, as a marker
         // about `TOP_VIEW_CAR_PIXELS` long.
-        let marker = match camera {
-            CameraKind::Chase => 1.0,
-            CameraKind::Top => {
-                let pixels_per_metre =
-                    f64::from(height) / (2.0 * camera::top_extent(track, aspect));
-                views.first().map_or(1.0, |v| {
-                    (TOP_VIEW_CAR_PIXELS / (v.size[0] * pixels_per_metre)).clamp(1.0, 8.0)
-                })
-            }
-        };
+        let marker = views
+            .first()
+            .map_or(1.0, |v| car_scale(camera, track, v.size[0], height, aspect));
         let (mut cars, mut shadows) = (Vec::new(), Vec::new());
         for view in views {
             let view = view.scaled(marker);

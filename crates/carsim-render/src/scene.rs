@@ -215,13 +215,8 @@ pub fn track_vertices(world: &World) -> TrackMesh {
         }
         for side in [1.0, -1.0] {
             let outer = |s: &carsim_world::Sample, reach: f64, height: Option<f64>| {
-                let edge = s.edge(side);
-                let out = s.left * (side * reach);
-                Vector3::new(
-                    edge.x + out.x,
-                    edge.y + out.y,
-                    height.unwrap_or(edge.z - carsim_world::mesh::TERRAIN_DROP),
-                )
+                let p = s.beside(side, reach, carsim_world::mesh::TERRAIN_DROP);
+                Vector3::new(p.x, p.y, height.unwrap_or(p.z))
             };
             let (a0, b0) = (outer(a, apron, None), outer(b, apron, None));
             // They stop just above the plain, so the two never fight for the same depth.

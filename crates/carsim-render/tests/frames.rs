@@ -234,12 +234,7 @@ fn a_car_casts_a_soft_shadow_beside_it_in_both_views() {
         (
             CameraKind::Top,
             carsim_render::camera::top(world.track(), aspect),
-            {
-                let per_metre =
-                    f64::from(h) / (2.0 * carsim_render::camera::top_extent(world.track(), aspect));
-                (carsim_render::TOP_VIEW_CAR_PIXELS / (views[0].size[0] * per_metre))
-                    .clamp(1.0, 8.0)
-            },
+            carsim_render::car_scale(CameraKind::Top, world.track(), views[0].size[0], h, aspect),
         ),
     ] {
         let shot = |views: &[carsim_render::CarView]| {

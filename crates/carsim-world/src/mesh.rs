@@ -128,11 +128,8 @@ fn terrain_ribbon(track: &Track, start: usize, end: usize, side: f64) -> Mesh {
     let mut triangles = Vec::new();
     let width = track.terrain_width;
     let corner = |k: usize, outer: bool| {
-        let s = &track.samples[k % n];
-        let edge = s.edge(side);
         let offset = WALL_THICKNESS + if outer { width } else { 0.0 };
-        let out = s.left * (side * offset);
-        Vector3::new(edge.x + out.x, edge.y + out.y, edge.z - TERRAIN_DROP)
+        track.samples[k % n].beside(side, offset, TERRAIN_DROP)
     };
     if width <= 0.0 {
         return Mesh {
@@ -174,12 +171,9 @@ fn terrain_ribbon(track: &Track, start: usize, end: usize, side: f64) -> Mesh {
 fn wall_box(track: &Track, i: usize, side: f64, offset: f64) -> WallBox {
     let n = track.samples.len();
     let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
-    let out_from = |s: &crate::track::Sample| {
-        let out = s.left * (side * offset);
-        let drop = if offset > 0.0 { TERRAIN_DROP } else { 0.0 };
-        s.edge(side) + Vector3::new(out.x, out.y, -drop)
-    };
-    let (ea, eb) = (out_from(a), out_from(b));
+    // A boundary wall stands on the terrain, which lies a little below the road edge.
+    let drop = if offset > 0.0 { TERRAIN_DROP } else { 0.0 };
+    let (ea, eb) = (a.beside(side, offset, drop), b.beside(side, offset, drop));
     let along = (eb - ea).normalize();
     let out2 = (a.left + b.left).normalize() * side;
     let outward = Vector3::new(out2.x, out2.y, 0.0);

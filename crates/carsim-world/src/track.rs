@@ -51,6 +51,14 @@ impl Sample {
         let horizontal = self.left * (side * half * self.bank.cos());
         self.position + Vector3::new(horizontal.x, horizontal.y, side * half * self.bank.sin())
     }
+
+    /// A point `out` metres horizontally beyond the road edge on one side, `drop` below it:
+    /// where the terrain, its boundary and the render's hillsides are built.
+    pub fn beside(&self, side: f64, out: f64, drop: f64) -> Vector3<f64> {
+        let edge = self.edge(side);
+        let out = self.left * (side * out);
+        Vector3::new(edge.x + out.x, edge.y + out.y, edge.z - drop)
+    }
 }
 
 /// A checkpoint gate: a line across the road.
