@@ -1,13 +1,8 @@
 //! `carsim car`, run as a user would.
 
-use std::process::Command;
+mod common;
 
-fn carsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_carsim"))
-        .args(args)
-        .output()
-        .expect("the carsim binary runs")
-}
+use common::carsim;
 
 #[test]
 fn the_car_report_is_printed_as_json_with_every_figure() {

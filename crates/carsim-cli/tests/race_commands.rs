@@ -1,22 +1,8 @@
 //! `carsim race`, `trial`, `tracks` and `bench`, run as a user would.
 
-use std::process::{Command, Output};
+mod common;
 
-fn carsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_carsim"))
-        .args(args)
-        .output()
-        .expect("the carsim binary runs")
-}
-
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "carsim failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout.clone()).unwrap()
-}
+use common::*;
 
 #[test]
 fn with_no_arguments_carsim_runs_a_race_and_prints_the_results() {

@@ -1,29 +1,8 @@
 //! `--record`, `replay --verify`, `plot` and `trial --ghost`, run as a user would.
 
-use std::process::{Command, Output};
+mod common;
 
-fn carsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_carsim"))
-        .args(args)
-        .output()
-        .expect("the carsim binary runs")
-}
-
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "carsim failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout.clone()).unwrap()
-}
-
-fn dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("carsim-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::*;
 
 #[test]
 fn a_recorded_race_verifies_plots_and_a_broken_one_is_refused() {

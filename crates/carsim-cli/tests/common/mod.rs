@@ -1,0 +1,31 @@
+//! Running the `carsim` binary as a user would, shared by the CLI tests.
+// Each test file uses only some of these.
+#![allow(dead_code)]
+
+use std::process::{Command, Output};
+
+/// Runs `carsim` with `args`.
+pub fn carsim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(args)
+        .output()
+        .expect("the carsim binary runs")
+}
+
+/// The standard output of a run that must have succeeded.
+pub fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "carsim failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout.clone()).unwrap()
+}
+
+/// An empty temporary folder for one test.
+pub fn dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("carsim-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
