@@ -97,6 +97,8 @@ pub struct Recorder<W: Write + Send + 'static> {
     inputs: Vec<Option<u16>>,
     events: u16,
     frame: u64,
+    /// The log time of this frame's messages, ns.
+    log_time: u64,
     last_steps: u64,
     dt: f64,
     batch: Batch,
@@ -303,6 +305,7 @@ impl<W: Write + Send + 'static> Recorder<W> {
             inputs,
             events,
             frame: 0,
+            log_time: 0,
             last_steps: 0,
             dt: meta.dt,
             batch: Batch {
@@ -315,11 +318,10 @@ impl<W: Write + Send + 'static> Recorder<W> {
     }
 
     fn push(&mut self, channel: u16, message: Pending) {
-        let log_time = (self.frame as f64 * self.dt * 1e9).round() as u64;
         self.sequence = self.sequence.wrapping_add(1);
         self.batch
             .messages
-            .push((channel, self.sequence, log_time, message));
+            .push((channel, self.sequence, self.log_time, message));
     }
 
     /// Hands the buffered messages on; an error in the writer surfaces here or at `finish`.
@@ -373,6 +375,7 @@ impl<W: Write + Send + 'static> Recorder<W> {
     /// Records a step of `race` that produced `events` (call after every `race.step()`).
     pub fn record(&mut self, race: &Race, events: &[RaceEvent]) -> Result<(), TelemetryError> {
         self.frame += 1;
+        self.log_time = (self.frame as f64 * self.dt * 1e9).round() as u64;
         // The world moves only after GO: states are recorded for the steps that moved it.
         if race.steps() > self.last_steps {
             self.last_steps = race.steps();
