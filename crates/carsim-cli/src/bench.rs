@@ -5,8 +5,9 @@ use std::time::Instant;
 use anyhow::Result;
 use carsim_core::{Car, CarParams, Controls, Ground};
 use carsim_race::{Race, RaceConfig};
-use carsim_world::autopilot::Autopilot;
-use carsim_world::{CarInput, CarOptions, World};
+use std::sync::Arc;
+
+use carsim_world::{Autopilot, CarInput, CarOptions, World};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -57,14 +58,11 @@ fn world_steps_per_second() -> f64 {
         .expect("bundled")
         .expect("valid");
     let mut world = World::new(track.clone());
-    let ghost = CarOptions {
-        collides_with_cars: false,
-        auto_reset: true,
-    };
+    let params = Arc::new(CarParams::boxster_s());
     let ids: Vec<_> = (0..4)
         .map(|s| {
             world
-                .add_car(CarParams::boxster_s(), s, ghost)
+                .add_car(Arc::clone(&params), s, CarOptions::ghost())
                 .expect("valid")
         })
         .collect();
@@ -79,7 +77,7 @@ fn world_steps_per_second() -> f64 {
     let start = Instant::now();
     for _ in 0..steps {
         for (k, id) in ids.iter().enumerate() {
-            inputs[k].controls = pilots[k].drive(&track, world.car(*id));
+            inputs[k].controls = pilots[k].drive(&track, &world.cars()[id.0]);
         }
         world.step(0.01, &inputs);
     }
@@ -98,17 +96,13 @@ fn race_real_time_factor() -> f64 {
 
 fn recorded_race_real_time_factor() -> f64 {
     use carsim_telemetry::{Recorder, RecordingMeta};
-    let text = carsim_world::bundled::BUNDLED_TRACKS
-        .iter()
-        .find(|(n, _)| *n == "hill")
-        .map(|t| t.1)
-        .unwrap_or_default();
-    let track = carsim_world::Track::from_toml_str(text, "hill").expect("valid");
+    let (track, text) = carsim_world::load_track("hill").expect("bundled");
     let params = CarParams::boxster_s();
+    let car_text = params.to_toml_string();
     let config = RaceConfig::default();
     let mut race = Race::new(track, params.clone(), config.clone()).expect("valid");
     let path = std::env::temp_dir().join(format!("carsim-bench-{}.mcap", std::process::id()));
-    let meta = RecordingMeta::new("race", "Hill Circuit", text, &params, &config);
+    let meta = RecordingMeta::new("race", "Hill Circuit", &text, &params, &car_text, &config);
     let start = Instant::now();
     let Ok(file) = std::fs::File::create(&path) else {
         return f64::NAN;
@@ -117,15 +111,15 @@ fn recorded_race_real_time_factor() -> f64 {
         std::io::BufWriter::new(file),
         "bench",
         &meta,
-        text,
-        &params.to_toml_string(),
+        &text,
+        &car_text,
         &race,
     ) else {
         return f64::NAN;
     };
     while race.phase() != carsim_race::Phase::Finished {
-        let events = race.step();
-        if recorder.record(&race, &events).is_err() {
+        race.step();
+        if recorder.record(&race).is_err() {
             return f64::NAN;
         }
     }

@@ -1,5 +1,8 @@
 //! The `carsim` command: a thin layer that parses flags, calls the carsim crates and prints.
 
+// Off the physics step path: the platform's floating-point functions are fine here.
+#![allow(clippy::disallowed_methods)]
+
 mod bench;
 mod car_report;
 mod race_cmd;

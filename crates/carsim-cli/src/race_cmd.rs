@@ -3,11 +3,12 @@
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::{Context, Result, bail};
 use carsim_core::CarParams;
 use carsim_race::{
-    ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceEvent, RaceResults, Records, Trial,
+    ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceResults, Records, Trial,
     TrialResults,
 };
 use carsim_telemetry::{Recorder, RecordingMeta};
@@ -24,10 +25,10 @@ fn player(session: &SessionArgs) -> Result<PlayerDriver> {
             };
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("cannot read controls script {}", path.display()))?;
-            Ok(PlayerDriver::Script(ControlsScript::parse(
+            Ok(PlayerDriver::Script(Arc::new(ControlsScript::parse(
                 &text,
                 &path.display().to_string(),
-            )?))
+            )?)))
         }
         _ => {
             if !(0.1..=1.0).contains(&session.skill) {
@@ -122,13 +123,14 @@ fn start_recording(
     }
     let file = File::create(&path)
         .with_context(|| format!("cannot create the recording {}", path.display()))?;
-    let meta = RecordingMeta::new(mode, track_name, track_text, params, config);
+    let car_text = params.to_toml_string();
+    let meta = RecordingMeta::new(mode, track_name, track_text, params, &car_text, config);
     let recorder = Recorder::new(
         BufWriter::new(file),
         &path.display().to_string(),
         &meta,
         track_text,
-        &params.to_toml_string(),
+        &car_text,
         race,
     )?;
     Ok(Some(Recording { recorder, path }))
@@ -138,15 +140,15 @@ fn start_recording(
 fn drive(
     race: &mut Race,
     recording: &mut Option<Recording>,
-    mut each: impl FnMut(&Race, &[RaceEvent]),
+    mut each: impl FnMut(&Race),
 ) -> Result<RaceResults> {
     let bar = progress_bar(race.config().laps as f64 * race.world().track().length / 30.0);
     while race.phase() != Phase::Finished {
-        let events = race.step();
+        race.step();
         if let Some(r) = recording.as_mut() {
-            r.recorder.record(race, &events)?;
+            r.recorder.record(race)?;
         }
-        each(race, &events);
+        each(race);
         bar.set_position(race.time().max(0.0) as u64);
     }
     bar.finish_and_clear();
@@ -170,15 +172,13 @@ pub fn race(
     check_dt(session.dt)?;
     let (track, track_text) = crate::tracks::load_with_text(&session.track)?;
     let params = load_params(session.car.as_deref())?;
-    let config = RaceConfig {
-        laps: session.laps,
-        opponents,
-        seed: session.seed,
-        rubber_band,
-        player: player(session)?,
-        dt: session.dt,
-        ..RaceConfig::default()
-    };
+    let mut config = RaceConfig::default();
+    config.laps = session.laps;
+    config.opponents = opponents;
+    config.seed = session.seed;
+    config.rubber_band = rubber_band;
+    config.player = player(session)?;
+    config.dt = session.dt;
     let track_name = track.name.clone();
     let mut race = Race::new(track, params.clone(), config.clone())?;
     let mut recording = start_recording(
@@ -192,7 +192,7 @@ pub fn race(
         &race,
     )?;
     let started = std::time::Instant::now();
-    let results = drive(&mut race, &mut recording, |_, _| {})?;
+    let results = drive(&mut race, &mut recording, |_| {})?;
     let wall = started.elapsed().as_secs_f64();
     if session.json {
         println!("{}", serde_json::to_string_pretty(&results)?);
@@ -278,7 +278,9 @@ pub fn trial(
                 ghost_file.display()
             );
         }
-        Some(carsim_telemetry::ghost::read_ghost(&ghost_file)?.1)
+        Some(Arc::from(
+            carsim_telemetry::ghost::read_ghost(&ghost_file)?.1,
+        ))
     } else {
         None
     };
@@ -305,12 +307,12 @@ pub fn trial(
     )?;
     let mut inputs = Vec::new();
     while !trial.finished() {
-        let events = trial.step();
+        trial.step();
         if let Some(r) = recording.as_mut() {
-            r.recorder.record(trial.race(), &events)?;
+            r.recorder.record(trial.race())?;
         }
         if trial.race().steps() as usize > inputs.len() {
-            inputs.push(trial.race().last_inputs()[0].controls);
+            inputs.push(trial.race().last_inputs()[trial.race().player().0]);
         }
     }
     let results = trial.results();
@@ -329,12 +331,20 @@ pub fn trial(
         book.save(&path)?;
         if let Some(end) = results.best_lap_end_step {
             inputs.truncate(end as usize);
-            let meta = RecordingMeta::new("ghost", &track_name, &track_text, &params, &config);
+            let car_text = params.to_toml_string();
+            let meta = RecordingMeta::new(
+                "ghost",
+                &track_name,
+                &track_text,
+                &params,
+                &car_text,
+                &config,
+            );
             carsim_telemetry::ghost::write_ghost(
                 &ghost_file,
                 &meta,
                 &track_text,
-                &params.to_toml_string(),
+                &car_text,
                 &inputs,
             )?;
         }

@@ -7,7 +7,7 @@ use carsim_core::CarParams;
 use carsim_render::{CameraKind, CarView, Hud, HudMode, Renderer};
 use carsim_telemetry::Recording;
 use carsim_telemetry::messages::CarStateMessage;
-use carsim_world::{Pose3, Track, World};
+use carsim_world::{Pose3, Track, TrackStatics};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Vector3;
 
@@ -34,8 +34,8 @@ pub fn run(file: &Path, out: &Path, fps: f64, size: (u32, u32), camera: CameraKi
         bail!("{}: the recording holds no car states", file.display());
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let world = World::new(track);
-    let renderer = Renderer::new(&world)?;
+    let statics = TrackStatics::new(track);
+    let renderer = Renderer::new(&statics)?;
     let dt = rec.meta.dt;
     let frames = ((steps as f64 * dt) * fps).floor() as usize;
     let bar = ProgressBar::new(frames as u64);
@@ -47,7 +47,6 @@ pub fn run(file: &Path, out: &Path, fps: f64, size: (u32, u32), camera: CameraKi
     let mut rolled = vec![0.0; rec.states.len()];
     let mut step_done = 0;
     let mut camera_heading = rec.states[0][0].heading;
-    let length = world.track().length;
     for frame in 0..frames {
         let step = (((frame as f64 / fps) / dt).round() as usize).min(steps - 1);
         for (car, states) in rec.states.iter().enumerate() {
@@ -63,28 +62,19 @@ pub fn run(file: &Path, out: &Path, fps: f64, size: (u32, u32), camera: CameraKi
             .enumerate()
             .map(|(car, states)| {
                 let s = &states[step];
-                CarView {
-                    pose: pose(s),
-                    colour: carsim_render::scene::colours::CARS[car % 8],
-                    wheel_angle: s.wheel_angle,
-                    wheel_spin: rolled[car] / params.tyres.wheel_radius,
-                    size: [params.body.length, params.body.width, params.body.height],
-                    wheelbase: params.body.wheelbase,
-                    track_width: params.body.track_width,
-                    wheel_radius: params.tyres.wheel_radius,
-                }
+                CarView::new(
+                    &params,
+                    pose(s),
+                    carsim_render::livery(car),
+                    s.wheel_angle,
+                    rolled[car],
+                )
             })
             .collect();
         let player = &rec.states[0][step];
         // The chase camera eases toward the car's heading with a 0.4 s time constant.
         camera_heading +=
             angle_between(camera_heading, player.heading) * (1.0 - (-1.0 / (fps * 0.4)).exp());
-        let progress = |s: &CarStateMessage| s.lap as f64 * length + s.distance;
-        let position = 1 + rec
-            .states
-            .iter()
-            .filter(|st| progress(&st[step]) > progress(player))
-            .count();
         let mode = if rec.meta.mode == "trial" {
             HudMode::Trial {
                 current: player.time,
@@ -94,7 +84,8 @@ pub fn run(file: &Path, out: &Path, fps: f64, size: (u32, u32), camera: CameraKi
             HudMode::Race {
                 lap: (player.lap + 1).min(rec.meta.laps),
                 laps: rec.meta.laps,
-                position,
+                // The race's own standings, as recorded.
+                position: player.position,
                 cars: rec.states.len(),
             }
         };
@@ -106,7 +97,7 @@ pub fn run(file: &Path, out: &Path, fps: f64, size: (u32, u32), camera: CameraKi
             mode,
         };
         let image = renderer.frame_of(
-            world.track(),
+            statics.track(),
             &views,
             camera,
             (pose(player), camera_heading),

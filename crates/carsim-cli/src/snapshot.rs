@@ -26,11 +26,12 @@ pub fn run(track: &str, camera: &str, size_text: &str, out: &Path) -> Result<()>
     let camera = CameraKind::parse(camera).unwrap_or(CameraKind::Chase);
     let track = crate::tracks::load(track)?;
     let mut world = World::new(track);
+    let params = std::sync::Arc::new(CarParams::boxster_s());
     for slot in 0..4 {
-        world.add_car(CarParams::boxster_s(), slot, CarOptions::default())?;
+        world.add_car(std::sync::Arc::clone(&params), slot, CarOptions::default())?;
     }
-    let renderer = Renderer::new(&world)?;
-    let player = world.car(CarId(0)).state();
+    let renderer = Renderer::new(world.statics())?;
+    let player = world.car(CarId(0))?.state();
     let hud = Hud {
         speed_kmh: player.speed * 3.6,
         rpm: player.rpm,

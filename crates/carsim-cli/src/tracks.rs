@@ -1,8 +1,6 @@
 //! `carsim tracks`, and loading a track by name or path.
 
-use std::path::Path;
-
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 use carsim_world::Track;
 use serde::Serialize;
 
@@ -13,26 +11,7 @@ pub fn load(name_or_path: &str) -> Result<Track> {
 
 /// The same, with the track file's text (recordings keep it to re-simulate the run).
 pub fn load_with_text(name_or_path: &str) -> Result<(Track, String)> {
-    let bundled = carsim_world::bundled::BUNDLED_TRACKS
-        .iter()
-        .find(|(n, _)| *n == name_or_path);
-    if let Some((name, text)) = bundled {
-        let track = Track::from_toml_str(text, &format!("assets/tracks/{name}.toml"))?;
-        return Ok((track, (*text).to_owned()));
-    }
-    let path = Path::new(name_or_path);
-    if !path.exists() {
-        let names: Vec<&str> = carsim_world::bundled_names().collect();
-        bail!(
-            "no bundled track or track file named {name_or_path:?} (bundled: {})",
-            names.join(", ")
-        );
-    }
-    let track =
-        Track::load(path).with_context(|| format!("cannot load track {}", path.display()))?;
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read track {}", path.display()))?;
-    Ok((track, text))
+    Ok(carsim_world::load_track(name_or_path)?)
 }
 
 #[derive(Serialize)]

@@ -5,7 +5,7 @@ use carsim_core::{Car, CarParams, Controls, Ground};
 
 fn main() -> Result<(), carsim_core::ParamsError> {
     let mut car = Car::new(CarParams::boxster_s())?;
-    let uphill = Ground::sloped(0.05_f64.atan());
+    let uphill = Ground::sloped(carsim_core::math::atan(0.05));
     let dt = 0.01;
     for step in 0..2000 {
         // Full throttle with a gentle left curve for 15 s, then full brake.

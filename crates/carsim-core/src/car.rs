@@ -22,6 +22,8 @@
 //! The front tyres' share of the side force acts at right angles to the steered wheels, so its
 //! backward part `F_y · (1 − w_r) · sin δ` slows a car that turns hard (cornering drag).
 
+use std::sync::Arc;
+
 use nalgebra::{SVector, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -30,9 +32,9 @@ use crate::error::ParamsError;
 use crate::forces::G;
 use crate::gearbox::{self, Gear, Shift, ShiftInputs, Transmission};
 use crate::input::{Controls, InputShaper};
+use crate::math;
 use crate::ode::{Ode, rk4_step};
 use crate::params::{CarParams, TorqueSegment};
-use crate::trig;
 
 /// The ground under the car for one step, as the caller (a world, a test) finds it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -122,7 +124,15 @@ impl CarState {
 
     /// Unit vector of the heading on the ground plane.
     pub fn forward(&self) -> Vector2<f64> {
-        Vector2::new(self.heading.cos(), self.heading.sin())
+        let (sin, cos) = crate::math::sin_cos(self.heading);
+        Vector2::new(cos, sin)
+    }
+
+    /// Velocity on the ground plane, m/s: the forward speed along the heading plus the slide to
+    /// its left.
+    pub fn world_velocity(&self) -> Vector2<f64> {
+        let (sin, cos) = crate::math::sin_cos(self.heading);
+        Vector2::new(cos, sin) * self.speed + Vector2::new(-sin, cos) * self.lateral_slip
     }
 }
 
@@ -259,7 +269,7 @@ impl StepConstants<'_> {
             return (self.sin_heading0, self.cos_heading0);
         }
         if d.abs() > 0.05 {
-            return trig::sin_cos(heading);
+            return math::sin_cos(heading);
         }
         let d2 = d * d;
         // Taylor terms to d⁷ / d⁸: the remainders d⁹/9! and d¹⁰/10! are below 1e-17 for |d| ≤ 0.05.
@@ -365,7 +375,7 @@ impl Default for SinCosMemo {
 impl SinCosMemo {
     fn get(&mut self, angle: f64) -> (f64, f64) {
         if angle.to_bits() != self.angle.to_bits() {
-            let (sin, cos) = trig::sin_cos(angle);
+            let (sin, cos) = math::sin_cos(angle);
             *self = SinCosMemo { angle, sin, cos };
         }
         (self.sin, self.cos)
@@ -399,7 +409,7 @@ impl Derived {
             cg_over_wheelbase: p.body.cg_height / p.body.wheelbase,
             inverse_mass: 1.0 / p.body.mass,
             inverse_wheelbase: 1.0 / p.body.wheelbase,
-            inverse_sin_max_wheel_angle: 1.0 / max_wheel_angle.sin(),
+            inverse_sin_max_wheel_angle: 1.0 / math::sin(max_wheel_angle),
             inverse_cut_width: 1.0 / (p.engine.redline_rpm * 0.01),
             inverse_relaxation: 1.0 / p.steering.slip_relaxation_time,
             rpm_per_speed_per_ratio: rpm_from_speed(
@@ -414,9 +424,14 @@ impl Derived {
 }
 
 /// A car: its parameters, gearbox and shaped inputs, and its state.
-#[derive(Debug, Clone)]
+///
+/// Cloning a car is cheap (the parameters are shared), so a world can snapshot its cars. A car
+/// serialises (serde) to its parameters and its dynamic state; deserialising validates the
+/// parameters again, so a snapshot from a file cannot smuggle in an impossible car.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(try_from = "CarSnapshot", into = "CarSnapshot")]
 pub struct Car {
-    params: CarParams,
+    params: Arc<CarParams>,
     derived: Derived,
     slope_trig: SinCosMemo,
     bank_trig: SinCosMemo,
@@ -430,10 +445,69 @@ pub struct Car {
     last_shift_down: bool,
 }
 
+/// What a car is made of when serialised: everything but the memos and the derived constants,
+/// which are rebuilt.
+#[derive(Serialize, Deserialize)]
+struct CarSnapshot {
+    params: Arc<CarParams>,
+    transmission: Transmission,
+    shaper: InputShaper,
+    state: CarState,
+    since_shift: f64,
+    direction_hold: f64,
+    last_shift_up: bool,
+    last_shift_down: bool,
+}
+
+impl From<Car> for CarSnapshot {
+    fn from(car: Car) -> Self {
+        CarSnapshot {
+            params: car.params,
+            transmission: car.transmission,
+            shaper: car.shaper,
+            state: car.state,
+            since_shift: car.since_shift,
+            direction_hold: car.direction_hold,
+            last_shift_up: car.last_shift_up,
+            last_shift_down: car.last_shift_down,
+        }
+    }
+}
+
+impl TryFrom<CarSnapshot> for Car {
+    type Error = ParamsError;
+
+    fn try_from(s: CarSnapshot) -> Result<Self, ParamsError> {
+        let mut car = Car::shared(s.params)?.with_transmission(s.transmission);
+        car.shaper = s.shaper;
+        car.state = s.state;
+        car.since_shift = s.since_shift;
+        car.direction_hold = s.direction_hold;
+        car.last_shift_up = s.last_shift_up;
+        car.last_shift_down = s.last_shift_down;
+        Ok(car)
+    }
+}
+
+/// The time since the last shift of a car that has not shifted yet: longer than any interval
+/// (and finite, so that a snapshot of it can be written as JSON).
+const NEVER_SHIFTED: f64 = f64::MAX;
+
 impl Car {
     /// A car at rest at the origin, heading `+x`, in 1st gear with the automatic gearbox.
-    /// The parameters are validated.
+    ///
+    /// # Errors
+    /// The parameters are validated first: an impossible value is refused with the field named.
     pub fn new(params: CarParams) -> Result<Self, ParamsError> {
+        Car::shared(Arc::new(params))
+    }
+
+    /// The same with parameters shared with other cars (a field of identical cars, or the
+    /// cars of many worlds).
+    ///
+    /// # Errors
+    /// As [`Car::new`].
+    pub fn shared(params: Arc<CarParams>) -> Result<Self, ParamsError> {
         params.validate()?;
         let idle = params.engine.idle_rpm;
         Ok(Car {
@@ -463,7 +537,7 @@ impl Car {
                 grounded: true,
                 distance: 0.0,
             },
-            since_shift: f64::INFINITY,
+            since_shift: NEVER_SHIFTED,
             direction_hold: 0.0,
             last_shift_up: false,
             last_shift_down: false,
@@ -478,6 +552,11 @@ impl Car {
 
     /// The car's parameters.
     pub fn params(&self) -> &CarParams {
+        &self.params
+    }
+
+    /// The car's parameters, shared.
+    pub fn shared_params(&self) -> &Arc<CarParams> {
         &self.params
     }
 
@@ -515,6 +594,15 @@ impl Car {
         self.state.speed = speed;
         self.state.lateral_slip = lateral_slip;
         self.refresh_rpm();
+    }
+
+    /// Sets the velocity on the ground plane, m/s: split into the forward speed along the
+    /// heading and the slide to its left (the inverse of [`CarState::world_velocity`]).
+    pub fn set_world_velocity(&mut self, velocity: Vector2<f64>) {
+        let (sin, cos) = math::sin_cos(self.state.heading);
+        let speed = velocity.dot(&Vector2::new(cos, sin));
+        let slip = velocity.dot(&Vector2::new(-sin, cos));
+        self.set_velocity(speed, slip);
     }
 
     /// Stops the car dead and centres its controls (a reset onto the track).
@@ -615,7 +703,7 @@ impl Car {
             f64::INFINITY
         };
         let brake_force = (brake * p.brakes.deceleration * mass).min(mu_s * normal);
-        let (sin_heading0, cos_heading0) = trig::sin_cos(self.state.heading);
+        let (sin_heading0, cos_heading0) = math::sin_cos(self.state.heading);
         let lateral_grip = p.tyres.kinetic_friction * friction * G * cos_slope * cos_bank;
         let gear_ratio = self.state.gear.ratio(&p.drivetrain);
         let curve = &p.engine.torque_curve;

@@ -8,6 +8,8 @@
 
 use std::f64::consts::PI;
 
+use crate::math;
+
 /// Standard gravity, m/s².
 pub const G: f64 = 9.81;
 
@@ -18,7 +20,8 @@ pub fn c1(drag_coefficient: f64, air_density: f64, frontal_area: f64, mass: f64)
 
 /// `c2 = 60 · g_k² · G² · b / (2π · m · r_w²)`: the torque curve's slope seen at the wheels, 1/s.
 pub fn c2(gear_ratio: f64, final_drive: f64, b: f64, mass: f64, wheel_radius: f64) -> f64 {
-    60.0 * gear_ratio.powi(2) * final_drive.powi(2) * b / (2.0 * PI * mass * wheel_radius.powi(2))
+    60.0 * (gear_ratio * gear_ratio) * (final_drive * final_drive) * b
+        / (2.0 * PI * mass * (wheel_radius * wheel_radius))
 }
 
 /// `c3 = g_k · G · d / (m · r_w)`: the torque curve's intercept seen at the wheels, m/s².
@@ -28,7 +31,7 @@ pub fn c3(gear_ratio: f64, final_drive: f64, d: f64, mass: f64, wheel_radius: f6
 
 /// `c4 = −μ_r · g · cosθ − g · sinθ`: rolling friction and gravity along a slope θ, m/s².
 pub fn c4(rolling_friction: f64, slope: f64) -> f64 {
-    -rolling_friction * G * slope.cos() - G * slope.sin()
+    -rolling_friction * G * math::cos(slope) - G * math::sin(slope)
 }
 
 /// Aerodynamic drag force `F_D = ½ · C_D · ρ · v² · A`, N (magnitude).
@@ -38,18 +41,18 @@ pub fn drag_force(drag_coefficient: f64, air_density: f64, frontal_area: f64, sp
 
 /// Rolling friction force `F_r = μ_r · m · g · cosθ`, N (magnitude; it opposes motion).
 pub fn rolling_friction_force(rolling_friction: f64, mass: f64, slope: f64) -> f64 {
-    rolling_friction * mass * G * slope.cos()
+    rolling_friction * mass * G * math::cos(slope)
 }
 
 /// Gravity parallel to the slope, `F_gp = m · g · sinθ`, N: positive uphill, where it pulls
 /// toward the back of the car (the seed's sign for the shift reference value).
 pub fn gravity_parallel(mass: f64, slope: f64) -> f64 {
-    mass * G * slope.sin()
+    mass * G * math::sin(slope)
 }
 
 /// Turn radius `r_c = l / sin δ`, m (infinite when the wheels are straight).
 pub fn turn_radius(wheelbase: f64, wheel_angle: f64) -> f64 {
-    wheelbase / wheel_angle.sin()
+    wheelbase / math::sin(wheel_angle)
 }
 
 /// Lateral force around a curve, `F_lateral = m · v² / r_c − μ_k · m · g · cosθ`, N: when it is
@@ -61,5 +64,5 @@ pub fn lateral_force(
     kinetic_friction: f64,
     slope: f64,
 ) -> f64 {
-    mass * speed * speed / turn_radius.abs() - kinetic_friction * mass * G * slope.cos()
+    mass * speed * speed / turn_radius.abs() - kinetic_friction * mass * G * math::cos(slope)
 }

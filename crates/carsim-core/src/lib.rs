@@ -25,20 +25,17 @@ pub mod car;
 pub mod dyno;
 pub mod engine;
 pub mod error;
+mod fnv;
 pub mod forces;
 pub mod gearbox;
 pub mod input;
+pub mod math;
 pub mod ode;
 pub mod params;
-pub mod trig;
 
 pub use car::{Car, CarState, Ground, StepOutcome};
 pub use error::ParamsError;
+pub use fnv::Fnv1a64;
 pub use gearbox::{Gear, Shift, Transmission};
 pub use input::{Controls, InputShaper};
 pub use params::CarParams;
-
-/// Version of the physics model (the car, and the world it drives in): bumped whenever a change
-/// alters simulated results, so stored replays from another version are recognised as such.
-/// 2: the terrain's outer edge got boundary walls.
-pub const PHYSICS_VERSION: u32 = 2;

@@ -44,6 +44,7 @@ pub fn rk4_step<const N: usize, O: Ode<N> + ?Sized>(
 }
 
 #[cfg(test)]
+#[allow(clippy::disallowed_methods)] // exact solutions from the platform's functions
 mod tests {
     use super::*;
     use nalgebra::Vector1;

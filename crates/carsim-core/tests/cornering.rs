@@ -1,6 +1,9 @@
 //! Cornering: turn radius, yaw rate, the seed's lateral force, the slide model and the cost of
 //! turning on acceleration.
 
+// Reference values come from the platform's own functions, independently of carsim's math.
+#![allow(clippy::disallowed_methods)]
+
 mod common;
 
 use carsim_core::{Car, CarParams, Controls, Ground, InputShaper, forces};

@@ -47,7 +47,7 @@ fn drive(seed: u64) -> Vec<Vec<u64>> {
             ..Controls::default()
         };
         let ground = Ground {
-            slope: 0.1 * (i as f64 / 300.0).sin(),
+            slope: 0.1 * carsim_core::math::sin(i as f64 / 300.0),
             bank: 0.05 * seq.next(),
             ..Ground::flat()
         };

@@ -1,6 +1,9 @@
 //! The automatic gearbox: the seed's shift reference value, shift points near the top of the
 //! power band, kick-down, slope awareness, and no hunting.
 
+// Reference values come from the platform's own functions, independently of carsim's math.
+#![allow(clippy::disallowed_methods)]
+
 mod common;
 
 use carsim_core::gearbox::{ShiftInputs, automatic_choice, shift_reference_value};

@@ -1,5 +1,8 @@
 //! The seed's longitudinal dynamics, checked against numbers derived here from the reference table.
 
+// Reference values come from the platform's own functions, independently of carsim's math.
+#![allow(clippy::disallowed_methods)]
+
 mod common;
 
 use carsim_core::forces;

@@ -10,10 +10,12 @@
 //! * Recovery: a car that makes no headway reverses out with opposite lock; one off the route
 //!   or facing the wrong way slows down while it steers back.
 
-use carsim_core::Controls;
-use carsim_world::{Track, WorldCar};
+use carsim_core::{Controls, math};
+use carsim_world::{Pursuit, Track, WorldCar, pure_pursuit};
 use nalgebra::Vector2;
-use serde::Serialize;
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
 
 use crate::personality::Personality;
 use crate::rng::SplitMix64;
@@ -24,7 +26,7 @@ const SPEED_AVERAGE_TIME: f64 = 3.0;
 const RUBBER_BAND_RANGE: (f64, f64) = (0.5, 1.1);
 
 /// What the AI is doing, for telemetry.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AiState {
     /// Speed it aims for now, m/s.
     pub target_speed: f64,
@@ -39,7 +41,7 @@ pub struct AiState {
 }
 
 /// An AI driver.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AiDriver {
     personality: Personality,
     rubber_band: bool,
@@ -48,8 +50,9 @@ pub struct AiDriver {
     own_speed: f64,
     no_headway: f64,
     state: AiState,
-    /// Highest speed at each track sample, braking for the curves ahead (no rubber-banding).
-    profile: Vec<f64>,
+    /// Highest speed at each track sample, braking for the curves ahead (no rubber-banding);
+    /// shared, as it depends only on the track and the personality.
+    profile: Arc<[f64]>,
 }
 
 /// The speed profile of a driver on a track: at each sample the curve speed
@@ -89,7 +92,7 @@ impl AiDriver {
             * car.tyres.kinetic_friction
             * track.friction
             * carsim_core::forces::G;
-        let profile = speed_profile(track, grip, personality.braking, max);
+        let profile = speed_profile(track, grip, personality.braking, max).into();
         AiDriver {
             personality,
             rubber_band,
@@ -164,8 +167,8 @@ impl AiDriver {
 
         // The route: the centreline shifted by a smooth wander, kept clear of the walls.
         let wander = |d: f64| {
-            let w = 0.6 * (std::f64::consts::TAU * d / 310.0 + self.phases[0]).sin()
-                + 0.4 * (std::f64::consts::TAU * d / 137.0 + self.phases[1]).sin();
+            let w = 0.6 * math::sin(std::f64::consts::TAU * d / 310.0 + self.phases[0])
+                + 0.4 * math::sin(std::f64::consts::TAU * d / 137.0 + self.phases[1]);
             p.wander * w
         };
         let look = 5.0 + 0.45 * v.max(0.0);
@@ -174,12 +177,10 @@ impl AiDriver {
             .clamp(-(0.5 * width - 2.0).max(0.0), (0.5 * width - 2.0).max(0.0));
         self.state.lane = lane;
         let left = Vector2::new(-direction.y, direction.x);
-        let to_target = centre.xy() + left * lane - s.position;
-        let heading = Vector2::new(s.heading.cos(), s.heading.sin());
-        let alpha = heading.perp(&to_target).atan2(heading.dot(&to_target));
-        let params = car.car().params();
-        let delta = (2.0 * params.body.wheelbase * alpha.sin() / to_target.norm().max(1.0)).atan();
-        let steer = (delta / params.steering.max_wheel_angle_deg.to_radians()).clamp(-1.0, 1.0);
+        let Pursuit {
+            steer,
+            bearing: alpha,
+        } = pure_pursuit(car, centre.xy() + left * lane);
 
         // Speed: the profile here, scaled by the rubber band.
         let spacing = track.spacing();

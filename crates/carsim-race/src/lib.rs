@@ -3,23 +3,62 @@
 //! Racing on top of `carsim-world`: lap timing with ordered checkpoint gates (crossings found
 //! between steps and timed inside them), time trials with persistent records, and races of the
 //! player against AI ghost racers that drive the same car physics, with per-opponent
-//! rubber-banding. Everything is seeded and deterministic.
+//! rubber-banding. Everything is seeded and deterministic, and a race can be driven from
+//! outside one step at a time, snapshotted and restored.
+//!
+//! ```
+//! use carsim_core::{CarParams, Controls};
+//! use carsim_race::{PlayerDriver, Race, RaceConfig};
+//!
+//! let track = carsim_world::bundled_track("oval").expect("bundled").expect("valid");
+//! let mut config = RaceConfig::default();
+//! config.player = PlayerDriver::External;
+//! config.countdown = 0.0;
+//! let mut race = Race::new(track, CarParams::boxster_s(), config)?;
+//! let player = race.player();
+//! race.set_controls(player, Controls::full_throttle())?;
+//! for _ in 0..200 {
+//!     race.step();
+//! }
+//! let saved = race.snapshot();
+//! race.step();
+//! race.restore(&saved)?;
+//! assert_eq!(race.steps(), 200);
+//! # Ok::<(), carsim_race::RaceError>(())
+//! ```
+#![deny(missing_docs)]
 
-pub mod ai;
-pub mod personality;
-pub mod race;
-pub mod records;
-pub mod rng;
-pub mod script;
-pub mod timing;
-pub mod trial;
+mod ai;
+mod config;
+mod personality;
+mod race;
+mod records;
+mod rng;
+mod script;
+mod standings;
+mod timing;
+mod trial;
+
+/// Version of the physics (the car, the world it drives in, and the race's drivers and
+/// timing): bumped whenever a change alters simulated results, so stored replays from
+/// another version are recognised as such. A golden test (`tests/golden.rs` at the root)
+/// fails until it is bumped and the goldens are regenerated.
+///
+/// * 2: the terrain's outer edge got boundary walls.
+/// * 3: every transcendental function of the step path is carsim's own or libm's (no more
+///   platform libm), rapier's enhanced determinism; gates counted by the world.
+pub const PHYSICS_VERSION: u32 = 3;
 
 pub use ai::{AiDriver, AiState};
-pub use personality::Personality;
-pub use race::{
-    Phase, PlayerDriver, Race, RaceConfig, RaceEvent, RaceResults, ResultRow, Standing,
+pub use config::{
+    DT_RANGE, FinishGrace, LAPS_RANGE, MAX_COUNTDOWN, MAX_OPPONENTS, PlayerDriver, RaceConfig,
+    RaceError, RecordedConfig, RecordedDriver, SKILL_RANGE,
 };
-pub use records::{Records, RecordsError};
-pub use script::{ControlsScript, ScriptError};
+pub use personality::{Personality, opponents};
+pub use race::{Entrant, Phase, Race, RaceEvent, RaceResults, RaceSnapshot, ResultRow, Role};
+pub use records::{Loaded, Record, Records, RecordsError};
+pub use rng::SplitMix64;
+pub use script::{ControlsScript, MAX_SCRIPT_BYTES, ScriptError};
+pub use standings::{Standing, past_gate};
 pub use timing::{Lap, LapTimer, TimingEvent};
-pub use trial::{Trial, TrialResults};
+pub use trial::{Trial, TrialResults, trial_config};

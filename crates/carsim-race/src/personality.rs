@@ -1,9 +1,9 @@
 //! AI personalities: the seed's three opponents and settings for up to seven more.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How an AI driver drives.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Personality {
     /// Name shown in the results (and the car's colour).
     pub name: String,

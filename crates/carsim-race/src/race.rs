@@ -1,82 +1,53 @@
-//! A race: the player and AI ghost racers, a 3-2-1-GO countdown, N laps, live standings and
-//! a results table.
+//! A race: the player, AI ghost racers and optionally a ghost of an earlier lap; a 3-2-1-GO
+//! countdown, N laps, live standings and a results table.
+//!
+//! A race is stepped one physics step at a time by its caller: a headless run loops until it
+//! is over, a game loop steps it from a fixed-step clock and feeds the player's controls
+//! ([`PlayerDriver::External`], [`Race::set_controls`]), a learning agent does the same and
+//! rewinds it with [`Race::snapshot`] and [`Race::restore`].
 
-use carsim_core::{CarParams, ParamsError};
-use carsim_world::{CarId, CarInput, CarOptions, Track, World, WorldEvent};
-use nalgebra::Vector3;
-use serde::Serialize;
+use std::sync::Arc;
+
+use carsim_core::{CarParams, Controls, Fnv1a64};
+use carsim_world::{
+    CarId, CarInput, CarOptions, TrackStatics, World, WorldEventKind, WorldSettings, WorldState,
+};
+use serde::{Deserialize, Serialize};
 
 use crate::ai::{AiDriver, AiState};
+use crate::config::{FinishGrace, PlayerDriver, RaceConfig, RaceError};
 use crate::personality::{self, Personality};
 use crate::rng::SplitMix64;
 use crate::script::ControlsScript;
+use crate::standings::{self, Standing};
 use crate::timing::{LapTimer, TimingEvent};
 
-/// Who drives the player's car in a headless run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub enum PlayerDriver {
-    /// The AI at a skill from 0.1 to 1.
-    Autopilot {
-        /// Skill.
-        skill: f64,
-    },
-    /// A controls script.
-    Script(ControlsScript),
-    /// Raw controls recorded step by step from GO (a replay).
-    Recorded(Vec<carsim_core::Controls>),
+/// What a car is in a race.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum Role {
+    /// The player's car (whoever drives it).
+    Player,
+    /// The ghost of an earlier lap: no presence for other cars, and it does not hold the race
+    /// open.
+    Ghost,
+    /// An AI opponent.
+    Opponent,
 }
 
-/// How a race is set up.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RaceConfig {
-    /// Laps to race.
-    pub laps: u32,
-    /// AI opponents, 0 to 7.
-    pub opponents: usize,
-    /// Seed of all randomness.
-    pub seed: u64,
-    /// Whether rubber-banding is on.
-    pub rubber_band: bool,
-    /// Who drives the player's car.
-    pub player: PlayerDriver,
-    /// Physics step, s.
-    pub dt: f64,
-    /// Countdown before GO, s.
-    pub countdown: f64,
-    /// The race ends this long after GO whatever happens, s; `None` for the default
-    /// (a lap at 10 m/s per lap, plus a minute).
-    pub time_limit: Option<f64>,
-    /// After the leader finishes, the others have this share of the leader's time more, plus
-    /// `grace_seconds`, before they are DNF.
-    pub grace_share: f64,
-    /// See `grace_share`, s.
-    pub grace_seconds: f64,
-    /// A ghost: raw controls recorded step by step from GO in an earlier session on the same
-    /// track and car. It starts beside the player on pole and drives through the world with no
-    /// presence for other cars.
-    pub ghost: Option<Vec<carsim_core::Controls>>,
-}
-
-impl Default for RaceConfig {
-    fn default() -> Self {
-        RaceConfig {
-            laps: 3,
-            opponents: 3,
-            seed: 1,
-            rubber_band: true,
-            player: PlayerDriver::Autopilot { skill: 0.8 },
-            dt: 0.01,
-            countdown: 3.0,
-            time_limit: None,
-            grace_share: 0.25,
-            grace_seconds: 30.0,
-            ghost: None,
-        }
-    }
+/// A car of a race: its name and role.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Entrant {
+    /// The driver's name, shown in the results (an opponent's is its colour).
+    pub name: String,
+    /// What the car is.
+    pub role: Role,
+    /// Its colour in the palette: 0 the player's red, then blue, green, yellow… by opponent.
+    pub livery: usize,
 }
 
 /// The phase of the race.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Phase {
     /// Before GO; seconds left.
     Countdown(f64),
@@ -88,6 +59,7 @@ pub enum Phase {
 
 /// Something that happened.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub enum RaceEvent {
     /// 3, 2, 1.
     Countdown(u32),
@@ -110,28 +82,13 @@ pub enum RaceEvent {
         position: usize,
     },
     /// A world event (wall hit, shift, reset…).
-    World(WorldEvent),
+    World(carsim_world::WorldEvent),
     /// The race is over.
     RaceOver,
 }
 
-/// One entry of the live standings.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Standing {
-    /// The car.
-    pub car: CarId,
-    /// Laps completed.
-    pub laps: u32,
-    /// Net gates passed.
-    pub gates: usize,
-    /// Distance along the lap, m.
-    pub distance: f64,
-    /// Finish time, if finished.
-    pub finish_time: Option<f64>,
-}
-
 /// One line of the results.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResultRow {
     /// Position, 1-based.
     pub position: usize,
@@ -154,7 +111,7 @@ pub struct ResultRow {
 }
 
 /// The results of a race.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RaceResults {
     /// Track name.
     pub track: String,
@@ -174,20 +131,31 @@ pub struct RaceResults {
     pub state_digest: String,
 }
 
+/// Who drives a car, with whatever it remembers between steps.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 enum Driver {
     Ai(AiDriver),
-    Script(ControlsScript),
-    Recorded(Vec<carsim_core::Controls>),
+    Script(Arc<ControlsScript>),
+    Recorded(Arc<[CarInput]>),
+    /// The input set from outside, held until changed; a reset request lasts one step.
+    External(CarInput),
 }
 
-/// A race in progress.
-pub struct Race {
-    world: World,
-    config: RaceConfig,
-    names: Vec<String>,
+impl Driver {
+    fn kind(&self) -> &'static str {
+        match self {
+            Driver::Ai(_) => "the AI",
+            Driver::Script(_) => "a script",
+            Driver::Recorded(_) => "a recording",
+            Driver::External(_) => "external",
+        }
+    }
+}
+
+/// The dynamic half of a race, besides its world.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct RaceState {
     drivers: Vec<Driver>,
-    /// Ghosts do not hold the race open: it ends when every other car is done.
-    ghosts: Vec<bool>,
     timers: Vec<LapTimer>,
     finish: Vec<Option<f64>>,
     resets: Vec<u32>,
@@ -197,91 +165,129 @@ pub struct Race {
     steps: u64,
     last_countdown: u32,
     deadline: f64,
-    digest: u64,
+    digest: Fnv1a64,
     inputs: Vec<CarInput>,
+    /// Cars in standing order, leader first.
+    order: Vec<CarId>,
 }
 
-/// FNV-1a over 64-bit words.
-fn fnv(mut hash: u64, word: u64) -> u64 {
-    for byte in word.to_le_bytes() {
-        hash ^= u64::from(byte);
-        hash = hash.wrapping_mul(0x0000_0100_0000_01B3);
-    }
-    hash
+/// A race saved at one step: restore it into the same race to continue bit for bit.
+/// Serialisable, so it can be kept on disk or sent to another process.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RaceSnapshot {
+    world: WorldState,
+    race: RaceState,
+}
+
+/// A race in progress.
+#[derive(Debug, Clone)]
+pub struct Race {
+    world: World,
+    config: RaceConfig,
+    entrants: Vec<Entrant>,
+    state: RaceState,
+    events: Vec<RaceEvent>,
 }
 
 impl Race {
-    /// Sets up a race on `track` with the player on pole and the opponents behind.
-    pub fn new(track: Track, params: CarParams, config: RaceConfig) -> Result<Self, ParamsError> {
-        let mut rng = SplitMix64::new(config.seed);
-        let ghost = CarOptions {
-            collides_with_cars: false,
-            auto_reset: true,
-        };
-        let mut world = World::new(track);
-        let mut names = vec!["Player".to_owned()];
+    /// Sets up a race on a track (a [`carsim_world::Track`], or statics shared with other
+    /// races) with the player on pole, the ghost beside it, and the opponents behind. Each grid
+    /// slot draws from its own random stream of the seed, so the opponents are the same
+    /// whoever drives the player's car.
+    ///
+    /// # Errors
+    /// [`RaceError::Setting`] for a setting out of range, [`RaceError::World`] for impossible
+    /// car parameters.
+    pub fn new(
+        track: impl Into<Arc<TrackStatics>>,
+        params: impl Into<Arc<CarParams>>,
+        config: RaceConfig,
+    ) -> Result<Self, RaceError> {
+        config.validate()?;
+        let (statics, params) = (track.into(), params.into());
+        let mut world = World::shared(statics, WorldSettings::default());
+        let mut entrants = Vec::new();
         let mut drivers = Vec::new();
-        world.add_car(params.clone(), 0, ghost)?;
+        let ghost = CarOptions::ghost();
+        world.add_car(Arc::clone(&params), 0, ghost)?;
+        entrants.push(Entrant {
+            name: "Player".to_owned(),
+            role: Role::Player,
+            livery: 0,
+        });
         drivers.push(match &config.player {
             PlayerDriver::Autopilot { skill } => Driver::Ai(AiDriver::new(
                 Personality::autopilot(*skill),
                 false,
-                &mut rng.fork(),
+                &mut SplitMix64::stream(config.seed, 0),
                 world.track(),
                 &params,
             )),
-            PlayerDriver::Script(script) => Driver::Script(script.clone()),
-            PlayerDriver::Recorded(inputs) => Driver::Recorded(inputs.clone()),
+            PlayerDriver::Script(script) => Driver::Script(Arc::clone(script)),
+            PlayerDriver::Recorded(inputs) => Driver::Recorded(Arc::clone(inputs)),
+            PlayerDriver::External => Driver::External(CarInput::default()),
         });
         if let Some(inputs) = &config.ghost {
-            world.add_car(params.clone(), 0, ghost)?;
-            names.push("Ghost".to_owned());
-            drivers.push(Driver::Recorded(inputs.clone()));
+            world.add_car(Arc::clone(&params), 0, ghost)?;
+            entrants.push(Entrant {
+                name: "Ghost".to_owned(),
+                role: Role::Ghost,
+                livery: 0,
+            });
+            drivers.push(Driver::Recorded(Arc::clone(inputs)));
         }
-        for (k, p) in personality::opponents(config.opponents.min(7))
+        for (k, p) in personality::opponents(config.opponents)
             .into_iter()
             .enumerate()
         {
             // The ghost shares pole with the player; opponents take the slots behind.
-            world.add_car(params.clone(), k + 1, ghost)?;
-            names.push(p.name.clone());
+            world.add_car(Arc::clone(&params), k + 1, ghost)?;
+            entrants.push(Entrant {
+                name: p.name.clone(),
+                role: Role::Opponent,
+                livery: k + 1,
+            });
             drivers.push(Driver::Ai(AiDriver::new(
                 p,
                 config.rubber_band,
-                &mut rng.fork(),
+                &mut SplitMix64::stream(config.seed, k as u64 + 1),
                 world.track(),
                 &params,
             )));
         }
         let n = drivers.len();
-        let has_ghost = config.ghost.is_some();
         let track = world.track();
-        let timers = (0..n).map(|_| LapTimer::new(track)).collect();
         let deadline = config
             .time_limit
             .unwrap_or(config.laps as f64 * track.length / 10.0 + 60.0);
-        Ok(Race {
-            world,
+        let state = RaceState {
+            timers: (0..n).map(|_| LapTimer::new(track, config.laps)).collect(),
+            drivers,
+            finish: vec![None; n],
+            resets: vec![0; n],
+            finishers: 0,
             phase: if config.countdown > 0.0 {
                 Phase::Countdown(config.countdown)
             } else {
                 Phase::Running
             },
             time: -config.countdown,
-            last_countdown: config.countdown.ceil() as u32 + 1,
-            config,
-            names,
-            ghosts: (0..n).map(|i| i == 1 && has_ghost).collect(),
-            drivers,
-            timers,
-            finish: vec![None; n],
-            resets: vec![0; n],
-            finishers: 0,
             steps: 0,
+            last_countdown: config.countdown.ceil() as u32 + 1,
             deadline,
-            digest: 0xCBF2_9CE4_8422_2325,
+            digest: Fnv1a64::new(),
             inputs: vec![CarInput::default(); n],
-        })
+            order: (0..n).map(CarId).collect(),
+        };
+        let mut race = Race {
+            world,
+            config,
+            entrants,
+            state,
+            events: Vec::new(),
+        };
+        race.rank();
+        Ok(race)
     }
 
     /// The world.
@@ -291,45 +297,68 @@ impl Race {
 
     /// The phase.
     pub fn phase(&self) -> Phase {
-        self.phase
+        self.state.phase
     }
 
     /// Race time, s (negative during the countdown).
     pub fn time(&self) -> f64 {
-        self.time
+        self.state.time
     }
 
-    /// Drivers' names, by car.
-    pub fn names(&self) -> &[String] {
-        &self.names
+    /// The cars' names and roles, by car.
+    pub fn entrants(&self) -> &[Entrant] {
+        &self.entrants
+    }
+
+    /// The player's car.
+    pub fn player(&self) -> CarId {
+        CarId(0)
+    }
+
+    /// The ghost's car, if a ghost drives.
+    pub fn ghost(&self) -> Option<CarId> {
+        self.entrants
+            .iter()
+            .position(|e| e.role == Role::Ghost)
+            .map(CarId)
+    }
+
+    /// The role of a car.
+    pub fn role(&self, car: CarId) -> Option<Role> {
+        self.entrants.get(car.0).map(|e| e.role)
     }
 
     /// The lap timer of a car.
-    pub fn timer(&self, car: CarId) -> &LapTimer {
-        &self.timers[car.0]
+    pub fn timer(&self, car: CarId) -> Option<&LapTimer> {
+        self.state.timers.get(car.0)
     }
 
-    /// An AI car's state (rubber-band effect and targets); `None` for a scripted player.
+    /// The timer of a car the race itself handed out (the player, the ghost).
+    pub(crate) fn timer_of(&self, car: CarId) -> &LapTimer {
+        &self.state.timers[car.0]
+    }
+
+    /// An AI car's state (rubber-band effect and targets); `None` for other drivers.
     pub fn ai_state(&self, car: CarId) -> Option<&AiState> {
-        match &self.drivers[car.0] {
+        match self.state.drivers.get(car.0)? {
             Driver::Ai(ai) => Some(ai.state()),
-            Driver::Script(_) | Driver::Recorded(_) => None,
+            _ => None,
         }
     }
 
     /// Steps taken since GO.
     pub fn steps(&self) -> u64 {
-        self.steps
+        self.state.steps
     }
 
     /// Whether a car is driven by the AI (its inputs are re-derived on replay, not recorded).
     pub fn is_ai(&self, car: CarId) -> bool {
-        matches!(self.drivers[car.0], Driver::Ai(_))
+        matches!(self.state.drivers.get(car.0), Some(Driver::Ai(_)))
     }
 
-    /// The raw inputs of the last step.
+    /// The inputs every car was driven with in the last step.
     pub fn last_inputs(&self) -> &[CarInput] {
-        &self.inputs
+        &self.state.inputs
     }
 
     /// The configuration.
@@ -337,152 +366,239 @@ impl Race {
         &self.config
     }
 
-    /// Live standings, leader first: finished cars by finish time, then by gates passed and
-    /// distance along the lap.
-    pub fn standings(&self) -> Vec<Standing> {
-        let mut rows: Vec<Standing> = (0..self.timers.len())
-            .map(|i| {
-                let car = self.world.car(CarId(i));
-                Standing {
-                    car: CarId(i),
-                    laps: self.timers[i].laps_completed(),
-                    gates: self.timers[i].passages(),
-                    distance: car.track_point().distance,
-                    finish_time: self.finish[i],
-                }
-            })
-            .collect();
-        let length = self.world.track().length;
-        let gate_spacing = length / self.world.track().gates.len() as f64;
-        rows.sort_by(|a, b| match (a.finish_time, b.finish_time) {
-            (Some(x), Some(y)) => x.total_cmp(&y),
-            (Some(_), None) => std::cmp::Ordering::Less,
-            (None, Some(_)) => std::cmp::Ordering::Greater,
-            (None, None) => {
-                // Distance past the last passed gate, so a car just behind a gate ranks behind.
-                let gate_count = self.world.track().gates.len();
-                let past = |s: &Standing| {
-                    let last = s.gates.checked_sub(1).map_or(0, |g| g % gate_count);
-                    (s.distance - last as f64 * gate_spacing).rem_euclid(length)
-                };
-                b.gates.cmp(&a.gates).then(past(b).total_cmp(&past(a)))
-            }
-        });
-        rows
+    /// What happened in the last step.
+    pub fn events(&self) -> &[RaceEvent] {
+        &self.events
     }
 
-    /// Advances the race by one step.
-    pub fn step(&mut self) -> Vec<RaceEvent> {
-        let mut events = Vec::new();
+    /// Sets the controls an externally driven car uses from the next step on (held, like a
+    /// key, until changed).
+    ///
+    /// # Errors
+    /// [`RaceError::NotExternal`] for a car its own driver drives (or no car at all).
+    pub fn set_controls(&mut self, car: CarId, controls: Controls) -> Result<(), RaceError> {
+        match self.state.drivers.get_mut(car.0) {
+            Some(Driver::External(input)) => {
+                input.controls = controls;
+                Ok(())
+            }
+            Some(other) => Err(RaceError::NotExternal(car.0, other.kind())),
+            None => Err(RaceError::NotExternal(car.0, "none: there is no such car")),
+        }
+    }
+
+    /// Asks the world to put an externally driven car back on the road at its last gate in
+    /// the next step (a driver stuck against a wall pressing R).
+    ///
+    /// # Errors
+    /// As [`Race::set_controls`].
+    pub fn request_reset(&mut self, car: CarId) -> Result<(), RaceError> {
+        match self.state.drivers.get_mut(car.0) {
+            Some(Driver::External(input)) => {
+                input.reset = true;
+                Ok(())
+            }
+            Some(other) => Err(RaceError::NotExternal(car.0, other.kind())),
+            None => Err(RaceError::NotExternal(car.0, "none: there is no such car")),
+        }
+    }
+
+    /// Live standings, leader first: finished cars by finish time, then by gates passed and
+    /// distance past the last of them.
+    pub fn standings(&self) -> Vec<Standing> {
+        self.state
+            .order
+            .iter()
+            .map(|&car| self.standing(car))
+            .collect()
+    }
+
+    /// The position of a car in the live standings, 1-based.
+    pub fn position(&self, car: CarId) -> Option<usize> {
+        self.state
+            .order
+            .iter()
+            .position(|&c| c == car)
+            .map(|k| k + 1)
+    }
+
+    fn standing(&self, car: CarId) -> Standing {
+        let wc = &self.world.cars()[car.0];
+        Standing {
+            car,
+            laps: wc.gates().laps_completed(),
+            gates: wc.gates().passages(),
+            distance: wc.track_point().distance,
+            finish_time: self.state.finish[car.0],
+        }
+    }
+
+    /// Re-sorts the standings (in place: a step allocates nothing).
+    fn rank(&mut self) {
+        let (world, state) = (&self.world, &mut self.state);
+        let track = world.track();
+        let key = |car: CarId| {
+            let wc = &world.cars()[car.0];
+            standings::Key {
+                finish_time: state.finish[car.0],
+                passages: wc.gates().passages(),
+                past_gate: standings::past_gate(track, wc.gates(), wc.track_point().distance),
+                car,
+            }
+        };
+        let mut order = std::mem::take(&mut state.order);
+        order.sort_unstable_by(|&a, &b| key(a).cmp(&key(b)));
+        state.order = order;
+    }
+
+    /// Advances the race by one step; [`Race::events`] then says what happened.
+    pub fn step(&mut self) {
+        self.events.clear();
         let dt = self.config.dt;
-        match self.phase {
-            Phase::Finished => return events,
+        match self.state.phase {
+            Phase::Finished => return,
             Phase::Countdown(_) => {
-                // Nothing moves before GO: the world is not stepped at all.
-                self.time += dt;
-                let left = -self.time;
-                let shown = left.ceil().max(0.0) as u32;
-                if shown < self.last_countdown && shown > 0 {
-                    self.last_countdown = shown;
-                    events.push(RaceEvent::Countdown(shown));
-                }
-                if self.time >= -1e-9 {
-                    self.time = 0.0;
-                    self.phase = Phase::Running;
-                    events.push(RaceEvent::Go);
-                } else {
-                    self.phase = Phase::Countdown(left);
-                }
-                return events;
+                self.count_down(dt);
+                return;
             }
             Phase::Running => {}
         }
-        let player_speed = self.world.car(CarId(0)).state().speed;
-        for (i, driver) in self.drivers.iter_mut().enumerate() {
-            let car = self.world.car(CarId(i));
-            let controls = match driver {
-                Driver::Ai(ai) => ai.drive(self.world.track(), car, player_speed, dt),
-                Driver::Script(script) => script.controls_at(self.time),
-                Driver::Recorded(inputs) => {
-                    inputs.get(self.steps as usize).copied().unwrap_or_default()
+        self.drive(dt);
+        let t0 = self.state.time;
+        self.world.step(dt, &self.state.inputs);
+        for event in self.world.events() {
+            match event.kind {
+                WorldEventKind::Gate(_) => {}
+                WorldEventKind::Reset(_) => {
+                    self.state.resets[event.car.0] += 1;
+                    self.events.push(RaceEvent::World(*event));
                 }
-            };
-            self.inputs[i] = CarInput {
-                controls,
-                reset: false,
-            };
-        }
-        let before: Vec<Vector3<f64>> = self
-            .world
-            .cars()
-            .iter()
-            .map(|c| c.pose().position)
-            .collect();
-        let t0 = self.time;
-        for event in self.world.step(dt, &self.inputs) {
-            if let carsim_world::WorldEventKind::Reset(_) = event.kind {
-                self.resets[event.car.0] += 1;
+                _ => self.events.push(RaceEvent::World(*event)),
             }
-            events.push(RaceEvent::World(event));
         }
-        self.steps += 1;
+        let state = &mut self.state;
+        state.steps += 1;
         // Race time is counted in steps, so it carries no rounding drift from repeated sums.
-        self.time = self.steps as f64 * dt;
-        for (i, start) in before.iter().enumerate() {
-            let car = self.world.car(CarId(i));
-            let after = car.pose().position;
-            let s = car.state();
-            let along = nalgebra::Vector2::new(s.heading.cos(), s.heading.sin())
-                .dot(&car.track_point().direction)
-                * s.speed;
-            for event in self.timers[i].update(self.world.track(), start, &after, t0, dt, along) {
-                events.push(RaceEvent::Timing {
-                    car: CarId(i),
-                    event,
-                });
-            }
-            let finished_now = self.timers[i]
-                .time_at_laps(self.config.laps)
-                .filter(|_| self.finish[i].is_none());
-            if let Some(t) = finished_now {
-                self.finish[i] = Some(t);
-                self.finishers += 1;
-                events.push(RaceEvent::Finished {
-                    car: CarId(i),
-                    time: t,
-                    position: self.finishers,
-                });
-                if self.finishers == 1 {
-                    let grace = t * self.config.grace_share + self.config.grace_seconds;
-                    self.deadline = self.deadline.min(t + grace);
+        state.time = state.steps as f64 * dt;
+        for (i, wc) in self.world.cars().iter().enumerate() {
+            let car = CarId(i);
+            for event in self.world.events().iter().filter(|e| e.car == car) {
+                if let WorldEventKind::Gate(change) = &event.kind {
+                    state.timers[i].apply(change, t0, dt, |event| {
+                        self.events.push(RaceEvent::Timing { car, event });
+                    });
                 }
             }
-            for word in [
-                after.x.to_bits(),
-                after.y.to_bits(),
-                after.z.to_bits(),
-                s.heading.to_bits(),
-                s.speed.to_bits(),
-            ] {
-                self.digest = fnv(self.digest, word);
+            let finished_now = state.timers[i]
+                .time_at_laps(self.config.laps)
+                .filter(|_| state.finish[i].is_none());
+            if let Some(t) = finished_now {
+                state.finish[i] = Some(t);
+                state.finishers += 1;
+                self.events.push(RaceEvent::Finished {
+                    car,
+                    time: t,
+                    position: state.finishers,
+                });
+                if let (1, Some(FinishGrace { share, seconds })) =
+                    (state.finishers, self.config.finish_grace)
+                {
+                    state.deadline = state.deadline.min(t + t * share + seconds);
+                }
+            }
+            let (p, s) = (wc.pose().position, wc.state());
+            for value in [p.x, p.y, p.z, s.heading, s.speed] {
+                state.digest.float(value);
             }
         }
-        let racing_done =
-            (0..self.timers.len()).all(|i| self.ghosts[i] || self.finish[i].is_some());
-        if racing_done || self.time >= self.deadline {
-            self.phase = Phase::Finished;
-            events.push(RaceEvent::RaceOver);
+        self.rank();
+        let state = &mut self.state;
+        let racing_done = (0..state.timers.len())
+            .all(|i| self.entrants[i].role == Role::Ghost || state.finish[i].is_some());
+        if racing_done || state.time >= state.deadline {
+            state.phase = Phase::Finished;
+            self.events.push(RaceEvent::RaceOver);
         }
-        events
     }
 
-    /// Runs to the end, calling `progress` with the race time after each step.
+    /// Nothing moves before GO: the world is not stepped at all.
+    fn count_down(&mut self, dt: f64) {
+        let state = &mut self.state;
+        state.time += dt;
+        let left = -state.time;
+        let shown = left.ceil().max(0.0) as u32;
+        if shown < state.last_countdown && shown > 0 {
+            state.last_countdown = shown;
+            self.events.push(RaceEvent::Countdown(shown));
+        }
+        if state.time >= -1e-9 {
+            state.time = 0.0;
+            state.phase = Phase::Running;
+            self.events.push(RaceEvent::Go);
+        } else {
+            state.phase = Phase::Countdown(left);
+        }
+    }
+
+    /// Every driver's input for this step.
+    fn drive(&mut self, dt: f64) {
+        let player_speed = self.world.cars()[self.player().0].state().speed;
+        let state = &mut self.state;
+        let cars = self.world.cars();
+        let track = self.world.track();
+        for ((driver, car), input) in state.drivers.iter_mut().zip(cars).zip(&mut state.inputs) {
+            *input = match driver {
+                Driver::Ai(ai) => ai.drive(track, car, player_speed, dt).into(),
+                Driver::Script(script) => script.controls_at(state.time).into(),
+                Driver::Recorded(inputs) => inputs
+                    .get(state.steps as usize)
+                    .copied()
+                    .unwrap_or_default(),
+                Driver::External(held) => {
+                    let now = *held;
+                    held.reset = false;
+                    now
+                }
+            };
+        }
+    }
+
+    /// Runs to the end, calling `progress` after each step.
     pub fn run(&mut self, mut progress: impl FnMut(&Race)) -> RaceResults {
-        while self.phase != Phase::Finished {
+        while self.state.phase != Phase::Finished {
             self.step();
             progress(self);
         }
         self.results()
+    }
+
+    /// The whole dynamic state (world and race) at this step.
+    pub fn snapshot(&self) -> RaceSnapshot {
+        RaceSnapshot {
+            world: self.world.snapshot(),
+            race: self.state.clone(),
+        }
+    }
+
+    /// Continues from a snapshot of this race (the same track, car and set-up).
+    ///
+    /// # Errors
+    /// [`RaceError::OtherRace`] when the snapshot has another number of cars or comes from
+    /// another track.
+    pub fn restore(&mut self, snapshot: &RaceSnapshot) -> Result<(), RaceError> {
+        let n = self.entrants.len();
+        if snapshot.race.drivers.len() != n || snapshot.world.cars().len() != n {
+            return Err(RaceError::OtherRace(format!(
+                "{} cars, this race has {n}",
+                snapshot.race.drivers.len()
+            )));
+        }
+        self.world
+            .restore(&snapshot.world)
+            .map_err(|e| RaceError::OtherRace(e.to_string()))?;
+        self.state.clone_from(&snapshot.race);
+        self.events.clear();
+        Ok(())
     }
 
     /// The results so far (final once the race is over).
@@ -493,22 +609,22 @@ impl Race {
             .iter()
             .enumerate()
             .map(|(k, s)| {
-                let timer = &self.timers[s.car.0];
-                let laps = timer.laps();
+                let timer = &self.state.timers[s.car.0];
                 ResultRow {
                     position: k + 1,
-                    driver: self.names[s.car.0].clone(),
+                    driver: self.entrants[s.car.0].name.clone(),
                     finished: s.finish_time.is_some(),
                     total_time: s.finish_time,
-                    best_lap: timer.best_lap().map(|l| l.time),
+                    best_lap: timer.best().map(|(_, t)| t),
                     gap: s.finish_time.zip(winner).map(|(t, w)| t - w),
                     laps: s.laps.min(self.config.laps),
-                    lap_times: laps
+                    lap_times: timer
+                        .laps()
                         .iter()
                         .take(self.config.laps as usize)
                         .map(|l| l.time)
                         .collect(),
-                    resets: self.resets[s.car.0],
+                    resets: self.state.resets[s.car.0],
                 }
             })
             .collect();
@@ -518,9 +634,9 @@ impl Race {
             seed: self.config.seed,
             rubber_band: self.config.rubber_band,
             rows,
-            race_time: self.time.max(0.0),
-            steps: self.steps,
-            state_digest: format!("{:016x}", self.digest),
+            race_time: self.state.time.max(0.0),
+            steps: self.state.steps,
+            state_digest: format!("{:016x}", self.state.digest.finish()),
         }
     }
 }

@@ -32,6 +32,17 @@ impl SplitMix64 {
     pub fn fork(&mut self) -> SplitMix64 {
         SplitMix64(self.next_u64())
     }
+
+    /// The generator of stream `k` of a seed: the `k+1`-th fork of `SplitMix64::new(seed)`.
+    /// A race gives each grid slot its own stream, so what drives one car (an autopilot, a
+    /// script, a person) never changes the randomness of another.
+    pub fn stream(seed: u64, k: u64) -> SplitMix64 {
+        let mut root = SplitMix64::new(seed);
+        for _ in 0..k {
+            root.next_u64();
+        }
+        root.fork()
+    }
 }
 
 #[cfg(test)]
@@ -45,5 +56,13 @@ mod tests {
         assert_eq!(rng.next_u64(), 0xE220_A839_7B1D_CDAF);
         assert_eq!(rng.next_u64(), 0x6E78_9E6A_A1B9_65F4);
         assert_eq!(rng.next_u64(), 0x06C4_5D18_8009_454F);
+    }
+
+    #[test]
+    fn streams_are_the_successive_forks() {
+        let mut root = SplitMix64::new(42);
+        for k in 0..5 {
+            assert_eq!(SplitMix64::stream(42, k), root.fork());
+        }
     }
 }

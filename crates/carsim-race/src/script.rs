@@ -5,7 +5,7 @@
 //! are skipped. The controls still pass through the car's weighted-input shaping.
 
 use carsim_core::Controls;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// The largest script accepted, bytes.
@@ -24,7 +24,7 @@ pub struct ScriptError {
 }
 
 /// A parsed script.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControlsScript {
     entries: Vec<(f64, Controls)>,
 }

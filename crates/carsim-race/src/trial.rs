@@ -2,12 +2,15 @@
 //! optionally against the ghost of an earlier session. It is a race of one car with no
 //! countdown, so timing, recording and replay are the race's own.
 
-use carsim_core::{CarParams, ParamsError};
-use carsim_world::{CarId, Track};
+use std::sync::Arc;
+
+use carsim_core::CarParams;
+use carsim_world::{CarInput, TrackStatics};
 use serde::Serialize;
 
-use crate::race::{PlayerDriver, Race, RaceConfig, RaceEvent};
-use crate::timing::Lap;
+use crate::config::{PlayerDriver, RaceConfig, RaceError};
+use crate::race::{Race, RaceEvent};
+use crate::timing::{Lap, TimingEvent};
 
 /// The results of a time trial.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -36,7 +39,7 @@ pub fn trial_config(
     player: PlayerDriver,
     seed: u64,
     dt: f64,
-    ghost: Option<Vec<carsim_core::Controls>>,
+    ghost: Option<Arc<[CarInput]>>,
 ) -> RaceConfig {
     RaceConfig {
         laps,
@@ -47,8 +50,7 @@ pub fn trial_config(
         dt,
         countdown: 0.0,
         time_limit: Some(laps as f64 * track_length / 5.0 + 60.0),
-        grace_share: f64::INFINITY,
-        grace_seconds: f64::INFINITY,
+        finish_grace: None,
         ghost,
     }
 }
@@ -61,20 +63,41 @@ pub struct Trial {
 
 impl Trial {
     /// A trial of `laps` laps (see [`trial_config`]).
+    ///
+    /// # Errors
+    /// As [`Race::new`].
     pub fn new(
-        track: Track,
-        params: CarParams,
+        track: impl Into<Arc<TrackStatics>>,
+        params: impl Into<Arc<CarParams>>,
         player: PlayerDriver,
         seed: u64,
         dt: f64,
         laps: u32,
-        ghost: Option<Vec<carsim_core::Controls>>,
-    ) -> Result<Self, ParamsError> {
-        let config = trial_config(laps, track.length, player, seed, dt, ghost);
+        ghost: Option<Arc<[CarInput]>>,
+    ) -> Result<Self, RaceError> {
+        let statics = track.into();
+        let config = trial_config(laps, statics.track().length, player, seed, dt, ghost);
+        Trial::with_config(statics, params, config)
+    }
+
+    /// A trial with a set-up of its own (from [`trial_config`], changed).
+    ///
+    /// # Errors
+    /// As [`Race::new`].
+    pub fn with_config(
+        track: impl Into<Arc<TrackStatics>>,
+        params: impl Into<Arc<CarParams>>,
+        config: RaceConfig,
+    ) -> Result<Self, RaceError> {
         Ok(Trial {
             race: Race::new(track, params, config)?,
             best_end_step: None,
         })
+    }
+
+    /// The race underneath, to drive from outside.
+    pub fn race_mut(&mut self) -> &mut Race {
+        &mut self.race
     }
 
     /// The race underneath (world, timers, inputs).
@@ -82,18 +105,18 @@ impl Trial {
         &self.race
     }
 
-    /// One step.
-    pub fn step(&mut self) -> Vec<RaceEvent> {
-        let events = self.race.step();
-        let best = self.race.timer(CarId(0)).best_lap().map(|l| l.number);
-        let best_just_ended = events.iter().any(|event| {
-            matches!(event, RaceEvent::Timing { car: CarId(0), event: crate::timing::TimingEvent::LapCompleted(lap) }
-                if best == Some(lap.number))
+    /// One step; [`Race::events`] says what happened.
+    pub fn step(&mut self) {
+        self.race.step();
+        let player = self.race.player();
+        let best = self.race.timer_of(player).best().map(|(number, _)| number);
+        let best_just_ended = self.race.events().iter().any(|event| {
+            matches!(event, RaceEvent::Timing { car, event: TimingEvent::LapCompleted(lap) }
+                if *car == player && best == Some(lap.number))
         });
         if best_just_ended {
             self.best_end_step = Some(self.race.steps());
         }
-        events
     }
 
     /// Whether the trial is over.
@@ -112,13 +135,20 @@ impl Trial {
 
     /// The results so far.
     pub fn results(&self) -> TrialResults {
-        let timer = self.race.timer(CarId(0));
-        let ghost = (self.race.names().len() > 1)
-            .then(|| self.race.timer(CarId(1)).best_lap().map(|l| l.time))
-            .flatten();
+        let player = self.race.player();
+        let timer = self.race.timer_of(player);
+        let ghost = self
+            .race
+            .ghost()
+            .and_then(|g| self.race.timer_of(g).best())
+            .map(|(_, t)| t);
         TrialResults {
             track: self.race.world().track().name.clone(),
-            car: self.race.world().car(CarId(0)).car().params().name.clone(),
+            car: self.race.world().cars()[player.0]
+                .car()
+                .params()
+                .name
+                .clone(),
             laps: timer.laps(),
             best_lap: timer.best_lap(),
             best_lap_end_step: self.best_end_step,

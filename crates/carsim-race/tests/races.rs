@@ -63,9 +63,10 @@ fn nothing_moves_before_go() {
         .collect();
     let mut counted = Vec::new();
     while !matches!(race.phase(), Phase::Running) {
-        for e in race.step() {
+        race.step();
+        for e in race.events() {
             match e {
-                RaceEvent::Countdown(n) => counted.push(n),
+                RaceEvent::Countdown(n) => counted.push(*n),
                 RaceEvent::Go => counted.push(0),
                 _ => {}
             }
@@ -96,13 +97,7 @@ fn nothing_moves_before_go() {
 #[test]
 fn without_rubber_banding_blue_is_slowest_and_green_and_yellow_close() {
     for name in ["oval", "hill"] {
-        let r = race(
-            name,
-            RaceConfig {
-                rubber_band: false,
-                ..RaceConfig::default()
-            },
-        );
+        let r = race(name, RaceConfig::default().with_rubber_band(false));
         let (blue, green, yellow) = (total(&r, "Blue"), total(&r, "Green"), total(&r, "Yellow"));
         assert!(
             blue > green + 2.0 && blue > yellow + 2.0,
@@ -118,11 +113,11 @@ fn without_rubber_banding_blue_is_slowest_and_green_and_yellow_close() {
 #[test]
 fn rubber_banding_shrinks_the_gap_to_a_slow_player() {
     let slow = PlayerDriver::Autopilot { skill: 0.1 };
-    let config = |rubber_band| RaceConfig {
-        player: slow.clone(),
-        rubber_band,
-        laps: 2,
-        ..RaceConfig::default()
+    let config = |rubber_band| {
+        RaceConfig::default()
+            .with_player(slow.clone())
+            .with_rubber_band(rubber_band)
+            .with_laps(2)
     };
     let gap = |r: &RaceResults| {
         let player = total(r, "Player");
@@ -155,10 +150,7 @@ fn rubber_banding_shrinks_the_gap_to_a_slow_player() {
 #[test]
 fn the_rubber_band_effect_is_part_of_each_ai_cars_state() {
     let track = carsim_world::bundled_track("hill").unwrap().unwrap();
-    let config = RaceConfig {
-        player: PlayerDriver::Autopilot { skill: 0.1 },
-        ..RaceConfig::default()
-    };
+    let config = RaceConfig::default().with_player(PlayerDriver::Autopilot { skill: 0.1 });
     let mut race = Race::new(track, CarParams::boxster_s(), config).unwrap();
     for _ in 0..6000 {
         race.step();
@@ -179,44 +171,16 @@ fn the_rubber_band_effect_is_part_of_each_ai_cars_state() {
 
 #[test]
 fn the_same_seed_gives_the_same_race_and_another_seed_another() {
-    let a = race(
-        "figure8",
-        RaceConfig {
-            laps: 1,
-            seed: 42,
-            ..RaceConfig::default()
-        },
-    );
-    let b = race(
-        "figure8",
-        RaceConfig {
-            laps: 1,
-            seed: 42,
-            ..RaceConfig::default()
-        },
-    );
-    let c = race(
-        "figure8",
-        RaceConfig {
-            laps: 1,
-            seed: 43,
-            ..RaceConfig::default()
-        },
-    );
+    let a = race("figure8", RaceConfig::default().with_laps(1).with_seed(42));
+    let b = race("figure8", RaceConfig::default().with_laps(1).with_seed(42));
+    let c = race("figure8", RaceConfig::default().with_laps(1).with_seed(43));
     assert_eq!(a, b);
     assert_ne!(a.state_digest, c.state_digest);
 }
 
 #[test]
 fn more_opponents_get_their_own_settings() {
-    let r = race(
-        "oval",
-        RaceConfig {
-            opponents: 7,
-            laps: 1,
-            ..RaceConfig::default()
-        },
-    );
+    let r = race("oval", RaceConfig::default().with_opponents(7).with_laps(1));
     assert_eq!(r.rows.len(), 8);
     let mut totals: Vec<f64> = r.rows.iter().map(|row| row.total_time.unwrap()).collect();
     totals.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
@@ -228,20 +192,23 @@ fn a_scripted_player_drives_through_the_same_input_shaping() {
     let script =
         ControlsScript::parse("time,throttle,brake,steer\n0,1,0,0\n3,0,1,0\n", "test.csv").unwrap();
     let track = carsim_world::bundled_track("oval").unwrap().unwrap();
-    let config = RaceConfig {
-        player: PlayerDriver::Script(script),
-        laps: 1,
-        opponents: 0,
-        time_limit: Some(8.0),
-        ..RaceConfig::default()
-    };
+    let config = RaceConfig::default()
+        .with_player(PlayerDriver::Script(script.into()))
+        .with_laps(1)
+        .with_opponents(0)
+        .with_time_limit(Some(8.0));
     let mut race = Race::new(track, CarParams::boxster_s(), config).unwrap();
     while race.time() < 0.1 {
         race.step();
     }
     // About 0.1 s after GO with the pedal floored, the shaped throttle has only reached 3/s × t.
     let steps = (race.time() / 0.01).round();
-    let shaped = race.world().car(carsim_world::CarId(0)).state().throttle;
+    let shaped = race
+        .world()
+        .car(carsim_world::CarId(0))
+        .unwrap()
+        .state()
+        .throttle;
     assert!(
         (shaped - 0.03 * steps).abs() < 1e-9,
         "shaped throttle {shaped} after {steps} steps"

@@ -1,9 +1,62 @@
 //! Lap timing on synthetic paths: a lap counts only with every gate passed in order and in the
 //! right direction; crossings between steps are found and timed inside the step.
 
-use carsim_race::{LapTimer, TimingEvent};
-use carsim_world::Track;
+use carsim_race::{Lap, LapTimer, TimingEvent};
+use carsim_world::{GateProgress, Track};
 use nalgebra::{Vector2, Vector3};
+
+/// The world's gate rule and the race's lap timer together, fed positions directly.
+struct Timed {
+    gates: GateProgress,
+    timer: LapTimer,
+}
+
+impl Timed {
+    fn new(track: &Track) -> Self {
+        Timed {
+            gates: GateProgress::new(track, 0.0),
+            timer: LapTimer::new(track, 3),
+        }
+    }
+
+    fn update(
+        &mut self,
+        track: &Track,
+        p0: &Vector3<f64>,
+        p1: &Vector3<f64>,
+        t0: f64,
+        dt: f64,
+        along: f64,
+    ) -> Vec<TimingEvent> {
+        let mut events = Vec::new();
+        if let Some(change) = self.gates.update(track, p0, p1, dt, along) {
+            self.timer.apply(&change, t0, dt, |e| events.push(e));
+        }
+        assert_eq!(self.gates.passages(), self.timer.passages());
+        events
+    }
+
+    fn laps_completed(&self) -> u32 {
+        assert_eq!(self.gates.laps_completed(), self.timer.laps_completed());
+        self.timer.laps_completed()
+    }
+
+    fn passages(&self) -> usize {
+        self.gates.passages()
+    }
+
+    fn next_gate(&self) -> usize {
+        self.gates.next_gate()
+    }
+
+    fn wrong_way(&self) -> bool {
+        self.gates.wrong_way()
+    }
+
+    fn best_lap(&self) -> Option<Lap> {
+        self.timer.best_lap()
+    }
+}
 
 fn oval() -> Track {
     carsim_world::bundled_track("oval").unwrap().unwrap()
@@ -17,8 +70,8 @@ fn at(track: &Track, d: f64, lateral: f64) -> Vector3<f64> {
 }
 
 /// Feeds a path of (time, position) points to a fresh timer; returns it and all events.
-fn drive(track: &Track, path: &[(f64, Vector3<f64>)]) -> (LapTimer, Vec<TimingEvent>) {
-    let mut timer = LapTimer::new(track);
+fn drive(track: &Track, path: &[(f64, Vector3<f64>)]) -> (Timed, Vec<TimingEvent>) {
+    let mut timer = Timed::new(track);
     let mut events = Vec::new();
     for w in path.windows(2) {
         let ((t0, p0), (t1, p1)) = (w[0], w[1]);
@@ -173,11 +226,11 @@ fn a_crossing_between_steps_at_top_speed_is_found_and_timed_inside_the_step() {
     // One step from 1.2 m before the line to 0.5 m past it, 5 m off the centreline.
     let p0 = at(&track, -1.2, 5.0);
     let p1 = at(&track, 0.5, 5.0);
-    let mut timer = LapTimer::new(&track);
+    let mut timer = Timed::new(&track);
     let t0 = 12.34;
     let events = timer.update(&track, &p0, &p1, t0, dt, speed);
-    let time = events.iter().find_map(|e| match e {
-        TimingEvent::GatePassed { gate: 0, time } => Some(*time),
+    let time = events.into_iter().find_map(|e| match e {
+        TimingEvent::GatePassed { gate: 0, time } => Some(time),
         _ => None,
     });
     let expected = t0 + dt * 1.2 / 1.7;
@@ -200,7 +253,7 @@ fn a_gate_counts_anywhere_between_the_walls_and_not_beyond() {
         (-(half - 0.3), true),
         (half + 3.0, false),
     ] {
-        let mut timer = LapTimer::new(&track);
+        let mut timer = Timed::new(&track);
         timer.update(
             &track,
             &at(&track, -1.0, lateral),
@@ -216,7 +269,7 @@ fn a_gate_counts_anywhere_between_the_walls_and_not_beyond() {
 #[test]
 fn driving_backward_is_flagged_as_wrong_way() {
     let track = oval();
-    let mut timer = LapTimer::new(&track);
+    let mut timer = Timed::new(&track);
     for k in 0..150 {
         let d = 100.0 - k as f64 * 0.1;
         timer.update(

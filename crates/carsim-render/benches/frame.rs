@@ -19,7 +19,7 @@ fn frame(c: &mut Criterion) {
             )
             .expect("valid");
     }
-    let Ok(renderer) = Renderer::new(&world) else {
+    let Ok(renderer) = Renderer::new(world.statics()) else {
         eprintln!("SKIPPED: no graphics adapter");
         return;
     };

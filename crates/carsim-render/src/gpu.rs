@@ -19,6 +19,9 @@ pub enum RenderError {
     /// The device could not be created or failed.
     #[error("the graphics device failed: {0}")]
     Device(String),
+    /// The scene asked for cannot be drawn (a car that does not exist).
+    #[error("cannot draw the scene: {0}")]
+    Scene(String),
 }
 
 #[repr(C)]

@@ -6,6 +6,9 @@
 //! on any adapter, Mesa's software Vulkan driver (lavapipe) included, and reads frames back as
 //! images; a window can reuse it later.
 
+// Off the physics step path: the platform's floating-point functions are fine here.
+#![allow(clippy::disallowed_methods)]
+
 pub mod camera;
 pub mod gpu;
 pub mod hud;
@@ -16,7 +19,7 @@ pub use gpu::RenderError;
 pub use hud::{Hud, HudMode};
 pub use scene::CarView;
 
-use carsim_world::{CarId, World};
+use carsim_world::{CarId, TrackStatics, World};
 use image::RgbaImage;
 
 /// How long a car is drawn in the top view, in pixels, where its true size would be less.
@@ -49,6 +52,11 @@ pub struct Renderer {
     skirts_start: u32,
 }
 
+/// The colour of livery `k` (0 the player's red, then blue, green, yellow… as in the seed).
+pub fn livery(k: usize) -> [f32; 3] {
+    scene::colours::CARS[k % scene::colours::CARS.len()]
+}
+
 /// How each car of a world looks: colours by grid order (the player red, then blue, green,
 /// yellow as in the seed), wheels turned and spun from the state.
 pub fn car_views(world: &World) -> Vec<CarView> {
@@ -57,27 +65,23 @@ pub fn car_views(world: &World) -> Vec<CarView> {
         .iter()
         .enumerate()
         .map(|(k, car)| {
-            let p = car.car().params();
             let s = car.state();
-            CarView {
-                pose: car.pose(),
-                colour: scene::colours::CARS[k % scene::colours::CARS.len()],
-                wheel_angle: s.wheel_angle,
-                wheel_spin: s.distance / p.tyres.wheel_radius,
-                size: [p.body.length, p.body.width, p.body.height],
-                wheelbase: p.body.wheelbase,
-                track_width: p.body.track_width,
-                wheel_radius: p.tyres.wheel_radius,
-            }
+            CarView::new(
+                car.car().params(),
+                car.pose(),
+                livery(k),
+                s.wheel_angle,
+                s.distance,
+            )
         })
         .collect()
 }
 
 impl Renderer {
     /// Opens a device and uploads the world's track.
-    pub fn new(world: &World) -> Result<Self, RenderError> {
+    pub fn new(statics: &TrackStatics) -> Result<Self, RenderError> {
         let gpu = gpu::Gpu::new()?;
-        let mesh = scene::track_vertices(world);
+        let mesh = scene::track_vertices(statics);
         let track = gpu.upload(&mesh.vertices);
         Ok(Renderer {
             gpu,
@@ -109,7 +113,10 @@ impl Renderer {
         hud: Option<&Hud>,
     ) -> Result<RgbaImage, RenderError> {
         let views = car_views(world);
-        let pose = world.car(follow).pose();
+        let pose = world
+            .car(follow)
+            .map_err(|e| RenderError::Scene(e.to_string()))?
+            .pose();
         self.frame_of(
             world.track(),
             &views,

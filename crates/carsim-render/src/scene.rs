@@ -1,8 +1,8 @@
 //! What is drawn: the track (road with markings, terrain, walls, the start line) built once,
 //! and low-poly cars (body, cabin, four wheels) posed from the simulation every frame.
 
-use carsim_world::mesh::SurfaceKind;
-use carsim_world::{Pose3, World};
+use carsim_core::CarParams;
+use carsim_world::{Pose3, SurfaceKind, TrackStatics};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 /// A vertex: position, normal and colour (linear RGB), as the shader reads them.
@@ -106,9 +106,9 @@ pub struct TrackMesh {
 }
 
 /// The static triangles of a track.
-pub fn track_vertices(world: &World) -> TrackMesh {
+pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
     let mut out = Vec::new();
-    for mesh in &world.geometry().ground {
+    for mesh in statics.ground().meshes() {
         let colour = if mesh.kind == SurfaceKind::Road {
             colours::ROAD
         } else {
@@ -119,7 +119,7 @@ pub fn track_vertices(world: &World) -> TrackMesh {
             triangle(&mut out, a, b, c, colour);
         }
     }
-    let track = world.track();
+    let track = statics.track();
     // A wide plain under everything, so the world fades into the fog instead of ending.
     let (lo, hi) = track.bounds();
     let z = lo.z - 0.6;
@@ -161,7 +161,7 @@ pub fn track_vertices(world: &World) -> TrackMesh {
         }
     }
     // Walls: the face toward the road and the top.
-    for wall in world.geometry().walls.iter().filter(|w| !w.boundary) {
+    for wall in statics.walls().boxes().iter().filter(|w| !w.boundary) {
         let [along, outward, up] = wall.axes;
         let h = wall.half_extents;
         let corner = |sa: f64, so: f64, su: f64| {
@@ -207,7 +207,7 @@ pub fn track_vertices(world: &World) -> TrackMesh {
     }
     let skirts_start = out.len() as u32;
     // Skirts from the terrain aprons down to the plain, 150 m out: hillsides, not cliffs.
-    let apron = carsim_world::track::WALL_THICKNESS + track.terrain_width;
+    let apron = carsim_world::WALL_THICKNESS + track.terrain_width;
     for i in 0..n {
         let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
         if a.bridge || b.bridge {
@@ -215,7 +215,7 @@ pub fn track_vertices(world: &World) -> TrackMesh {
         }
         for side in [1.0, -1.0] {
             let outer = |s: &carsim_world::Sample, reach: f64, height: Option<f64>| {
-                let p = s.beside(side, reach, carsim_world::mesh::TERRAIN_DROP);
+                let p = s.beside(side, reach, carsim_world::TERRAIN_DROP);
                 Vector3::new(p.x, p.y, height.unwrap_or(p.z))
             };
             let (a0, b0) = (outer(a, apron, None), outer(b, apron, None));
@@ -259,6 +259,27 @@ pub struct CarView {
 }
 
 impl CarView {
+    /// A car of these parameters at a pose, in a colour, its front wheels turned by
+    /// `wheel_angle` and its wheels rolled `rolled` metres.
+    pub fn new(
+        params: &CarParams,
+        pose: Pose3,
+        colour: [f32; 3],
+        wheel_angle: f64,
+        rolled: f64,
+    ) -> Self {
+        CarView {
+            pose,
+            colour,
+            wheel_angle,
+            wheel_spin: rolled / params.tyres.wheel_radius,
+            size: [params.body.length, params.body.width, params.body.height],
+            wheelbase: params.body.wheelbase,
+            track_width: params.body.track_width,
+            wheel_radius: params.tyres.wheel_radius,
+        }
+    }
+
     /// The same car drawn `k` times its size, standing where it stands.
     pub fn scaled(&self, k: f64) -> CarView {
         CarView {

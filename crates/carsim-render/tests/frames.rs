@@ -42,7 +42,7 @@ fn hud() -> Hud {
 
 /// A renderer, or `None` (with a message) when no adapter exists and none is required.
 fn renderer(world: &World) -> Option<Renderer> {
-    match Renderer::new(world) {
+    match Renderer::new(world.statics()) {
         Ok(r) => Some(r),
         Err(RenderError::NoAdapter(why))
             if std::env::var("CARSIM_REQUIRE_GPU").as_deref() != Ok("1") =>
@@ -222,7 +222,7 @@ fn a_car_casts_a_soft_shadow_beside_it_in_both_views() {
     let world = grid("oval");
     let Some(r) = renderer(&world) else { return };
     let views = carsim_render::car_views(&world);
-    let pose = world.car(CarId(0)).pose();
+    let pose = world.car(CarId(0)).unwrap().pose();
     let (w, h) = (640, 360);
     let aspect = f64::from(w) / f64::from(h);
     for (kind, camera, scale) in [

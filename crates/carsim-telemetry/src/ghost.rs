@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use carsim_core::Controls;
+use carsim_world::CarInput;
 
 use crate::error::TelemetryError;
 use crate::mcap_out::{CHUNK_BYTES, Chunk};
@@ -36,7 +36,7 @@ pub fn write_ghost(
     meta: &RecordingMeta,
     track_toml: &str,
     car_toml: &str,
-    inputs: &[Controls],
+    inputs: &[CarInput],
 ) -> Result<(), TelemetryError> {
     let fail = |m: String| TelemetryError::Write {
         path: path.display().to_string(),
@@ -55,15 +55,8 @@ pub fn write_ghost(
         .channel(schema, &inputs_topic(0), "json", &Default::default())
         .map_err(|e| fail(e.to_string()))?;
     let mut chunk = Chunk::default();
-    for (step, c) in inputs.iter().enumerate() {
-        let m = InputMessage {
-            step: step as u64,
-            throttle: c.throttle,
-            brake: c.brake,
-            steer: c.steer,
-            shift_up: c.shift_up,
-            shift_down: c.shift_down,
-        };
+    for (step, input) in inputs.iter().enumerate() {
+        let m = InputMessage::new(step as u64, input);
         let t = (step as f64 * meta.dt * 1e9).round() as u64;
         // Writing JSON into a Vec cannot fail.
         chunk.message(channel, step as u32 + 1, t, |out| {
@@ -95,7 +88,7 @@ pub fn write_ghost(
 }
 
 /// Reads a ghost: its metadata and the player's inputs.
-pub fn read_ghost(path: &Path) -> Result<(RecordingMeta, Vec<Controls>), TelemetryError> {
+pub fn read_ghost(path: &Path) -> Result<(RecordingMeta, Vec<CarInput>), TelemetryError> {
     let rec = Recording::load(path)?;
     let inputs = rec.inputs.into_iter().next().flatten().unwrap_or_default();
     Ok((rec.meta, inputs))

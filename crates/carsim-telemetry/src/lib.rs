@@ -6,6 +6,9 @@
 //! events, and the metadata and attachments needed to re-simulate the run. A recording can be
 //! verified bit for bit by re-simulation, kept as a ghost, and plotted to PNG.
 
+// Off the physics step path: the platform's floating-point functions are fine here.
+#![allow(clippy::disallowed_methods)]
+
 pub mod error;
 pub mod ghost;
 mod mcap_out;

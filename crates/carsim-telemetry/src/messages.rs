@@ -4,7 +4,7 @@ use std::borrow::Cow;
 
 use carsim_core::Controls;
 use carsim_race::{Race, RaceEvent, RaceResults, TimingEvent};
-use carsim_world::{CarId, WorldEventKind};
+use carsim_world::{CarId, CarInput, WorldEventKind};
 use serde::{Deserialize, Serialize};
 
 /// A car's state after a physics step.
@@ -55,17 +55,23 @@ pub struct CarStateMessage {
     pub gate: usize,
     /// Distance along the lap, m.
     pub distance: f64,
+    /// Position in the race's standings, 1-based.
+    #[serde(default)]
+    pub position: usize,
     /// The AI's rubber-band factor on its pace; null for cars not driven by the AI.
     pub rubber_band: Option<f64>,
 }
 
 impl CarStateMessage {
     /// The state of car `car` in a race after its last step.
+    ///
+    /// # Panics
+    /// For a car the race does not have.
     pub fn of(race: &Race, car: CarId) -> Self {
-        let wc = race.world().car(car);
+        let wc = &race.world().cars()[car.0];
         let s = wc.state();
         let pose = wc.pose();
-        let timer = race.timer(car);
+        let gates = wc.gates();
         CarStateMessage {
             step: race.steps(),
             time: race.time(),
@@ -86,9 +92,10 @@ impl CarStateMessage {
             grounded: wc.grounded(),
             lateral_slip: s.lateral_slip,
             wheelspin: s.wheelspin,
-            lap: timer.laps_completed(),
-            gate: timer.next_gate(),
+            lap: gates.laps_completed(),
+            gate: gates.next_gate(),
             distance: wc.track_point().distance,
+            position: race.position(car).unwrap_or(0),
             rubber_band: race.ai_state(car).map(|a| a.rubber_band),
         }
     }
@@ -143,6 +150,8 @@ impl CarStateMessage {
         json.put(b",\"gate\":");
         json.int(self.gate as u64);
         json.float(b",\"distance\":", self.distance);
+        json.put(b",\"position\":");
+        json.int(self.position as u64);
         match self.rubber_band {
             Some(v) => json.float(b",\"rubber_band\":", v),
             None => json.put(b",\"rubber_band\":null"),
@@ -246,9 +255,26 @@ pub struct InputMessage {
     pub shift_up: bool,
     /// Shift down (manual gearbox).
     pub shift_down: bool,
+    /// Put the car back on the road at its last gate.
+    #[serde(default)]
+    pub reset: bool,
 }
 
 impl InputMessage {
+    /// The message of a car's input at a step.
+    pub fn new(step: u64, input: &CarInput) -> Self {
+        let c = &input.controls;
+        InputMessage {
+            step,
+            throttle: c.throttle,
+            brake: c.brake,
+            steer: c.steer,
+            shift_up: c.shift_up,
+            shift_down: c.shift_down,
+            reset: input.reset,
+        }
+    }
+
     /// Appends the message's JSON to `out`: the document serde writes, written directly like
     /// [`CarStateMessage::write_json`] (the player's inputs are a message every step).
     pub fn write_json(&self, out: &mut Vec<u8>) {
@@ -260,18 +286,22 @@ impl InputMessage {
             json.float(b",\"steer\":", self.steer);
             json.flag(b",\"shift_up\":", self.shift_up);
             json.flag(b",\"shift_down\":", self.shift_down);
+            json.flag(b",\"reset\":", self.reset);
             json.put(b"}");
         });
     }
 
-    /// The controls.
-    pub fn controls(&self) -> Controls {
-        Controls {
-            throttle: self.throttle,
-            brake: self.brake,
-            steer: self.steer,
-            shift_up: self.shift_up,
-            shift_down: self.shift_down,
+    /// The input: controls and reset request.
+    pub fn input(&self) -> CarInput {
+        CarInput {
+            controls: Controls {
+                throttle: self.throttle,
+                brake: self.brake,
+                steer: self.steer,
+                shift_up: self.shift_up,
+                shift_down: self.shift_down,
+            },
+            reset: self.reset,
         }
     }
 }
@@ -388,6 +418,7 @@ impl EventMessage {
                     lap_time: lap.time,
                     splits: lap.splits.clone(),
                 },
+                _ => return None,
             },
             RaceEvent::Finished {
                 car,
@@ -415,7 +446,7 @@ impl EventMessage {
                 },
                 _ => return None,
             },
-            RaceEvent::RaceOver => return None,
+            _ => return None,
         })
     }
 }
@@ -449,6 +480,11 @@ const STATE_FIELDS: &[(&str, &str, &str)] = &[
     ("gate", "integer", "next gate to cross"),
     ("distance", "number", "distance along the lap, m"),
     (
+        "position",
+        "integer",
+        "position in the race's standings, 1-based",
+    ),
+    (
         "rubber_band",
         "number|null",
         "the AI's rubber-band factor on its pace (null: not AI-driven)",
@@ -466,6 +502,11 @@ const INPUT_FIELDS: &[(&str, &str, &str)] = &[
     ("steer", "number", "raw steering, −1..1, positive left"),
     ("shift_up", "boolean", "shift up (manual gearbox)"),
     ("shift_down", "boolean", "shift down (manual gearbox)"),
+    (
+        "reset",
+        "boolean",
+        "put the car back on the road at its last gate",
+    ),
 ];
 
 fn object_schema(title: &str, fields: &[(&str, &str, &str)]) -> String {

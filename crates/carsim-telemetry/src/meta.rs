@@ -2,6 +2,8 @@
 
 use std::collections::BTreeMap;
 
+use carsim_core::Fnv1a64;
+use carsim_race::{RaceConfig, RecordedConfig};
 use serde::{Deserialize, Serialize};
 
 /// The session a recording comes from.
@@ -9,9 +11,9 @@ use serde::{Deserialize, Serialize};
 pub struct RecordingMeta {
     /// carsim's version.
     pub carsim_version: String,
-    /// The physics version (`carsim_core::PHYSICS_VERSION`).
+    /// The physics version (`carsim_race::PHYSICS_VERSION`).
     pub physics_version: u32,
-    /// "race" or "trial".
+    /// "race", "trial" or "ghost".
     pub mode: String,
     /// Track name.
     pub track: String,
@@ -19,63 +21,51 @@ pub struct RecordingMeta {
     pub track_hash: String,
     /// Car name.
     pub car: String,
-    /// Seed.
+    /// FNV-1a 64 of the car file's text (as attached), hex.
+    #[serde(default)]
+    pub car_hash: String,
+    /// Seed (also in `config`; here for tools that list metadata).
     pub seed: u64,
-    /// Physics step, s.
+    /// Physics step, s (also in `config`).
     pub dt: f64,
-    /// Laps.
+    /// Laps (also in `config`).
     pub laps: u32,
-    /// AI opponents.
-    pub opponents: usize,
-    /// Rubber-banding on.
-    pub rubber_band: bool,
-    /// Countdown, s.
-    pub countdown: f64,
-    /// The race's time limit, s (`None`: the default).
-    pub time_limit: Option<f64>,
-    /// Autopilot skill when the autopilot drove the player ("script" players have inputs).
-    pub autopilot_skill: Option<f64>,
+    /// The whole race set-up, from which `replay` rebuilds the race exactly (absent in
+    /// recordings of physics version 2 and older).
+    #[serde(default)]
+    pub config: Option<RecordedConfig>,
     /// The command line.
     pub command_line: String,
 }
 
-/// FNV-1a 64 of bytes.
+/// FNV-1a 64 of bytes, as 16 hex digits: how recordings identify the track and car files.
 pub fn content_hash(bytes: &[u8]) -> String {
-    let mut hash: u64 = 0xCBF2_9CE4_8422_2325;
-    for b in bytes {
-        hash ^= u64::from(*b);
-        hash = hash.wrapping_mul(0x0000_0100_0000_01B3);
-    }
-    format!("{hash:016x}")
+    Fnv1a64::hex_of(bytes)
 }
 
 impl RecordingMeta {
-    /// The metadata of a session on a track (its file text) and car, set up by `config`.
+    /// The metadata of a session on a track (its file text) and car (its file text), set up
+    /// by `config`.
     pub fn new(
         mode: &str,
         track_name: &str,
         track_toml: &str,
         car: &carsim_core::CarParams,
-        config: &carsim_race::RaceConfig,
+        car_toml: &str,
+        config: &RaceConfig,
     ) -> Self {
         RecordingMeta {
             carsim_version: env!("CARGO_PKG_VERSION").to_owned(),
-            physics_version: carsim_core::PHYSICS_VERSION,
+            physics_version: carsim_race::PHYSICS_VERSION,
             mode: mode.to_owned(),
             track: track_name.to_owned(),
             track_hash: content_hash(track_toml.as_bytes()),
             car: car.name.clone(),
+            car_hash: content_hash(car_toml.as_bytes()),
             seed: config.seed,
             dt: config.dt,
             laps: config.laps,
-            opponents: config.opponents,
-            rubber_band: config.rubber_band,
-            countdown: config.countdown,
-            time_limit: config.time_limit,
-            autopilot_skill: match config.player {
-                carsim_race::PlayerDriver::Autopilot { skill } => Some(skill),
-                _ => None,
-            },
+            config: Some(config.recorded()),
             command_line: std::env::args().collect::<Vec<_>>().join(" "),
         }
     }
@@ -91,6 +81,9 @@ impl RecordingMeta {
     }
 
     /// From the string map of an MCAP metadata record.
+    ///
+    /// # Errors
+    /// A field that is not JSON, or metadata that lacks a field.
     pub fn from_map(map: &BTreeMap<String, String>) -> Result<Self, String> {
         let mut object = serde_json::Map::new();
         for (k, v) in map {

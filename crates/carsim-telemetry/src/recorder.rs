@@ -8,7 +8,7 @@ use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
-use carsim_race::{Race, RaceEvent, RaceResults};
+use carsim_race::{Race, RaceResults};
 use carsim_world::CarId;
 use mcap::records::Metadata;
 
@@ -191,7 +191,12 @@ impl<W: Write + Send + 'static> Recorder<W> {
         let mut inputs = Vec::with_capacity(cars);
         for car in 0..cars {
             let mut meta = BTreeMap::new();
-            meta.insert("driver".to_owned(), race.names()[car].clone());
+            let entrant = &race.entrants()[car];
+            meta.insert("driver".to_owned(), entrant.name.clone());
+            meta.insert(
+                "role".to_owned(),
+                format!("{:?}", entrant.role).to_lowercase(),
+            );
             states.push(
                 writer
                     .channel(state_schema, &state_topic(car), "json", &meta)
@@ -372,8 +377,11 @@ impl<W: Write + Send + 'static> Recorder<W> {
         Ok(out)
     }
 
-    /// Records a step of `race` that produced `events` (call after every `race.step()`).
-    pub fn record(&mut self, race: &Race, events: &[RaceEvent]) -> Result<(), TelemetryError> {
+    /// Records the last step of `race` (call after every `race.step()`).
+    ///
+    /// # Errors
+    /// A write error of an earlier batch (the pipeline writes behind the race).
+    pub fn record(&mut self, race: &Race) -> Result<(), TelemetryError> {
         self.frame += 1;
         self.log_time = (self.frame as f64 * self.dt * 1e9).round() as u64;
         // The world moves only after GO: states are recorded for the steps that moved it.
@@ -381,22 +389,14 @@ impl<W: Write + Send + 'static> Recorder<W> {
             self.last_steps = race.steps();
             for car in 0..self.states.len() {
                 if let Some(channel) = self.inputs[car] {
-                    let c = race.last_inputs()[car].controls;
-                    let message = InputMessage {
-                        step: race.steps() - 1,
-                        throttle: c.throttle,
-                        brake: c.brake,
-                        steer: c.steer,
-                        shift_up: c.shift_up,
-                        shift_down: c.shift_down,
-                    };
+                    let message = InputMessage::new(race.steps() - 1, &race.last_inputs()[car]);
                     self.push(channel, Pending::Input(message));
                 }
                 let state = CarStateMessage::of(race, CarId(car));
                 self.push(self.states[car], Pending::State(state));
             }
         }
-        for event in events.iter().filter_map(EventMessage::from_race) {
+        for event in race.events().iter().filter_map(EventMessage::from_race) {
             self.push(self.events, Pending::Event(event));
         }
         if self.frame.is_multiple_of(BATCH_FRAMES) {

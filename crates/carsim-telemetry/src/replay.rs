@@ -1,8 +1,10 @@
 //! Reading a recording back, and re-simulating it to verify it bit for bit.
 
-use carsim_core::{CarParams, Controls, PHYSICS_VERSION};
-use carsim_race::{PlayerDriver, Race, RaceConfig};
-use carsim_world::{CarId, Track};
+use std::sync::Arc;
+
+use carsim_core::CarParams;
+use carsim_race::{PHYSICS_VERSION, Race, RaceConfig};
+use carsim_world::{CarId, CarInput, Track};
 use mcap::records::Record;
 use serde::Serialize;
 
@@ -33,7 +35,7 @@ pub struct Recording {
     /// Per car, its state at every step.
     pub states: Vec<Vec<CarStateMessage>>,
     /// Per car, its raw inputs at every step (cars not driven by the AI).
-    pub inputs: Vec<Option<Vec<Controls>>>,
+    pub inputs: Vec<Option<Vec<CarInput>>>,
     /// The events, in order.
     pub events: Vec<EventMessage>,
     /// (topic, schema name, schema encoding, schema text) of every channel.
@@ -106,7 +108,7 @@ struct Parser<'o> {
     listed: std::collections::BTreeSet<u16>,
     channel_list: Vec<(String, String, String, String)>,
     states: Vec<Vec<CarStateMessage>>,
-    inputs: Vec<Option<Vec<Controls>>>,
+    inputs: Vec<Option<Vec<CarInput>>>,
     events: Vec<EventMessage>,
 }
 
@@ -241,7 +243,7 @@ impl Parser<'_> {
             }
             self.inputs[k]
                 .get_or_insert_with(Vec::new)
-                .push(input.controls());
+                .push(input.input());
         }
         Ok(())
     }
@@ -300,41 +302,15 @@ pub enum Verdict {
     },
 }
 
-/// The race set-up a recording was made with.
-pub fn race_config(rec: &Recording) -> RaceConfig {
-    let m = &rec.meta;
-    let player = match (&rec.inputs.first().cloned().flatten(), m.autopilot_skill) {
-        (Some(inputs), _) => PlayerDriver::Recorded(inputs.clone()),
-        (None, skill) => PlayerDriver::Autopilot {
-            skill: skill.unwrap_or(0.8),
-        },
+/// The race set-up a recording was made with (`None` for recordings of physics version 2 and
+/// older, which did not keep all of it).
+pub fn race_config(rec: &Recording) -> Option<RaceConfig> {
+    let config = rec.meta.config.as_ref()?;
+    let inputs = |car: usize| -> Option<Arc<[CarInput]>> {
+        rec.inputs.get(car).cloned().flatten().map(Arc::from)
     };
-    if m.mode == "trial" {
-        let ghost = rec.inputs.get(1).cloned().flatten();
-        return carsim_race::trial::trial_config(
-            m.laps,
-            track_length(rec),
-            player,
-            m.seed,
-            m.dt,
-            ghost,
-        );
-    }
-    RaceConfig {
-        laps: m.laps,
-        opponents: m.opponents,
-        seed: m.seed,
-        rubber_band: m.rubber_band,
-        player,
-        dt: m.dt,
-        countdown: m.countdown,
-        time_limit: m.time_limit,
-        ..RaceConfig::default()
-    }
-}
-
-fn track_length(rec: &Recording) -> f64 {
-    Track::from_toml_str(&rec.track_toml, "recording").map_or(0.0, |t| t.length)
+    // The player is car 0 and the ghost, when there is one, car 1.
+    Some(RaceConfig::from_recorded(config, inputs(0), inputs(1)))
 }
 
 /// Compares two states field by field; the first difference, if any.
@@ -378,8 +354,14 @@ pub fn verify(rec: &Recording) -> Result<Verdict, TelemetryError> {
         .map_err(|e| read_error(origin, e.to_string()))?;
     let params = CarParams::from_toml_str(&rec.car_toml, &format!("{origin}:{CAR_ATTACHMENT}"))
         .map_err(|e| read_error(origin, e.to_string()))?;
-    let mut race = Race::new(track, params, race_config(rec))
-        .map_err(|e| read_error(origin, e.to_string()))?;
+    let Some(config) = race_config(rec) else {
+        return Err(read_error(
+            origin,
+            "the recording does not keep its race set-up".to_owned(),
+        ));
+    };
+    let mut race =
+        Race::new(track, params, config).map_err(|e| read_error(origin, e.to_string()))?;
     let cars = race.world().cars().len();
     if cars != rec.states.len() {
         return Ok(Verdict::Mismatch {
@@ -416,7 +398,8 @@ pub fn verify(rec: &Recording) -> Result<Verdict, TelemetryError> {
         };
     while race.phase() != carsim_race::Phase::Finished {
         let before = race.steps();
-        let events = race.step();
+        race.step();
+        let events = race.events();
         let step = race.steps();
         if step > before {
             let k = (step - 1) as usize;
@@ -434,7 +417,7 @@ pub fn verify(rec: &Recording) -> Result<Verdict, TelemetryError> {
                 if let Some(diff) = first_difference(recorded, &simulated) {
                     return Ok(Verdict::Mismatch {
                         step,
-                        detail: format!("car {car} ({}): {diff}", race.names()[car]),
+                        detail: format!("car {car} ({}): {diff}", race.entrants()[car].name),
                     });
                 }
             }

@@ -12,7 +12,7 @@ use carsim_world::CarId;
 const TRACK: &str = "oval";
 
 fn track_text() -> &'static str {
-    carsim_world::bundled::BUNDLED_TRACKS
+    carsim_world::BUNDLED_TRACKS
         .iter()
         .find(|(n, _)| *n == TRACK)
         .unwrap()
@@ -20,7 +20,15 @@ fn track_text() -> &'static str {
 }
 
 fn meta(config: &RaceConfig, mode: &str) -> RecordingMeta {
-    RecordingMeta::new(mode, "Oval", track_text(), &CarParams::boxster_s(), config)
+    let params = CarParams::boxster_s();
+    RecordingMeta::new(
+        mode,
+        "Oval",
+        track_text(),
+        &params,
+        &params.to_toml_string(),
+        config,
+    )
 }
 
 /// Records a race; returns the file bytes and every live state (per car) for comparison.
@@ -41,8 +49,8 @@ fn record(config: RaceConfig) -> (Vec<u8>, Vec<Vec<CarStateMessage>>, u64) {
     let mut live = vec![Vec::new(); race.world().cars().len()];
     let mut last = 0;
     while race.phase() != carsim_race::Phase::Finished {
-        let events = race.step();
-        recorder.record(&race, &events).unwrap();
+        race.step();
+        recorder.record(&race).unwrap();
         if race.steps() > last {
             last = race.steps();
             for (car, states) in live.iter_mut().enumerate() {
@@ -60,13 +68,11 @@ fn scripted() -> RaceConfig {
         "s.csv",
     )
     .unwrap();
-    RaceConfig {
-        laps: 1,
-        opponents: 2,
-        player: PlayerDriver::Script(script),
-        time_limit: Some(20.0),
-        ..RaceConfig::default()
-    }
+    RaceConfig::default()
+        .with_laps(1)
+        .with_opponents(2)
+        .with_player(PlayerDriver::Script(script.into()))
+        .with_time_limit(Some(20.0))
 }
 
 #[test]
@@ -123,10 +129,7 @@ fn a_recording_reads_back_exactly_with_a_schema_per_channel() {
 
 #[test]
 fn a_fresh_recording_verifies_bit_for_bit() {
-    let (bytes, _, steps) = record(RaceConfig {
-        laps: 1,
-        ..RaceConfig::default()
-    });
+    let (bytes, _, steps) = record(RaceConfig::default().with_laps(1));
     let rec = Recording::parse(&bytes, "test.mcap").unwrap();
     match verify(&rec).unwrap() {
         Verdict::Verified {
@@ -147,7 +150,7 @@ fn altered_inputs_fail_at_the_step_they_change() {
     let mut rec = Recording::parse(&bytes, "test.mcap").unwrap();
     assert!(matches!(verify(&rec).unwrap(), Verdict::Verified { .. }));
     let k = 700;
-    rec.inputs[0].as_mut().unwrap()[k].steer += 0.2;
+    rec.inputs[0].as_mut().unwrap()[k].controls.steer += 0.2;
     match verify(&rec).unwrap() {
         Verdict::Mismatch { step, detail } => {
             assert_eq!(step, k as u64 + 1, "{detail}");
@@ -159,11 +162,7 @@ fn altered_inputs_fail_at_the_step_they_change() {
 
 #[test]
 fn an_edited_lap_time_fails_verification() {
-    let (bytes, _, _) = record(RaceConfig {
-        laps: 1,
-        opponents: 1,
-        ..RaceConfig::default()
-    });
+    let (bytes, _, _) = record(RaceConfig::default().with_laps(1).with_opponents(1));
     let mut rec = Recording::parse(&bytes, "test.mcap").unwrap();
     let lap = rec.events.iter_mut().find_map(|e| match e {
         EventMessage::LapCompleted { lap_time, .. } => Some(lap_time),
@@ -178,18 +177,14 @@ fn an_edited_lap_time_fails_verification() {
 
 #[test]
 fn a_recording_from_another_physics_version_is_reported_as_such() {
-    let (bytes, _, _) = record(RaceConfig {
-        laps: 1,
-        opponents: 0,
-        ..RaceConfig::default()
-    });
+    let (bytes, _, _) = record(RaceConfig::default().with_laps(1).with_opponents(0));
     let mut rec = Recording::parse(&bytes, "test.mcap").unwrap();
     rec.meta.physics_version += 1;
     assert_eq!(
         verify(&rec).unwrap(),
         Verdict::OtherPhysicsVersion {
-            recorded: carsim_core::PHYSICS_VERSION + 1,
-            current: carsim_core::PHYSICS_VERSION
+            recorded: carsim_race::PHYSICS_VERSION + 1,
+            current: carsim_race::PHYSICS_VERSION
         }
     );
 }
@@ -211,8 +206,8 @@ fn a_ghost_follows_the_recorded_positions_exactly() {
     while !first.finished() {
         first.step();
         let race = first.race();
-        inputs.push(race.last_inputs()[0].controls);
-        positions.push(race.world().car(CarId(0)).pose().position);
+        inputs.push(race.last_inputs()[0]);
+        positions.push(race.world().car(CarId(0)).unwrap().pose().position);
     }
     let best_end = first.results().best_lap_end_step.expect("a best lap") as usize;
     inputs.truncate(best_end);
@@ -224,13 +219,13 @@ fn a_ghost_follows_the_recorded_positions_exactly() {
         4,
         0.01,
         2,
-        Some(inputs),
+        Some(inputs.into()),
     )
     .unwrap();
     let mut k = 0;
     while !second.finished() && k < best_end {
         second.step();
-        let ghost = second.race().world().car(CarId(1)).pose().position;
+        let ghost = second.race().world().car(CarId(1)).unwrap().pose().position;
         assert_eq!(
             ghost, positions[k],
             "the ghost left the recorded line at step {k}"
@@ -252,11 +247,7 @@ fn a_ghost_follows_the_recorded_positions_exactly() {
 
 #[test]
 fn the_plot_is_drawn_and_not_blank() {
-    let (bytes, _, _) = record(RaceConfig {
-        laps: 1,
-        opponents: 1,
-        ..RaceConfig::default()
-    });
+    let (bytes, _, _) = record(RaceConfig::default().with_laps(1).with_opponents(1));
     let rec = Recording::parse(&bytes, "test.mcap").unwrap();
     let out = std::env::temp_dir().join(format!("carsim-plot-{}.png", std::process::id()));
     carsim_telemetry::plot::plot(&rec, 0, &out).unwrap();
@@ -294,12 +285,12 @@ fn the_plot_is_drawn_and_not_blank() {
 
 #[test]
 fn truncated_corrupt_and_random_files_give_errors_not_panics() {
-    let (bytes, _, _) = record(RaceConfig {
-        laps: 1,
-        opponents: 0,
-        time_limit: Some(5.0),
-        ..RaceConfig::default()
-    });
+    let (bytes, _, _) = record(
+        RaceConfig::default()
+            .with_laps(1)
+            .with_opponents(0)
+            .with_time_limit(Some(5.0)),
+    );
     for k in 0..200 {
         let cut = bytes.len() * k / 200;
         let err =
@@ -334,12 +325,12 @@ fn truncated_corrupt_and_random_files_give_errors_not_panics() {
 
 #[test]
 fn the_fast_state_encoder_writes_exactly_what_serde_writes() {
-    let (bytes, live, _) = record(RaceConfig {
-        laps: 1,
-        opponents: 1,
-        time_limit: Some(20.0),
-        ..RaceConfig::default()
-    });
+    let (bytes, live, _) = record(
+        RaceConfig::default()
+            .with_laps(1)
+            .with_opponents(1)
+            .with_time_limit(Some(20.0)),
+    );
     assert!(!bytes.is_empty());
     let mut odd = live[1][100].clone();
     odd.rubber_band = None;
@@ -366,6 +357,7 @@ fn the_fast_state_encoder_writes_exactly_what_serde_writes() {
             steer: -0.1234567890123456,
             shift_up: true,
             shift_down: false,
+            reset: false,
         },
         InputMessage {
             step: u64::MAX,
@@ -374,6 +366,7 @@ fn the_fast_state_encoder_writes_exactly_what_serde_writes() {
             steer: -0.0,
             shift_up: false,
             shift_down: true,
+            reset: true,
         },
     ];
     for input in inputs {
@@ -474,12 +467,10 @@ fn the_mcap_crates_readers_accept_every_index_and_checksum() {
 
 #[test]
 fn the_same_race_records_to_the_same_bytes() {
-    let config = RaceConfig {
-        laps: 1,
-        opponents: 3,
-        time_limit: Some(30.0),
-        ..RaceConfig::default()
-    };
+    let config = RaceConfig::default()
+        .with_laps(1)
+        .with_opponents(3)
+        .with_time_limit(Some(30.0));
     let (a, _, _) = record(config.clone());
     let (b, _, _) = record(config);
     assert!(a.len() > 100_000);
@@ -526,12 +517,10 @@ impl std::io::Write for FullDisk {
 
 #[test]
 fn a_full_disk_stops_the_recording_with_an_error_not_a_hang() {
-    let config = RaceConfig {
-        laps: 1,
-        opponents: 3,
-        time_limit: Some(40.0),
-        ..RaceConfig::default()
-    };
+    let config = RaceConfig::default()
+        .with_laps(1)
+        .with_opponents(3)
+        .with_time_limit(Some(40.0));
     let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
     let params = CarParams::boxster_s();
     let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
@@ -550,8 +539,8 @@ fn a_full_disk_stops_the_recording_with_an_error_not_a_hang() {
     .unwrap();
     let mut failure = None;
     while race.phase() != carsim_race::Phase::Finished {
-        let events = race.step();
-        if let Err(e) = recorder.record(&race, &events) {
+        race.step();
+        if let Err(e) = recorder.record(&race) {
             failure = Some(e);
             break;
         }

@@ -3,7 +3,7 @@
 
 use std::hint::black_box;
 
-use carsim_world::autopilot::Autopilot;
+use carsim_world::Autopilot;
 use carsim_world::{CarInput, CarOptions, World};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
@@ -19,10 +19,7 @@ fn world_step(c: &mut Criterion) {
                 .add_car(
                     carsim_core::CarParams::boxster_s(),
                     slot,
-                    CarOptions {
-                        collides_with_cars: false,
-                        auto_reset: true,
-                    },
+                    CarOptions::ghost(),
                 )
                 .expect("valid car")
         })
@@ -37,21 +34,22 @@ fn world_step(c: &mut Criterion) {
     // Roll for 10 s so the cars are at speed, spread over the lap.
     for _ in 0..1000 {
         for (k, id) in ids.iter().enumerate() {
-            inputs[k].controls = pilots[k].drive(&track, world.car(*id));
+            inputs[k].controls = pilots[k].drive(&track, world.car(*id).unwrap());
         }
         world.step(0.01, &inputs);
     }
     c.bench_function("world_step_4_cars", |b| {
         b.iter(|| {
             for (k, id) in ids.iter().enumerate() {
-                inputs[k].controls = pilots[k].drive(&track, world.car(*id));
+                inputs[k].controls = pilots[k].drive(&track, world.car(*id).unwrap());
             }
-            black_box(world.step(0.01, &inputs))
+            world.step(0.01, &inputs);
+            black_box(world.events().len())
         })
     });
 
     let ground = world.ground();
-    let p = world.car(ids[0]).pose().position;
+    let p = world.car(ids[0]).unwrap().pose().position;
     let origin = Vector3::new(p.x, p.y, p.z + 1.0);
     let down = Vector3::new(0.0, 0.0, -1.0);
     let cached = ground

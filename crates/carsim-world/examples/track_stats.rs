@@ -10,7 +10,7 @@ fn main() {
         let max_grade = t
             .samples
             .iter()
-            .map(|s| s.slope.tan().abs())
+            .map(|s| carsim_core::math::tan(s.slope).abs())
             .fold(0.0, f64::max);
         let min_radius = t
             .samples
@@ -28,7 +28,7 @@ fn main() {
             min_radius,
             w.ground().triangle_count(),
             w.walls().len(),
-            w.geometry().walls.iter().filter(|b| b.boundary).count()
+            w.walls().boxes().iter().filter(|b| b.boundary).count()
         );
     }
 }

@@ -1,11 +1,38 @@
 //! A simple centreline follower: pure pursuit toward a point ahead, and a speed limited by the
 //! curvature ahead. It is a test helper and a baseline, not the race AI.
 
-use carsim_core::Controls;
+use carsim_core::{Controls, math};
 use nalgebra::Vector2;
 
 use crate::track::Track;
 use crate::world::WorldCar;
+
+/// Steering toward a target point by pure pursuit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pursuit {
+    /// The steering input, −1..1 (positive left).
+    pub steer: f64,
+    /// The angle from the car's heading to the target, rad (positive left).
+    pub bearing: f64,
+}
+
+/// Pure pursuit: the wheel angle `δ = atan(2·l·sin α / L)` that puts the car on a circle
+/// through `target`, for a wheelbase `l`, a bearing `α` to the target and a distance `L`,
+/// as a steering input for the car's maximum wheel angle.
+pub fn pure_pursuit(car: &WorldCar, target: Vector2<f64>) -> Pursuit {
+    let s = car.state();
+    let to_target = target - s.position;
+    let heading = s.forward();
+    let bearing = math::atan2(heading.perp(&to_target), heading.dot(&to_target));
+    let params = car.car().params();
+    let max_angle = params.steering.max_wheel_angle_deg.to_radians();
+    let delta =
+        math::atan(2.0 * params.body.wheelbase * math::sin(bearing) / to_target.norm().max(1.0));
+    Pursuit {
+        steer: (delta / max_angle).clamp(-1.0, 1.0),
+        bearing,
+    }
+}
 
 /// Settings of the follower.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,15 +65,8 @@ impl Autopilot {
         let (centre, direction, _) = track.at_distance(tp.distance + look);
         let left = Vector2::new(-direction.y, direction.x);
         let target = centre.xy() + left * self.lane;
-        let to_target = target - s.position;
-        let heading = Vector2::new(s.heading.cos(), s.heading.sin());
-        let alpha = heading.perp(&to_target).atan2(heading.dot(&to_target));
         let params = car.car().params();
-        let wheelbase = params.body.wheelbase;
-        let max_angle = params.steering.max_wheel_angle_deg.to_radians();
-        // Pure pursuit: δ = atan(2·l·sin α / L).
-        let delta = (2.0 * wheelbase * alpha.sin() / to_target.norm().max(1.0)).atan();
-        let steer = (delta / max_angle).clamp(-1.0, 1.0);
+        let steer = pure_pursuit(car, target).steer;
         // Speed for the sharpest curve within braking distance.
         let grip =
             params.tyres.kinetic_friction * track.friction * carsim_core::forces::G * self.grip_use;

@@ -24,6 +24,25 @@ pub fn bundled_track(name: &str) -> Option<Result<Track, TrackError>> {
         .map(|(n, text)| Track::from_toml_str(text, &format!("assets/tracks/{n}.toml")))
 }
 
+/// A bundled track by name, or a track file by path, with the text it was built from.
+///
+/// # Errors
+/// [`TrackError::NotFound`] when the name is neither; otherwise as [`Track::load`].
+pub fn load_track(name_or_path: &str) -> Result<(Track, String), TrackError> {
+    if let Some((name, text)) = BUNDLED_TRACKS.iter().find(|(n, _)| *n == name_or_path) {
+        let track = Track::from_toml_str(text, &format!("assets/tracks/{name}.toml"))?;
+        return Ok((track, (*text).to_owned()));
+    }
+    let path = std::path::Path::new(name_or_path);
+    if !path.exists() {
+        return Err(TrackError::NotFound {
+            name: name_or_path.to_owned(),
+            bundled: bundled_names().map(str::to_owned).collect(),
+        });
+    }
+    Track::load_with_text(path)
+}
+
 /// Names of the bundled tracks.
 pub fn bundled_names() -> impl Iterator<Item = &'static str> {
     BUNDLED_TRACKS.iter().map(|(n, _)| *n)

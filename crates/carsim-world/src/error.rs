@@ -3,7 +3,8 @@
 use thiserror::Error;
 
 /// Why a track was refused.
-#[derive(Debug, Clone, PartialEq, Error)]
+#[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum TrackError {
     /// The TOML text could not be parsed or lacks a field.
     #[error("{origin}:{line}:{column}: {message}")]
@@ -18,12 +19,21 @@ pub enum TrackError {
         message: String,
     },
     /// The file could not be read.
-    #[error("{origin}: cannot read the track file: {message}")]
+    #[error("{origin}: cannot read the track file: {source}")]
     Io {
         /// The path.
         origin: String,
         /// What the system said.
-        message: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Neither a bundled track nor a file has this name.
+    #[error("no bundled track or track file named {name:?} (bundled: {})", bundled.join(", "))]
+    NotFound {
+        /// The name asked for.
+        name: String,
+        /// The bundled tracks.
+        bundled: Vec<String>,
     },
     /// The track is well-formed TOML but describes an impossible track.
     #[error("{origin}: invalid track: {reason}")]

@@ -20,7 +20,7 @@ const EDGE_TOLERANCE: f64 = 1e-7;
 const NEIGHBOUR_SEARCH: usize = 8;
 
 /// A triangle of one of the ground meshes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct TriangleRef {
     /// Index of the mesh.
     pub mesh: u32,

@@ -3,27 +3,68 @@
 //! The world the car of `carsim-core` drives in: tracks loaded from TOML files and meshed into a
 //! road, terrain and walls; ground contact by ray casts from the four wheels (parry, through
 //! rapier's query pipeline); walls as rapier colliders, hit by a swept box so no wall is
-//! tunnelled; a collision response that never stops a car dead or traps it; and recovery of
-//! cars that fall off, flip or get stuck.
+//! tunnelled; a collision response that never stops a car dead or traps it; gates that count a
+//! lap only when it was driven; and recovery of cars that fall off, flip or get stuck.
+//!
+//! A world is two halves: the static track ([`TrackStatics`], built once and shared behind an
+//! `Arc` by any number of worlds) and the dynamic cars ([`WorldState`], small, `Clone` and
+//! serialisable, so a world can be snapshotted and restored bit for bit).
+//!
+//! ```
+//! use std::sync::Arc;
+//! use carsim_core::{CarParams, Controls};
+//! use carsim_world::{CarInput, CarOptions, World, bundled_track};
+//!
+//! let track = bundled_track("oval").expect("bundled").expect("valid");
+//! let mut world = World::new(track);
+//! let car = world.add_car(Arc::new(CarParams::boxster_s()), 0, CarOptions::default())?;
+//! let input = CarInput::from(Controls::full_throttle());
+//! for _ in 0..300 {
+//!     world.step(0.01, &[input]);
+//! }
+//! let speed = world.car(car)?.state().speed;
+//! assert!(speed > 12.0, "3 s of full throttle: {speed:.1} m/s");
+//! # Ok::<(), carsim_world::WorldError>(())
+//! ```
+#![deny(missing_docs)]
 
-pub mod autopilot;
-pub mod bundled;
+mod autopilot;
+mod bundled;
+mod clock;
 mod colliders;
-pub(crate) mod convert;
-pub mod error;
-pub mod ground;
-pub mod mesh;
-pub(crate) mod spline;
-pub mod track;
-pub mod track_file;
-pub mod walls;
-pub mod world;
+mod convert;
+mod error;
+mod gates;
+mod grid;
+mod ground;
+mod mesh;
+mod pose;
+mod spline;
+mod statics;
+mod track;
+mod track_file;
+mod walls;
+mod world;
 
-pub use bundled::{DEFAULT_TRACK, bundled_names, bundled_track};
+pub use autopilot::{Autopilot, Pursuit, pure_pursuit};
+pub use bundled::{BUNDLED_TRACKS, DEFAULT_TRACK, bundled_names, bundled_track, load_track};
+pub use clock::{FixedStep, StepError, Tick};
 pub use error::TrackError;
-pub use track::{Gate, GridSlot, Sample, Track, TrackPoint};
+pub use gates::{GATE_HEIGHT, GATE_MARGIN, GateChange, GateProgress, gate_crossing};
+pub use ground::{GroundHit, GroundIndex, HitSource, TriangleRef};
+pub use mesh::{
+    BOUNDARY_CLEARANCE, BOUNDARY_HEIGHT, CHUNK_SAMPLES, Mesh, SurfaceKind, TERRAIN_DROP,
+    TrackGeometry, WALL_FOOTING, WallBox, build_geometry, inward,
+};
+pub use pose::{Pose3, shortest_turn};
+pub use statics::TrackStatics;
+pub use track::{
+    BRIDGE_CLEARANCE, Gate, GridSlot, MAX_CONTROL_POINTS, MAX_LAP_LENGTH, MAX_TRACK_FILE_BYTES,
+    Sample, Track, TrackPoint, WALL_THICKNESS,
+};
 pub use track_file::{ControlPoint, TrackFile};
+pub use walls::{OrientedBox, Penetration, SweepHit, WallIndex, box_overlap};
 pub use world::{
-    CarId, CarInput, CarOptions, Pose3, ResetReason, World, WorldCar, WorldEvent, WorldEventKind,
-    WorldSettings,
+    CarId, CarInput, CarOptions, ContactStats, ResetReason, World, WorldCar, WorldError,
+    WorldEvent, WorldEventKind, WorldSettings, WorldState,
 };

@@ -5,6 +5,7 @@
 use nalgebra::{Vector2, Vector3};
 use serde::Serialize;
 
+use crate::grid::SpatialGrid;
 use crate::track::{Track, WALL_THICKNESS};
 
 /// Samples per mesh chunk.
@@ -19,7 +20,7 @@ pub const BOUNDARY_HEIGHT: f64 = 4.0;
 pub const BOUNDARY_CLEARANCE: f64 = 4.0;
 
 /// What a triangle mesh is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub enum SurfaceKind {
     /// The road itself.
     Road,
@@ -63,7 +64,7 @@ pub struct TrackGeometry {
 }
 
 /// Builds the geometry of a track.
-pub fn build(track: &Track) -> TrackGeometry {
+pub fn build_geometry(track: &Track) -> TrackGeometry {
     let n = track.samples.len();
     let mut ground = Vec::new();
     let chunk_starts: Vec<usize> = (0..n).step_by(CHUNK_SAMPLES).collect();
@@ -214,13 +215,8 @@ fn boundary_walls(track: &Track) -> Vec<WallBox> {
     let offset = WALL_THICKNESS + track.terrain_width;
     let max_width = track.samples.iter().map(|s| s.width).fold(0.0, f64::max);
     let cell = 0.5 * max_width + BOUNDARY_CLEARANCE + 10.0;
-    let key = |p: &Vector3<f64>| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
-    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
-    for (i, s) in track.samples.iter().enumerate() {
-        grid.entry(key(&s.position)).or_default().push(i);
-    }
+    let grid = SpatialGrid::new(track.samples.iter().map(|s| &s.position), cell);
     let clear_of_roads = |wall: &WallBox| {
-        let (cx, cy) = key(&wall.centre);
         let along = Vector2::new(wall.axes[0].x, wall.axes[0].y);
         let half_length = wall.half_extents.x * along.norm();
         let along = along.normalize();
@@ -234,18 +230,12 @@ fn boundary_walls(track: &Track) -> Vec<WallBox> {
             wall.centre.z - wall.half_extents.z,
             wall.centre.z + wall.half_extents.z,
         );
-        (-1..=1).all(|dx| {
-            (-1..=1).all(|dy| {
-                grid.get(&(cx + dx, cy + dy)).is_none_or(|bucket| {
-                    bucket.iter().all(|&j| {
-                        let s = &track.samples[j];
-                        let gap = distance(s.position.xy()) - 0.5 * s.width;
-                        // A road passing well above or below the wall (a bridge) is not blocked.
-                        let apart = s.position.z > top + 3.0 || s.position.z + 1.0 < bottom;
-                        gap > BOUNDARY_CLEARANCE || apart
-                    })
-                })
-            })
+        grid.near(&wall.centre).all(|j| {
+            let s = &track.samples[j];
+            let gap = distance(s.position.xy()) - 0.5 * s.width;
+            // A road passing well above or below the wall (a bridge) is not blocked.
+            let apart = s.position.z > top + 3.0 || s.position.z + 1.0 < bottom;
+            gap > BOUNDARY_CLEARANCE || apart
         })
     };
     let mut walls = Vec::new();

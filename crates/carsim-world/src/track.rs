@@ -1,12 +1,12 @@
 //! A validated track: the centreline sampled at a uniform spacing from the start line, its
 //! checkpoint gates and start grid, and queries for timing and AI.
 
-use std::collections::HashMap;
-
+use carsim_core::math;
 use nalgebra::{Vector2, Vector3};
 use serde::Serialize;
 
 use crate::error::{TrackError, invalid, line_column};
+use crate::grid::SpatialGrid;
 use crate::spline;
 use crate::track_file::{ControlPoint, TrackFile};
 
@@ -48,8 +48,9 @@ impl Sample {
     /// The road edge on one side (`side` = +1 left, −1 right), on the banked surface.
     pub fn edge(&self, side: f64) -> Vector3<f64> {
         let half = 0.5 * self.width;
-        let horizontal = self.left * (side * half * self.bank.cos());
-        self.position + Vector3::new(horizontal.x, horizontal.y, side * half * self.bank.sin())
+        let (sin_bank, cos_bank) = math::sin_cos(self.bank);
+        let horizontal = self.left * (side * half * cos_bank);
+        self.position + Vector3::new(horizontal.x, horizontal.y, side * half * sin_bank)
     }
 
     /// A point `out` metres horizontally beyond the road edge on one side, `drop` below it:
@@ -88,7 +89,7 @@ pub struct GridSlot {
 }
 
 /// Where a point lies relative to the centreline.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct TrackPoint {
     /// Index of the sample that starts the nearest centreline segment.
     pub index: usize,
@@ -177,24 +178,47 @@ impl Track {
         Track::from_file(&file, origin)
     }
 
-    /// Reads, parses and validates a track file. An oversized file is refused before it is read.
+    /// Reads, parses and validates a track file.
+    ///
+    /// # Errors
+    /// A file that cannot be read, is not a regular file, is larger than
+    /// [`MAX_TRACK_FILE_BYTES`] (found by reading at most one byte more, so a device or a pipe
+    /// cannot make it read without end), is not valid TOML or describes an impossible track.
     pub fn load(path: &std::path::Path) -> Result<Track, TrackError> {
+        Track::load_with_text(path).map(|(track, _)| track)
+    }
+
+    /// The same, with the file's text (recordings attach it so a run can be re-simulated).
+    ///
+    /// # Errors
+    /// As [`Track::load`].
+    pub fn load_with_text(path: &std::path::Path) -> Result<(Track, String), TrackError> {
+        use std::io::Read;
         let origin = path.display().to_string();
-        let io = |e: std::io::Error| TrackError::Io {
+        let io = |source: std::io::Error| TrackError::Io {
             origin: origin.clone(),
-            message: e.to_string(),
+            source,
         };
-        let size = std::fs::metadata(path).map_err(io)?.len();
-        if size > MAX_TRACK_FILE_BYTES as u64 {
+        let file = std::fs::File::open(path).map_err(io)?;
+        if !file.metadata().map_err(io)?.is_file() {
+            return Err(invalid(&origin, "not a regular file"));
+        }
+        let mut bytes = Vec::new();
+        file.take(MAX_TRACK_FILE_BYTES as u64 + 1)
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+        if bytes.len() > MAX_TRACK_FILE_BYTES {
             return Err(invalid(
                 &origin,
                 format!(
-                    "the file is {size} bytes; track files are at most {MAX_TRACK_FILE_BYTES} bytes"
+                    "the file is larger than {MAX_TRACK_FILE_BYTES} bytes, the most a track file may be"
                 ),
             ));
         }
-        let text = std::fs::read_to_string(path).map_err(io)?;
-        Track::from_toml_str(&text, &origin)
+        let text = String::from_utf8(bytes)
+            .map_err(|e| invalid(&origin, format!("the file is not UTF-8 text ({e})")))?;
+        let track = Track::from_toml_str(&text, &origin)?;
+        Ok((track, text))
     }
 
     /// Validates a parsed track file and builds the track.
@@ -273,8 +297,7 @@ impl Track {
             }
             in_range(origin, &at("bank"), p.bank, -45.0, 45.0)?;
             let next = &points[(i + 1) % points.len()];
-            let gap =
-                ((next.x - p.x).powi(2) + (next.y - p.y).powi(2) + (next.z - p.z).powi(2)).sqrt();
+            let gap = (Vector3::new(next.x, next.y, next.z) - Vector3::new(p.x, p.y, p.z)).norm();
             if gap < 1.0 {
                 return Err(invalid(
                     origin,
@@ -350,7 +373,7 @@ impl Track {
                 position: raw[k].position,
                 direction,
                 left: Vector2::new(-direction.y, direction.x),
-                slope: delta.z.atan2(run),
+                slope: math::atan2(delta.z, run),
                 bank: raw[k].bank,
                 width: raw[k].width,
                 curvature: 0.0,
@@ -361,7 +384,7 @@ impl Track {
         for k in 0..count {
             let a = samples[(k + count - 1) % count].direction;
             let b = samples[(k + 1) % count].direction;
-            let turn = (a.x * b.y - a.y * b.x).atan2(a.dot(&b));
+            let turn = math::atan2(a.x * b.y - a.y * b.x, a.dot(&b));
             samples[k].curvature = turn / (2.0 * spacing);
         }
         let low = samples
@@ -415,10 +438,10 @@ impl Track {
                 let side = if slot % 2 == 0 { 0.25 } else { -0.25 } * road_width;
                 let left = Vector2::new(-direction.y, direction.x) * side;
                 let sample = track.sample_near(distance);
-                let position = centre + Vector3::new(left.x, left.y, side * sample.bank.sin());
+                let position = centre + Vector3::new(left.x, left.y, side * math::sin(sample.bank));
                 GridSlot {
                     position,
-                    heading: direction.y.atan2(direction.x),
+                    heading: math::atan2(direction.y, direction.x),
                     distance,
                 }
             })
@@ -430,42 +453,27 @@ impl Track {
     fn check_no_crossing(&self, origin: &str) -> Result<(), TrackError> {
         let max_width = self.samples.iter().map(|s| s.width).fold(0.0, f64::max);
         let cell = max_width + 2.0 * WALL_THICKNESS + 1.0;
-        let key = |p: &Vector3<f64>| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
-        let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-        for (i, s) in self.samples.iter().enumerate() {
-            grid.entry(key(&s.position)).or_default().push(i);
-        }
+        let grid = SpatialGrid::new(self.samples.iter().map(|s| &s.position), cell);
         let neighbourhood = 2.0 * max_width + 20.0;
         for (i, a) in self.samples.iter().enumerate() {
-            let (cx, cy) = key(&a.position);
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    let Some(bucket) = grid.get(&(cx + dx, cy + dy)) else {
-                        continue;
-                    };
-                    for &j in bucket {
-                        if j <= i {
-                            continue;
-                        }
-                        let b = &self.samples[j];
-                        let along = (b.distance - a.distance).abs();
-                        if along.min(self.length - along) < neighbourhood {
-                            continue;
-                        }
-                        let gap = (b.position.xy() - a.position.xy()).norm();
-                        let reach = 0.5 * (a.width + b.width) + 2.0 * WALL_THICKNESS;
-                        let rise = (b.position.z - a.position.z).abs();
-                        if gap < reach && rise < BRIDGE_CLEARANCE {
-                            return Err(invalid(
-                                origin,
-                                format!(
-                                    "the road at {:.0} m and at {:.0} m along the lap crosses or overlaps itself at the same level \
-                                     (elevations {:.1} m and {:.1} m; a bridge needs {BRIDGE_CLEARANCE} m of clearance)",
-                                    a.distance, b.distance, a.position.z, b.position.z
-                                ),
-                            ));
-                        }
-                    }
+            for j in grid.near(&a.position).filter(|&j| j > i) {
+                let b = &self.samples[j];
+                let along = (b.distance - a.distance).abs();
+                if along.min(self.length - along) < neighbourhood {
+                    continue;
+                }
+                let gap = (b.position.xy() - a.position.xy()).norm();
+                let reach = 0.5 * (a.width + b.width) + 2.0 * WALL_THICKNESS;
+                let rise = (b.position.z - a.position.z).abs();
+                if gap < reach && rise < BRIDGE_CLEARANCE {
+                    return Err(invalid(
+                        origin,
+                        format!(
+                            "the road at {:.0} m and at {:.0} m along the lap crosses or overlaps itself at the same level \
+                             (elevations {:.1} m and {:.1} m; a bridge needs {BRIDGE_CLEARANCE} m of clearance)",
+                            a.distance, b.distance, a.position.z, b.position.z
+                        ),
+                    ));
                 }
             }
         }
@@ -481,6 +489,16 @@ impl Track {
         self.samples.iter().fold(start, |(lo, hi), s| {
             (lo.inf(&s.position), hi.sup(&s.position))
         })
+    }
+
+    /// The gate at or behind `distance` along the lap (the last gate, for a distance before
+    /// gate 0's): the gates may be spaced as the track likes.
+    pub fn gate_before(&self, distance: f64) -> usize {
+        let d = distance.rem_euclid(self.length);
+        let after = self.gates.partition_point(|g| g.distance <= d);
+        after
+            .checked_sub(1)
+            .unwrap_or(self.gates.len().saturating_sub(1))
     }
 
     /// Spacing of the samples, m.
@@ -525,7 +543,9 @@ impl Track {
                 let offset = (best.0 + n - h + behind) % n;
                 let inside = offset > 0 && offset + 1 < behind + ahead;
                 let sample = &self.samples[best.0];
-                if (inside || behind == 16) && best.1 < (sample.width + 10.0).powi(2) {
+                if (inside || behind == 16)
+                    && best.1 < (sample.width + 10.0) * (sample.width + 10.0)
+                {
                     return self.track_point(best.0, point);
                 }
             }

@@ -155,12 +155,19 @@ impl WallIndex {
         }
     }
 
-    /// Every wall the box overlaps, with the depth and the way out.
+    /// Every wall the box overlaps, with the depth and the way out (collected; the world uses
+    /// [`WallIndex::for_each_penetration`], which allocates nothing).
     pub fn penetrations(&self, car: &OrientedBox) -> Vec<Penetration> {
+        let mut found = Vec::new();
+        self.for_each_penetration(car, |p| found.push(p));
+        found
+    }
+
+    /// Calls `found` with every wall the box overlaps, its depth and the way out.
+    pub fn for_each_penetration(&self, car: &OrientedBox, mut found: impl FnMut(Penetration)) {
         let pipeline = self.colliders.pipeline();
         let pose = car.pose();
         let shape = car.cuboid();
-        let mut found = Vec::new();
         for (_, collider) in pipeline.intersect_shape(pose, &shape) {
             let wall = &self.boxes[collider.user_data as usize];
             let normal = self.face_normal(wall, &car.centre);
@@ -173,10 +180,9 @@ impl WallIndex {
                 .fold(f64::INFINITY, f64::min);
             let depth = face - deepest;
             if depth > 0.0 {
-                found.push(Penetration { normal, depth });
+                found(Penetration { normal, depth });
             }
         }
-        found
     }
 
     /// Number of wall colliders.

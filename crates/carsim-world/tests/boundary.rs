@@ -4,8 +4,8 @@
 mod common;
 
 use carsim_core::Controls;
-use carsim_world::mesh::{BOUNDARY_CLEARANCE, BOUNDARY_HEIGHT, WALL_FOOTING};
-use carsim_world::world::ResetReason;
+use carsim_world::ResetReason;
+use carsim_world::{BOUNDARY_CLEARANCE, BOUNDARY_HEIGHT, WALL_FOOTING};
 use carsim_world::{CarInput, CarOptions, World, WorldEventKind};
 use nalgebra::Vector3;
 
@@ -15,8 +15,8 @@ fn boundary_walls_line_the_terrain_and_keep_clear_of_every_road() {
         let track = carsim_world::bundled_track(name).unwrap().unwrap();
         let world = World::new(track.clone());
         let boundary: Vec<_> = world
-            .geometry()
-            .walls
+            .walls()
+            .boxes()
             .iter()
             .filter(|w| w.boundary)
             .collect();
@@ -29,9 +29,8 @@ fn boundary_walls_line_the_terrain_and_keep_clear_of_every_road() {
                 track.samples.len()
             );
         }
-        let edge_distance = track.terrain_width
-            + 0.5 * carsim_world::track::WALL_THICKNESS
-            + carsim_world::track::WALL_THICKNESS;
+        let edge_distance =
+            track.terrain_width + 0.5 * carsim_world::WALL_THICKNESS + carsim_world::WALL_THICKNESS;
         for wall in &boundary {
             assert!(
                 (2.0 * wall.half_extents.z - BOUNDARY_HEIGHT - WALL_FOOTING).abs() < 1e-9,
@@ -95,10 +94,11 @@ fn a_car_driven_across_the_terrain_stops_at_its_edge_and_stays_in_the_world() {
         },
         reset: false,
     };
-    let edge = -98.0 - carsim_world::track::WALL_THICKNESS - track.terrain_width;
+    let edge = -98.0 - carsim_world::WALL_THICKNESS - track.terrain_width;
     let mut hits = 0;
     for step in 0..600 {
-        for e in world.step(0.01, &[throttle]) {
+        world.step(0.01, &[throttle]);
+        for e in world.events() {
             match e.kind {
                 WorldEventKind::WallHit { .. } => hits += 1,
                 WorldEventKind::Reset(ResetReason::FellOff) => {
@@ -107,7 +107,7 @@ fn a_car_driven_across_the_terrain_stops_at_its_edge_and_stays_in_the_world() {
                 _ => {}
             }
         }
-        let p = world.car(id).pose().position;
+        let p = world.car(id).unwrap().pose().position;
         assert!(
             p.y > edge - 0.2,
             "past the terrain's edge (y = {:.2}, edge at {edge:.2}) at step {step}",
@@ -117,7 +117,7 @@ fn a_car_driven_across_the_terrain_stops_at_its_edge_and_stays_in_the_world() {
     }
     assert!(hits > 0, "the boundary was never hit");
     assert!(
-        common::wall_penetration(&world, world.car(id)) <= 0.05,
+        common::wall_penetration(&world, world.car(id).unwrap()) <= 0.05,
         "inside the boundary wall"
     );
 }

@@ -1,9 +1,12 @@
 //! The autopilot drives two laps of every bundled track: the car stays on the road surface,
 //! out of the walls and on the ground, and on the figure eight it goes over and under the bridge.
 
+// Reference values come from the platform's own functions, independently of carsim's math.
+#![allow(clippy::disallowed_methods)]
+
 mod common;
 
-use carsim_world::autopilot::Autopilot;
+use carsim_world::Autopilot;
 use carsim_world::{CarInput, CarOptions, World, WorldEventKind};
 use common::*;
 
@@ -21,16 +24,17 @@ fn two_laps_of_every_track_at_racing_speed() {
             .unwrap();
         let pilot = Autopilot::default();
         let (mut over_bridge, mut under_bridge, mut top_speed) = (false, false, 0.0_f64);
-        while world.car(id).progress() < 2.0 * track.length {
+        while world.car(id).unwrap().progress() < 2.0 * track.length {
             assert!(world.time() < 300.0, "{name}: two laps not done in 300 s");
-            let controls = pilot.drive(&track, world.car(id));
-            for event in world.step(
+            let controls = pilot.drive(&track, world.car(id).unwrap());
+            world.step(
                 0.01,
                 &[CarInput {
                     controls,
                     reset: false,
                 }],
-            ) {
+            );
+            for event in world.events() {
                 match event.kind {
                     WorldEventKind::Airborne
                     | WorldEventKind::Reset(_)
@@ -40,7 +44,7 @@ fn two_laps_of_every_track_at_racing_speed() {
                     _ => {}
                 }
             }
-            let car = world.car(id);
+            let car = world.car(id).unwrap();
             let z = car.pose().position.z;
             for sunk in wheel_sinkage(&world, car) {
                 assert!(
@@ -109,13 +113,13 @@ fn identical_inputs_give_bit_identical_worlds() {
                 .iter()
                 .zip(&pilots)
                 .map(|(id, p)| CarInput {
-                    controls: p.drive(&track, world.car(*id)),
+                    controls: p.drive(&track, world.car(*id).unwrap()),
                     reset: false,
                 })
                 .collect();
             world.step(0.01, &inputs);
             for id in &ids {
-                let pose = world.car(*id).pose();
+                let pose = world.car(*id).unwrap().pose();
                 trace.push([
                     pose.position.x.to_bits(),
                     pose.position.y.to_bits(),

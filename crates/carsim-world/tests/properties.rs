@@ -40,19 +40,14 @@ fn random_drive(track_index: usize, seed: u64) -> Result<usize, TestCaseError> {
                 ..Controls::default()
             };
         }
-        let before = world.car(id).pose().position;
-        let events = world.step(
-            0.01,
-            &[CarInput {
-                controls,
-                reset: false,
-            }],
-        );
-        fell_off += events
+        let before = world.car(id).unwrap().pose().position;
+        world.step(0.01, &[CarInput::from(controls)]);
+        fell_off += world
+            .events()
             .iter()
             .filter(|e| matches!(e.kind, WorldEventKind::Reset(ResetReason::FellOff)))
             .count();
-        let car = world.car(id);
+        let car = world.car(id).unwrap();
         let p = car.pose().position;
         let s = car.state();
         prop_assert!(

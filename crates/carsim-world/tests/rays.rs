@@ -1,7 +1,7 @@
 //! Ground rays on triangle edges, vertices and across the seam between two meshes.
 
-use carsim_world::ground::{GroundIndex, TriangleRef};
-use carsim_world::mesh::{Mesh, SurfaceKind};
+use carsim_world::{GroundIndex, TriangleRef};
+use carsim_world::{Mesh, SurfaceKind};
 use nalgebra::Vector3;
 
 /// A 4 × 2 m sloped grid of 1 m squares (two triangles each) over [x0, x0 + 2] × [0, 2].
@@ -124,11 +124,14 @@ fn a_cached_triangle_accepts_a_ray_exactly_on_its_edge() {
 fn a_hole_under_a_grounded_car_is_bridged_not_fallen_through() {
     use carsim_world::{CarInput, CarOptions, World, WorldEventKind, WorldSettings};
     let track = carsim_world::bundled_track("oval").unwrap().unwrap();
-    let mut geometry = carsim_world::mesh::build(&track);
+    let mut geometry = carsim_world::build_geometry(&track);
     // Cut one quad (two triangles, 3 m long) out of the first road chunk, 30 m past the start.
     let quad = (30.0 / track.spacing()) as usize;
     geometry.ground[0].triangles.drain(2 * quad..2 * quad + 2);
-    let mut world = World::with_geometry(track.clone(), geometry, WorldSettings::default());
+    let mut world = World::shared(
+        carsim_world::TrackStatics::from_geometry(track.clone(), geometry),
+        WorldSettings::default(),
+    );
     let id = world
         .add_car(
             carsim_core::CarParams::boxster_s(),
@@ -137,21 +140,24 @@ fn a_hole_under_a_grounded_car_is_bridged_not_fallen_through() {
         )
         .unwrap();
     let start = track.samples[0].position;
-    world.place_car(
-        id,
-        start - nalgebra::Vector3::new(20.0, 0.0, 0.0),
-        0.0,
-        40.0,
-    );
-    let mut last_z = world.car(id).pose().position.z;
+    world
+        .place_car(
+            id,
+            start - nalgebra::Vector3::new(20.0, 0.0, 0.0),
+            0.0,
+            40.0,
+        )
+        .unwrap();
+    let mut last_z = world.car(id).unwrap().pose().position.z;
     for _ in 0..200 {
-        for e in world.step(0.01, &[CarInput::default()]) {
+        world.step(0.01, &[CarInput::default()]);
+        for e in world.events() {
             assert!(
                 !matches!(e.kind, WorldEventKind::Airborne),
                 "fell into the hole"
             );
         }
-        let z = world.car(id).pose().position.z;
+        let z = world.car(id).unwrap().pose().position.z;
         assert!(
             (z - last_z).abs() < 0.01,
             "height jumped from {last_z} to {z}"
@@ -159,7 +165,7 @@ fn a_hole_under_a_grounded_car_is_bridged_not_fallen_through() {
         last_z = z;
     }
     assert!(
-        world.car(id).contact_stats().bridged_misses > 0,
+        world.car(id).unwrap().contact_stats().bridged_misses > 0,
         "the hole was never under a wheel"
     );
 }

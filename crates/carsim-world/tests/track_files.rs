@@ -1,5 +1,8 @@
 //! Malformed track files give errors that name the file and the problem; never a panic.
 
+// Reference values come from the platform's own functions, independently of carsim's math.
+#![allow(clippy::disallowed_methods)]
+
 use carsim_world::{Track, TrackError};
 
 const HEADER: &str = "name = \"Test\"\nwidth = 12.0\n";
@@ -142,7 +145,7 @@ fn a_road_that_crosses_itself_needs_a_bridge() {
 fn absurd_sizes_are_refused_before_they_cost_memory() {
     let huge = format!(
         "{HEADER}#{}",
-        "x".repeat(carsim_world::track::MAX_TRACK_FILE_BYTES)
+        "x".repeat(carsim_world::MAX_TRACK_FILE_BYTES)
     );
     assert!(message(&huge).contains("track files are at most"));
     let mut many = String::from(HEADER);
@@ -202,7 +205,7 @@ fn every_bundled_track_meets_its_brief() {
             (a.min(z), b.max(z))
         });
     assert!(
-        hi - lo >= carsim_world::track::BRIDGE_CLEARANCE,
+        hi - lo >= carsim_world::BRIDGE_CLEARANCE,
         "crossing heights {near:?}"
     );
     for track in [oval, hill, eight] {

@@ -1,6 +1,9 @@
 //! Wall hits at 250 km/h at 10°, 45° and 90°: no tunnelling, no trapping, the speed along the
 //! wall kept on a glancing hit, and reversing out after a head-on one.
 
+// Reference values come from the platform's own functions, independently of carsim's math.
+#![allow(clippy::disallowed_methods)]
+
 mod common;
 
 use carsim_core::{Controls, Gear};
@@ -29,15 +32,18 @@ fn world_with_car() -> (World, CarId) {
 fn hit_wall(angle_deg: f64) -> (World, CarId, Vec<f64>) {
     let (mut world, id) = world_with_car();
     let heading = -angle_deg.to_radians();
-    world.place_car(id, Vector3::new(-150.0, -91.0, 0.0), heading, 250.0 / 3.6);
+    world
+        .place_car(id, Vector3::new(-150.0, -91.0, 0.0), heading, 250.0 / 3.6)
+        .unwrap();
     let mut impacts = Vec::new();
     for _ in 0..100 {
-        for e in world.step(0.02, &[CarInput::default()]) {
+        world.step(0.02, &[CarInput::default()]);
+        for e in world.events() {
             if let WorldEventKind::WallHit { impact_speed } = e.kind {
                 impacts.push(impact_speed);
             }
         }
-        let car = world.car(id);
+        let car = world.car(id).unwrap();
         let b = car.collision_box();
         // No corner of the box beyond the wall's face by more than 5 cm.
         for sx in [-1.0, 1.0] {
@@ -70,7 +76,7 @@ fn a_ten_degree_hit_keeps_most_of_its_speed_along_the_wall() {
         (first - v0 * 10_f64.to_radians().sin()).abs() < 1.0,
         "impact {first}"
     );
-    let s = world.car(id).state();
+    let s = world.car(id).unwrap().state();
     // Tangential v·cos 10° ≈ 68.4 m/s, less friction 0.3 × 12.1 and 2 s of drag: most is kept.
     assert!(
         s.ground_speed() > 0.75 * v0,
@@ -95,7 +101,7 @@ fn a_forty_five_degree_hit_does_not_tunnel() {
         "impact {first}"
     );
     assert!(
-        world.car(id).track_point().lateral > -8.0,
+        world.car(id).unwrap().track_point().lateral > -8.0,
         "the car is on the road"
     );
 }
@@ -107,9 +113,9 @@ fn after_a_head_on_hit_the_car_can_reverse_out() {
         impacts.first().is_some_and(|&v| v > 60.0),
         "head-on at {impacts:?}"
     );
-    let y_at_wall = world.car(id).state().position.y;
+    let y_at_wall = world.car(id).unwrap().state().position.y;
     // The bounce is capped: the crash is dead, not a trampoline.
-    assert!(world.car(id).state().ground_speed() < 2.0);
+    assert!(world.car(id).unwrap().state().ground_speed() < 2.0);
     let brake = CarInput {
         controls: Controls::full_brake(),
         reset: false,
@@ -117,7 +123,7 @@ fn after_a_head_on_hit_the_car_can_reverse_out() {
     for _ in 0..150 {
         world.step(0.02, &[brake]);
     }
-    let s = world.car(id).state();
+    let s = world.car(id).unwrap().state();
     assert_eq!(s.gear, Gear::Reverse);
     assert!(
         s.position.y > y_at_wall + 3.0,
@@ -129,7 +135,9 @@ fn after_a_head_on_hit_the_car_can_reverse_out() {
 #[test]
 fn steering_into_the_wall_slides_along_it_and_never_sticks() {
     let (mut world, id) = world_with_car();
-    world.place_car(id, Vector3::new(-180.0, -95.0, 0.0), -0.05, 25.0);
+    world
+        .place_car(id, Vector3::new(-180.0, -95.0, 0.0), -0.05, 25.0)
+        .unwrap();
     let push = CarInput {
         controls: Controls {
             throttle: 1.0,
@@ -138,12 +146,12 @@ fn steering_into_the_wall_slides_along_it_and_never_sticks() {
         },
         reset: false,
     };
-    let start_x = world.car(id).state().position.x;
+    let start_x = world.car(id).unwrap().state().position.x;
     for _ in 0..300 {
         world.step(0.01, &[push]);
-        assert!(wall_penetration(&world, world.car(id)) <= 0.05);
+        assert!(wall_penetration(&world, world.car(id).unwrap()) <= 0.05);
     }
-    let car = world.car(id);
+    let car = world.car(id).unwrap();
     // Grinding along the wall costs speed, but the car keeps going and is never held.
     let travelled = car.state().position.x - start_x;
     assert!(
@@ -172,7 +180,7 @@ fn steering_into_the_wall_slides_along_it_and_never_sticks() {
     for _ in 0..300 {
         world.step(0.01, &[away]);
     }
-    let car = world.car(id);
+    let car = world.car(id).unwrap();
     assert!(
         car.state().speed > 15.0,
         "accelerated away to {:.1} m/s",

@@ -1,0 +1,150 @@
+//! A car in the world: the core car and everything the world keeps about it between steps.
+
+use carsim_core::{Car, CarState};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use super::settings::CarOptions;
+use crate::gates::GateProgress;
+use crate::ground::TriangleRef;
+use crate::mesh::SurfaceKind;
+use crate::pose::{Pose3, axes};
+use crate::track::TrackPoint;
+use crate::walls::OrientedBox;
+
+/// Height of the bottom of the car's box above the road, m.
+pub(super) const BOX_CLEARANCE: f64 = 0.12;
+
+/// Counters for tests and diagnostics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct ContactStats {
+    /// Wheel rays answered by the cached triangle or its neighbours.
+    pub cached: u64,
+    /// …by rapier's query pipeline.
+    pub pipeline: u64,
+    /// …by the neighbours of the last triangle after the pipeline missed.
+    pub neighbours: u64,
+    /// Misses bridged by the last contact of a grounded wheel.
+    pub bridged_misses: u64,
+}
+
+/// A car in the world. It is small and `Clone` (the car's parameters are shared), and
+/// serialisable: a world's cars are its snapshot.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct WorldCar {
+    pub(super) car: Car,
+    pub(super) options: CarOptions,
+    pub(super) z: f64,
+    pub(super) vertical_speed: f64,
+    pub(super) pitch: f64,
+    pub(super) roll: f64,
+    /// tan pitch and tan roll: the ground plane's slopes along and across the heading.
+    pub(super) slope_along: f64,
+    pub(super) slope_across: f64,
+    /// The pose after the last step (kept, as it is read many times per step).
+    pub(super) pose: Pose3,
+    pub(super) grounded: bool,
+    pub(super) surface: SurfaceKind,
+    pub(super) wheel_triangles: [Option<TriangleRef>; 4],
+    pub(super) wheel_heights: [f64; 4],
+    pub(super) wheel_missing: [f64; 4],
+    pub(super) track_point: TrackPoint,
+    pub(super) progress: f64,
+    pub(super) progress_mark: f64,
+    pub(super) stuck_time: f64,
+    pub(super) gates: GateProgress,
+    pub(super) stats: ContactStats,
+}
+
+impl WorldCar {
+    /// The core car (state, parameters).
+    pub fn car(&self) -> &Car {
+        &self.car
+    }
+
+    /// The core car's state.
+    pub fn state(&self) -> &CarState {
+        self.car.state()
+    }
+
+    /// The car's 3D pose.
+    pub fn pose(&self) -> Pose3 {
+        self.pose
+    }
+
+    /// Recomputes the kept pose from the state.
+    pub(super) fn refresh_pose(&mut self) {
+        let s = self.car.state();
+        self.pose = Pose3 {
+            position: Vector3::new(s.position.x, s.position.y, self.z),
+            heading: s.heading,
+            pitch: self.pitch,
+            roll: self.roll,
+            axes: axes(s.heading, self.slope_along, self.slope_across),
+        };
+    }
+
+    /// Vertical speed, m/s.
+    pub fn vertical_speed(&self) -> f64 {
+        self.vertical_speed
+    }
+
+    /// Whether the wheels touch the ground.
+    pub fn grounded(&self) -> bool {
+        self.grounded
+    }
+
+    /// What the car stands on.
+    pub fn surface(&self) -> SurfaceKind {
+        self.surface
+    }
+
+    /// The car's place relative to the centreline.
+    pub fn track_point(&self) -> &TrackPoint {
+        &self.track_point
+    }
+
+    /// Distance driven along the track since the car was placed, m (backward counts negative).
+    pub fn progress(&self) -> f64 {
+        self.progress
+    }
+
+    /// The car's progress through the gates: passages, laps, the next and last gate.
+    pub fn gates(&self) -> &GateProgress {
+        &self.gates
+    }
+
+    /// The car's options.
+    pub fn options(&self) -> CarOptions {
+        self.options
+    }
+
+    /// Time the driver has pressed a pedal without progress, s.
+    pub fn stuck_time(&self) -> f64 {
+        self.stuck_time
+    }
+
+    /// Contact statistics.
+    pub fn contact_stats(&self) -> ContactStats {
+        self.stats
+    }
+
+    /// The car's collision box.
+    pub fn collision_box(&self) -> OrientedBox {
+        let pose = &self.pose;
+        let b = &self.car.params().body;
+        let half_height = 0.5 * (b.height - BOX_CLEARANCE);
+        OrientedBox {
+            centre: pose.position + pose.axes[2] * (BOX_CLEARANCE + half_height),
+            axes: pose.axes,
+            half_extents: Vector3::new(0.5 * b.length, 0.5 * b.width, half_height),
+        }
+    }
+
+    /// Wheel offsets (forward, left) from the car's centre, m: FL, FR, RL, RR.
+    pub(super) fn wheel_offsets(&self) -> [(f64, f64); 4] {
+        let b = &self.car.params().body;
+        let (a, w) = (0.5 * b.wheelbase, 0.5 * b.track_width);
+        [(a, w), (a, -w), (-a, w), (-a, -w)]
+    }
+}

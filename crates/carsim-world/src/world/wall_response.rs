@@ -1,0 +1,171 @@
+//! What walls and other cars do to a moving car: a swept box against the walls with a response
+//! that never traps a car, and cars pushed apart.
+
+use nalgebra::{Vector2, Vector3};
+
+use super::car::WorldCar;
+use super::{CarId, Ctx, WorldEvent, WorldEventKind};
+use crate::pose::axes;
+use crate::walls::OrientedBox;
+use carsim_core::{CarState, math};
+
+/// Gap kept between a car and a wall after contact, m.
+const SKIN: f64 = 0.002;
+
+impl Ctx<'_> {
+    /// Sweeps the car's box along its motion; on contact, responds and slides along the wall.
+    pub(super) fn resolve_walls(
+        &self,
+        wc: &mut WorldCar,
+        old_box: &OrientedBox,
+        motion: Vector3<f64>,
+        before: &CarState,
+        id: CarId,
+        events: &mut Vec<WorldEvent>,
+    ) {
+        // Far from both walls nothing can be hit: skip the sweep (the common case).
+        let tp = &wc.track_point;
+        let reach = old_box.bounding_radius() + motion.norm() + 0.5;
+        let on_this_road = tp.height.abs() < 3.0;
+        if on_this_road && tp.lateral.abs() + reach < tp.half_width {
+            return;
+        }
+        let s = *wc.car.state();
+        let mut start = OrientedBox {
+            axes: axes(s.heading, wc.slope_along, wc.slope_across),
+            ..*old_box
+        };
+        let mut remaining = motion;
+        let mut heading = s.heading;
+        let mut velocity = s.world_velocity();
+        let mut hit_any = false;
+        for _ in 0..4 {
+            let Some(hit) = self.walls.sweep(&start, &remaining) else {
+                start.centre += remaining;
+                break;
+            };
+            hit_any = true;
+            start.centre += remaining * hit.fraction;
+            start.centre.x += hit.normal.x * SKIN;
+            start.centre.y += hit.normal.y * SKIN;
+            let into = velocity.dot(&hit.normal);
+            if into < 0.0 {
+                let impact = -into;
+                events.push(WorldEvent {
+                    car: id,
+                    time: self.time,
+                    kind: WorldEventKind::WallHit {
+                        impact_speed: impact,
+                    },
+                });
+                let tangent_part = velocity - hit.normal * into;
+                let bounce =
+                    (self.settings.wall_restitution * impact).min(self.settings.max_bounce_speed);
+                let tangential_speed = tangent_part.norm();
+                let kept = (tangential_speed - self.settings.wall_friction * impact).max(0.0);
+                let tangent_dir = if tangential_speed > 1e-9 {
+                    tangent_part / tangential_speed
+                } else {
+                    Vector2::zeros()
+                };
+                velocity = tangent_dir * kept + hit.normal * bounce;
+                // A glancing hit turns the car along the wall.
+                if tangential_speed > 1e-6 {
+                    let (fs, fc) = math::sin_cos(heading);
+                    let facing = Vector2::new(fc, fs);
+                    let along = if facing.dot(&tangent_dir) >= 0.0 {
+                        tangent_dir
+                    } else {
+                        -tangent_dir
+                    };
+                    let angle = math::atan2(facing.perp(&along), facing.dot(&along));
+                    if angle.abs() < self.settings.glancing_angle {
+                        heading += angle * self.settings.glancing_alignment;
+                    }
+                }
+            }
+            // The rest of the motion slides along the wall.
+            remaining *= 1.0 - hit.fraction;
+            let normal3 = Vector3::new(hit.normal.x, hit.normal.y, 0.0);
+            let into_wall = remaining.dot(&normal3);
+            if into_wall < 0.0 {
+                remaining -= normal3 * into_wall;
+            }
+        }
+        // Push out of any wall the rotation or a rounding left the box in.
+        let mut pushed = false;
+        for _ in 0..3 {
+            let mut found = false;
+            let mut moved = start.centre;
+            self.walls.for_each_penetration(&start, |p| {
+                found = true;
+                moved.x += p.normal.x * (p.depth + SKIN);
+                moved.y += p.normal.y * (p.depth + SKIN);
+                let into = velocity.dot(&p.normal);
+                if into < 0.0 {
+                    velocity -= p.normal * into;
+                }
+            });
+            if !found {
+                break;
+            }
+            pushed = true;
+            start.centre = moved;
+        }
+        if hit_any || pushed {
+            let offset = start.centre - old_box.centre;
+            let position = before.position + offset.xy();
+            wc.car.set_pose(position, heading);
+            wc.car.set_world_velocity(velocity);
+        }
+    }
+
+    /// Pushes overlapping cars apart and exchanges their speeds along the contact normal.
+    pub(super) fn collide_cars(&self, cars: &mut [WorldCar], events: &mut Vec<WorldEvent>) {
+        for i in 0..cars.len() {
+            for j in (i + 1)..cars.len() {
+                if !(cars[i].options.collides_with_cars && cars[j].options.collides_with_cars) {
+                    continue;
+                }
+                let (a, b) = (cars[i].collision_box(), cars[j].collision_box());
+                if (a.centre - b.centre).norm() > a.bounding_radius() + b.bounding_radius() {
+                    continue;
+                }
+                let Some(p) = crate::walls::box_overlap(&a, &b) else {
+                    continue;
+                };
+                let (va, vb) = (
+                    cars[i].car.state().world_velocity(),
+                    cars[j].car.state().world_velocity(),
+                );
+                // p.normal points from a toward b.
+                let closing = (va - vb).dot(&p.normal);
+                let shift = p.normal * (0.5 * p.depth + SKIN);
+                for (k, sign, v) in [(i, -1.0, va), (j, 1.0, vb)] {
+                    let wc = &mut cars[k];
+                    let s = *wc.car.state();
+                    wc.car.set_pose(s.position + shift * sign, s.heading);
+                    wc.refresh_pose();
+                    let mut v = v;
+                    if closing > 0.0 {
+                        // Equal masses, restitution 0.2: each takes half the closing speed back.
+                        v += p.normal * (sign * 0.6 * closing);
+                    }
+                    wc.car.set_world_velocity(v);
+                }
+                if closing > 0.0 {
+                    for (car, other) in [(i, j), (j, i)] {
+                        events.push(WorldEvent {
+                            car: CarId(car),
+                            time: self.time,
+                            kind: WorldEventKind::CarHit {
+                                other: CarId(other),
+                                impact_speed: closing,
+                            },
+                        });
+                    }
+                }
+            }
+        }
+    }
+}
