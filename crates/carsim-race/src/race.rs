@@ -284,7 +284,7 @@ impl Race {
             config,
             entrants,
             state,
-            events: Vec::new(),
+            events: Vec::with_capacity(64),
         };
         race.rank();
         Ok(race)

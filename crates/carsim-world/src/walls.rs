@@ -2,8 +2,9 @@
 //! box against them.
 
 use nalgebra::{Vector2, Vector3};
-use rapier3d::geometry::{ColliderBuilder, Cuboid};
-use rapier3d::math::{Matrix, Pose, Rotation};
+use rapier3d::geometry::{ColliderBuilder, Cuboid, Shape};
+use rapier3d::math::{Matrix, Pose, Rotation, Vector};
+use rapier3d::parry::bounding_volume::BoundingVolume;
 use rapier3d::parry::query::{self, ShapeCastOptions};
 
 use crate::colliders::StaticColliders;
@@ -118,6 +119,14 @@ impl WallIndex {
     }
 
     /// Sweeps `car` along `motion` (its rotation held) and returns the first wall contact.
+    ///
+    /// Each wall near the path is cast against on its own. A wall the box moves away from (or
+    /// along) cannot stop it, whatever the contact geometry says: the only meaningful normal of
+    /// a wall is its face toward the car (a box's end face at a joint between two segments
+    /// would catch a sliding car). Skipping those walls up front also means parry never has to
+    /// compute contact geometry for a box that already touches one, which is where it
+    /// allocated (EPA) and where a sliding car spends its steps. A box that already overlaps a
+    /// wall it moves toward stops at once (the first such wall, in the tree's order).
     pub fn sweep(&self, car: &OrientedBox, motion: &Vector3<f64>) -> Option<SweepHit> {
         if motion.norm_squared() < 1e-18 {
             return None;
@@ -126,23 +135,51 @@ impl WallIndex {
         let options = ShapeCastOptions {
             max_time_of_impact: 1.0,
             target_distance: 0.0,
-            stop_at_penetration: false,
-            compute_impact_geometry_on_penetration: true,
+            stop_at_penetration: true,
+            compute_impact_geometry_on_penetration: false,
         };
-        let (handle, hit) =
-            pipeline.cast_shape(&car.pose(), to_glam(motion), &car.cuboid(), options)?;
-        // The contact normal of a box wall can come from an end face at a joint between two
-        // segments; the only meaningful normal of a wall is its face toward the car.
-        let wall = &self.boxes[self.colliders.index_of(handle)?];
-        let normal = self.face_normal(wall, &car.centre);
-        if normal.dot(&motion.xy()) >= 0.0 {
-            // Moving away from (or along) the wall: it does not stop the box.
-            return None;
+        let (pose, shape) = (car.pose(), car.cuboid());
+        let start = shape.compute_aabb(&pose);
+        let end = shape.compute_aabb(&Pose::from_parts(
+            pose.translation + to_glam(motion),
+            pose.rotation,
+        ));
+        let mut best: Option<SweepHit> = None;
+        for (_, collider) in pipeline.intersect_aabb_conservative(start.merged(&end)) {
+            let wall = &self.boxes[collider.user_data as usize];
+            let normal = self.face_normal(wall, &car.centre);
+            if normal.dot(&motion.xy()) >= 0.0 {
+                continue;
+            }
+            // A box that already overlaps the wall (it turned into it) meets it at once; the
+            // test is GJK alone, where a cast would also ask for the penetration's geometry.
+            let overlaps =
+                query::intersection_test(&pose, &shape, collider.position(), collider.shape())
+                    .is_ok_and(|i| i.intersecting);
+            if overlaps {
+                best = Some(SweepHit {
+                    fraction: 0.0,
+                    normal,
+                });
+                break;
+            }
+            let Ok(Some(hit)) = query::cast_shapes(
+                &pose,
+                to_glam(motion),
+                &shape,
+                collider.position(),
+                Vector::ZERO,
+                collider.shape(),
+                options,
+            ) else {
+                continue;
+            };
+            let fraction = hit.time_of_impact.clamp(0.0, 1.0);
+            if best.is_none_or(|b| fraction < b.fraction) {
+                best = Some(SweepHit { fraction, normal });
+            }
         }
-        Some(SweepHit {
-            fraction: hit.time_of_impact.clamp(0.0, 1.0),
-            normal,
-        })
+        best
     }
 
     /// The wall's horizontal face normal on the side where `point` lies.

@@ -127,7 +127,9 @@ impl World {
             },
             statics,
             settings,
-            events: Vec::new(),
+            // Room for a busy step (a shift, a wall hit and a gate for a dozen cars), so the
+            // buffer does not grow while racing.
+            events: Vec::with_capacity(64),
         }
     }
 

@@ -1,11 +1,11 @@
 //! Embedding carsim-core: drive a Boxster S up a 5 % grade, then brake to a stop.
-//! Run with `cargo run -p carsim-core --example embed`.
+//! Run with `cargo run -p carsim --example embed`.
 
-use carsim_core::{Car, CarParams, Controls, Ground};
+use carsim::core::{Car, CarParams, Controls, Ground};
 
-fn main() -> Result<(), carsim_core::ParamsError> {
+fn main() -> Result<(), carsim::core::ParamsError> {
     let mut car = Car::new(CarParams::boxster_s())?;
-    let uphill = Ground::sloped(carsim_core::math::atan(0.05));
+    let uphill = Ground::sloped(carsim::core::math::atan(0.05));
     let dt = 0.01;
     for step in 0..2000 {
         // Full throttle with a gentle left curve for 15 s, then full brake.

@@ -1,0 +1,136 @@
+//! Golden values: any change of the physics' output fails here until it is made deliberately.
+//!
+//! `tests/golden/goldens.json` holds the physics version and the digest of the default race;
+//! `tests/golden/race.mcap` is a short recorded race (a scripted player and one AI opponent on
+//! the oval, 10 s) that must still verify bit for bit. After a deliberate change of the physics:
+//! bump `carsim_race::PHYSICS_VERSION`, then regenerate both with
+//! `CARSIM_REGENERATE_GOLDENS=1 cargo test -p carsim --test golden` and commit them.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use carsim::prelude::*;
+use carsim::race::ControlsScript;
+use carsim::telemetry::{Recorder, Recording, RecordingMeta, Verdict, verify};
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
+struct Goldens {
+    physics_version: u32,
+    default_race_digest: String,
+}
+
+fn golden(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/golden")
+        .join(name)
+}
+
+fn regenerating() -> bool {
+    std::env::var_os("CARSIM_REGENERATE_GOLDENS").is_some()
+}
+
+const HOW: &str = "if the change is deliberate, bump carsim_race::PHYSICS_VERSION and run \
+                   CARSIM_REGENERATE_GOLDENS=1 cargo test -p carsim --test golden";
+
+#[test]
+fn the_default_race_gives_the_golden_digest() {
+    let track = carsim::world::bundled_track("hill").unwrap().unwrap();
+    let results = Race::new(track, CarParams::boxster_s(), RaceConfig::default())
+        .unwrap()
+        .run(|_| {});
+    let now = Goldens {
+        physics_version: PHYSICS_VERSION,
+        default_race_digest: results.state_digest,
+    };
+    let path = golden("goldens.json");
+    if regenerating() {
+        std::fs::write(&path, serde_json::to_string_pretty(&now).unwrap() + "\n").unwrap();
+        return;
+    }
+    let kept: Goldens = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(
+        kept.physics_version, now.physics_version,
+        "PHYSICS_VERSION changed but the goldens were not regenerated: {HOW}"
+    );
+    assert_eq!(
+        kept.default_race_digest, now.default_race_digest,
+        "the default race's state digest changed, so the physics' output changed: {HOW}"
+    );
+}
+
+/// The golden race: a scripted player and one AI opponent, 10 s on the oval at 50 Hz (small
+/// enough to commit: about 0.3 MB).
+fn golden_race() -> (Race, RaceConfig, String) {
+    let (track, text) = carsim::world::load_track("oval").unwrap();
+    let script = ControlsScript::parse(
+        "time,throttle,brake,steer\n0,1,0,0\n4,0.7,0,0.15\n6,0,0.8,-0.1\n7,1,0,0.05\n10,0.5,0,-0.3\n",
+        "golden.csv",
+    )
+    .unwrap();
+    let config = RaceConfig::default()
+        .with_player(PlayerDriver::Script(Arc::new(script)))
+        .with_opponents(1)
+        .with_countdown(1.0)
+        .with_dt(0.02)
+        .with_time_limit(Some(10.0));
+    let race = Race::new(track, CarParams::boxster_s(), config.clone()).unwrap();
+    (race, config, text)
+}
+
+/// The golden recording's path, written first when regenerating (once per test process).
+fn golden_recording() -> PathBuf {
+    static WRITTEN: std::sync::Once = std::sync::Once::new();
+    let path = golden("race.mcap");
+    if regenerating() {
+        WRITTEN.call_once(|| write_golden_recording(&path));
+    }
+    path
+}
+
+fn write_golden_recording(path: &std::path::Path) {
+    {
+        let (mut race, config, track_text) = golden_race();
+        let params = CarParams::boxster_s();
+        let car_text = params.to_toml_string();
+        let meta = RecordingMeta::new("race", "Oval", &track_text, &params, &car_text, &config);
+        let file = std::fs::File::create(path).unwrap();
+        let mut recorder =
+            Recorder::new(file, "golden", &meta, &track_text, &car_text, &race).unwrap();
+        while race.phase() != Phase::Finished {
+            race.step();
+            recorder.record(&race).unwrap();
+        }
+        recorder.finish(&race.results()).unwrap();
+    }
+}
+
+#[test]
+fn the_golden_recording_still_verifies_bit_for_bit() {
+    let recording = Recording::load(&golden_recording()).unwrap();
+    match verify(&recording).unwrap() {
+        Verdict::Verified { steps, cars, .. } => {
+            assert_eq!(cars, 2);
+            assert_eq!(steps, 500);
+        }
+        Verdict::OtherPhysicsVersion { recorded, current } => panic!(
+            "the golden recording is of physics version {recorded}, this build is {current}: \
+             regenerate the goldens (CARSIM_REGENERATE_GOLDENS=1 cargo test -p carsim --test golden)"
+        ),
+        other => panic!("the golden recording no longer re-simulates: {other:?}; {HOW}"),
+    }
+}
+
+#[test]
+fn the_golden_race_has_the_recorded_results() {
+    // The recording's stored results are the ones the race gives now (lap and finish times are
+    // part of the physics' output, too).
+    let recording = Recording::load(&golden_recording()).unwrap();
+    let stored = recording.events.iter().rev().find_map(|e| match e {
+        carsim::telemetry::messages::EventMessage::RaceFinished { results } => Some(results),
+        _ => None,
+    });
+    let (mut race, _, _) = golden_race();
+    let now = race.run(|_| {});
+    assert_eq!(stored.map(|r| &**r), Some(&now), "{HOW}");
+}
