@@ -37,14 +37,18 @@ use crate::ode::{Ode, rk4_step};
 use crate::params::{CarParams, TorqueSegment};
 
 /// The ground under the car for one step, as the caller (a world, a test) finds it.
+///
+/// Slopes are given as grades (rise over run, tan of the angle), which is what a world
+/// measures (the plane through the wheel contacts), so no angle has to be computed and turned
+/// back into its sine and cosine every step: `cos θ = 1/√(1 + g²)`, `sin θ = g·cos θ`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Ground {
     /// Whether enough wheels touch the ground for the tyres to act.
     pub grounded: bool,
-    /// Slope θ along the heading, radians, positive uphill.
-    pub slope: f64,
-    /// Bank φ across the heading, radians, positive when the left side is higher.
-    pub bank: f64,
+    /// Grade along the heading, tan θ, positive uphill (0.12 is a 12 % climb).
+    pub grade: f64,
+    /// Grade across the heading, tan φ of the bank, positive when the left side is higher.
+    pub cross_grade: f64,
     /// Surface friction relative to dry asphalt (scales μ_s and μ_k).
     pub friction: f64,
 }
@@ -54,8 +58,8 @@ impl Ground {
     pub fn flat() -> Self {
         Ground {
             grounded: true,
-            slope: 0.0,
-            bank: 0.0,
+            grade: 0.0,
+            cross_grade: 0.0,
             friction: 1.0,
         }
     }
@@ -63,9 +67,27 @@ impl Ground {
     /// Dry asphalt sloping by `slope` radians along the heading (positive uphill).
     pub fn sloped(slope: f64) -> Self {
         Ground {
-            slope,
+            grade: crate::math::tan(slope),
             ..Ground::flat()
         }
+    }
+
+    /// Dry asphalt banked by `bank` radians (positive when the left side is higher).
+    pub fn banked(bank: f64) -> Self {
+        Ground {
+            cross_grade: crate::math::tan(bank),
+            ..Ground::flat()
+        }
+    }
+
+    /// The slope θ along the heading, radians.
+    pub fn slope(&self) -> f64 {
+        crate::math::atan(self.grade)
+    }
+
+    /// The bank φ across the heading, radians.
+    pub fn bank(&self) -> f64 {
+        crate::math::atan(self.cross_grade)
     }
 
     /// No ground contact: only drag acts on the horizontal motion.
@@ -433,8 +455,6 @@ impl Derived {
 pub struct Car {
     params: Arc<CarParams>,
     derived: Derived,
-    slope_trig: SinCosMemo,
-    bank_trig: SinCosMemo,
     wheel_trig: SinCosMemo,
     transmission: Transmission,
     shaper: InputShaper,
@@ -512,8 +532,6 @@ impl Car {
         let idle = params.engine.idle_rpm;
         Ok(Car {
             derived: Derived::new(&params),
-            slope_trig: SinCosMemo::default(),
-            bank_trig: SinCosMemo::default(),
             wheel_trig: SinCosMemo::default(),
             params,
             transmission: Transmission::Automatic,
@@ -678,18 +696,18 @@ impl Car {
             1.0
         };
         let grounded = ground.grounded;
-        let slope = if grounded && ground.slope.is_finite() {
-            ground.slope
+        let grade = if grounded {
+            finite_or_zero(ground.grade)
         } else {
             0.0
         };
-        let bank = if grounded && ground.bank.is_finite() {
-            ground.bank
+        let cross_grade = if grounded {
+            finite_or_zero(ground.cross_grade)
         } else {
             0.0
         };
-        let (sin_slope, cos_slope) = self.slope_trig.get(slope);
-        let (sin_bank, cos_bank) = self.bank_trig.get(bank);
+        let (sin_slope, cos_slope) = grade_sin_cos(grade);
+        let (sin_bank, cos_bank) = grade_sin_cos(cross_grade);
         let mass = p.body.mass;
         let mu_s = p.tyres.static_friction * friction;
         let normal = mass * G * cos_slope * cos_bank;
@@ -877,12 +895,7 @@ impl Car {
         if !ready || !ground.grounded {
             return None;
         }
-        let slope = if ground.slope.is_finite() {
-            ground.slope
-        } else {
-            0.0
-        };
-        let sin_slope = self.slope_trig.get(slope).0;
+        let sin_slope = grade_sin_cos(finite_or_zero(ground.grade)).0;
         let p = &self.params;
         let inputs = ShiftInputs {
             rpm: self.state.rpm,
@@ -901,6 +914,16 @@ impl Car {
         )
         .map(Gear::Forward)
     }
+}
+
+/// The sine and cosine of the angle whose tangent is `grade`.
+fn grade_sin_cos(grade: f64) -> (f64, f64) {
+    let cos = 1.0 / (1.0 + grade * grade).sqrt();
+    (grade * cos, cos)
+}
+
+fn finite_or_zero(x: f64) -> f64 {
+    if x.is_finite() { x } else { 0.0 }
 }
 
 /// Throttle and brake from the pedal axis. With the automatic gearbox in reverse the pedals swap

@@ -149,10 +149,7 @@ fn circling_at_full_lock_never_reaches_top_speed() {
 #[test]
 fn a_car_parked_on_a_banked_road_stays_put() {
     let mut car = Car::new(CarParams::boxster_s()).unwrap();
-    let banked = Ground {
-        bank: 0.15,
-        ..Ground::flat()
-    };
+    let banked = Ground::banked(0.15);
     run(&mut car, 20.0, 0.01, &Controls::default(), &banked);
     assert_eq!(car.state().position, nalgebra::Vector2::zeros());
 }

@@ -47,8 +47,8 @@ fn drive(seed: u64) -> Vec<Vec<u64>> {
             ..Controls::default()
         };
         let ground = Ground {
-            slope: 0.1 * carsim_core::math::sin(i as f64 / 300.0),
-            bank: 0.05 * seq.next(),
+            grade: 0.1 * carsim_core::math::sin(i as f64 / 300.0),
+            cross_grade: 0.05 * seq.next(),
             ..Ground::flat()
         };
         car.step(0.01, &controls, &ground);
@@ -92,8 +92,8 @@ proptest! {
             };
             let ground = Ground {
                 grounded: seq.next() > 0.05,
-                slope: (seq.next() * 2.0 - 1.0) * max_slope,
-                bank: (seq.next() * 2.0 - 1.0) * max_slope,
+                grade: carsim_core::math::tan((seq.next() * 2.0 - 1.0) * max_slope),
+                cross_grade: carsim_core::math::tan((seq.next() * 2.0 - 1.0) * max_slope),
                 friction,
             };
             car.step(0.01, &controls, &ground);

@@ -45,7 +45,6 @@ pub struct AiState {
 pub struct AiDriver {
     personality: Personality,
     rubber_band: bool,
-    phases: [f64; 2],
     player_speed: f64,
     own_speed: f64,
     no_headway: f64,
@@ -53,6 +52,8 @@ pub struct AiDriver {
     /// Highest speed at each track sample, braking for the curves ahead (no rubber-banding);
     /// shared, as it depends only on the track and the personality.
     profile: Arc<[f64]>,
+    /// Its wander across the road at each track sample, m (see [`wander_table`]).
+    wander: Arc<[f64]>,
 }
 
 /// The speed profile of a driver on a track: at each sample the curve speed
@@ -74,6 +75,33 @@ fn speed_profile(track: &Track, grip: f64, braking: f64, max_speed: f64) -> Vec<
     v
 }
 
+/// A driver's seeded wander across the road at each track sample, m: two waves of about 310 m
+/// and 137 m, each a whole number of times round the lap so the line has no jump at the start
+/// line, tabulated once (two sines a step were a tenth of the AI's time).
+fn wander_table(track: &Track, amplitude: f64, phases: [f64; 2]) -> Vec<f64> {
+    let waves = |wavelength: f64| (track.length / wavelength).round().max(1.0);
+    let (k0, k1) = (waves(310.0), waves(137.0));
+    let tau = std::f64::consts::TAU;
+    track
+        .samples
+        .iter()
+        .map(|s| {
+            let x = s.distance / track.length;
+            amplitude
+                * (0.6 * math::sin(tau * k0 * x + phases[0])
+                    + 0.4 * math::sin(tau * k1 * x + phases[1]))
+        })
+        .collect()
+}
+
+/// A value tabulated at the track's samples, interpolated at a distance along the lap.
+fn along_lap(table: &[f64], track: &Track, distance: f64) -> f64 {
+    let f = track.wrap(distance) / track.spacing();
+    let i = (f as usize).min(table.len() - 1);
+    let u = f - i as f64;
+    table[i] * (1.0 - u) + table[(i + 1) % table.len()] * u
+}
+
 impl AiDriver {
     /// A driver with a personality for a track and car; `rng` seeds its wander.
     pub fn new(
@@ -93,10 +121,10 @@ impl AiDriver {
             * track.friction
             * carsim_core::forces::G;
         let profile = speed_profile(track, grip, personality.braking, max).into();
+        let wander = wander_table(track, personality.wander, phases).into();
         AiDriver {
             personality,
             rubber_band,
-            phases,
             player_speed: 0.0,
             own_speed: 0.0,
             no_headway: 0.0,
@@ -108,6 +136,7 @@ impl AiDriver {
                 recovering: 0.0,
             },
             profile,
+            wander,
         }
     }
 
@@ -166,31 +195,18 @@ impl AiDriver {
         }
 
         // The route: the centreline shifted by a smooth wander, kept clear of the walls.
-        let wander = |d: f64| {
-            let w = 0.6 * math::sin(std::f64::consts::TAU * d / 310.0 + self.phases[0])
-                + 0.4 * math::sin(std::f64::consts::TAU * d / 137.0 + self.phases[1]);
-            p.wander * w
-        };
         let look = 5.0 + 0.45 * v.max(0.0);
         let (centre, direction, width) = track.at_distance(tp.distance + look);
-        let lane = wander(tp.distance + look)
-            .clamp(-(0.5 * width - 2.0).max(0.0), (0.5 * width - 2.0).max(0.0));
+        let room = (0.5 * width - 2.0).max(0.0);
+        let lane = along_lap(&self.wander, track, tp.distance + look).clamp(-room, room);
         self.state.lane = lane;
         let left = Vector2::new(-direction.y, direction.x);
-        let Pursuit {
-            steer,
-            bearing: alpha,
-        } = pure_pursuit(car, centre.xy() + left * lane);
+        let Pursuit { steer, behind } = pure_pursuit(car, centre.xy() + left * lane);
 
         // Speed: the profile here, scaled by the rubber band.
-        let spacing = track.spacing();
-        let f = tp.distance / spacing;
-        let i = (f as usize).min(self.profile.len() - 1);
-        let u = f - i as f64;
-        let here = self.profile[i] * (1.0 - u) + self.profile[(i + 1) % self.profile.len()] * u;
-        let mut target = here * self.state.rubber_band;
+        let mut target = along_lap(&self.profile, track, tp.distance) * self.state.rubber_band;
         let off_route = tp.lateral.abs() > tp.half_width + 1.0;
-        if off_route || alpha.abs() > std::f64::consts::FRAC_PI_2 {
+        if off_route || behind {
             target = target.min(10.0);
         }
         self.state.target_speed = target;

@@ -30,6 +30,7 @@
 
 mod ai;
 mod config;
+mod digest;
 mod personality;
 mod race;
 mod records;

@@ -8,7 +8,7 @@
 
 use std::sync::Arc;
 
-use carsim_core::{CarParams, Controls, Fnv1a64};
+use carsim_core::{CarParams, Controls};
 use carsim_world::{
     CarId, CarInput, CarOptions, TrackStatics, World, WorldEventKind, WorldSettings, WorldState,
 };
@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::ai::{AiDriver, AiState};
 use crate::config::{FinishGrace, PlayerDriver, RaceConfig, RaceError};
+use crate::digest::StateDigest;
 use crate::personality::{self, Personality};
 use crate::rng::SplitMix64;
 use crate::script::ControlsScript;
@@ -165,7 +166,7 @@ struct RaceState {
     steps: u64,
     last_countdown: u32,
     deadline: f64,
-    digest: Fnv1a64,
+    digest: StateDigest,
     inputs: Vec<CarInput>,
     /// Cars in standing order, leader first.
     order: Vec<CarId>,
@@ -187,6 +188,8 @@ pub struct Race {
     entrants: Vec<Entrant>,
     state: RaceState,
     events: Vec<RaceEvent>,
+    /// Each car's standing key, rebuilt each step (kept to reuse its memory).
+    keys: Vec<standings::Key>,
 }
 
 impl Race {
@@ -275,7 +278,7 @@ impl Race {
             steps: 0,
             last_countdown: config.countdown.ceil() as u32 + 1,
             deadline,
-            digest: Fnv1a64::new(),
+            digest: StateDigest::new(),
             inputs: vec![CarInput::default(); n],
             order: (0..n).map(CarId).collect(),
         };
@@ -283,6 +286,7 @@ impl Race {
             world,
             config,
             entrants,
+            keys: Vec::with_capacity(n),
             state,
             events: Vec::with_capacity(64),
         };
@@ -435,20 +439,24 @@ impl Race {
 
     /// Re-sorts the standings (in place: a step allocates nothing).
     fn rank(&mut self) {
-        let (world, state) = (&self.world, &mut self.state);
-        let track = world.track();
-        let key = |car: CarId| {
-            let wc = &world.cars()[car.0];
-            standings::Key {
-                finish_time: state.finish[car.0],
-                passages: wc.gates().passages(),
-                past_gate: standings::past_gate(track, wc.gates(), wc.track_point().distance),
-                car,
-            }
-        };
-        let mut order = std::mem::take(&mut state.order);
-        order.sort_unstable_by(|&a, &b| key(a).cmp(&key(b)));
-        state.order = order;
+        let track = self.world.track();
+        self.keys.clear();
+        self.keys.extend(
+            self.world
+                .cars()
+                .iter()
+                .enumerate()
+                .map(|(i, wc)| standings::Key {
+                    finish_time: self.state.finish[i],
+                    passages: wc.gates().passages(),
+                    past_gate: standings::past_gate(track, wc.gates(), wc.track_point().distance),
+                    car: CarId(i),
+                }),
+        );
+        let keys = &self.keys;
+        self.state
+            .order
+            .sort_unstable_by(|a, b| keys[a.0].cmp(&keys[b.0]));
     }
 
     /// Advances the race by one step; [`Race::events`] then says what happened.
@@ -506,9 +514,9 @@ impl Race {
                     state.deadline = state.deadline.min(t + t * share + seconds);
                 }
             }
-            let (p, s) = (wc.pose().position, wc.state());
+            let (p, s) = (wc.position(), wc.state());
             for value in [p.x, p.y, p.z, s.heading, s.speed] {
-                state.digest.float(value);
+                state.digest.add(value);
             }
         }
         self.rank();

@@ -29,7 +29,7 @@ pub fn past_gate(track: &Track, gates: &GateProgress, distance: f64) -> f64 {
         return track.signed_gap(0.0, distance);
     }
     let gate = &track.gates[gates.last_gate()];
-    (distance - gate.distance).rem_euclid(track.length)
+    track.wrap(distance - gate.distance)
 }
 
 /// What orders two cars: finished cars first, by finish time; then more passages; then

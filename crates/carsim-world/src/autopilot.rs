@@ -12,25 +12,30 @@ use crate::world::WorldCar;
 pub struct Pursuit {
     /// The steering input, −1..1 (positive left).
     pub steer: f64,
-    /// The angle from the car's heading to the target, rad (positive left).
-    pub bearing: f64,
+    /// Whether the target lies behind the car (more than 90° off its heading).
+    pub behind: bool,
 }
 
 /// Pure pursuit: the wheel angle `δ = atan(2·l·sin α / L)` that puts the car on a circle
 /// through `target`, for a wheelbase `l`, a bearing `α` to the target and a distance `L`,
-/// as a steering input for the car's maximum wheel angle.
+/// as a steering input for the car's maximum wheel angle. `sin α` is the cross product of the
+/// heading and the unit vector to the target, so no angle is computed.
 pub fn pure_pursuit(car: &WorldCar, target: Vector2<f64>) -> Pursuit {
     let s = car.state();
     let to_target = target - s.position;
-    let heading = s.forward();
-    let bearing = math::atan2(heading.perp(&to_target), heading.dot(&to_target));
+    let heading = car.forward();
+    let distance = to_target.norm();
+    let sin_bearing = if distance > 0.0 {
+        heading.perp(&to_target) / distance
+    } else {
+        0.0
+    };
     let params = car.car().params();
     let max_angle = params.steering.max_wheel_angle_deg.to_radians();
-    let delta =
-        math::atan(2.0 * params.body.wheelbase * math::sin(bearing) / to_target.norm().max(1.0));
+    let delta = math::atan(2.0 * params.body.wheelbase * sin_bearing / distance.max(1.0));
     Pursuit {
         steer: (delta / max_angle).clamp(-1.0, 1.0),
-        bearing,
+        behind: heading.dot(&to_target) < 0.0,
     }
 }
 

@@ -54,11 +54,66 @@ pub enum HitSource {
     Neighbours,
 }
 
+/// A triangle ready for the ray tests: a corner, the two edges from it, the unit normal
+/// (pointing up), and the inverse of its edges seen from above (for the vertical test), all
+/// computed once when the ground is built.
+#[derive(Debug, Clone, Copy)]
+struct Facet {
+    a: Vector3<f64>,
+    ab: Vector3<f64>,
+    ac: Vector3<f64>,
+    normal: Vector3<f64>,
+    /// Rows of the inverse of the 2×2 matrix [ab.xy ac.xy]: barycentric (u, v) of a point
+    /// seen from above; zero for a triangle standing on edge (no vertical ray meets it).
+    inverse: [[f64; 2]; 2],
+}
+
+impl Facet {
+    fn new([a, b, c]: [Vector3<f64>; 3]) -> Self {
+        let (ab, ac) = (b - a, c - a);
+        let n = ab.cross(&ac);
+        let length = n.norm();
+        let normal = if length > 0.0 {
+            n / length
+        } else {
+            Vector3::z()
+        };
+        let det = ab.x * ac.y - ab.y * ac.x;
+        let inverse = if det.abs() > 1e-12 {
+            let k = 1.0 / det;
+            [[ac.y * k, -ac.x * k], [-ab.y * k, ab.x * k]]
+        } else {
+            [[0.0; 2]; 2]
+        };
+        Facet {
+            a,
+            ab,
+            ac,
+            normal: if normal.z < 0.0 { -normal } else { normal },
+            inverse,
+        }
+    }
+
+    /// The height of the triangle's plane at (x, y), if the point lies over the triangle
+    /// (with the same small tolerance on the edges as the ray test).
+    #[inline(always)]
+    fn height_at(&self, x: f64, y: f64) -> Option<f64> {
+        if self.inverse == [[0.0; 2]; 2] {
+            return None;
+        }
+        let (dx, dy) = (x - self.a.x, y - self.a.y);
+        let u = self.inverse[0][0] * dx + self.inverse[0][1] * dy;
+        let v = self.inverse[1][0] * dx + self.inverse[1][1] * dy;
+        let inside = u >= -EDGE_TOLERANCE && v >= -EDGE_TOLERANCE && u + v <= 1.0 + EDGE_TOLERANCE;
+        inside.then(|| self.a.z + u * self.ab.z + v * self.ac.z)
+    }
+}
+
 /// The ground meshes and their rapier colliders.
 pub struct GroundIndex {
     meshes: Vec<Mesh>,
-    /// Triangle corners, per mesh, ready for the cached test.
-    corners: Vec<Vec<[Vector3<f64>; 3]>>,
+    /// Triangles, per mesh, ready for the cached test.
+    corners: Vec<Vec<Facet>>,
     colliders: StaticColliders,
 }
 
@@ -91,7 +146,7 @@ impl GroundIndex {
             corners.push(
                 mesh.triangles
                     .iter()
-                    .map(|t| t.map(|k| mesh.vertices[k as usize]))
+                    .map(|t| Facet::new(t.map(|k| mesh.vertices[k as usize])))
                     .collect(),
             );
             kept.push(mesh);
@@ -123,22 +178,120 @@ impl GroundIndex {
         max_distance: f64,
         cached: Option<TriangleRef>,
     ) -> Option<(GroundHit, HitSource)> {
+        let (tri, t, source) = self.cast_lean(origin, direction, max_distance, cached)?;
+        Some((self.hit(tri, origin, direction, t), source))
+    }
+
+    /// [`GroundIndex::cast`] without the hit's details: the triangle, the distance along the
+    /// ray and how it was found (the wheel rays' path, four per car and step).
+    pub(crate) fn cast_lean(
+        &self,
+        origin: &Vector3<f64>,
+        direction: &Vector3<f64>,
+        max_distance: f64,
+        cached: Option<TriangleRef>,
+    ) -> Option<(TriangleRef, f64, HitSource)> {
         if let Some(tri) = cached {
-            if let Some(hit) = self.cast_triangle(tri, origin, direction, max_distance) {
-                return Some((hit, HitSource::Cached));
+            if let Some(t) = self.ray(tri, origin, direction, max_distance) {
+                return Some((tri, t, HitSource::Cached));
             }
             // A wheel that left its triangle is nearly always on one of the next few of the
             // same ribbon (meshes are laid out along the road).
-            if let Some(hit) = self.cast_neighbours(tri, 3, origin, direction, max_distance) {
-                return Some((hit, HitSource::Cached));
+            if let Some((tri, t)) = self.cast_neighbours(tri, 3, origin, direction, max_distance) {
+                return Some((tri, t, HitSource::Cached));
             }
         }
         if let Some(hit) = self.cast_pipeline(origin, direction, max_distance) {
-            return Some((hit, HitSource::Pipeline));
+            return Some((hit.triangle, hit.distance, HitSource::Pipeline));
         }
-        let hit =
+        let (tri, t) =
             self.cast_neighbours(cached?, NEIGHBOUR_SEARCH, origin, direction, max_distance)?;
-        Some((hit, HitSource::Neighbours))
+        Some((tri, t, HitSource::Neighbours))
+    }
+
+    /// The highest ground below `top` and above `bottom` at (x, y): a vertical ray, as the
+    /// wheels cast them. The cached triangle and its neighbours are tested from above (a
+    /// point-in-triangle test and the plane's height, no division); rapier's pipeline only
+    /// when they all miss. Returns the triangle, the height and how it was found.
+    pub fn height_below(
+        &self,
+        x: f64,
+        y: f64,
+        top: f64,
+        bottom: f64,
+        cached: Option<TriangleRef>,
+    ) -> Option<(TriangleRef, f64, HitSource)> {
+        if let Some(tri) = cached {
+            let facets = self.corners.get(tri.mesh as usize)?;
+            let t = tri.triangle as usize;
+            // The cached triangle, then the next few of the same ribbon either side (a plain
+            // loop: as an iterator chain this search cost a tenth of the step).
+            for offset in [0, 1, -1, 2, -2, 3, -3] {
+                let Some(facet) = t.checked_add_signed(offset).and_then(|n| facets.get(n)) else {
+                    continue;
+                };
+                if let Some(z) = facet.height_at(x, y)
+                    && (bottom..=top).contains(&z)
+                {
+                    let triangle = (t as isize + offset) as u32;
+                    let tri = TriangleRef {
+                        mesh: tri.mesh,
+                        triangle,
+                    };
+                    return Some((tri, z, HitSource::Cached));
+                }
+            }
+        }
+        let down = Vector3::new(0.0, 0.0, -1.0);
+        let origin = Vector3::new(x, y, top);
+        if let Some(hit) = self.cast_pipeline(&origin, &down, top - bottom) {
+            return Some((hit.triangle, hit.point.z, HitSource::Pipeline));
+        }
+        let (tri, t) =
+            self.cast_neighbours(cached?, NEIGHBOUR_SEARCH, &origin, &down, top - bottom)?;
+        Some((tri, top - t, HitSource::Neighbours))
+    }
+
+    /// What a mesh is: road or terrain.
+    pub(crate) fn kind(&self, mesh: u32) -> SurfaceKind {
+        self.meshes
+            .get(mesh as usize)
+            .map_or(SurfaceKind::Terrain, |m| m.kind)
+    }
+
+    fn hit(
+        &self,
+        triangle: TriangleRef,
+        origin: &Vector3<f64>,
+        direction: &Vector3<f64>,
+        t: f64,
+    ) -> GroundHit {
+        let normal = self
+            .facet(triangle)
+            .map_or(Vector3::z(), |facet| facet.normal);
+        GroundHit {
+            point: origin + direction * t,
+            distance: t,
+            normal,
+            triangle,
+            kind: self.kind(triangle.mesh),
+        }
+    }
+
+    fn facet(&self, tri: TriangleRef) -> Option<&Facet> {
+        self.corners
+            .get(tri.mesh as usize)?
+            .get(tri.triangle as usize)
+    }
+
+    fn ray(
+        &self,
+        tri: TriangleRef,
+        origin: &Vector3<f64>,
+        direction: &Vector3<f64>,
+        max_distance: f64,
+    ) -> Option<f64> {
+        self.facet(tri)?.ray(origin, direction, max_distance)
     }
 
     fn cast_neighbours(
@@ -148,23 +301,22 @@ impl GroundIndex {
         origin: &Vector3<f64>,
         direction: &Vector3<f64>,
         max_distance: f64,
-    ) -> Option<GroundHit> {
-        let count = self.corners.get(tri.mesh as usize)?.len();
+    ) -> Option<(TriangleRef, f64)> {
+        let facets = self.corners.get(tri.mesh as usize)?;
         let t = tri.triangle as usize;
         (1..=reach)
             .flat_map(|k| [t.checked_add(k), t.checked_sub(k)])
             .flatten()
-            .filter(|&n| n < count)
-            .find_map(|n| {
-                self.cast_triangle(
+            .filter_map(|n| Some((n, facets.get(n)?)))
+            .find_map(|(n, facet)| {
+                let distance = facet.ray(origin, direction, max_distance)?;
+                Some((
                     TriangleRef {
                         mesh: tri.mesh,
                         triangle: n as u32,
                     },
-                    origin,
-                    direction,
-                    max_distance,
-                )
+                    distance,
+                ))
             })
     }
 
@@ -204,13 +356,23 @@ impl GroundIndex {
         direction: &Vector3<f64>,
         max_distance: f64,
     ) -> Option<GroundHit> {
-        let [a, b, c] = *self
-            .corners
-            .get(tri.mesh as usize)?
-            .get(tri.triangle as usize)?;
-        let ab = b - a;
-        let ac = c - a;
-        let p = direction.cross(&ac);
+        let t = self.ray(tri, origin, direction, max_distance)?;
+        Some(self.hit(tri, origin, direction, t))
+    }
+}
+
+impl Facet {
+    /// Where a ray meets the triangle (Möller–Trumbore with a tolerance on the edges; both
+    /// faces count): the distance along it, if within `max_distance`.
+    #[inline(always)]
+    fn ray(
+        &self,
+        origin: &Vector3<f64>,
+        direction: &Vector3<f64>,
+        max_distance: f64,
+    ) -> Option<f64> {
+        let Facet { a, ab, ac, .. } = self;
+        let p = direction.cross(ac);
         let det = ab.dot(&p);
         if det.abs() < 1e-12 {
             return None;
@@ -221,25 +383,12 @@ impl GroundIndex {
         if !(-EDGE_TOLERANCE..=1.0 + EDGE_TOLERANCE).contains(&u) {
             return None;
         }
-        let q = s.cross(&ab);
+        let q = s.cross(ab);
         let v = direction.dot(&q) * inv;
         if v < -EDGE_TOLERANCE || u + v > 1.0 + EDGE_TOLERANCE {
             return None;
         }
         let t = ac.dot(&q) * inv;
-        if !(0.0..=max_distance).contains(&t) {
-            return None;
-        }
-        let mut normal = ab.cross(&ac).normalize();
-        if normal.z < 0.0 {
-            normal = -normal;
-        }
-        Some(GroundHit {
-            point: origin + direction * t,
-            distance: t,
-            normal,
-            triangle: tri,
-            kind: self.meshes[tri.mesh as usize].kind,
-        })
+        (0.0..=max_distance).contains(&t).then_some(t)
     }
 }

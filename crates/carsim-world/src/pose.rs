@@ -64,9 +64,24 @@ fn wrap_angle(angle: f64) -> f64 {
 /// (`along` = tan pitch) and across it (`across` = tan roll).
 pub(crate) fn axes(heading: f64, along: f64, across: f64) -> [Vector3<f64>; 3] {
     let (s, c) = math::sin_cos(heading);
-    let forward = Vector3::new(c, s, along).normalize();
-    let left0 = Vector3::new(-s, c, across);
-    let up = forward.cross(&left0).normalize();
+    axes_of(s, c, along, across)
+}
+
+/// The same from the heading's sine and cosine.
+pub(crate) fn axes_of(s: f64, c: f64, along: f64, across: f64) -> [Vector3<f64>; 3] {
+    // forward = f/|f| with f = (c, s, along); up = (f × l)/|f × l| with l = (−s, c, across),
+    // in which |f| cancels, so the two square roots do not wait for each other (this runs
+    // twice per car and step).
+    let f = Vector3::new(c, s, along);
+    let u = Vector3::new(
+        s * across - along * c,
+        -(along * s + c * across),
+        c * c + s * s,
+    );
+    let inverse_f = 1.0 / f.norm();
+    let inverse_u = 1.0 / u.norm();
+    let forward = f * inverse_f;
+    let up = u * inverse_u;
     let left = up.cross(&forward);
     [forward, left, up]
 }

@@ -130,6 +130,33 @@ pub struct Track {
     pub grid: Vec<GridSlot>,
     /// Lowest and highest centreline elevation, m.
     pub elevation_range: (f64, f64),
+    /// `curvature_max[j][i]`: the largest |curvature| of the 2^j samples from sample i on
+    /// (round the lap), so the largest over any stretch takes two lookups instead of a loop
+    /// over the stretch (the autopilot asks every step, over a braking distance).
+    #[serde(skip)]
+    curvature_max: Vec<Vec<f64>>,
+}
+
+/// Levels of the curvature table: stretches of up to 2^11 samples in one query.
+const CURVATURE_LEVELS: usize = 12;
+
+fn curvature_table(samples: &[Sample]) -> Vec<Vec<f64>> {
+    let n = samples.len();
+    let mut levels = vec![
+        samples
+            .iter()
+            .map(|s| s.curvature.abs())
+            .collect::<Vec<f64>>(),
+    ];
+    while levels.len() < CURVATURE_LEVELS && (1 << levels.len()) <= n {
+        let half = 1 << (levels.len() - 1);
+        let below = &levels[levels.len() - 1];
+        let next = (0..n)
+            .map(|i| below[i].max(below[(i + half) % n]))
+            .collect();
+        levels.push(next);
+    }
+    levels
 }
 
 fn finite(origin: &str, what: &str, value: f64) -> Result<f64, TrackError> {
@@ -406,7 +433,9 @@ impl Track {
             gates: Vec::new(),
             grid: Vec::new(),
             elevation_range: (low, high),
+            curvature_max: Vec::new(),
         };
+        track.curvature_max = curvature_table(&track.samples);
         let grid_length = (file.grid_slots as f64 / 2.0 + 1.0) * file.grid_spacing;
         if grid_length > 0.5 * length {
             return Err(invalid(
@@ -494,7 +523,7 @@ impl Track {
     /// The gate at or behind `distance` along the lap (the last gate, for a distance before
     /// gate 0's): the gates may be spaced as the track likes.
     pub fn gate_before(&self, distance: f64) -> usize {
-        let d = distance.rem_euclid(self.length);
+        let d = self.wrap(distance);
         let after = self.gates.partition_point(|g| g.distance <= d);
         after
             .checked_sub(1)
@@ -508,7 +537,7 @@ impl Track {
 
     /// The sample at or just before `distance` along the lap.
     pub fn sample_near(&self, distance: f64) -> &Sample {
-        let d = distance.rem_euclid(self.length);
+        let d = self.wrap(distance);
         let i = ((d / self.spacing()) as usize).min(self.samples.len() - 1);
         &self.samples[i]
     }
@@ -516,7 +545,7 @@ impl Track {
     /// Centreline point, horizontal direction and road width at `distance` along the lap.
     pub fn at_distance(&self, distance: f64) -> (Vector3<f64>, Vector2<f64>, f64) {
         let n = self.samples.len();
-        let d = distance.rem_euclid(self.length);
+        let d = self.wrap(distance);
         let f = d / self.spacing();
         let i = (f as usize).min(n - 1);
         let u = f - i as f64;
@@ -534,24 +563,42 @@ impl Track {
     /// centreline is searched. Heights count, so the two levels at a bridge are told apart.
     pub fn project(&self, point: &Vector3<f64>, hint: Option<usize>) -> TrackPoint {
         let n = self.samples.len();
-        if let Some(h) = hint.filter(|&h| h < n) {
-            // A car moves a fraction of a segment per step: look a little around the hint
-            // first, and more widely only when the best segment lies on the window's edge.
-            for (behind, ahead) in [(2, 6), (16, 32)] {
-                let best = self
-                    .nearest_segment((0..behind + ahead).map(|k| (h + n - behind + k) % n), point);
-                let offset = (best.0 + n - h + behind) % n;
-                let inside = offset > 0 && offset + 1 < behind + ahead;
-                let sample = &self.samples[best.0];
-                if (inside || behind == 16)
-                    && best.1 < (sample.width + 10.0) * (sample.width + 10.0)
-                {
-                    return self.track_point(best.0, point);
-                }
-            }
+        if let Some(best) = hint.filter(|&h| h < n).and_then(|h| self.walk(h, point)) {
+            return self.track_point(best, point);
         }
         let best = self.nearest_segment(0..n, point);
         self.track_point(best.0, point)
+    }
+
+    /// The nearest segment found by walking from `start` toward nearer segments, forward
+    /// first, then backward: a car moves a fraction of a segment per step, so this takes two
+    /// or three distance tests where a window around the hint took eight. `None` when the walk
+    /// runs long or ends far from the road (a jump, a reset), for a search of the whole lap.
+    fn walk(&self, start: usize, point: &Vector3<f64>) -> Option<usize> {
+        const MOST: usize = 32;
+        let n = self.samples.len();
+        let distance = |i: usize| self.segment_param(i, point).1;
+        let mut best = (start, distance(start));
+        for step in [1, n - 1] {
+            let mut walked = 0;
+            loop {
+                let next = (best.0 + step) % n;
+                let d = distance(next);
+                if d >= best.1 {
+                    break;
+                }
+                best = (next, d);
+                walked += 1;
+                if walked == MOST {
+                    return None;
+                }
+            }
+            if walked > 0 {
+                break;
+            }
+        }
+        let reach = self.samples[best.0].width + 10.0;
+        (best.1 < reach * reach).then_some(best.0)
     }
 
     fn segment_param(&self, i: usize, point: &Vector3<f64>) -> (f64, f64) {
@@ -594,7 +641,7 @@ impl Track {
         let left = Vector2::new(-direction.y, direction.x);
         TrackPoint {
             index: i,
-            distance: (a.distance + t * self.spacing()).rem_euclid(self.length),
+            distance: self.wrap(a.distance + t * self.spacing()),
             lateral: (point.xy() - q.xy()).dot(&left),
             height: point.z - q.z,
             direction,
@@ -605,25 +652,99 @@ impl Track {
 
     /// The largest |curvature| between `from` and `from + ahead` along the lap, 1/m.
     pub fn max_curvature_ahead(&self, from: f64, ahead: f64) -> f64 {
+        let n = self.samples.len();
         let spacing = self.spacing();
-        let steps = (ahead.max(0.0) / spacing).ceil() as usize + 1;
-        let start = (from.rem_euclid(self.length) / spacing) as usize;
-        (0..steps.min(self.samples.len()))
-            .map(|k| {
-                self.samples[(start + k) % self.samples.len()]
-                    .curvature
-                    .abs()
-            })
-            .fold(0.0, f64::max)
+        let count = ((ahead.max(0.0) / spacing).ceil() as usize + 1).min(n);
+        let start = ((self.wrap(from) / spacing) as usize).min(n - 1);
+        let top = self.curvature_max.len() - 1;
+        // Whole blocks of the largest level, then two overlapping blocks for the rest.
+        let (mut best, mut at, mut left) = (0.0_f64, start, count);
+        while left > 1 << top {
+            best = best.max(self.curvature_max[top][at]);
+            at = (at + (1 << top)) % n;
+            left -= 1 << top;
+        }
+        let level = (usize::BITS - 1 - left.leading_zeros()) as usize;
+        let table = &self.curvature_max[level];
+        best.max(table[at])
+            .max(table[(at + left - (1 << level)) % n])
+    }
+
+    /// A distance along the lap brought into [0, lap length]: `rem_euclid`, without the
+    /// library call (`fmod`) for the distances of one lap either side, which are nearly all of
+    /// them and for which the result is the same to the bit (the subtraction is exact).
+    #[inline]
+    pub fn wrap(&self, distance: f64) -> f64 {
+        let length = self.length;
+        if (0.0..length).contains(&distance) {
+            distance
+        } else if (length..2.0 * length).contains(&distance) {
+            distance - length
+        } else if distance > -length && distance < 0.0 {
+            // As `rem_euclid`, a distance a hair below zero gives the length itself.
+            distance + length
+        } else {
+            distance.rem_euclid(length)
+        }
     }
 
     /// Signed distance from `a` forward to `b` along the lap, in (−L/2, L/2].
     pub fn signed_gap(&self, a: f64, b: f64) -> f64 {
-        let d = (b - a).rem_euclid(self.length);
+        let d = self.wrap(b - a);
         if d > 0.5 * self.length {
             d - self.length
         } else {
             d
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_curvature_table_gives_the_largest_curvature_of_any_stretch() {
+        for name in crate::bundled_names() {
+            let track = crate::bundled_track(name).unwrap().unwrap();
+            let n = track.samples.len();
+            let spacing = track.spacing();
+            for k in 0..200 {
+                let from = (k as f64 * 37.3) % track.length;
+                let ahead = (k as f64 * 13.7) % (1.5 * track.length);
+                let count = ((ahead / spacing).ceil() as usize + 1).min(n);
+                let start = (from / spacing) as usize;
+                let brute = (0..count)
+                    .map(|j| track.samples[(start + j) % n].curvature.abs())
+                    .fold(0.0, f64::max);
+                assert_eq!(
+                    track.max_curvature_ahead(from, ahead),
+                    brute,
+                    "{name} {from} {ahead}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn wrap_is_rem_euclid_to_the_bit() {
+        let track = crate::bundled_track("oval").unwrap().unwrap();
+        let l = track.length;
+        for d in [
+            0.0,
+            -0.0,
+            1e-300,
+            -1e-300,
+            -1e-20,
+            l,
+            -l,
+            2.0 * l,
+            3.7 * l,
+            -2.5 * l,
+            l - 1e-12,
+            0.5 * l,
+            -0.3 * l,
+            1.3 * l,
+        ] {
+            assert_eq!(track.wrap(d).to_bits(), d.rem_euclid(l).to_bits(), "{d}");
         }
     }
 }

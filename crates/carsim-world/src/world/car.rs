@@ -1,6 +1,6 @@
 //! A car in the world: the core car and everything the world keeps about it between steps.
 
-use carsim_core::{Car, CarState};
+use carsim_core::{Car, CarState, math};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -8,7 +8,7 @@ use super::settings::CarOptions;
 use crate::gates::GateProgress;
 use crate::ground::TriangleRef;
 use crate::mesh::SurfaceKind;
-use crate::pose::{Pose3, axes};
+use crate::pose::{Pose3, axes_of};
 use crate::track::TrackPoint;
 use crate::walls::OrientedBox;
 
@@ -28,6 +28,14 @@ pub struct ContactStats {
     pub bridged_misses: u64,
 }
 
+/// A car's pose without its pitch and roll angles.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub(super) struct Placement {
+    pub(super) position: Vector3<f64>,
+    pub(super) heading: f64,
+    pub(super) axes: [Vector3<f64>; 3],
+}
+
 /// A car in the world. It is small and `Clone` (the car's parameters are shared), and
 /// serialisable: a world's cars are its snapshot.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -36,13 +44,12 @@ pub struct WorldCar {
     pub(super) options: CarOptions,
     pub(super) z: f64,
     pub(super) vertical_speed: f64,
-    pub(super) pitch: f64,
-    pub(super) roll: f64,
-    /// tan pitch and tan roll: the ground plane's slopes along and across the heading.
+    /// tan pitch and tan roll: the ground plane's slopes along and across the heading (the
+    /// angles are worked out only when someone asks for the pose).
     pub(super) slope_along: f64,
     pub(super) slope_across: f64,
-    /// The pose after the last step (kept, as it is read many times per step).
-    pub(super) pose: Pose3,
+    /// Where the car is after the last step (kept, as it is read many times per step).
+    pub(super) placed: Placement,
     pub(super) grounded: bool,
     pub(super) surface: SurfaceKind,
     pub(super) wheel_triangles: [Option<TriangleRef>; 4],
@@ -54,6 +61,10 @@ pub struct WorldCar {
     pub(super) stuck_time: f64,
     pub(super) gates: GateProgress,
     pub(super) stats: ContactStats,
+    /// The sine and cosine of the last heading asked for: a pure memo (the same heading always
+    /// gives the same values), as the pose and the wheel rays both need them each step.
+    #[serde(skip)]
+    pub(super) heading_trig: Option<(f64, f64, f64)>,
 }
 
 impl WorldCar {
@@ -69,19 +80,53 @@ impl WorldCar {
 
     /// The car's 3D pose.
     pub fn pose(&self) -> Pose3 {
-        self.pose
+        let p = &self.placed;
+        Pose3 {
+            position: p.position,
+            heading: p.heading,
+            pitch: math::atan(self.slope_along),
+            roll: math::atan(self.slope_across),
+            axes: p.axes,
+        }
+    }
+
+    /// The reference point of the car's pose (cheaper than the whole pose), m.
+    pub fn position(&self) -> Vector3<f64> {
+        self.placed.position
     }
 
     /// Recomputes the kept pose from the state.
     pub(super) fn refresh_pose(&mut self) {
+        let axes = self.axes_now();
         let s = self.car.state();
-        self.pose = Pose3 {
+        self.placed = Placement {
             position: Vector3::new(s.position.x, s.position.y, self.z),
             heading: s.heading,
-            pitch: self.pitch,
-            roll: self.roll,
-            axes: axes(s.heading, self.slope_along, self.slope_across),
+            axes,
         };
+    }
+
+    /// The unit vector of the car's heading on the ground plane.
+    pub fn forward(&self) -> nalgebra::Vector2<f64> {
+        let heading = self.car.state().heading;
+        match self.heading_trig {
+            Some((h, s, c)) if h.to_bits() == heading.to_bits() => nalgebra::Vector2::new(c, s),
+            _ => self.car.state().forward(),
+        }
+    }
+
+    /// Forward, left and up for the car's current heading and ground slopes.
+    pub(super) fn axes_now(&mut self) -> [Vector3<f64>; 3] {
+        let heading = self.car.state().heading;
+        let (s, c) = match self.heading_trig {
+            Some((h, s, c)) if h.to_bits() == heading.to_bits() => (s, c),
+            _ => {
+                let (s, c) = math::sin_cos(heading);
+                self.heading_trig = Some((heading, s, c));
+                (s, c)
+            }
+        };
+        axes_of(s, c, self.slope_along, self.slope_across)
     }
 
     /// Vertical speed, m/s.
@@ -131,7 +176,7 @@ impl WorldCar {
 
     /// The car's collision box.
     pub fn collision_box(&self) -> OrientedBox {
-        let pose = &self.pose;
+        let pose = &self.placed;
         let b = &self.car.params().body;
         let half_height = 0.5 * (b.height - BOX_CLEARANCE);
         OrientedBox {

@@ -5,8 +5,6 @@ use super::car::WorldCar;
 use super::{CarId, Ctx, GRAVITY, WorldEvent, WorldEventKind};
 use crate::ground::HitSource;
 use crate::mesh::SurfaceKind;
-use crate::pose::axes;
-use carsim_core::math;
 use nalgebra::Vector3;
 
 /// Rays start this far above the wheel, m.
@@ -38,29 +36,31 @@ pub(super) struct Contact {
 impl Ctx<'_> {
     /// Ground contact of the four wheels at the car's current horizontal position.
     pub(super) fn probe(&self, wc: &mut WorldCar, reach: f64) -> Option<Contact> {
+        let [forward, left, _] = wc.axes_now();
         let s = *wc.car.state();
-        let [forward, left, up] = axes(s.heading, wc.slope_along, wc.slope_across);
         let centre = Vector3::new(s.position.x, s.position.y, wc.z);
-        let down = -up;
         let mut heights = [None; 4];
         let mut surface = SurfaceKind::Road;
         for (k, (f, l)) in wc.wheel_offsets().into_iter().enumerate() {
             let wheel = centre + forward * f + left * l;
-            let origin = wheel + up * RAY_START;
-            match self
-                .ground
-                .cast(&origin, &down, RAY_START + reach, wc.wheel_triangles[k])
-            {
-                Some((hit, source)) => {
+            // A vertical ray from RAY_START above the wheel to `reach` below it.
+            match self.ground.height_below(
+                wheel.x,
+                wheel.y,
+                wheel.z + RAY_START,
+                wheel.z - reach,
+                wc.wheel_triangles[k],
+            ) {
+                Some((triangle, z, source)) => {
                     match source {
                         HitSource::Cached => wc.stats.cached += 1,
                         HitSource::Pipeline => wc.stats.pipeline += 1,
                         HitSource::Neighbours => wc.stats.neighbours += 1,
                     }
-                    wc.wheel_triangles[k] = Some(hit.triangle);
-                    heights[k] = Some(hit.point.z);
+                    wc.wheel_triangles[k] = Some(triangle);
+                    heights[k] = Some(z);
                     if k == 0 {
-                        surface = hit.kind;
+                        surface = self.ground.kind(triangle.mesh);
                     }
                 }
                 None => wc.wheel_triangles[k] = None,
@@ -147,8 +147,6 @@ impl Ctx<'_> {
 /// Sets the car on the contact plane.
 pub(super) fn apply_contact(wc: &mut WorldCar, c: &Contact) {
     wc.z = c.height;
-    wc.pitch = math::atan(c.along);
-    wc.roll = math::atan(c.across);
     wc.slope_along = c.along;
     wc.slope_across = c.across;
     wc.grounded = true;

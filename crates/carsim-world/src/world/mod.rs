@@ -43,7 +43,7 @@ pub use settings::{CarInput, CarOptions, WorldSettings};
 use crate::gates::GateProgress;
 use crate::ground::GroundIndex;
 use crate::mesh::SurfaceKind;
-use crate::pose::{Pose3, axes};
+use crate::pose::axes;
 use crate::statics::TrackStatics;
 use crate::track::Track;
 use crate::walls::WallIndex;
@@ -246,15 +246,11 @@ impl World {
             options,
             z: position.z,
             vertical_speed: 0.0,
-            pitch: 0.0,
-            roll: 0.0,
             slope_along: 0.0,
             slope_across: 0.0,
-            pose: Pose3 {
+            placed: car::Placement {
                 position,
                 heading,
-                pitch: 0.0,
-                roll: 0.0,
                 axes: axes(heading, 0.0, 0.0),
             },
             grounded: true,
@@ -268,6 +264,7 @@ impl World {
             stuck_time: 0.0,
             gates: GateProgress::new(track, track_point.distance),
             stats: ContactStats::default(),
+            heading_trig: None,
         };
         self.ctx().place(&mut world_car, position, heading);
         self.state.cars.push(world_car);
@@ -369,7 +366,7 @@ impl Ctx<'_> {
         let ground = self.ground_under(wc);
         let before = *wc.car.state();
         let old_box = wc.collision_box();
-        let old_position = wc.pose.position;
+        let old_position = wc.placed.position;
         let outcome = wc.car.step(dt, &input.controls, &ground);
         if let Some(shift) = outcome.shift {
             push(events, WorldEventKind::Shift(shift));
@@ -408,8 +405,8 @@ impl Ctx<'_> {
         };
         carsim_core::Ground {
             grounded: wc.grounded,
-            slope: wc.pitch,
-            bank: wc.roll,
+            grade: wc.slope_along,
+            cross_grade: wc.slope_across,
             friction: self.track.friction * terrain,
         }
     }

@@ -22,14 +22,13 @@ impl Ctx<'_> {
         dt: f64,
         input: &CarInput,
     ) -> Option<GateChange> {
-        let to = wc.pose.position;
+        let to = wc.placed.position;
         let previous = wc.track_point;
         wc.track_point = self.track.project(&to, Some(previous.index));
         wc.progress += self
             .track
             .signed_gap(previous.distance, wc.track_point.distance);
-        let s = wc.car.state();
-        let along = s.forward().dot(&wc.track_point.direction) * s.speed;
+        let along = wc.forward().dot(&wc.track_point.direction) * wc.car.state().speed;
         let change = wc.gates.update(self.track, from, &to, dt, along);
         if wc.progress > wc.progress_mark + PROGRESS_STEP {
             wc.progress_mark = wc.progress;
@@ -49,7 +48,7 @@ impl Ctx<'_> {
         if wc.z < self.track.elevation_range.0 - self.settings.fall_depth {
             return Some(ResetReason::FellOff);
         }
-        if wc.pose.axes[2].z < FLIPPED_UP {
+        if wc.placed.axes[2].z < FLIPPED_UP {
             return Some(ResetReason::Flipped);
         }
         if wc.stuck_time > self.settings.stuck_timeout {

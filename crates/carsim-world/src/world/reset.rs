@@ -15,8 +15,6 @@ impl Ctx<'_> {
         wc.car.reset_motion();
         wc.z = position.z + 0.5;
         wc.vertical_speed = 0.0;
-        wc.pitch = 0.0;
-        wc.roll = 0.0;
         wc.slope_along = 0.0;
         wc.slope_across = 0.0;
         wc.wheel_triangles = [None; 4];
@@ -25,8 +23,6 @@ impl Ctx<'_> {
         // Find the ground from 0.5 m above the given point, reaching 3 m down.
         if let Some(contact) = self.probe(wc, 3.5) {
             wc.z = contact.height;
-            wc.pitch = math::atan(contact.along);
-            wc.roll = math::atan(contact.across);
             wc.slope_along = contact.along;
             wc.slope_across = contact.across;
             wc.grounded = contact.wheels >= 3;
