@@ -129,6 +129,36 @@ fn recorded_race_real_time_factor() -> f64 {
     if ok { factor } else { f64::NAN }
 }
 
+/// Building the hill's statics (meshes, ground and wall trees), ms.
+fn world_start_up_ms() -> f64 {
+    let (track, _) = carsim_world::load_track("hill").expect("bundled");
+    let start = Instant::now();
+    let statics = carsim_world::TrackStatics::new(track);
+    let elapsed = start.elapsed().as_secs_f64();
+    std::hint::black_box(statics);
+    elapsed * 1e3
+}
+
+/// Snapshot and restore of a 4-car race one minute in, µs per pair.
+fn snapshot_restore_us() -> f64 {
+    let track = carsim_world::bundled_track("hill")
+        .expect("bundled")
+        .expect("valid");
+    let mut race = Race::new(track, CarParams::boxster_s(), RaceConfig::default()).expect("valid");
+    for _ in 0..6000 {
+        race.step();
+    }
+    let pairs = 20_000;
+    let start = Instant::now();
+    for _ in 0..pairs {
+        let snapshot = race.snapshot();
+        if race.restore(std::hint::black_box(&snapshot)).is_err() {
+            return f64::NAN;
+        }
+    }
+    start.elapsed().as_secs_f64() / pairs as f64 * 1e6
+}
+
 /// Runs every measurement `runs` times.
 pub fn run(runs: u32, json: bool) -> Result<()> {
     let repeat = |f: fn() -> f64| (0..runs).map(|_| f()).collect::<Vec<_>>();
@@ -169,6 +199,16 @@ pub fn run(runs: u32, json: bool) -> Result<()> {
         "slowdown from recording (pairs of the two above)",
         "×",
         slowdown,
+    ));
+    stats.push(stat(
+        "world start-up: the hill's meshes, ground and wall trees",
+        "ms",
+        repeat(world_start_up_ms),
+    ));
+    stats.push(stat(
+        "snapshot + restore of a 4-car race",
+        "µs",
+        repeat(snapshot_restore_us),
     ));
     if json {
         println!("{}", serde_json::to_string_pretty(&stats)?);

@@ -16,7 +16,10 @@ pub(crate) struct StaticColliders {
 impl StaticColliders {
     /// Inserts the colliders, tagging the k-th with `user_data = k`, and builds the tree.
     pub(crate) fn new(builders: impl IntoIterator<Item = ColliderBuilder>) -> Self {
-        let mut colliders = ColliderSet::new();
+        let builders = builders.into_iter();
+        // Colliders are large; growing the set one doubling at a time copied them over and
+        // over (a tenth of the walls' build time).
+        let mut colliders = ColliderSet::with_capacity(builders.size_hint().0);
         let handles: Vec<_> = builders
             .into_iter()
             .enumerate()
