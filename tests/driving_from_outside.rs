@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use carsim::prelude::*;
 use carsim::race::{ControlsScript, SplitMix64};
-use carsim::telemetry::messages::CarStateMessage;
+use carsim::telemetry::CarStateMessage;
 
 fn oval() -> Arc<TrackStatics> {
     TrackStatics::new(carsim::world::bundled_track("oval").unwrap().unwrap())

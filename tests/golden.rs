@@ -127,7 +127,7 @@ fn the_golden_race_has_the_recorded_results() {
     // part of the physics' output, too).
     let recording = Recording::load(&golden_recording()).unwrap();
     let stored = recording.events.iter().rev().find_map(|e| match e {
-        carsim::telemetry::messages::EventMessage::RaceFinished { results } => Some(results),
+        carsim::telemetry::EventMessage::RaceFinished { results } => Some(results),
         _ => None,
     });
     let (mut race, _, _) = golden_race();

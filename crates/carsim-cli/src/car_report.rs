@@ -3,8 +3,8 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use carsim_core::dyno::{DynoReport, DynoSetup, dyno_report};
 use carsim_core::{CarParams, Transmission};
+use carsim_core::{DynoReport, DynoSetup, dyno_report};
 use serde::Serialize;
 
 /// Loads car parameters from a TOML file, or the bundled Boxster S.

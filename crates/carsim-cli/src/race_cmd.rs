@@ -80,16 +80,7 @@ fn data_dir() -> Result<PathBuf> {
 
 /// Where `--record` without a path writes.
 fn default_recording(mode: &str, track: &str, seed: u64) -> Result<PathBuf> {
-    let slug: String = track
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() {
-                c.to_ascii_lowercase()
-            } else {
-                '-'
-            }
-        })
-        .collect();
+    let slug = carsim_race::slug(track);
     Ok(data_dir()?
         .join("recordings")
         .join(format!("{mode}-{slug}-seed{seed}.mcap")))
@@ -268,7 +259,7 @@ pub fn trial(
         eprintln!("warning: {warning}");
     }
     let mut book = loaded.records;
-    let ghost_file = carsim_telemetry::ghost::ghost_path(&path, &track.name, &params.name);
+    let ghost_file = carsim_telemetry::ghost_path(&path, &track.name, &params.name);
     let ghost_inputs = if ghost {
         if !ghost_file.exists() {
             bail!(
@@ -278,9 +269,7 @@ pub fn trial(
                 ghost_file.display()
             );
         }
-        Some(Arc::from(
-            carsim_telemetry::ghost::read_ghost(&ghost_file)?.1,
-        ))
+        Some(Arc::from(carsim_telemetry::read_ghost(&ghost_file)?.1))
     } else {
         None
     };
@@ -340,13 +329,7 @@ pub fn trial(
                 &car_text,
                 &config,
             );
-            carsim_telemetry::ghost::write_ghost(
-                &ghost_file,
-                &meta,
-                &track_text,
-                &car_text,
-                &inputs,
-            )?;
+            carsim_telemetry::write_ghost(&ghost_file, &meta, &track_text, &car_text, &inputs)?;
         }
     }
     print_trial(

@@ -53,7 +53,7 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
 /// Plots one car of a recording to a PNG.
 pub fn plot(path: &Path, car: usize, out: &Path) -> Result<()> {
     let rec = Recording::load(path)?;
-    carsim_telemetry::plot::plot(&rec, car, out)?;
+    carsim_telemetry::plot(&rec, car, out)?;
     println!(
         "plotted car {car} of {} to {}",
         path.display(),

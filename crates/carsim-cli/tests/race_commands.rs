@@ -113,8 +113,14 @@ fn bench_reports_median_min_and_max() {
     let json: serde_json::Value =
         serde_json::from_str(&ok(&carsim(&["bench", "--runs", "1", "--json"]))).unwrap();
     let stats = json.as_array().unwrap();
-    assert_eq!(stats.len(), 5, "four speeds and the recording's slowdown");
+    assert_eq!(
+        stats.len(),
+        7,
+        "four speeds, the recording's slowdown, start-up, snapshots"
+    );
     assert!(stats[4]["name"].as_str().unwrap().contains("slowdown"));
+    assert!(stats[5]["name"].as_str().unwrap().contains("start-up"));
+    assert!(stats[6]["name"].as_str().unwrap().contains("snapshot"));
     for s in stats {
         let (median, min, max) = (
             s["median"].as_f64().unwrap(),

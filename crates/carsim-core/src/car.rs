@@ -636,6 +636,9 @@ impl Car {
     }
 
     /// Puts the gearbox in a gear (for tests and manual-mode embedders).
+    ///
+    /// # Panics
+    /// For a forward gear the gearbox does not have (0, or above the top gear).
     pub fn set_gear(&mut self, gear: Gear) {
         if let Gear::Forward(n) = gear {
             assert!(

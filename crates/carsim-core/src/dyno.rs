@@ -94,6 +94,9 @@ fn crossing(level: f64, before: (f64, f64), after: (f64, f64)) -> f64 {
 }
 
 /// Runs every figure for one setup. `params` must be valid.
+///
+/// # Errors
+/// Impossible parameters, as [`crate::CarParams::validate`] finds them.
 pub fn dyno_report(params: &CarParams, setup: DynoSetup) -> Result<DynoReport, crate::ParamsError> {
     let mut params = params.clone();
     params.drivetrain.traction_limit = setup.traction_limit;

@@ -21,21 +21,35 @@
 //! println!("{:.1} km/h in gear {} at {:.0} rpm", state.speed * 3.6, state.gear, state.rpm);
 //! ```
 
-pub mod car;
-pub mod dyno;
-pub mod engine;
-pub mod error;
+#![deny(missing_docs)]
+#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
+
+mod car;
+mod dyno;
+mod engine;
+mod error;
 mod fnv;
 pub mod forces;
-pub mod gearbox;
-pub mod input;
+mod gearbox;
+mod input;
 pub mod math;
-pub mod ode;
-pub mod params;
+mod ode;
+mod params;
 
 pub use car::{Car, CarState, Ground, StepOutcome};
-pub use error::ParamsError;
+pub use dyno::{
+    DYNO_STEP, DynoReport, DynoSetup, GearTopSpeed, QUARTER_MILE, ShiftPoint, dyno_report,
+};
+pub use engine::{rpm_after_shift, rpm_from_speed, segment_at, speed_from_rpm, torque_at};
+pub use error::{ParamsError, line_column};
 pub use fnv::Fnv1a64;
-pub use gearbox::{Gear, Shift, Transmission};
+pub use gearbox::{
+    Gear, Shift, ShiftInputs, Transmission, automatic_choice, manual_down, manual_up, shift_bounds,
+    shift_reference_value,
+};
 pub use input::{Controls, InputShaper};
-pub use params::CarParams;
+pub use ode::{Ode, rk4_step};
+pub use params::{
+    BodyParams, BrakeParams, CarParams, DrivetrainParams, EngineParams, GearboxParams, InputParams,
+    MAX_PARAMS_TEXT_BYTES, SteeringParams, TorqueSegment, TyreParams,
+};

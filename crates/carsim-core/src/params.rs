@@ -264,6 +264,10 @@ impl CarParams {
 
     /// Parses TOML text; `origin` (a file path, say) is named in every error.
     /// The result is validated.
+    ///
+    /// # Errors
+    /// [`ParamsError::Syntax`] with the line and column for text that is not the car format,
+    /// [`ParamsError::Invalid`] naming the field for an impossible value.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ParamsError> {
         if text.len() > MAX_PARAMS_TEXT_BYTES {
             return Err(ParamsError::Invalid {
@@ -297,6 +301,9 @@ impl CarParams {
     }
 
     /// Checks that every value is physically possible; the error names the field and why.
+    ///
+    /// # Errors
+    /// [`ParamsError::Invalid`] for the first impossible value, with its dotted field path.
     pub fn validate(&self) -> Result<(), ParamsError> {
         let mut check = Checker::default();
         let b = &self.body;

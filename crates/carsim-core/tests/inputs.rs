@@ -1,7 +1,7 @@
 //! The seed's weighted inputs: ramps, gradual return, the pedal flip, steering that never flips
 //! and slows with speed. Expected timings follow from the rates in the Boxster file.
 
-use carsim_core::params::InputParams;
+use carsim_core::InputParams;
 use carsim_core::{CarParams, Controls, InputShaper};
 
 fn params() -> InputParams {

@@ -27,10 +27,12 @@
 //! # Ok::<(), carsim_race::RaceError>(())
 //! ```
 #![deny(missing_docs)]
+#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
 
 mod ai;
 mod config;
 mod digest;
+mod files;
 mod personality;
 mod race;
 mod records;
@@ -55,6 +57,7 @@ pub use config::{
     DT_RANGE, FinishGrace, LAPS_RANGE, MAX_COUNTDOWN, MAX_OPPONENTS, PlayerDriver, RaceConfig,
     RaceError, RecordedConfig, RecordedDriver, SKILL_RANGE,
 };
+pub use files::{slug, temporary_beside, write_atomically};
 pub use personality::{Personality, opponents};
 pub use race::{Entrant, Phase, Race, RaceEvent, RaceResults, RaceSnapshot, ResultRow, Role};
 pub use records::{Loaded, Record, Records, RecordsError};

@@ -5,7 +5,6 @@
 //! torn one. A file that cannot be read as records is reported, kept aside as a backup
 //! (`NAME.corrupt-N`) and replaced, never silently lost and never a crash.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -84,6 +83,10 @@ fn io<'a>(
 
 impl Records {
     /// Loads records; a missing file is no records; a corrupt one is backed up and reported.
+    ///
+    /// # Errors
+    /// A file that cannot be read (other than a missing one), or a corrupt one that cannot be
+    /// moved aside.
     pub fn load(path: &Path) -> Result<Loaded, RecordsError> {
         let meta = match std::fs::metadata(path) {
             Ok(m) => m,
@@ -189,6 +192,10 @@ impl Records {
     }
 
     /// Writes the records atomically (temporary file, flush, rename).
+    ///
+    /// # Errors
+    /// The system's error creating the directory or writing the file; the old file is then
+    /// left as it was.
     pub fn save(&self, path: &Path) -> Result<(), RecordsError> {
         self.write(path, None)
     }
@@ -201,33 +208,18 @@ impl Records {
     }
 
     fn write(&self, path: &Path, crash_after: Option<usize>) -> Result<(), RecordsError> {
-        let dir = path
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        std::fs::create_dir_all(dir).map_err(io(dir, "cannot create the records directory"))?;
-        let mut tmp_name = path.file_name().unwrap_or_default().to_owned();
-        tmp_name.push(format!(".tmp-{}", std::process::id()));
-        let tmp = dir.join(tmp_name);
         // Serialising plain structs of strings and numbers cannot fail.
         let text = serde_json::to_vec_pretty(self).unwrap_or_default();
-        let mut file = std::fs::File::create(&tmp)
-            .map_err(io(&tmp, "cannot create a temporary records file"))?;
-        if let Some(bytes) = crash_after {
-            file.write_all(&text[..bytes.min(text.len())])
-                .map_err(io(&tmp, "cannot write the records"))?;
-            return Ok(());
+        let Some(bytes) = crash_after else {
+            return crate::files::write_atomically(path, &text)
+                .map_err(io(path, "cannot save the records"));
+        };
+        // A crash half way: the temporary file is left as a killed process leaves it.
+        let tmp = crate::files::temporary_beside(path);
+        if let Some(dir) = tmp.parent() {
+            std::fs::create_dir_all(dir).map_err(io(dir, "cannot create the records directory"))?;
         }
-        file.write_all(&text)
-            .map_err(io(&tmp, "cannot write the records"))?;
-        file.sync_all()
-            .map_err(io(&tmp, "cannot flush the records to disk"))?;
-        drop(file);
-        std::fs::rename(&tmp, path).map_err(io(path, "cannot replace the records file"))?;
-        if let Ok(d) = std::fs::File::open(dir) {
-            // Persist the rename itself; not every platform can sync a directory.
-            let _ = d.sync_all();
-        }
-        Ok(())
+        std::fs::write(&tmp, &text[..bytes.min(text.len())])
+            .map_err(io(&tmp, "cannot write the records"))
     }
 }

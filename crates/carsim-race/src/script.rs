@@ -31,6 +31,10 @@ pub struct ControlsScript {
 
 impl ControlsScript {
     /// Parses script text; `origin` is named in errors.
+    ///
+    /// # Errors
+    /// [`ScriptError`] with the line: a missing or wrong header, a field that is not a number,
+    /// a pedal out of 0..1, steering out of −1..1, a time that goes back, an oversized text.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ScriptError> {
         let fail = |line: usize, message: String| ScriptError {
             origin: origin.to_owned(),

@@ -8,16 +8,18 @@
 
 // Off the physics step path: the platform's floating-point functions are fine here.
 #![allow(clippy::disallowed_methods)]
+#![deny(missing_docs)]
+#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
 
-pub mod camera;
-pub mod gpu;
-pub mod hud;
-pub mod scene;
+mod camera;
+mod gpu;
+mod hud;
+mod scene;
 
-pub use camera::{Camera, CameraKind};
-pub use gpu::RenderError;
-pub use hud::{Hud, HudMode};
-pub use scene::CarView;
+pub use camera::{Camera, CameraKind, chase as chase_camera, top as top_camera, top_extent};
+pub use gpu::{LIGHT, RenderError};
+pub use hud::{Hud, HudMode, draw as draw_hud};
+pub use scene::{CarView, colours};
 
 use carsim_world::{CarId, TrackStatics, World};
 use image::RgbaImage;
@@ -79,6 +81,10 @@ pub fn car_views(world: &World) -> Vec<CarView> {
 
 impl Renderer {
     /// Opens a device and uploads the world's track.
+    ///
+    /// # Errors
+    /// [`RenderError::NoAdapter`] without any graphics adapter (it names the package to
+    /// install); [`RenderError::Device`] when the device cannot be opened.
     pub fn new(statics: &TrackStatics) -> Result<Self, RenderError> {
         let gpu = gpu::Gpu::new()?;
         let mesh = scene::track_vertices(statics);
@@ -103,6 +109,10 @@ impl Renderer {
 
     /// One frame of `world` seen by `camera` (following car `follow` for the chase camera),
     /// with the HUD if given.
+    ///
+    /// # Errors
+    /// [`RenderError::Scene`] for a car the world does not have; [`RenderError::Device`] when
+    /// the device fails.
     pub fn frame(
         &self,
         world: &World,
@@ -130,6 +140,9 @@ impl Renderer {
 
     /// One frame of cars given as views (a replay): the chase camera follows `chase.0` from the
     /// direction `chase.1` (eased by the caller, so the camera lags the car's turns).
+    ///
+    /// # Errors
+    /// [`RenderError::Device`] when the device fails.
     #[allow(clippy::too_many_arguments)]
     pub fn frame_of(
         &self,

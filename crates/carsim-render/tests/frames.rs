@@ -228,12 +228,12 @@ fn a_car_casts_a_soft_shadow_beside_it_in_both_views() {
     for (kind, camera, scale) in [
         (
             CameraKind::Chase,
-            carsim_render::camera::chase(&pose, pose.heading, aspect),
+            carsim_render::chase_camera(&pose, pose.heading, aspect),
             1.0,
         ),
         (
             CameraKind::Top,
-            carsim_render::camera::top(world.track(), aspect),
+            carsim_render::top_camera(world.track(), aspect),
             carsim_render::car_scale(CameraKind::Top, world.track(), views[0].size[0], h, aspect),
         ),
     ] {

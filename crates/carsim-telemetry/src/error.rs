@@ -6,12 +6,13 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum TelemetryError {
     /// Writing failed.
-    #[error("{path}: cannot write the recording: {message}")]
+    #[error("{path}: cannot write the recording: {source}")]
     Write {
         /// The file.
         path: String,
         /// What went wrong.
-        message: String,
+        #[source]
+        source: std::io::Error,
     },
     /// The file is not a readable carsim recording.
     #[error("{path}: {message}")]
@@ -21,6 +22,14 @@ pub enum TelemetryError {
         /// What is wrong with it.
         message: String,
     },
+}
+
+/// A write error of our own (not from the system), for the file `path`.
+pub(crate) fn write_error(path: &str, message: impl Into<String>) -> TelemetryError {
+    TelemetryError::Write {
+        path: path.to_owned(),
+        source: std::io::Error::other(message.into()),
+    }
 }
 
 pub(crate) fn read_error(path: &str, message: impl Into<String>) -> TelemetryError {

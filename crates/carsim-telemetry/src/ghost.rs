@@ -10,27 +10,22 @@ use crate::mcap_out::{CHUNK_BYTES, Chunk};
 use crate::messages::{self, InputMessage};
 use crate::meta::RecordingMeta;
 use crate::recorder::inputs_topic;
+use crate::recorder::werr;
 use crate::replay::Recording;
 
 /// Where the ghost of a track and car lives, beside the records file.
 pub fn ghost_path(records_file: &Path, track: &str, car: &str) -> PathBuf {
-    let slug = |s: &str| {
-        s.chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() {
-                    c.to_ascii_lowercase()
-                } else {
-                    '-'
-                }
-            })
-            .collect::<String>()
-    };
+    use carsim_race::slug;
     let dir = records_file.parent().unwrap_or(Path::new("."));
     dir.join("ghosts")
         .join(format!("{}--{}.mcap", slug(track), slug(car)))
 }
 
 /// Writes a ghost atomically (temporary file, then rename).
+///
+/// # Errors
+/// [`TelemetryError::Write`] naming the file, when it cannot be written; an old ghost is
+/// then kept.
 pub fn write_ghost(
     path: &Path,
     meta: &RecordingMeta,
@@ -38,10 +33,6 @@ pub fn write_ghost(
     car_toml: &str,
     inputs: &[CarInput],
 ) -> Result<(), TelemetryError> {
-    let fail = |m: String| TelemetryError::Write {
-        path: path.display().to_string(),
-        message: m,
-    };
     let origin = path.display().to_string();
     let mut w = crate::recorder::start_writer(Vec::new(), &origin, meta, track_toml, car_toml)?;
     let schema = w
@@ -50,10 +41,10 @@ pub fn write_ghost(
             "jsonschema",
             messages::input_schema().as_bytes(),
         )
-        .map_err(|e| fail(e.to_string()))?;
+        .map_err(werr(&origin))?;
     let channel = w
         .channel(schema, &inputs_topic(0), "json", &Default::default())
-        .map_err(|e| fail(e.to_string()))?;
+        .map_err(werr(&origin))?;
     let mut chunk = Chunk::default();
     for (step, input) in inputs.iter().enumerate() {
         let m = InputMessage::new(step as u64, input);
@@ -63,31 +54,20 @@ pub fn write_ghost(
             let _ = serde_json::to_writer(out, &m);
         });
         if chunk.len() >= CHUNK_BYTES {
-            w.chunk(&chunk).map_err(|e| fail(e.to_string()))?;
+            w.chunk(&chunk).map_err(werr(&origin))?;
             chunk.clear();
         }
     }
-    w.chunk(&chunk).map_err(|e| fail(e.to_string()))?;
-    let bytes = w.finish().map_err(|e| fail(e.to_string()))?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
-    let tmp = path.with_extension(format!("mcap.tmp-{}", std::process::id()));
+    w.chunk(&chunk).map_err(werr(&origin))?;
+    let bytes = w.finish().map_err(werr(&origin))?;
     // Written and synced in full before it replaces the old ghost; never left half-written.
-    let written = (|| {
-        use std::io::Write;
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(&bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(fail(e.to_string()));
-    }
-    Ok(())
+    carsim_race::write_atomically(path, &bytes).map_err(werr(&origin))
 }
 
 /// Reads a ghost: its metadata and the player's inputs.
+///
+/// # Errors
+/// As [`crate::Recording::load`].
 pub fn read_ghost(path: &Path) -> Result<(RecordingMeta, Vec<CarInput>), TelemetryError> {
     let rec = Recording::load(path)?;
     let inputs = rec.inputs.into_iter().next().flatten().unwrap_or_default();

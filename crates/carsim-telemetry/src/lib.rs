@@ -8,17 +8,29 @@
 
 // Off the physics step path: the platform's floating-point functions are fine here.
 #![allow(clippy::disallowed_methods)]
+#![deny(missing_docs)]
+#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
 
-pub mod error;
-pub mod ghost;
+mod error;
+mod ghost;
 mod mcap_out;
-pub mod messages;
-pub mod meta;
-pub mod plot;
-pub mod recorder;
-pub mod replay;
+mod messages;
+mod meta;
+#[cfg(feature = "plot")]
+mod plot;
+mod recorder;
+mod replay;
 
 pub use error::TelemetryError;
+pub use ghost::{ghost_path, read_ghost, write_ghost};
+pub use messages::{
+    CarStateMessage, EventMessage, InputMessage, event_schema, input_schema, state_schema,
+};
 pub use meta::{RecordingMeta, content_hash};
-pub use recorder::Recorder;
-pub use replay::{Recording, Verdict, verify};
+#[cfg(feature = "plot")]
+pub use plot::{PLOT_SIZE, plot};
+pub use recorder::{
+    CAR_ATTACHMENT, EVENTS_TOPIC, METADATA_NAME, Recorder, TRACK_ATTACHMENT, inputs_topic,
+    state_topic,
+};
+pub use replay::{MAX_CARS, MAX_RECORDING_BYTES, Recording, Verdict, race_config, verify};

@@ -27,10 +27,7 @@ type Panel<'a> = (
 pub const PLOT_SIZE: (u32, u32) = (1600, 1000);
 
 fn err(path: &Path) -> impl Fn(String) -> TelemetryError + '_ {
-    move |message| TelemetryError::Write {
-        path: path.display().to_string(),
-        message,
-    }
+    move |message| crate::error::write_error(&path.display().to_string(), message)
 }
 
 /// A colour from blue (slow) through green to red (fast) for `t` in 0..1.
@@ -59,6 +56,9 @@ fn gear_number(gear: &str) -> f64 {
 }
 
 /// Draws car `car` of a recording to a PNG.
+///
+/// # Errors
+/// A car the recording does not have, or a PNG that cannot be written (both name the file).
 pub fn plot(rec: &Recording, car: usize, out: &Path) -> Result<(), TelemetryError> {
     let e = err(out);
     let states = rec

@@ -12,7 +12,7 @@ use carsim_race::{Race, RaceResults};
 use carsim_world::CarId;
 use mcap::records::Metadata;
 
-use crate::error::TelemetryError;
+use crate::error::{TelemetryError, write_error};
 use crate::mcap_out::{FileWriter, Sealed, compressor};
 use crate::messages::{self, CarStateMessage, EventMessage, InputMessage};
 use crate::meta::RecordingMeta;
@@ -107,9 +107,9 @@ pub struct Recorder<W: Write + Send + 'static> {
 }
 
 pub(crate) fn werr(path: &str) -> impl Fn(std::io::Error) -> TelemetryError + '_ {
-    move |e| TelemetryError::Write {
+    move |source| TelemetryError::Write {
         path: path.to_owned(),
-        message: e.to_string(),
+        source,
     }
 }
 
@@ -156,6 +156,9 @@ fn write_message(message: &Pending, out: &mut Vec<u8>) {
 
 impl<W: Write + Send + 'static> Recorder<W> {
     /// Starts a recording of `race` (before its first step); `path` is named in errors.
+    ///
+    /// # Errors
+    /// [`TelemetryError::Write`] when the header cannot be written or a thread cannot start.
     pub fn new(
         out: W,
         path: &str,
@@ -231,10 +234,8 @@ impl<W: Write + Send + 'static> Recorder<W> {
         let (sealed_out, sealed_in) = sync_channel::<SealedBatch>(BATCHES);
         let pool = Arc::new(Mutex::new(Vec::<Sealed>::new()));
         let spawn = |name: &str| std::thread::Builder::new().name(format!("carsim-{name}"));
-        let spawn_error = |e: std::io::Error| TelemetryError::Write {
-            path: path.to_owned(),
-            message: format!("cannot start a recording thread: {e}"),
-        };
+        let spawn_error =
+            |e: std::io::Error| write_error(path, format!("cannot start a recording thread: {e}"));
         let mut workers = Vec::new();
         for _ in 0..worker_count() {
             let mut compressor = compressor().map_err(werr(path))?;
@@ -342,19 +343,16 @@ impl<W: Write + Send + 'static> Recorder<W> {
             .is_some_and(|jobs| jobs.send(batch).is_ok());
         if !sent {
             // The pipeline stopped: collect the writer's error.
-            return Err(self.join().err().unwrap_or_else(|| TelemetryError::Write {
-                path: self.path.clone(),
-                message: "the writer stopped".to_owned(),
-            }));
+            return Err(self
+                .join()
+                .err()
+                .unwrap_or_else(|| write_error(&self.path, "the writer stopped")));
         }
         Ok(())
     }
 
     fn join(&mut self) -> Result<W, TelemetryError> {
-        let failed = |message: &str| TelemetryError::Write {
-            path: self.path.clone(),
-            message: message.to_owned(),
-        };
+        let failed = |message: &str| write_error(&self.path, message);
         self.jobs = None;
         let mut worker_failed = false;
         for worker in self.workers.drain(..) {
@@ -407,6 +405,9 @@ impl<W: Write + Send + 'static> Recorder<W> {
     }
 
     /// Writes the results, closes the file and gives back the writer.
+    ///
+    /// # Errors
+    /// [`TelemetryError::Write`] for any write that failed, now or behind the race.
     pub fn finish(mut self, results: &RaceResults) -> Result<W, TelemetryError> {
         let event = EventMessage::RaceFinished {
             results: Box::new(results.clone()),

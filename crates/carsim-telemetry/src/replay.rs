@@ -52,6 +52,10 @@ fn car_of(topic: &str, suffix: &str) -> Option<usize> {
 
 impl Recording {
     /// Reads a recording file.
+    ///
+    /// # Errors
+    /// [`TelemetryError::Read`] naming the file, as for [`Recording::parse`], and for a file
+    /// that cannot be read or is too large.
     pub fn load(path: &std::path::Path) -> Result<Self, TelemetryError> {
         let name = path.display().to_string();
         let size = std::fs::metadata(path)
@@ -74,6 +78,10 @@ impl Recording {
     /// gives an error, never a panic. A chunk is decompressed into a buffer of the size its
     /// header claims, and that claim is refused beyond 4096× the chunk's compressed size or
     /// 1 GiB; its CRC is checked.
+    ///
+    /// # Errors
+    /// [`TelemetryError::Read`] for truncated, corrupt or hostile data, or data that is not a
+    /// carsim recording.
     pub fn parse(bytes: &[u8], origin: &str) -> Result<Self, TelemetryError> {
         let records = mcap::read::LinearReader::new(bytes).map_err(|e| {
             read_error(
@@ -335,6 +343,10 @@ fn first_difference(recorded: &CarStateMessage, simulated: &CarStateMessage) -> 
 
 /// Re-simulates a recording from its metadata and recorded inputs and compares every car's
 /// state at every step and every event (lap times included) with what was recorded.
+///
+/// # Errors
+/// A recording whose attached track or car file is refused, or that lacks its set-up;
+/// a difference is no error but a [`Verdict::Mismatch`].
 pub fn verify(rec: &Recording) -> Result<Verdict, TelemetryError> {
     if rec.meta.physics_version != PHYSICS_VERSION {
         return Ok(Verdict::OtherPhysicsVersion {

@@ -5,7 +5,7 @@ use std::io::Cursor;
 
 use carsim_core::CarParams;
 use carsim_race::{ControlsScript, PlayerDriver, Race, RaceConfig, Trial};
-use carsim_telemetry::messages::{CarStateMessage, EventMessage, InputMessage};
+use carsim_telemetry::{CarStateMessage, EventMessage, InputMessage};
 use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict, verify};
 use carsim_world::CarId;
 
@@ -246,13 +246,14 @@ fn a_ghost_follows_the_recorded_positions_exactly() {
 }
 
 #[test]
+#[cfg(feature = "plot")] // the workspace's test run has it (the CLI turns it on)
 fn the_plot_is_drawn_and_not_blank() {
     let (bytes, _, _) = record(RaceConfig::default().with_laps(1).with_opponents(1));
     let rec = Recording::parse(&bytes, "test.mcap").unwrap();
     let out = std::env::temp_dir().join(format!("carsim-plot-{}.png", std::process::id()));
-    carsim_telemetry::plot::plot(&rec, 0, &out).unwrap();
+    carsim_telemetry::plot(&rec, 0, &out).unwrap();
     let image = image::open(&out).unwrap().to_rgb8();
-    assert_eq!(image.dimensions(), carsim_telemetry::plot::PLOT_SIZE);
+    assert_eq!(image.dimensions(), carsim_telemetry::PLOT_SIZE);
     let pixels: Vec<[u8; 3]> = image.pixels().map(|p| p.0).collect();
     let inked =
         pixels.iter().filter(|p| **p != [255, 255, 255]).count() as f64 / pixels.len() as f64;

@@ -27,6 +27,7 @@
 //! # Ok::<(), carsim_world::WorldError>(())
 //! ```
 #![deny(missing_docs)]
+#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
 
 mod autopilot;
 mod bundled;

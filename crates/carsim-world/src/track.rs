@@ -183,6 +183,10 @@ fn in_range(origin: &str, what: &str, value: f64, low: f64, high: f64) -> Result
 
 impl Track {
     /// Parses and validates a track file's text; `origin` (the file path) is named in errors.
+    ///
+    /// # Errors
+    /// [`TrackError::Syntax`] with the line and column, or [`TrackError::Invalid`] naming the
+    /// field or control point, as [`Track::from_file`].
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Track, TrackError> {
         if text.len() > MAX_TRACK_FILE_BYTES {
             return Err(invalid(
@@ -249,6 +253,10 @@ impl Track {
     }
 
     /// Validates a parsed track file and builds the track.
+    ///
+    /// # Errors
+    /// [`TrackError::Invalid`] for a value out of range, too few or too many points, points
+    /// closer than 1 m, a lap too long, or a road that crosses itself without a bridge.
     pub fn from_file(file: &TrackFile, origin: &str) -> Result<Track, TrackError> {
         let points = &file.points;
         if points.len() < 4 {
