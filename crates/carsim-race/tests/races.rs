@@ -245,3 +245,42 @@ fn script_errors_name_the_file_and_line() {
         );
     }
 }
+
+#[test]
+fn a_recorded_set_up_rebuilds_the_same_config() {
+    use carsim_race::{FinishGrace, RecordedConfig};
+    use std::sync::Arc;
+    let inputs: Arc<[carsim_world::CarInput]> =
+        Arc::from(vec![carsim_world::CarInput::default(); 3]);
+    let configs = [
+        RaceConfig::default(),
+        RaceConfig::default()
+            .with_laps(7)
+            .with_opponents(5)
+            .with_seed(99)
+            .with_rubber_band(false)
+            .with_dt(0.02)
+            .with_countdown(0.0)
+            .with_time_limit(Some(123.0))
+            .with_finish_grace(None)
+            .with_player(PlayerDriver::Autopilot { skill: 0.3 }),
+        RaceConfig::default()
+            .with_player(PlayerDriver::Recorded(Arc::clone(&inputs)))
+            .with_ghost(Some(Arc::clone(&inputs)))
+            .with_finish_grace(Some(FinishGrace {
+                share: 0.5,
+                seconds: 10.0,
+            })),
+    ];
+    for config in configs {
+        // Through JSON, as the recording's metadata keeps it.
+        let text = serde_json::to_string(&config.recorded()).unwrap();
+        let recorded: RecordedConfig = serde_json::from_str(&text).unwrap();
+        let rebuilt = RaceConfig::from_recorded(
+            &recorded,
+            Some(Arc::clone(&inputs)),
+            Some(Arc::clone(&inputs)),
+        );
+        assert_eq!(rebuilt, config);
+    }
+}
