@@ -14,6 +14,7 @@
 //! | [`race`] | `carsim-race` | lap timing, races and trials, AI, rubber-banding, records |
 //! | [`telemetry`] | `carsim-telemetry` | MCAP recordings, verified replays, ghosts (feature `telemetry`, on by default) |
 //! | [`render`] | `carsim-render` | the wgpu renderer (feature `render`) |
+//! | [`audio`] | `carsim-audio` | the synthesised sound and the mixer (feature `audio`) |
 //!
 //! The [`prelude`] has what a game loop or an agent needs:
 //!
@@ -40,6 +41,8 @@
 //! snapshot) and `embed` (the core alone).
 #![deny(missing_docs)]
 
+#[cfg(feature = "audio")]
+pub use carsim_audio as audio;
 pub use carsim_core as core;
 pub use carsim_race as race;
 #[cfg(feature = "render")]

@@ -9,6 +9,7 @@ mod race_cmd;
 mod render_cmd;
 mod replay_cmd;
 mod snapshot;
+mod soundtrack;
 mod tracks;
 
 use std::path::PathBuf;
@@ -134,13 +135,17 @@ enum Command {
         )]
         out: PathBuf,
     },
-    /// Render the frames of a recorded run as PNGs.
+    /// Render a recorded run: its frames as PNGs, its soundtrack as a WAV, or both.
+    #[command(group(clap::ArgGroup::new("output").required(true).multiple(true).args(["out", "audio"])))]
     Render {
         /// The MCAP recording.
         file: PathBuf,
         /// The folder for the frames.
         #[arg(long, value_name = "DIR")]
-        out: PathBuf,
+        out: Option<PathBuf>,
+        /// The soundtrack: engines, tyres, crashes and the race theme (16-bit stereo WAV, 48 kHz).
+        #[arg(long, value_name = "WAV")]
+        audio: Option<PathBuf>,
         /// Frames per second of race time.
         #[arg(long, default_value_t = 30.0)]
         fps: f64,
@@ -150,6 +155,13 @@ enum Command {
         /// The camera: chase (behind the player) or top (the whole track).
         #[arg(long, default_value = "chase", value_parser = ["chase", "top"])]
         camera: String,
+    },
+    /// Write carsim's sounds: `--demo` renders the engine through the gears, a passing car,
+    /// crashes, tyres and the race theme.
+    Audio {
+        /// Render the demo to this WAV file.
+        #[arg(long, value_name = "WAV")]
+        demo: PathBuf,
     },
     /// List the bundled tracks with their length and elevation range.
     Tracks {
@@ -207,16 +219,28 @@ fn main() -> Result<()> {
         Some(Command::Render {
             file,
             out,
+            audio,
             fps,
             size,
             camera,
         }) => render_cmd::run(
             &file,
-            &out,
+            out.as_deref(),
+            audio.as_deref(),
             fps,
             snapshot::size(&size)?,
             carsim_render::CameraKind::parse(&camera).unwrap_or(carsim_render::CameraKind::Chase),
         ),
+        Some(Command::Audio { demo }) => {
+            let samples = carsim_audio::render_demo()?;
+            carsim_audio::write_wav(&demo, &samples)?;
+            eprintln!(
+                "{:.1} s of sound written to {}",
+                samples.len() as f64 / 2.0 / f64::from(carsim_audio::SAMPLE_RATE),
+                demo.display()
+            );
+            Ok(())
+        }
         Some(Command::Tracks { json }) => tracks::list(json),
         Some(Command::Car { params, json }) => car_report::run(params.as_deref(), json),
         Some(Command::Bench { runs, json }) => bench::run(runs, json),

@@ -21,12 +21,33 @@ fn angle_between(from: f64, to: f64) -> f64 {
     (to - from + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }
 
-/// Renders a recording's frames to `out/frame-NNNNN.png`.
-pub fn run(file: &Path, out: &Path, fps: f64, size: (u32, u32), camera: CameraKind) -> Result<()> {
+/// Renders a recording's frames to `out/frame-NNNNN.png` and its soundtrack to `audio`.
+pub fn run(
+    file: &Path,
+    out: Option<&Path>,
+    audio: Option<&Path>,
+    fps: f64,
+    size: (u32, u32),
+    camera: CameraKind,
+) -> Result<()> {
     if !(1.0..=240.0).contains(&fps) {
         bail!("--fps {fps} is out of range (1 to 240)");
     }
     let rec = Recording::load(file)?;
+    if let Some(wav) = audio {
+        let samples = crate::soundtrack::render(&rec)
+            .with_context(|| format!("{}: cannot make its soundtrack", file.display()))?;
+        carsim_audio::write_wav(wav, &samples)?;
+        eprintln!(
+            "{:.1} s of sound of {} written to {}",
+            samples.len() as f64 / 2.0 / f64::from(carsim_audio::SAMPLE_RATE),
+            file.display(),
+            wav.display()
+        );
+    }
+    let Some(out) = out else {
+        return Ok(());
+    };
     let track = Track::from_toml_str(&rec.track_toml, &format!("{}:track.toml", file.display()))?;
     let params = CarParams::from_toml_str(&rec.car_toml, &format!("{}:car.toml", file.display()))?;
     let steps = rec.states.iter().map(Vec::len).min().unwrap_or(0);

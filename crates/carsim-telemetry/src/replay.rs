@@ -38,6 +38,8 @@ pub struct Recording {
     pub inputs: Vec<Option<Vec<CarInput>>>,
     /// The events, in order.
     pub events: Vec<EventMessage>,
+    /// When each event was logged, ns from the recording's start (the first countdown step).
+    pub event_times: Vec<u64>,
     /// (topic, schema name, schema encoding, schema text) of every channel.
     pub channels: Vec<(String, String, String, String)>,
 }
@@ -118,6 +120,7 @@ struct Parser<'o> {
     states: Vec<Vec<CarStateMessage>>,
     inputs: Vec<Option<Vec<CarInput>>>,
     events: Vec<EventMessage>,
+    event_times: Vec<u64>,
 }
 
 impl Parser<'_> {
@@ -149,7 +152,9 @@ impl Parser<'_> {
             Record::Channel(c) => {
                 self.channels.insert(c.id, (c.topic, c.schema_id));
             }
-            Record::Message { header, data } => self.message(header.channel_id, &data)?,
+            Record::Message { header, data } => {
+                self.message(header.channel_id, header.log_time, &data)?
+            }
             Record::Chunk { header, data } => {
                 let limit = (data.len() as u64)
                     .saturating_mul(MAX_EXPANSION)
@@ -212,7 +217,7 @@ impl Parser<'_> {
         Ok(())
     }
 
-    fn message(&mut self, channel: u16, data: &[u8]) -> Result<(), TelemetryError> {
+    fn message(&mut self, channel: u16, log_time: u64, data: &[u8]) -> Result<(), TelemetryError> {
         let Some((topic, schema)) = self.channels.get(&channel).cloned() else {
             return Err(self.bad(format!(
                 "a message on channel {channel}, which was never declared"
@@ -236,6 +241,7 @@ impl Parser<'_> {
             let event: EventMessage = serde_json::from_slice(data)
                 .map_err(|e| self.bad(format!("bad event message: {e}")))?;
             self.events.push(event);
+            self.event_times.push(log_time);
         } else if let Some(k) = car("/state")? {
             let state: CarStateMessage = serde_json::from_slice(data)
                 .map_err(|e| self.bad(format!("bad state message on {topic}: {e}")))?;
@@ -277,6 +283,7 @@ impl Parser<'_> {
             states: self.states,
             inputs: self.inputs,
             events: self.events,
+            event_times: self.event_times,
             channels: self.channel_list,
         })
     }

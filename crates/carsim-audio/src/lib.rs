@@ -1,0 +1,68 @@
+//! # carsim-audio
+//!
+//! carsim's sound, all of it synthesised by carsim itself:
+//!
+//! * each car's **engine** from the physics' rpm and load: the flat-six's firing frequency
+//!   (`rpm / 20` Hz) with harmonics that follow the load, a boxer's half order and intake
+//!   noise; gliding with the rpm on a continuous phase, dipping as the gears change
+//!   ([`EngineVoice`]);
+//! * **tyre squeal** rising with the sideways slip and with wheelspin ([`TyreVoice`]);
+//! * **crashes** in three intensities chosen by the speed into the wall ([`Intensity`]);
+//! * **music** from scores kept as data (`assets/music/*.toml`): an intro, then a loop that
+//!   repeats to the sample ([`Score`], [`MusicPlayer`], [`Theme`]);
+//! * a **mixer** with every car a source (quieter with distance, panned, Doppler-shifted),
+//!   music and effects volumes and mute ([`Mixer`]), fed from a race ([`feed`]).
+//!
+//! Everything renders offline, deterministically, to a buffer or a WAV file ([`write_wav`]);
+//! with the `playback` feature, to the sound card ([`Speaker`]), and without one the program
+//! carries on silently.
+//!
+//! ```
+//! use carsim_audio::{CarSound, Listener, Mixer};
+//! use nalgebra::Vector3;
+//!
+//! let mut mixer = Mixer::new();
+//! let car = CarSound {
+//!     position: Vector3::new(5.0, 0.0, 0.0),
+//!     velocity: Vector3::zeros(),
+//!     rpm: 3000.0,
+//!     throttle: 1.0,
+//!     lateral_slip: 0.0,
+//!     wheelspin: false,
+//! };
+//! mixer.update(&[car], Listener::default());
+//! let mut second = vec![0.0f32; 2 * 48_000];
+//! mixer.render(&mut second);
+//! assert!(second.iter().any(|s| s.abs() > 0.01));
+//! ```
+#![deny(missing_docs)]
+#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
+
+mod crash;
+mod demo;
+mod dsp;
+mod engine;
+mod error;
+mod mixer;
+mod music;
+#[cfg(feature = "playback")]
+mod playback;
+mod scene;
+mod tyres;
+mod wav;
+
+pub use crash::{Intensity, QUIETEST_HIT};
+pub use demo::{DEMO_SECTIONS, render_demo};
+pub use dsp::{Adsr, SAMPLE_RATE};
+pub use engine::{ENGINE_BANDWIDTH, EngineVoice};
+pub use error::AudioError;
+pub use mixer::{CarSound, Listener, Mixer};
+pub use music::{
+    BUNDLED_SCORES, Instrument, MAX_SCORE_BYTES, MUSIC_BANDWIDTH, MusicPlayer, Note, Part, Score,
+    Section, Theme, Wave, note_frequency,
+};
+#[cfg(feature = "playback")]
+pub use playback::Speaker;
+pub use scene::{car_sound, chase_listener, feed};
+pub use tyres::{TYRE_BANDWIDTH, TyreVoice, squeal_level};
+pub use wav::{to_pcm16, write_wav};

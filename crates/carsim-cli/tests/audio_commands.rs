@@ -1,0 +1,85 @@
+//! `carsim audio --demo` and `carsim render --audio`, run as a user would: valid WAV files of
+//! the right length, not silent, the same bytes each time.
+
+mod common;
+
+use common::*;
+
+/// (channels, sample rate, bits, frames, peak) of a 16-bit WAV.
+fn wav(path: &std::path::Path) -> (u16, u32, u16, usize, i16) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..4], b"RIFF");
+    assert_eq!(&bytes[8..16], b"WAVEfmt ");
+    let u16_at = |k: usize| u16::from_le_bytes([bytes[k], bytes[k + 1]]);
+    let u32_at =
+        |k: usize| u32::from_le_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
+    let (channels, rate, bits) = (u16_at(22), u32_at(24), u16_at(34));
+    assert_eq!(&bytes[36..40], b"data");
+    let data = &bytes[44..44 + u32_at(40) as usize];
+    let peak = data
+        .chunks_exact(2)
+        .map(|b| i16::from_le_bytes([b[0], b[1]]).saturating_abs())
+        .max()
+        .unwrap_or(0);
+    (
+        channels,
+        rate,
+        bits,
+        data.len() / 2 / usize::from(channels),
+        peak,
+    )
+}
+
+#[test]
+fn the_demo_is_a_minute_of_stereo_sound() {
+    let d = dir("audio-demo");
+    let out = d.join("demo.wav");
+    let run = carsim(&["audio", "--demo", out.to_str().unwrap()]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let (channels, rate, bits, frames, peak) = wav(&out);
+    assert_eq!((channels, rate, bits), (2, 48_000, 16));
+    let seconds = frames as f64 / 48_000.0;
+    assert!((60.0..70.0).contains(&seconds), "{seconds} s");
+    assert!(peak > 3_000, "the demo is not silent (peak {peak})");
+    assert!(String::from_utf8_lossy(&run.stderr).contains("written to"));
+}
+
+#[test]
+fn a_recording_gets_its_soundtrack_and_the_same_one_every_time() {
+    let d = dir("audio-render");
+    let file = d.join("race.mcap");
+    ok(&carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--track",
+        "oval",
+        "--opponents",
+        "1",
+        "--record",
+        file.to_str().unwrap(),
+    ]));
+    let (a, b) = (d.join("a.wav"), d.join("b.wav"));
+    for out in [&a, &b] {
+        ok(&carsim(&[
+            "render",
+            file.to_str().unwrap(),
+            "--audio",
+            out.to_str().unwrap(),
+        ]));
+    }
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let (channels, _, _, frames, peak) = wav(&a);
+    assert_eq!(channels, 2);
+    // The countdown (3 s) and the race: a lap of the oval takes 30–60 s.
+    let seconds = frames as f64 / 48_000.0;
+    assert!((30.0..70.0).contains(&seconds), "{seconds} s");
+    assert!(peak > 1_000);
+    // Neither frames nor sound asked for is a usage error.
+    let neither = carsim(&["render", file.to_str().unwrap()]);
+    assert_eq!(neither.status.code(), Some(2));
+}
