@@ -12,9 +12,9 @@
 //! | [`core`] | `carsim-core` | the car model and its RK4 step (no I/O, clocks or randomness) |
 //! | [`world`] | `carsim-world` | tracks, ground contact, walls, gates, the shared/dynamic world |
 //! | [`race`] | `carsim-race` | lap timing, races and trials, AI, rubber-banding, records |
-//! | [`telemetry`] | `carsim-telemetry` | MCAP recordings, verified replays, ghosts (feature `telemetry`, on by default) |
-//! | [`render`] | `carsim-render` | the wgpu renderer (feature `render`) |
-//! | [`audio`] | `carsim-audio` | the synthesised sound and the mixer (feature `audio`) |
+//! | `telemetry` | `carsim-telemetry` | MCAP recordings, verified replays, ghosts (feature `telemetry`, on by default) |
+//! | `render` | `carsim-render` | the wgpu renderer (feature `render`) |
+//! | `audio` | `carsim-audio` | the synthesised sound and the mixer (feature `audio`) |
 //!
 //! The [`prelude`] has what a game loop or an agent needs:
 //!

@@ -8,6 +8,8 @@ use nalgebra::{Matrix4, Perspective3, Point3, Vector3};
 pub enum CameraKind {
     /// Behind and above the followed car.
     Chase,
+    /// On the followed car's front bumper, looking ahead.
+    Bumper,
     /// Straight down over the whole track.
     Top,
 }
@@ -63,6 +65,21 @@ pub fn chase(pose: &Pose3, smoothed_heading: f64, aspect: f64) -> Camera {
     )
 }
 
+/// The bumper camera: on the car's nose, a metre up, looking along its axes (the road's pitch
+/// and roll included, as a driver sees them).
+pub fn bumper(pose: &Pose3, aspect: f64) -> Camera {
+    let [forward, _, up] = pose.axes;
+    let eye = pose.position + forward * 1.6 + up * 1.0;
+    look(
+        eye,
+        eye + forward * 30.0,
+        up,
+        aspect,
+        60_f64.to_radians(),
+        (0.1, 3000.0),
+    )
+}
+
 /// The whole track from above, north up.
 pub fn top(track: &Track, aspect: f64) -> Camera {
     let (lo, hi) = track.bounds();
@@ -95,12 +112,22 @@ pub fn top_extent(track: &Track, aspect: f64) -> f64 {
 }
 
 impl CameraKind {
-    /// Parses "chase" or "top".
+    /// Parses "chase", "bumper" or "top".
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "chase" => Some(CameraKind::Chase),
+            "bumper" => Some(CameraKind::Bumper),
             "top" => Some(CameraKind::Top),
             _ => None,
+        }
+    }
+
+    /// The next view in the order chase → bumper → top → chase (the C key).
+    pub fn next(self) -> Self {
+        match self {
+            CameraKind::Chase => CameraKind::Bumper,
+            CameraKind::Bumper => CameraKind::Top,
+            CameraKind::Top => CameraKind::Chase,
         }
     }
 }

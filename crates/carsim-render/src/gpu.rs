@@ -33,39 +33,53 @@ struct Uniforms {
     fog: [f32; 4],
 }
 
-const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub(crate) const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// Toward the sun (not normalised; the shader normalises it).
 pub const LIGHT: [f32; 3] = [0.35, -0.45, 0.82];
 
-/// A headless renderer.
-pub struct Gpu {
-    device: wgpu::Device,
-    queue: wgpu::Queue,
+/// A device and its queue: opened headless by [`Gpu::headless`], or a window's.
+pub(crate) struct Gpu {
+    pub(crate) device: wgpu::Device,
+    pub(crate) queue: wgpu::Queue,
+    /// The adapter's name and backend, for reports.
+    pub(crate) adapter: String,
+}
+
+/// The pipelines for one colour format, and their uniforms.
+pub(crate) struct Pipelines {
     pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
     uniforms: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
-    /// The adapter's name and backend, for reports.
-    pub adapter: String,
-    /// Render targets and readback buffer of the last frame size, reused while it stays.
-    targets: std::cell::RefCell<Option<Targets>>,
 }
 
-/// The textures and buffer a frame of one size needs.
+/// The textures and buffer a headless frame of one size needs.
 struct Targets {
     size: (u32, u32),
     colour: wgpu::Texture,
     colour_view: wgpu::TextureView,
-    depth_view: wgpu::TextureView,
     readback: wgpu::Buffer,
     row: u32,
 }
 
+/// A depth buffer of one size, reused while the size stays.
+pub(crate) struct Depth {
+    size: (u32, u32),
+    view: wgpu::TextureView,
+}
+
+/// What a frame draws: the camera, the buffers with their ranges, the shadows.
+pub(crate) struct Draw<'a> {
+    pub(crate) camera: &'a Camera,
+    pub(crate) buffers: &'a [(&'a wgpu::Buffer, std::ops::Range<u32>)],
+    pub(crate) shadows: Option<(&'a wgpu::Buffer, u32)>,
+}
+
 impl Gpu {
-    /// Finds an adapter (a real GPU first, a software one otherwise) and builds the pipeline.
-    pub fn new() -> Result<Self, RenderError> {
+    /// Finds an adapter (a real GPU first, a software one otherwise) and opens a device.
+    pub(crate) fn headless() -> Result<Self, RenderError> {
         // Vulkan first, GL (through EGL) where Vulkan is missing; `WGPU_BACKEND` (wgpu's own
         // variable, e.g. `gl` or `vulkan`) narrows the choice.
         let backends = std::env::var("WGPU_BACKEND")
@@ -90,6 +104,27 @@ impl Gpu {
             ..Default::default()
         }))
         .map_err(|e| RenderError::Device(e.to_string()))?;
+        Ok(Gpu {
+            device,
+            queue,
+            adapter: format!("{} ({:?})", info.name, info.backend),
+        })
+    }
+
+    /// Uploads vertices once (the static track).
+    pub(crate) fn upload(&self, vertices: &[Vertex]) -> wgpu::Buffer {
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("vertices"),
+                contents: bytemuck::cast_slice(vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            })
+    }
+}
+
+impl Pipelines {
+    /// The scene's pipelines drawing into `format`.
+    pub(crate) fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("carsim shader"),
             source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
@@ -160,7 +195,7 @@ impl Gpu {
                     entry_point: Some(fragment),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
-                        format: COLOUR_FORMAT,
+                        format,
                         blend,
                         write_mask: wgpu::ColorWrites::ALL,
                     })],
@@ -172,38 +207,25 @@ impl Gpu {
         let pipeline = make_pipeline("fs_main", None, true);
         let shadow_pipeline =
             make_pipeline("fs_shadow", Some(wgpu::BlendState::ALPHA_BLENDING), false);
-        Ok(Gpu {
-            device,
-            queue,
+        Pipelines {
             pipeline,
             shadow_pipeline,
             uniforms,
             bind_group,
-            adapter: format!("{} ({:?})", info.name, info.backend),
-            targets: std::cell::RefCell::new(None),
-        })
+        }
     }
 
-    /// Uploads vertices once (the static track).
-    pub fn upload(&self, vertices: &[Vertex]) -> wgpu::Buffer {
-        self.device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("vertices"),
-                contents: bytemuck::cast_slice(vertices),
-                usage: wgpu::BufferUsages::VERTEX,
-            })
-    }
-
-    /// Draws `buffers` (each with the range of its vertices to draw), then blends `shadows`
-    /// over them, with `camera` into a `width`×`height` image.
-    pub fn render(
+    /// Records the scene into `encoder`: the buffers, then the shadows blended over them,
+    /// into `colour` (cleared to the sky) with `depth`.
+    pub(crate) fn encode(
         &self,
-        camera: &Camera,
-        buffers: &[(&wgpu::Buffer, std::ops::Range<u32>)],
-        shadows: Option<(&wgpu::Buffer, u32)>,
-        width: u32,
-        height: u32,
-    ) -> Result<RgbaImage, RenderError> {
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        colour: &wgpu::TextureView,
+        depth: &wgpu::TextureView,
+        draw: &Draw<'_>,
+    ) {
+        let camera = draw.camera;
         let m = camera.view_proj.cast::<f32>();
         let mut view_proj = [[0.0f32; 4]; 4];
         for (c, col) in view_proj.iter_mut().enumerate() {
@@ -223,8 +245,108 @@ impl Gpu {
             light: [LIGHT[0], LIGHT[1], LIGHT[2], 0.0],
             fog: [sky[0], sky[1], sky[2], camera.fog as f32],
         };
-        self.queue
-            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: colour,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: sky[0] as f64,
+                        g: sky[1] as f64,
+                        b: sky[2] as f64,
+                        a: 1.0,
+                    }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        for (buffer, range) in draw.buffers {
+            if !range.is_empty() {
+                pass.set_vertex_buffer(0, buffer.slice(..));
+                pass.draw(range.clone(), 0..1);
+            }
+        }
+        if let Some((buffer, count)) = draw.shadows.filter(|s| s.1 > 0) {
+            pass.set_pipeline(&self.shadow_pipeline);
+            pass.set_vertex_buffer(0, buffer.slice(..));
+            pass.draw(0..count, 0..1);
+        }
+    }
+}
+
+impl Depth {
+    /// A depth buffer for frames of `size` (kept in `slot`, made anew when the size changes).
+    pub(crate) fn view<'a>(
+        slot: &'a mut Option<Depth>,
+        device: &wgpu::Device,
+        size: (u32, u32),
+    ) -> &'a wgpu::TextureView {
+        if slot.as_ref().is_none_or(|d| d.size != size) {
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("depth"),
+                size: wgpu::Extent3d {
+                    width: size.0.max(1),
+                    height: size.1.max(1),
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: DEPTH_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            });
+            *slot = Some(Depth {
+                size,
+                view: texture.create_view(&Default::default()),
+            });
+        }
+        match slot {
+            Some(depth) => &depth.view,
+            None => unreachable!("the slot was just filled"),
+        }
+    }
+}
+
+/// A headless frame: the scene drawn into a texture and read back.
+pub(crate) struct Headless {
+    targets: std::cell::RefCell<Option<Targets>>,
+    depth: std::cell::RefCell<Option<Depth>>,
+}
+
+impl Headless {
+    pub(crate) fn new() -> Self {
+        Headless {
+            targets: std::cell::RefCell::new(None),
+            depth: std::cell::RefCell::new(None),
+        }
+    }
+
+    /// Draws and reads back a `width`×`height` image.
+    pub(crate) fn render(
+        &self,
+        gpu: &Gpu,
+        pipelines: &Pipelines,
+        draw: &Draw<'_>,
+        width: u32,
+        height: u32,
+    ) -> Result<RgbaImage, RenderError> {
         let size = wgpu::Extent3d {
             width,
             height,
@@ -232,61 +354,16 @@ impl Gpu {
         };
         let mut cache = self.targets.borrow_mut();
         if cache.as_ref().is_none_or(|t| t.size != (width, height)) {
-            *cache = Some(self.targets(width, height));
+            *cache = Some(targets(&gpu.device, width, height));
         }
         let Some(targets) = cache.as_ref() else {
             return Err(RenderError::Device("no render targets".to_owned()));
         };
-        let (colour_view, depth_view, readback, row) = (
-            &targets.colour_view,
-            &targets.depth_view,
-            &targets.readback,
-            targets.row,
-        );
-        let mut encoder = self.device.create_command_encoder(&Default::default());
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: colour_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: sky[0] as f64,
-                            g: sky[1] as f64,
-                            b: sky[2] as f64,
-                            a: 1.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            for (buffer, range) in buffers {
-                if !range.is_empty() {
-                    pass.set_vertex_buffer(0, buffer.slice(..));
-                    pass.draw(range.clone(), 0..1);
-                }
-            }
-            if let Some((buffer, count)) = shadows.filter(|s| s.1 > 0) {
-                pass.set_pipeline(&self.shadow_pipeline);
-                pass.set_vertex_buffer(0, buffer.slice(..));
-                pass.draw(0..count, 0..1);
-            }
-        }
+        let mut depth = self.depth.borrow_mut();
+        let depth_view = Depth::view(&mut depth, &gpu.device, (width, height));
+        let (readback, row) = (&targets.readback, targets.row);
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        pipelines.encode(&gpu.queue, &mut encoder, &targets.colour_view, depth_view, draw);
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &targets.colour,
@@ -304,12 +381,12 @@ impl Gpu {
             },
             size,
         );
-        self.queue.submit([encoder.finish()]);
+        gpu.queue.submit([encoder.finish()]);
         let (done, wait) = std::sync::mpsc::channel();
         readback.map_async(wgpu::MapMode::Read, .., move |r| {
             let _ = done.send(r);
         });
-        self.device
+        gpu.device
             .poll(wgpu::PollType::Wait {
                 submission_index: None,
                 timeout: None,
@@ -334,48 +411,35 @@ impl Gpu {
         Ok(image)
     }
 
-    fn targets(&self, width: u32, height: u32) -> Targets {
-        let size = wgpu::Extent3d {
+}
+
+fn targets(device: &wgpu::Device, width: u32, height: u32) -> Targets {
+    let colour = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("frame"),
+        size: wgpu::Extent3d {
             width,
             height,
             depth_or_array_layers: 1,
-        };
-        let texture = |label, format, usage| {
-            self.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size,
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
-        let colour = texture(
-            "frame",
-            COLOUR_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        );
-        let depth = texture(
-            "depth",
-            DEPTH_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        );
-        let row = (width * 4).div_ceil(256) * 256;
-        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: u64::from(row) * u64::from(height),
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        Targets {
-            size: (width, height),
-            colour_view: colour.create_view(&Default::default()),
-            depth_view: depth.create_view(&Default::default()),
-            colour,
-            readback,
-            row,
-        }
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: COLOUR_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let row = (width * 4).div_ceil(256) * 256;
+    let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: u64::from(row) * u64::from(height),
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    Targets {
+        size: (width, height),
+        colour_view: colour.create_view(&Default::default()),
+        colour,
+        readback,
+        row,
     }
 }
