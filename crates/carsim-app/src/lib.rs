@@ -1,1 +1,215 @@
-//! placeholder
+//! # carsim-app
+//!
+//! `carsim play`: the game in a window. A person races the AI or drives a time trial with the
+//! keyboard or a gamepad, on the same deterministic physics as the headless runs: the player's
+//! car is driven through the race's external-driver API from a fixed-step clock, and the
+//! renderer draws the poses interpolated between the last two steps, so the physics is the
+//! one a headless run of the same inputs gives (every session is recorded, and
+//! `carsim replay FILE --verify` checks it bit for bit).
+//!
+//! * [`game`]: the state machine (menus, countdown, racing, pause, results), no window needed;
+//! * [`input`]: keys and gamepad buttons to controls and commands;
+//! * `session`: a race or trial being played (stepping, recording, records and ghosts);
+//! * `window`: winit, wgpu (carsim-render draws into the surface), egui, gilrs, the sound.
+#![deny(missing_docs)]
+// Off the physics step path (the drawing's easing and the menus): the platform's functions are
+// fine here.
+#![allow(clippy::disallowed_methods)]
+
+pub mod game;
+pub mod input;
+mod pad;
+mod session;
+mod settings;
+mod sound;
+mod ui;
+mod window;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+pub use session::{
+    MAX_STEPS_PER_FRAME, Mode, Popup, Session, SessionReport, Setup, Storage, TrackChoice, lap_time,
+};
+pub use settings::Settings;
+
+/// Why the game could not run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum AppError {
+    /// No display to open a window on.
+    #[error(
+        "carsim play needs a display, and none was found ({0}); `carsim race` and `carsim trial` \
+         drive the same physics headless"
+    )]
+    NoDisplay(String),
+    /// The window could not be opened or drawn into.
+    #[error("the window failed: {0}")]
+    Window(String),
+    /// No graphics adapter or device.
+    #[error(transparent)]
+    Render(#[from] carsim_render::RenderError),
+    /// A track would not load.
+    #[error(transparent)]
+    Track(#[from] carsim_world::TrackError),
+    /// A race could not be set up.
+    #[error(transparent)]
+    Race(#[from] carsim_race::RaceError),
+    /// The fixed-step clock refused the step.
+    #[error(transparent)]
+    Clock(#[from] carsim_world::StepError),
+    /// A recording could not be started.
+    #[error(transparent)]
+    Recording(#[from] carsim_telemetry::TelemetryError),
+    /// A file or folder could not be made.
+    #[error("{0}: {1}")]
+    Io(String, #[source] std::io::Error),
+}
+
+/// How `carsim play` starts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlayOptions {
+    /// The track to start on (a bundled name or a file).
+    pub track: Option<String>,
+    /// Start this mode at once instead of the main menu.
+    pub mode: Option<Mode>,
+    /// Laps of a race.
+    pub laps: u32,
+    /// Opponents of a race.
+    pub opponents: usize,
+    /// Rubber-banding.
+    pub rubber_band: bool,
+    /// Window size, pixels.
+    pub size: (u32, u32),
+    /// Full screen.
+    pub fullscreen: bool,
+    /// Record sessions (when the settings also say so).
+    pub record: bool,
+    /// The records file (trials); the data directory's by default.
+    pub records: Option<PathBuf>,
+    /// Where recordings go; the data directory's by default.
+    pub recordings: Option<PathBuf>,
+    /// The settings file; the data directory's by default (`None` with `no_settings`).
+    pub settings: Option<PathBuf>,
+    /// Do not read or write a settings file.
+    pub no_settings: bool,
+    /// A benchmark: the autopilot drives the player for this many seconds of racing, without
+    /// vsync, then the game ends.
+    pub autodrive: Option<f64>,
+}
+
+impl Default for PlayOptions {
+    fn default() -> Self {
+        PlayOptions {
+            track: None,
+            mode: None,
+            laps: 3,
+            opponents: 3,
+            rubber_band: true,
+            size: (1280, 720),
+            fullscreen: false,
+            record: true,
+            records: None,
+            recordings: None,
+            settings: None,
+            no_settings: false,
+            autodrive: None,
+        }
+    }
+}
+
+/// What a game did, for the report at its end.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PlayReport {
+    /// Frames drawn.
+    pub frames: u64,
+    /// Frames drawn while racing, and their mean rate.
+    pub racing_frames: u64,
+    /// Mean frames per second while racing.
+    pub racing_fps: f64,
+    /// The adapter drawing.
+    pub adapter: Option<String>,
+    /// Whether sound reached a device.
+    pub audible: bool,
+    /// The sessions played.
+    pub sessions: Vec<SessionReport>,
+    /// What was said about missing devices and unsaved files.
+    pub notices: Vec<String>,
+}
+
+/// Opens the window and plays until the player quits.
+///
+/// # Errors
+/// [`AppError::NoDisplay`] without a display, [`AppError::Render`] without a graphics
+/// adapter, and a track or race that cannot be set up.
+pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
+    let event_loop =
+        winit::event_loop::EventLoop::new().map_err(|e| AppError::NoDisplay(e.to_string()))?;
+    let data = dirs::data_dir().map(|d| d.join("carsim"));
+    let settings_path = if options.no_settings {
+        None
+    } else {
+        options
+            .settings
+            .clone()
+            .or_else(|| data.as_ref().map(|d| d.join("settings.json")))
+    };
+    let (settings, warning) = window::load_settings(settings_path.as_deref());
+    if let Some(w) = warning {
+        eprintln!("carsim play: {w}");
+    }
+    let mut tracks: Vec<String> = carsim_world::bundled_names().map(str::to_owned).collect();
+    let first = options
+        .track
+        .clone()
+        .unwrap_or_else(|| carsim_world::DEFAULT_TRACK.to_owned());
+    if !tracks.contains(&first) {
+        tracks.insert(0, first.clone());
+    }
+    let storage = Storage {
+        recordings: if options.record {
+            options
+                .recordings
+                .clone()
+                .or_else(|| data.as_ref().map(|d| d.join("recordings")))
+        } else {
+            None
+        },
+        records: options
+            .records
+            .clone()
+            .or_else(|| data.as_ref().map(|d| d.join("records.json"))),
+    };
+    let services = game::Services {
+        tracks,
+        params: Arc::new(carsim_core::CarParams::boxster_s()),
+        storage,
+    };
+    let mut game = game::Game::new(services, settings);
+    game.track = game.tracks().iter().position(|t| *t == first).unwrap_or(0);
+    game.setup.laps = options.laps;
+    game.setup.opponents = options.opponents;
+    game.setup.rubber_band = options.rubber_band;
+    let mut app = window::App::new(options, game, settings_path);
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| AppError::Window(e.to_string()))?;
+    app.game.shut_down();
+    if let Some(e) = app.error.take() {
+        return Err(e);
+    }
+    let racing = app.racing_time.as_secs_f64();
+    Ok(PlayReport {
+        frames: app.frames,
+        racing_frames: app.racing_frames,
+        racing_fps: if racing > 0.0 {
+            app.racing_frames as f64 / racing
+        } else {
+            0.0
+        },
+        adapter: app.adapter.clone(),
+        audible: app.audible,
+        sessions: std::mem::take(&mut app.game.reports),
+        notices: app.printed.clone(),
+    })
+}

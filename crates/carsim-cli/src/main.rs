@@ -5,6 +5,7 @@
 
 mod bench;
 mod car_report;
+mod play_cmd;
 mod race_cmd;
 mod render_cmd;
 mod replay_cmd;
@@ -60,6 +61,52 @@ pub struct SessionArgs {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Drive in a window: race three AI cars or a time trial with the keyboard or a gamepad.
+    Play {
+        /// Start on this track: a bundled name (see `carsim tracks`) or a track file.
+        #[arg(long, value_name = "NAME|FILE")]
+        track: Option<String>,
+        /// Start this mode at once instead of the main menu.
+        #[arg(long, value_parser = ["race", "trial"])]
+        mode: Option<String>,
+        /// Laps of a race.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=20))]
+        laps: u32,
+        /// AI opponents of a race, 0 to 7.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(0..=7))]
+        opponents: u8,
+        /// Turn rubber-banding off.
+        #[arg(long)]
+        no_rubber_band: bool,
+        /// Window size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_name = "WxH")]
+        size: String,
+        /// Full screen (borderless, on the current monitor).
+        #[arg(long)]
+        fullscreen: bool,
+        /// Do not record sessions (they go to carsim/recordings/ in the user's data directory).
+        #[arg(long)]
+        no_record: bool,
+        /// The folder for recordings.
+        #[arg(long, value_name = "DIR")]
+        recordings: Option<PathBuf>,
+        /// The records file of time trials (default: carsim/records.json in the user's data directory).
+        #[arg(long, value_name = "PATH")]
+        records: Option<PathBuf>,
+        /// The settings file (default: carsim/settings.json in the user's data directory).
+        #[arg(long, value_name = "PATH", conflicts_with = "no_settings")]
+        settings: Option<PathBuf>,
+        /// Neither read nor write a settings file.
+        #[arg(long)]
+        no_settings: bool,
+        /// Benchmark: the autopilot drives for this many seconds of racing without vsync, then
+        /// the game ends.
+        #[arg(long, value_name = "SECONDS", hide = true)]
+        autodrive: Option<f64>,
+        /// Write what the game did (sessions, frame rate) as JSON.
+        #[arg(long, value_name = "FILE", hide = true)]
+        report: Option<PathBuf>,
+    },
     /// Run a race headless against AI ghost racers and print the results.
     Race {
         #[command(flatten)]
@@ -196,6 +243,39 @@ fn main() -> Result<()> {
         cli => cli,
     };
     match cli.command {
+        Some(Command::Play {
+            track,
+            mode,
+            laps,
+            opponents,
+            no_rubber_band,
+            size,
+            fullscreen,
+            no_record,
+            recordings,
+            records,
+            settings,
+            no_settings,
+            autodrive,
+            report,
+        }) => play_cmd::run(play_cmd::PlayArgs {
+            options: carsim_app::PlayOptions {
+                track,
+                mode: mode.as_deref().and_then(play_cmd::mode),
+                laps,
+                opponents: usize::from(opponents),
+                rubber_band: !no_rubber_band,
+                size: snapshot::size(&size)?,
+                fullscreen,
+                record: !no_record,
+                records,
+                recordings,
+                settings,
+                no_settings,
+                autodrive,
+            },
+            report,
+        }),
         Some(Command::Race {
             session,
             opponents,

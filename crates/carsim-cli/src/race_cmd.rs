@@ -8,8 +8,7 @@ use std::sync::Arc;
 use anyhow::{Context, Result, bail};
 use carsim_core::CarParams;
 use carsim_race::{
-    ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceResults, Records, Trial,
-    TrialResults,
+    ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceResults, Trial, TrialResults,
 };
 use carsim_telemetry::{Recorder, RecordingMeta};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -254,11 +253,6 @@ pub fn trial(
     let (track, track_text) = crate::tracks::load_with_text(&session.track)?;
     let params = load_params(session.car.as_deref())?;
     let path = records_path(records)?;
-    let loaded = Records::load(&path)?;
-    if let Some(warning) = &loaded.warning {
-        eprintln!("warning: {warning}");
-    }
-    let mut book = loaded.records;
     let ghost_file = carsim_telemetry::ghost_path(&path, &track.name, &params.name);
     let ghost_inputs = if ghost {
         if !ghost_file.exists() {
@@ -311,34 +305,27 @@ pub fn trial(
             .with_context(|| format!("cannot write {}", r.path.display()))?;
         eprintln!("recorded to {}", r.path.display());
     }
-    let previous = book.best(&results.track, &results.car).map(|r| r.best_lap);
-    let improved = results
-        .best_lap
-        .as_ref()
-        .is_some_and(|lap| book.submit(&results.track, &results.car, lap.time, &lap.splits));
-    if improved {
-        book.save(&path)?;
-        if let Some(end) = results.best_lap_end_step {
-            inputs.truncate(end as usize);
-            let car_text = params.to_toml_string();
-            let meta = RecordingMeta::new(
-                "ghost",
-                &track_name,
-                &track_text,
-                &params,
-                &car_text,
-                &config,
-            );
-            carsim_telemetry::write_ghost(&ghost_file, &meta, &track_text, &car_text, &inputs)?;
-        }
+    let kept = carsim_telemetry::keep_best_lap(
+        &path,
+        &results,
+        &inputs,
+        carsim_telemetry::TrialSetting {
+            track_name: &track_name,
+            track_text: &track_text,
+            params: &params,
+            config: &config,
+        },
+    )?;
+    if let Some(warning) = &kept.warning {
+        eprintln!("warning: {warning}");
     }
     print_trial(
         session.json,
         &results,
-        previous,
-        improved,
+        kept.previous,
+        kept.improved,
         &path,
-        &ghost_file,
+        &kept.ghost_file,
     )
 }
 

@@ -30,10 +30,20 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&verdict)?);
     }
     match verdict {
-        Verdict::Verified { steps, cars, laps } => {
+        Verdict::Verified {
+            steps,
+            cars,
+            laps,
+            finished,
+        } => {
             if !json {
+                let stopped = if finished {
+                    ""
+                } else {
+                    " (the session was stopped before the finish; verified up to there)"
+                };
                 println!(
-                    "{}: verified — {steps} steps of {cars} cars and {laps} lap times re-simulated bit for bit",
+                    "{}: verified — {steps} steps of {cars} cars and {laps} lap times re-simulated bit for bit{stopped}",
                     path.display()
                 );
             }

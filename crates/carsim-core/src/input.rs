@@ -5,6 +5,11 @@
 //!   and jumps to neutral at once when the driver switches from one pedal to the other.
 //! * Steering ramps toward the pressed direction, never jumps, returns to centre by itself,
 //!   and both its rates fall as speed rises: `rate(v) = rate / (1 + |v| / steer_speed_halving)`.
+//!
+//! Keys are all or nothing, so that weighting is what makes them drivable. Analogue controls
+//! (a gamepad's triggers and stick, marked [`Controls::analog`]) are gradual already: their
+//! pedals go straight to the pedal axis, and only the steering keeps its speed-dependent rate
+//! (the wheel's growing resistance at speed, which a stick does not have).
 
 use serde::{Deserialize, Serialize};
 
@@ -24,6 +29,9 @@ pub struct Controls {
     pub shift_up: bool,
     /// Manual gearbox: shift down when this becomes true.
     pub shift_down: bool,
+    /// The pedals come from an analogue source (a trigger): they are not ramped.
+    #[serde(default)]
+    pub analog: bool,
 }
 
 impl Controls {
@@ -77,7 +85,9 @@ impl InputShaper {
     pub fn update(&mut self, p: &InputParams, controls: &Controls, speed: f64, dt: f64) {
         let target = sanitize(controls.throttle, 0.0, 1.0) - sanitize(controls.brake, 0.0, 1.0);
         let axis = self.pedal_axis;
-        self.pedal_axis = if target == 0.0 {
+        self.pedal_axis = if controls.analog {
+            target
+        } else if target == 0.0 {
             approach(axis, 0.0, p.pedal_return_rate * dt)
         } else if axis * target < 0.0 {
             // The seed's "flip": switching pedals drops the old one at once.

@@ -89,6 +89,7 @@ proptest! {
                 steer: seq.next() * 2.0 - 1.0,
                 shift_up: seq.next() > 0.97,
                 shift_down: seq.next() > 0.97,
+                analog: seq.next() > 0.5,
             };
             let ground = Ground {
                 grounded: seq.next() > 0.05,

@@ -109,3 +109,43 @@ fn out_of_range_and_nan_inputs_are_tamed() {
     hold(&mut s, &wild, 0.0, 2.0);
     assert_eq!((s.pedal_axis, s.steer_axis), (-1.0, 1.0));
 }
+
+#[test]
+fn analogue_pedals_are_not_ramped_but_analogue_steering_is_rate_limited() {
+    let mut s = InputShaper::default();
+    let trigger = Controls {
+        throttle: 0.37,
+        steer: 1.0,
+        analog: true,
+        ..Controls::default()
+    };
+    s.update(&params(), &trigger, 30.0, 0.01);
+    assert_eq!(
+        s.pedal_axis, 0.37,
+        "a trigger's pedal goes straight through"
+    );
+    // The steering still follows the stick at the speed-dependent rate, as with keys.
+    let mut keys = InputShaper::default();
+    keys.update(
+        &params(),
+        &Controls {
+            analog: false,
+            ..trigger
+        },
+        30.0,
+        0.01,
+    );
+    assert_eq!(s.steer_axis, keys.steer_axis);
+    assert!(s.steer_axis < 0.1, "{}", s.steer_axis);
+    // Letting go of the trigger releases the pedal at once, too.
+    s.update(
+        &params(),
+        &Controls {
+            analog: true,
+            ..Controls::default()
+        },
+        30.0,
+        0.01,
+    );
+    assert_eq!(s.pedal_axis, 0.0);
+}

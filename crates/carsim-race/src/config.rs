@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use carsim_core::Transmission;
 use carsim_world::CarInput;
 use serde::{Deserialize, Serialize};
 
@@ -74,6 +75,8 @@ pub struct RaceConfig {
     /// and car. It starts beside the player on pole and drives through the world with no
     /// presence for other cars.
     pub ghost: Option<Arc<[CarInput]>>,
+    /// The player's gearbox (default automatic; manual shifts with the controls' flags).
+    pub player_transmission: Transmission,
 }
 
 impl Default for RaceConfig {
@@ -92,6 +95,7 @@ impl Default for RaceConfig {
                 seconds: 30.0,
             }),
             ghost: None,
+            player_transmission: Transmission::Automatic,
         }
     }
 }
@@ -155,6 +159,12 @@ impl RaceConfig {
     /// With a ghost driving these inputs.
     pub fn with_ghost(mut self, inputs: Option<Arc<[CarInput]>>) -> Self {
         self.ghost = inputs;
+        self
+    }
+
+    /// With this gearbox for the player.
+    pub fn with_player_transmission(mut self, transmission: Transmission) -> Self {
+        self.player_transmission = transmission;
         self
     }
 }
@@ -244,6 +254,7 @@ impl RaceConfig {
             time_limit,
             finish_grace,
             ref ghost,
+            player_transmission,
         } = *self;
         RecordedConfig {
             laps,
@@ -259,6 +270,7 @@ impl RaceConfig {
             time_limit,
             finish_grace,
             ghost: ghost.is_some(),
+            player_transmission,
         }
     }
 
@@ -289,6 +301,7 @@ impl RaceConfig {
             } else {
                 None
             },
+            player_transmission: r.player_transmission,
         }
     }
 }
@@ -330,4 +343,7 @@ pub struct RecordedConfig {
     pub finish_grace: Option<FinishGrace>,
     /// Whether a ghost drove (its inputs are recorded).
     pub ghost: bool,
+    /// The player's gearbox.
+    #[serde(default)]
+    pub player_transmission: Transmission,
 }

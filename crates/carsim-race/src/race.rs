@@ -212,7 +212,9 @@ impl Race {
         let mut entrants = Vec::new();
         let mut drivers = Vec::new();
         let ghost = CarOptions::ghost();
-        world.add_car(Arc::clone(&params), 0, ghost)?;
+        let mut player = ghost;
+        player.transmission = config.player_transmission;
+        world.add_car(Arc::clone(&params), 0, player)?;
         entrants.push(Entrant {
             name: "Player".to_owned(),
             role: Role::Player,

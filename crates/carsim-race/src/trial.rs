@@ -52,6 +52,7 @@ pub fn trial_config(
         time_limit: Some(laps as f64 * track_length / 5.0 + 60.0),
         finish_grace: None,
         ghost,
+        player_transmission: carsim_core::Transmission::Automatic,
     }
 }
 

@@ -263,7 +263,8 @@ fn a_recorded_set_up_rebuilds_the_same_config() {
             .with_countdown(0.0)
             .with_time_limit(Some(123.0))
             .with_finish_grace(None)
-            .with_player(PlayerDriver::Autopilot { skill: 0.3 }),
+            .with_player(PlayerDriver::Autopilot { skill: 0.3 })
+            .with_player_transmission(carsim_core::Transmission::Manual),
         RaceConfig::default()
             .with_player(PlayerDriver::Recorded(Arc::clone(&inputs)))
             .with_ghost(Some(Arc::clone(&inputs)))

@@ -80,6 +80,23 @@ pub fn bumper(pose: &Pose3, aspect: f64) -> Camera {
     )
 }
 
+/// A camera circling the track, `angle` rad round its centre, looking down on it at 25°: the
+/// menu's background.
+pub fn orbit(track: &Track, angle: f64, aspect: f64) -> Camera {
+    let (lo, hi) = track.bounds();
+    let centre = (lo + hi) * 0.5;
+    let radius = 0.55 * (hi.x - lo.x).max(hi.y - lo.y) + 60.0;
+    let eye = centre + Vector3::new(angle.cos() * radius, angle.sin() * radius, 0.45 * radius);
+    look(
+        eye,
+        centre,
+        Vector3::z(),
+        aspect,
+        50_f64.to_radians(),
+        (1.0, 6.0 * radius + 3000.0),
+    )
+}
+
 /// The whole track from above, north up.
 pub fn top(track: &Track, aspect: f64) -> Camera {
     let (lo, hi) = track.bounds();

@@ -363,7 +363,13 @@ impl Headless {
         let depth_view = Depth::view(&mut depth, &gpu.device, (width, height));
         let (readback, row) = (&targets.readback, targets.row);
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        pipelines.encode(&gpu.queue, &mut encoder, &targets.colour_view, depth_view, draw);
+        pipelines.encode(
+            &gpu.queue,
+            &mut encoder,
+            &targets.colour_view,
+            depth_view,
+            draw,
+        );
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &targets.colour,
@@ -410,7 +416,6 @@ impl Headless {
         readback.unmap();
         Ok(image)
     }
-
 }
 
 fn targets(device: &wgpu::Device, width: u32, height: u32) -> Targets {

@@ -74,6 +74,8 @@ pub struct View<'a> {
     pub camera: CameraKind,
     /// The followed car's pose and the camera's heading, rad.
     pub follow: (carsim_world::Pose3, f64),
+    /// Instead of the camera: circle the track, this angle round it, rad (a menu's background).
+    pub orbit: Option<f64>,
 }
 
 /// The colour of livery `k` (0 the player's red, then blue, green, yellow… as in the seed).
@@ -108,7 +110,11 @@ impl Renderer {
     /// [`RenderError::NoAdapter`] without any graphics adapter (it names the package to
     /// install); [`RenderError::Device`] when the device cannot be opened.
     pub fn new(statics: &TrackStatics) -> Result<Self, RenderError> {
-        Ok(Renderer::build(gpu::Gpu::headless()?, gpu::COLOUR_FORMAT, statics))
+        Ok(Renderer::build(
+            gpu::Gpu::headless()?,
+            gpu::COLOUR_FORMAT,
+            statics,
+        ))
     }
 
     /// A renderer on a window's device, drawing into surfaces of `format`; `adapter` names the
@@ -204,6 +210,7 @@ impl Renderer {
             cars: views,
             camera,
             follow: chase,
+            orbit: None,
         };
         let (car_buffer, shadow_buffer, cam, counts) = self.prepare(track, &view, width, height);
         let buffers = self.buffers(camera, &car_buffer, counts.0);
@@ -254,17 +261,17 @@ impl Renderer {
         height: u32,
     ) -> (wgpu::Buffer, wgpu::Buffer, Camera, (u32, u32)) {
         let aspect = width as f64 / height.max(1) as f64;
-        let cam = match view.camera {
-            CameraKind::Chase => camera::chase(&view.follow.0, view.follow.1, aspect),
-            CameraKind::Bumper => camera::bumper(&view.follow.0, aspect),
-            CameraKind::Top => camera::top(track, aspect),
+        let cam = match (view.orbit, view.camera) {
+            (Some(angle), _) => camera::orbit(track, angle, aspect),
+            (None, CameraKind::Chase) => camera::chase(&view.follow.0, view.follow.1, aspect),
+            (None, CameraKind::Bumper) => camera::bumper(&view.follow.0, aspect),
+            (None, CameraKind::Top) => camera::top(track, aspect),
         };
         // From above, a car true to size is a few pixels: it is drawn larger, as a marker
         // about `TOP_VIEW_CAR_PIXELS` long.
-        let marker = view
-            .cars
-            .first()
-            .map_or(1.0, |v| car_scale(view.camera, track, v.size[0], height, aspect));
+        let marker = view.cars.first().map_or(1.0, |v| {
+            car_scale(view.camera, track, v.size[0], height, aspect)
+        });
         let (mut cars, mut shadows) = (Vec::new(), Vec::new());
         for car in view.cars {
             let car = car.scaled(marker);

@@ -14,6 +14,9 @@ pub enum TelemetryError {
         #[source]
         source: std::io::Error,
     },
+    /// The records file could not be read or saved.
+    #[error(transparent)]
+    Records(#[from] carsim_race::RecordsError),
     /// The file is not a readable carsim recording.
     #[error("{path}: {message}")]
     Read {

@@ -20,6 +20,7 @@ mod meta;
 mod plot;
 mod recorder;
 mod replay;
+mod trial_record;
 
 pub use error::TelemetryError;
 pub use ghost::{ghost_path, read_ghost, write_ghost};
@@ -34,3 +35,4 @@ pub use recorder::{
     state_topic,
 };
 pub use replay::{MAX_CARS, MAX_RECORDING_BYTES, Recording, Verdict, race_config, verify};
+pub use trial_record::{KeptLap, TrialSetting, keep_best_lap};

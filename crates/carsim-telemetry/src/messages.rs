@@ -258,6 +258,9 @@ pub struct InputMessage {
     /// Put the car back on the road at its last gate.
     #[serde(default)]
     pub reset: bool,
+    /// The pedals are analogue (a gamepad's triggers): not ramped.
+    #[serde(default)]
+    pub analog: bool,
 }
 
 impl InputMessage {
@@ -272,6 +275,7 @@ impl InputMessage {
             shift_up: c.shift_up,
             shift_down: c.shift_down,
             reset: input.reset,
+            analog: c.analog,
         }
     }
 
@@ -287,6 +291,7 @@ impl InputMessage {
             json.flag(b",\"shift_up\":", self.shift_up);
             json.flag(b",\"shift_down\":", self.shift_down);
             json.flag(b",\"reset\":", self.reset);
+            json.flag(b",\"analog\":", self.analog);
             json.put(b"}");
         });
     }
@@ -300,6 +305,7 @@ impl InputMessage {
                 steer: self.steer,
                 shift_up: self.shift_up,
                 shift_down: self.shift_down,
+                analog: self.analog,
             },
             reset: self.reset,
         }
@@ -389,6 +395,16 @@ pub enum EventMessage {
     RaceFinished {
         /// The results.
         results: Box<RaceResults>,
+    },
+    /// The session was stopped before the race was over (a player quit or restarted): the
+    /// recording ends here, and a verification re-simulates up to here.
+    Stopped {
+        /// Race steps run (countdown steps included), as [`Recorder::record`] saw them.
+        ///
+        /// [`Recorder::record`]: crate::Recorder::record
+        frames: u64,
+        /// Race time, s.
+        time: f64,
     },
 }
 
@@ -506,6 +522,11 @@ const INPUT_FIELDS: &[(&str, &str, &str)] = &[
         "reset",
         "boolean",
         "put the car back on the road at its last gate",
+    ),
+    (
+        "analog",
+        "boolean",
+        "analogue pedals (a gamepad's triggers): not ramped",
     ),
 ];
 

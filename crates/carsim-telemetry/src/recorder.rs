@@ -416,4 +416,19 @@ impl<W: Write + Send + 'static> Recorder<W> {
         self.flush()?;
         self.join()
     }
+
+    /// Closes the recording of a race stopped before its finish (the player quit or restarted):
+    /// it ends with [`EventMessage::Stopped`], so that a verification knows where to stop.
+    ///
+    /// # Errors
+    /// [`TelemetryError::Write`] for any write that failed, now or behind the race.
+    pub fn stop(mut self, race: &Race) -> Result<W, TelemetryError> {
+        let event = EventMessage::Stopped {
+            frames: self.frame,
+            time: race.time(),
+        };
+        self.push(self.events, Pending::Event(event));
+        self.flush()?;
+        self.join()
+    }
 }

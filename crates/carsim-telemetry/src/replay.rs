@@ -267,9 +267,24 @@ impl Parser<'_> {
             .meta
             .take()
             .ok_or_else(|| self.bad("no carsim metadata: not a carsim recording".to_owned()))?;
-        let cars = self.states.len().max(self.inputs.len());
+        // Channels declared but empty count too: a session stopped in its countdown has
+        // cars, and their input channels, but no messages on them yet.
+        let mut cars = self.states.len().max(self.inputs.len());
+        let mut declared_inputs = Vec::new();
+        for (topic, _) in self.channels.values() {
+            if let Some(k) = car_of(topic, "/state").filter(|&k| k < MAX_CARS) {
+                cars = cars.max(k + 1);
+            }
+            if let Some(k) = car_of(topic, "/inputs").filter(|&k| k < MAX_CARS) {
+                cars = cars.max(k + 1);
+                declared_inputs.push(k);
+            }
+        }
         self.states.resize(cars, Vec::new());
         self.inputs.resize(cars, None);
+        for k in declared_inputs {
+            self.inputs[k].get_or_insert_with(Vec::new);
+        }
         Ok(Recording {
             meta,
             track_toml: self
@@ -300,6 +315,9 @@ pub enum Verdict {
         cars: usize,
         /// Laps whose times were compared.
         laps: usize,
+        /// Whether the race ran to its finish (`false`: the session was stopped, as when a
+        /// player quits, and was verified up to there).
+        finished: bool,
     },
     /// The re-simulation differs.
     Mismatch {
@@ -415,9 +433,16 @@ pub fn verify(rec: &Recording) -> Result<Verdict, TelemetryError> {
             }
             None
         };
-    while race.phase() != carsim_race::Phase::Finished {
+    // A stopped session is re-simulated as far as it went.
+    let stop_at = rec.events.iter().find_map(|e| match e {
+        EventMessage::Stopped { frames, .. } => Some(*frames),
+        _ => None,
+    });
+    let mut frames = 0u64;
+    while race.phase() != carsim_race::Phase::Finished && stop_at.is_none_or(|f| frames < f) {
         let before = race.steps();
         race.step();
+        frames += 1;
         let events = race.events();
         let step = race.steps();
         if step > before {
@@ -450,10 +475,18 @@ pub fn verify(rec: &Recording) -> Result<Verdict, TelemetryError> {
             }
         }
     }
-    let finished = EventMessage::RaceFinished {
-        results: Box::new(race.results()),
+    let finished = race.phase() == carsim_race::Phase::Finished;
+    let last = if finished {
+        EventMessage::RaceFinished {
+            results: Box::new(race.results()),
+        }
+    } else {
+        EventMessage::Stopped {
+            frames,
+            time: race.time(),
+        }
     };
-    if let Some(v) = compare_event(&finished, &mut event_index, race.steps()) {
+    if let Some(v) = compare_event(&last, &mut event_index, race.steps()) {
         return Ok(v);
     }
     if let Some(extra) = rec
@@ -472,5 +505,6 @@ pub fn verify(rec: &Recording) -> Result<Verdict, TelemetryError> {
         steps: race.steps(),
         cars,
         laps,
+        finished,
     })
 }

@@ -136,7 +136,9 @@ fn a_fresh_recording_verifies_bit_for_bit() {
             steps: s,
             cars,
             laps,
+            finished,
         } => {
+            assert!(finished);
             assert_eq!((s, cars), (steps, 4));
             assert!(laps >= 4, "every car's lap time was compared");
         }
@@ -359,6 +361,7 @@ fn the_fast_state_encoder_writes_exactly_what_serde_writes() {
             shift_up: true,
             shift_down: false,
             reset: false,
+            analog: true,
         },
         InputMessage {
             step: u64::MAX,
@@ -368,6 +371,7 @@ fn the_fast_state_encoder_writes_exactly_what_serde_writes() {
             shift_up: false,
             shift_down: true,
             reset: true,
+            analog: false,
         },
     ];
     for input in inputs {
@@ -590,4 +594,86 @@ fn an_lz4_recording_from_the_mcap_crates_writer_still_reads() {
     let rec = Recording::parse(&lz4, "lz4.mcap").unwrap();
     assert_eq!(rec.states, live);
     assert!(matches!(verify(&rec), Ok(Verdict::Verified { .. })));
+}
+
+/// A session driven from outside (as `carsim play` drives it) and stopped after `frames` race
+/// steps, countdown included.
+fn stopped_session(frames: u64) -> Vec<u8> {
+    let config = RaceConfig::default()
+        .with_laps(2)
+        .with_player(PlayerDriver::External);
+    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let params = CarParams::boxster_s();
+    let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
+    let mut recorder = Recorder::new(
+        Cursor::new(Vec::new()),
+        "test.mcap",
+        &meta(&config, "race"),
+        track_text(),
+        &params.to_toml_string(),
+        &race,
+    )
+    .unwrap();
+    for frame in 0..frames {
+        // A player's changing hands: throttle on, a weave, a lift.
+        let k = frame as f64 * 0.01;
+        let controls = carsim_core::Controls {
+            throttle: if (k % 5.0) < 4.0 { 1.0 } else { 0.0 },
+            steer: 0.1 * carsim_core::math::sin(k * 0.7),
+            ..Default::default()
+        };
+        race.set_controls(race.player(), controls).unwrap();
+        race.step();
+        recorder.record(&race).unwrap();
+    }
+    recorder.stop(&race).unwrap().into_inner()
+}
+
+#[test]
+fn a_session_stopped_mid_race_verifies_up_to_where_it_stopped() {
+    // The countdown is 3 s (300 frames) in which the world does not move.
+    let bytes = stopped_session(1_000);
+    let rec = Recording::parse(&bytes, "stopped.mcap").unwrap();
+    assert!(matches!(
+        rec.events.last(),
+        Some(EventMessage::Stopped { frames: 1_000, .. })
+    ));
+    match verify(&rec).unwrap() {
+        Verdict::Verified {
+            steps,
+            cars,
+            finished,
+            ..
+        } => {
+            assert!(!finished);
+            assert_eq!((steps, cars), (700, 4));
+        }
+        other => panic!("{other:?}"),
+    }
+    // Stopped during the countdown: nothing moved, and that verifies too.
+    let rec = Recording::parse(&stopped_session(120), "early.mcap").unwrap();
+    let verdict = verify(&rec).unwrap();
+    assert!(
+        matches!(
+            verdict,
+            Verdict::Verified {
+                steps: 0,
+                finished: false,
+                ..
+            }
+        ),
+        "{verdict:?}"
+    );
+}
+
+#[test]
+fn a_stopped_session_with_an_altered_input_does_not_verify() {
+    let bytes = stopped_session(900);
+    let mut rec = Recording::parse(&bytes, "stopped.mcap").unwrap();
+    let inputs = rec.inputs[0].as_mut().unwrap();
+    inputs[450].controls.steer += 0.01;
+    match verify(&rec).unwrap() {
+        Verdict::Mismatch { step, .. } => assert_eq!(step, 451),
+        other => panic!("{other:?}"),
+    }
 }

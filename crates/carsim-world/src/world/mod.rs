@@ -238,7 +238,7 @@ impl World {
         heading: f64,
         options: CarOptions,
     ) -> Result<CarId, WorldError> {
-        let car = Car::shared(params.into())?;
+        let car = Car::shared(params.into())?.with_transmission(options.transmission);
         let track = self.statics.track();
         let track_point = track.project(&position, None);
         let mut world_car = WorldCar {

@@ -11,6 +11,8 @@ pub struct CarOptions {
     pub collides_with_cars: bool,
     /// Whether the world resets the car when it falls off, flips or is stuck.
     pub auto_reset: bool,
+    /// Its gearbox: automatic, or shifted by the controls' shift flags.
+    pub transmission: carsim_core::Transmission,
 }
 
 impl Default for CarOptions {
@@ -18,6 +20,7 @@ impl Default for CarOptions {
         CarOptions {
             collides_with_cars: true,
             auto_reset: true,
+            transmission: carsim_core::Transmission::Automatic,
         }
     }
 }

@@ -1,0 +1,481 @@
+//! The game's state machine, with no window: the menus, a session's countdown, racing, pause
+//! and results, and what every command does in each. The window (and the tests) drive it.
+//!
+//! ```text
+//! Menu ──start──▶ Countdown ──GO──▶ Racing ──last lap──▶ Finished ──▶ Menu
+//!                     ▲  ╲            │ ▲                   │
+//!                     │   Esc         Esc│Esc/Resume        Restart
+//!                     │    ╲          ▼ │                   │
+//!                     └─────── Paused ──┘ ◀─────────────────┘
+//! Space (restart) starts the current mode again from any of them.
+//! ```
+
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::Duration;
+
+use carsim_core::{CarParams, Controls};
+use carsim_race::Phase;
+use carsim_render::CameraKind;
+use carsim_world::{CarInput, TrackStatics};
+
+use crate::AppError;
+use crate::input::Command;
+use crate::session::{Mode, Session, SessionReport, Setup, Storage, TrackChoice};
+use crate::settings::Settings;
+
+/// What the player sees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum State {
+    /// A menu page.
+    Menu(Page),
+    /// 3-2-1 before GO.
+    Countdown,
+    /// Driving.
+    Racing,
+    /// Stopped, with the pause menu.
+    Paused,
+    /// The race is over: the standings.
+    Finished,
+}
+
+/// A page of the main menu.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Page {
+    /// Race, Time trial, Settings, Quit.
+    Main,
+    /// A race's set-up.
+    Race,
+    /// A time trial's set-up.
+    Trial,
+    /// Sound, camera, gearbox, recording, the keys.
+    Settings,
+}
+
+/// An item of a menu.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Item {
+    /// Main: open the race page.
+    Race,
+    /// Main: open the trial page.
+    Trial,
+    /// Main: open the settings.
+    Settings,
+    /// Quit the game.
+    Quit,
+    /// Set-up: the track.
+    Track,
+    /// Race: laps.
+    Laps,
+    /// Race: opponents.
+    Opponents,
+    /// Race: rubber-banding.
+    RubberBand,
+    /// Trial: race the ghost.
+    Ghost,
+    /// Set-up: go.
+    Start,
+    /// Back to the main page.
+    Back,
+    /// Settings: music volume.
+    Music,
+    /// Settings: effects volume.
+    Effects,
+    /// Settings: mute.
+    Mute,
+    /// Settings: camera.
+    Camera,
+    /// Settings: gearbox.
+    Gearbox,
+    /// Settings: record sessions.
+    Record,
+    /// Pause: go on.
+    Resume,
+    /// Pause and results: start the mode again.
+    Restart,
+    /// Pause and results: back to the main menu.
+    MainMenu,
+}
+
+/// The items of a state's menu, top to bottom.
+pub fn items(state: State) -> &'static [Item] {
+    use Item::*;
+    match state {
+        State::Menu(Page::Main) => &[Race, Trial, Settings, Quit],
+        State::Menu(Page::Race) => &[Track, Laps, Opponents, RubberBand, Start, Back],
+        State::Menu(Page::Trial) => &[Track, Ghost, Start, Back],
+        State::Menu(Page::Settings) => &[Music, Effects, Mute, Camera, Gearbox, Record, Back],
+        State::Paused => &[Resume, Restart, MainMenu, Quit],
+        State::Finished => &[Restart, MainMenu, Quit],
+        State::Countdown | State::Racing => &[],
+    }
+}
+
+/// What the game needs from the outside world, so that the tests can run it without one.
+pub struct Services {
+    /// The tracks to choose from: (name, loader of the statics and the file's text).
+    pub tracks: Vec<String>,
+    /// The car.
+    pub params: Arc<CarParams>,
+    /// Where sessions keep things.
+    pub storage: Storage,
+}
+
+/// The game.
+pub struct Game {
+    menu: Page,
+    paused: bool,
+    selected: usize,
+    /// The settings (the window saves them when they change).
+    pub settings: Settings,
+    /// The next session's set-up.
+    pub setup: Setup,
+    /// The track chosen (index into the services' tracks).
+    pub track: usize,
+    services: Services,
+    statics: HashMap<String, TrackChoice>,
+    session: Option<Session>,
+    quit: bool,
+    /// Reports of the sessions ended so far.
+    pub reports: Vec<SessionReport>,
+    /// What went wrong and should be shown (a track that would not load).
+    pub message: Option<String>,
+    settings_changed: bool,
+}
+
+impl Game {
+    /// The game on its main menu.
+    pub fn new(services: Services, settings: Settings) -> Self {
+        let setup = Setup {
+            mode: Mode::Race,
+            laps: 3,
+            opponents: 3,
+            rubber_band: true,
+            ghost: true,
+            manual: settings.manual_gearbox,
+        };
+        Game {
+            menu: Page::Main,
+            paused: false,
+            selected: 0,
+            settings,
+            setup,
+            track: 0,
+            services,
+            statics: HashMap::new(),
+            session: None,
+            quit: false,
+            reports: Vec::new(),
+            message: None,
+            settings_changed: false,
+        }
+    }
+
+    /// What the player sees now.
+    pub fn state(&self) -> State {
+        match &self.session {
+            None => State::Menu(self.menu),
+            Some(_) if self.paused => State::Paused,
+            Some(s) if s.finished() => State::Finished,
+            Some(s) => match s.race().phase() {
+                Phase::Countdown(_) => State::Countdown,
+                Phase::Running => State::Racing,
+                Phase::Finished => State::Finished,
+            },
+        }
+    }
+
+    /// The menu item highlighted.
+    pub fn selected(&self) -> Option<Item> {
+        items(self.state()).get(self.selected).copied()
+    }
+
+    /// The session playing, if any.
+    pub fn session(&self) -> Option<&Session> {
+        self.session.as_ref()
+    }
+
+    /// The session playing, to draw it.
+    pub fn session_mut(&mut self) -> Option<&mut Session> {
+        self.session.as_mut()
+    }
+
+    /// Whether the player asked to quit.
+    pub fn quitting(&self) -> bool {
+        self.quit
+    }
+
+    /// The names of the tracks to choose from.
+    pub fn tracks(&self) -> &[String] {
+        &self.services.tracks
+    }
+
+    /// Whether the settings changed since the last call (then they should be saved).
+    pub fn take_settings_changed(&mut self) -> bool {
+        std::mem::take(&mut self.settings_changed)
+    }
+
+    /// The chosen track, loaded once and kept (a restart does not rebuild it).
+    ///
+    /// # Errors
+    /// The track cannot be loaded.
+    pub fn track_choice(&mut self) -> Result<TrackChoice, AppError> {
+        let name = self
+            .services
+            .tracks
+            .get(self.track)
+            .cloned()
+            .unwrap_or_else(|| carsim_world::DEFAULT_TRACK.to_owned());
+        if let Some(choice) = self.statics.get(&name) {
+            return Ok(choice.clone());
+        }
+        let (track, text) = carsim_world::load_track(&name)?;
+        let choice = TrackChoice {
+            name: name.clone(),
+            statics: TrackStatics::new(track),
+            text,
+        };
+        self.statics.insert(name, choice.clone());
+        Ok(choice)
+    }
+
+    /// Starts a session of `mode` with the current set-up.
+    ///
+    /// # Errors
+    /// The track or the session cannot be set up.
+    pub fn start(&mut self, mode: Mode) -> Result<(), AppError> {
+        self.end_session();
+        self.setup.mode = mode;
+        self.setup.manual = self.settings.manual_gearbox;
+        let track = self.track_choice()?;
+        let ghost = match mode {
+            Mode::Trial if self.setup.ghost => self.ghost_for(&track),
+            _ => None,
+        };
+        let storage = Storage {
+            recordings: self
+                .services
+                .storage
+                .recordings
+                .clone()
+                .filter(|_| self.settings.record_sessions),
+            records: self.services.storage.records.clone(),
+        };
+        let session = Session::new(
+            &self.setup,
+            track,
+            Arc::clone(&self.services.params),
+            storage,
+            ghost,
+        )?;
+        self.session = Some(session);
+        self.paused = false;
+        self.selected = 0;
+        Ok(())
+    }
+
+    /// The ghost of the best lap on a track, if one is kept.
+    fn ghost_for(&self, track: &TrackChoice) -> Option<Arc<[CarInput]>> {
+        let records = self.services.storage.records.as_ref()?;
+        let file = carsim_telemetry::ghost_path(
+            records,
+            &track.statics.track().name,
+            &self.services.params.name,
+        );
+        if !file.exists() {
+            return None;
+        }
+        carsim_telemetry::read_ghost(&file)
+            .ok()
+            .map(|(_, inputs)| Arc::from(inputs))
+    }
+
+    fn end_session(&mut self) {
+        if let Some(session) = self.session.take() {
+            self.reports.push(session.end());
+        }
+    }
+
+    /// Ends the session playing (the window closes): its recording and records are kept.
+    pub fn shut_down(&mut self) {
+        self.end_session();
+        self.quit = true;
+    }
+
+    /// Starts the current mode again.
+    fn restart(&mut self) {
+        let mode = self.session.as_ref().map_or(self.setup.mode, |s| s.mode());
+        if let Err(e) = self.start(mode) {
+            self.message = Some(e.to_string());
+        }
+    }
+
+    /// Does what a key or button asks.
+    pub fn command(&mut self, command: Command) {
+        let state = self.state();
+        let count = items(state).len();
+        match command {
+            Command::Restart if self.session.is_some() => self.restart(),
+            Command::Pause => match state {
+                State::Countdown | State::Racing => {
+                    self.paused = true;
+                    self.selected = 0;
+                }
+                State::Paused => self.resume(),
+                State::Menu(Page::Main) => {}
+                State::Menu(_) => self.open(Page::Main),
+                State::Finished => self.open_main_menu(),
+            },
+            Command::Back => match state {
+                State::Menu(Page::Main) => {}
+                State::Menu(_) => self.open(Page::Main),
+                State::Paused => self.resume(),
+                _ => {}
+            },
+            Command::Up if count > 0 => self.selected = (self.selected + count - 1) % count,
+            Command::Down if count > 0 => self.selected = (self.selected + 1) % count,
+            Command::Left => self.change(-1),
+            Command::Right => self.change(1),
+            Command::Select => {
+                if let Some(item) = self.selected() {
+                    self.activate(item);
+                }
+            }
+            Command::Camera => {
+                self.settings.camera = match self.settings.camera().next() {
+                    CameraKind::Chase => "chase",
+                    CameraKind::Bumper => "bumper",
+                    CameraKind::Top => "top",
+                }
+                .to_owned();
+                self.settings_changed = true;
+            }
+            _ => {}
+        }
+    }
+
+    fn open(&mut self, page: Page) {
+        self.menu = page;
+        self.selected = 0;
+    }
+
+    fn resume(&mut self) {
+        self.paused = false;
+        if let Some(s) = &mut self.session {
+            s.resume();
+        }
+        self.selected = 0;
+    }
+
+    fn open_main_menu(&mut self) {
+        self.end_session();
+        self.paused = false;
+        self.open(Page::Main);
+    }
+
+    /// Chooses a menu item (Enter, A, or a click).
+    pub fn activate(&mut self, item: Item) {
+        let start = |game: &mut Game, mode| {
+            if let Err(e) = game.start(mode) {
+                game.message = Some(e.to_string());
+            }
+        };
+        match item {
+            Item::Race => self.open(Page::Race),
+            Item::Trial => self.open(Page::Trial),
+            Item::Settings => self.open(Page::Settings),
+            Item::Quit => self.shut_down(),
+            Item::Start => {
+                let mode = if self.menu == Page::Trial {
+                    Mode::Trial
+                } else {
+                    Mode::Race
+                };
+                start(self, mode);
+            }
+            Item::Back => self.open(Page::Main),
+            Item::Resume => self.resume(),
+            Item::Restart => self.restart(),
+            Item::MainMenu => self.open_main_menu(),
+            // Settings and set-up items step forward when chosen.
+            _ => self.change_item(item, 1),
+        }
+    }
+
+    /// Steps the highlighted setting up or down.
+    fn change(&mut self, by: i32) {
+        if let Some(item) = self.selected() {
+            self.change_item(item, by);
+        }
+    }
+
+    /// Steps a setting up or down.
+    pub fn change_item(&mut self, item: Item, by: i32) {
+        let step = |v: u32, lo: u32, hi: u32| {
+            (i64::from(v) + i64::from(by)).clamp(i64::from(lo), i64::from(hi)) as u32
+        };
+        let volume = |v: f64| ((v * 10.0).round() + f64::from(by)).clamp(0.0, 10.0) / 10.0;
+        match item {
+            Item::Track => {
+                let n = self.services.tracks.len().max(1);
+                self.track = (self.track as i64 + i64::from(by)).rem_euclid(n as i64) as usize;
+            }
+            Item::Laps => self.setup.laps = step(self.setup.laps, 1, 20),
+            Item::Opponents => {
+                self.setup.opponents = step(self.setup.opponents as u32, 0, 7) as usize
+            }
+            Item::RubberBand => self.setup.rubber_band = !self.setup.rubber_band,
+            Item::Ghost => self.setup.ghost = !self.setup.ghost,
+            Item::Music => self.settings.music_volume = volume(self.settings.music_volume),
+            Item::Effects => self.settings.effects_volume = volume(self.settings.effects_volume),
+            Item::Mute => self.settings.muted = !self.settings.muted,
+            Item::Camera => {
+                let k = self.settings.camera();
+                let next = if by > 0 { k.next() } else { k.next().next() };
+                self.settings.camera = match next {
+                    CameraKind::Chase => "chase",
+                    CameraKind::Bumper => "bumper",
+                    CameraKind::Top => "top",
+                }
+                .to_owned();
+            }
+            Item::Gearbox => self.settings.manual_gearbox = !self.settings.manual_gearbox,
+            Item::Record => self.settings.record_sessions = !self.settings.record_sessions,
+            _ => return,
+        }
+        if matches!(
+            item,
+            Item::Music | Item::Effects | Item::Mute | Item::Camera | Item::Gearbox | Item::Record
+        ) {
+            self.settings_changed = true;
+        }
+    }
+
+    /// Highlights an item (the mouse is over it).
+    pub fn hover(&mut self, item: Item) {
+        if let Some(k) = items(self.state()).iter().position(|&i| i == item) {
+            self.selected = k;
+        }
+    }
+
+    /// Runs a frame of `elapsed` wall time: the physics, when a session is on and not paused.
+    /// Returns the interpolation factor for drawing (1 when nothing runs).
+    pub fn frame(
+        &mut self,
+        elapsed: Duration,
+        controls: Controls,
+        reset: bool,
+        each_step: impl FnMut(&carsim_race::Race),
+    ) -> f64 {
+        match (&mut self.session, self.paused) {
+            (Some(s), false) if !s.finished() => {
+                let tick = s.advance(elapsed, controls, reset, each_step);
+                if s.finished() {
+                    self.selected = 0;
+                }
+                tick.alpha
+            }
+            _ => 1.0,
+        }
+    }
+}

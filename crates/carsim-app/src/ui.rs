@@ -1,0 +1,414 @@
+//! What egui draws over the scene: the menus, the HUD (the seed's panel and the mode's
+//! panel), the countdown, the lap pop-ups and the results.
+
+use carsim_race::Phase;
+use egui::{Align2, Color32, FontId, RichText, Stroke};
+
+use crate::game::{Game, Item, Page, State, items};
+use crate::session::{Mode, Session, lap_time};
+
+const PANEL: Color32 = Color32::from_rgba_premultiplied(8, 10, 14, 225);
+const ACCENT: Color32 = Color32::from_rgb(255, 196, 40);
+
+/// The label of a menu item, with its current value.
+fn label(game: &Game, item: Item) -> String {
+    let on = |b: bool| if b { "on" } else { "off" };
+    let percent = |v: f64| format!("{:.0} %", v * 100.0);
+    let track = game.tracks().get(game.track).cloned().unwrap_or_default();
+    match item {
+        Item::Race => "Race".into(),
+        Item::Trial => "Time trial".into(),
+        Item::Settings => "Settings".into(),
+        Item::Quit => "Quit".into(),
+        Item::Track => format!("Track: ‹ {track} ›"),
+        Item::Laps => format!("Laps: ‹ {} ›", game.setup.laps),
+        Item::Opponents => format!("Opponents: ‹ {} ›", game.setup.opponents),
+        Item::RubberBand => format!("Rubber-banding: {}", on(game.setup.rubber_band)),
+        Item::Ghost => format!("Race the ghost of the best lap: {}", on(game.setup.ghost)),
+        Item::Start => "Start".into(),
+        Item::Back => "Back".into(),
+        Item::Music => format!("Music volume: ‹ {} ›", percent(game.settings.music_volume)),
+        Item::Effects => format!(
+            "Effects volume: ‹ {} ›",
+            percent(game.settings.effects_volume)
+        ),
+        Item::Mute => format!("Mute: {}", on(game.settings.muted)),
+        Item::Camera => format!("Camera: ‹ {} ›", game.settings.camera),
+        Item::Gearbox => format!(
+            "Gearbox: {}",
+            if game.settings.manual_gearbox {
+                "manual (Q/E)"
+            } else {
+                "automatic"
+            }
+        ),
+        Item::Record => format!("Record sessions: {}", on(game.settings.record_sessions)),
+        Item::Resume => "Resume".into(),
+        Item::Restart => "Restart".into(),
+        Item::MainMenu => "Main menu".into(),
+    }
+}
+
+/// Draws the menu of the current state; returns an item clicked.
+fn menu(
+    ctx: &egui::Context,
+    game: &Game,
+    title: &str,
+    subtitle: Option<&str>,
+) -> Option<(Item, bool)> {
+    let state = game.state();
+    let mut clicked = None;
+    egui::Area::new(egui::Id::unique("menu"))
+        .anchor(Align2::CENTER_CENTER, [0.0, 0.0])
+        .show(ctx, |ui| {
+            egui::Frame::new()
+                .fill(PANEL)
+                .corner_radius(10.0)
+                .inner_margin(24.0)
+                .show(ui, |ui| {
+                    ui.vertical_centered(|ui| {
+                        ui.label(RichText::new(title).size(34.0).strong().color(Color32::WHITE));
+                        if let Some(s) = subtitle {
+                            ui.label(RichText::new(s).size(15.0).color(Color32::LIGHT_GRAY));
+                        }
+                        ui.add_space(14.0);
+                        for &item in items(state) {
+                            let selected = game.selected() == Some(item);
+                            let text = RichText::new(label(game, item)).size(20.0).color(if selected {
+                                ACCENT
+                            } else {
+                                Color32::WHITE
+                            });
+                            let button = egui::Button::new(text)
+                                .min_size([360.0, 34.0].into())
+                                .stroke(if selected {
+                                    Stroke::new(2.0, ACCENT)
+                                } else {
+                                    Stroke::NONE
+                                });
+                            let response = ui.add(button);
+                            if response.hovered() && pointer_moved(ui) {
+                                clicked = clicked.or(Some((item, false)));
+                            }
+                            if response.clicked() {
+                                clicked = Some((item, true));
+                            }
+                        }
+                        if state == State::Menu(Page::Settings) {
+                            ui.add_space(10.0);
+                            ui.label(
+                                RichText::new(
+                                    "Keys: W/Up throttle · S/Down brake (reverse at a standstill) · A/Left D/Right steer\n\
+                                     Space restart · Esc pause · C camera · Q/E shift (manual) · R back on the road\n\
+                                     Gamepad: triggers pedals · left stick steer · Start pause · Back restart\n\
+                                     Y camera · X back on the road · shoulder buttons shift",
+                                )
+                                .size(13.0)
+                                .color(Color32::LIGHT_GRAY),
+                            );
+                        } else {
+                            ui.add_space(8.0);
+                            ui.label(
+                                RichText::new("Up/Down choose · Left/Right change · Enter select · Esc back")
+                                    .size(13.0)
+                                    .color(Color32::GRAY),
+                            );
+                        }
+                        if let Some(message) = &game.message {
+                            ui.add_space(8.0);
+                            ui.label(RichText::new(message).size(14.0).color(Color32::LIGHT_RED));
+                        }
+                    });
+                });
+        });
+    clicked
+}
+
+/// Draws everything egui shows for the game's state; returns a menu item clicked (and whether
+/// it was a click, or only the mouse over it).
+pub fn draw(
+    ctx: &egui::Context,
+    game: &Game,
+    fps: f64,
+    notices: &[String],
+) -> Option<(Item, bool)> {
+    let state = game.state();
+    let mut clicked = None;
+    if let Some(session) = game.session() {
+        hud(ctx, session, state, fps);
+    }
+    match state {
+        State::Menu(Page::Main) => {
+            clicked = menu(
+                ctx,
+                game,
+                "carsim",
+                Some("a 3D driving simulator with real car physics"),
+            );
+        }
+        State::Menu(Page::Race) => {
+            clicked = menu(
+                ctx,
+                game,
+                "Race",
+                Some("three laps against the AI, or as many as you like"),
+            )
+        }
+        State::Menu(Page::Trial) => {
+            clicked = menu(
+                ctx,
+                game,
+                "Time trial",
+                Some("laps until you stop; the best is kept"),
+            )
+        }
+        State::Menu(Page::Settings) => clicked = menu(ctx, game, "Settings", None),
+        State::Paused => clicked = menu(ctx, game, "Paused", None),
+        State::Finished => {
+            if let Some(session) = game.session() {
+                results(ctx, session);
+            }
+            clicked = bottom_menu(ctx, game);
+        }
+        State::Countdown | State::Racing => {}
+    }
+    if !notices.is_empty() {
+        egui::Area::new(egui::Id::unique("notices"))
+            .anchor(Align2::LEFT_TOP, [12.0, 12.0])
+            .show(ctx, |ui| {
+                egui::Frame::new()
+                    .fill(PANEL)
+                    .corner_radius(6.0)
+                    .inner_margin(8.0)
+                    .show(ui, |ui| {
+                        for n in notices {
+                            ui.label(RichText::new(n).size(14.0).color(Color32::WHITE));
+                        }
+                    });
+            });
+    }
+    clicked
+}
+
+fn bottom_menu(ctx: &egui::Context, game: &Game) -> Option<(Item, bool)> {
+    let mut clicked = None;
+    egui::Area::new(egui::Id::unique("after"))
+        .anchor(Align2::CENTER_BOTTOM, [0.0, -30.0])
+        .show(ctx, |ui| {
+            ui.horizontal(|ui| {
+                for &item in items(State::Finished) {
+                    let selected = game.selected() == Some(item);
+                    let text = RichText::new(label(game, item))
+                        .size(20.0)
+                        .color(if selected { ACCENT } else { Color32::WHITE });
+                    let response = ui.add(egui::Button::new(text).min_size([160.0, 34.0].into()));
+                    if response.hovered() && pointer_moved(ui) {
+                        clicked = clicked.or(Some((item, false)));
+                    }
+                    if response.clicked() {
+                        clicked = Some((item, true));
+                    }
+                }
+            });
+        });
+    clicked
+}
+
+/// The seed's two panels, the countdown and the pop-ups.
+fn hud(ctx: &egui::Context, session: &Session, state: State, fps: f64) {
+    let race = session.race();
+    let player = race.player();
+    let car = &race.world().cars()[player.0];
+    let s = car.state();
+    // Bottom left: speed, rpm, gear, throttle, reverse.
+    egui::Area::new(egui::Id::unique("instruments"))
+        .anchor(Align2::LEFT_BOTTOM, [16.0, -16.0])
+        .show(ctx, |ui| {
+            egui::Frame::new()
+                .fill(PANEL)
+                .corner_radius(8.0)
+                .inner_margin(12.0)
+                .show(ui, |ui| {
+                    ui.label(
+                        RichText::new(format!("{:>3.0} km/h", s.speed.abs() * 3.6))
+                            .font(FontId::monospace(30.0))
+                            .color(Color32::WHITE),
+                    );
+                    let gear = match s.gear {
+                        carsim_core::Gear::Reverse => "R".to_owned(),
+                        carsim_core::Gear::Neutral => "N".to_owned(),
+                        carsim_core::Gear::Forward(n) => n.to_string(),
+                    };
+                    ui.label(
+                        RichText::new(format!("gear {gear}   {:>5.0} rpm", s.rpm))
+                            .font(FontId::monospace(16.0))
+                            .color(Color32::LIGHT_GRAY),
+                    );
+                    let redline = car.car().params().engine.redline_rpm;
+                    bar(
+                        ui,
+                        "rpm",
+                        (s.rpm / redline) as f32,
+                        Color32::from_rgb(240, 90, 60),
+                    );
+                    bar(
+                        ui,
+                        "throttle",
+                        s.throttle as f32,
+                        Color32::from_rgb(80, 200, 90),
+                    );
+                    if s.gear == carsim_core::Gear::Reverse {
+                        ui.label(RichText::new("REVERSE").size(16.0).strong().color(ACCENT));
+                    }
+                });
+        });
+    // Top right: the mode's panel.
+    egui::Area::new(egui::Id::unique("mode"))
+        .anchor(Align2::RIGHT_TOP, [-16.0, 16.0])
+        .show(ctx, |ui| {
+            egui::Frame::new()
+                .fill(PANEL)
+                .corner_radius(8.0)
+                .inner_margin(12.0)
+                .show(ui, |ui| {
+                    let big = |t: String| {
+                        RichText::new(t)
+                            .font(FontId::monospace(22.0))
+                            .color(Color32::WHITE)
+                    };
+                    let timer = race.timer(player);
+                    match session.mode() {
+                        Mode::Race => {
+                            let laps = race.config().laps;
+                            let lap = (car.gates().laps_completed() + 1).min(laps);
+                            ui.label(big(format!("Lap {lap}/{laps}")));
+                            let position = race.position(player).unwrap_or(1);
+                            ui.label(big(format!("Pos {position}/{}", race.entrants().len())));
+                        }
+                        Mode::Trial => {
+                            let current = timer
+                                .and_then(|t| t.lap_start())
+                                .map_or(0.0, |start| (race.time() - start).max(0.0));
+                            ui.label(big(format!("Time {}", lap_time(current))));
+                            let best = session.best_lap().map_or("—".to_owned(), lap_time);
+                            ui.label(big(format!("Best {best}")));
+                        }
+                    }
+                    if car.gates().wrong_way() {
+                        ui.label(
+                            RichText::new("WRONG WAY")
+                                .size(18.0)
+                                .strong()
+                                .color(Color32::LIGHT_RED),
+                        );
+                    }
+                    ui.label(
+                        RichText::new(format!("{fps:.0} fps"))
+                            .size(11.0)
+                            .color(Color32::GRAY),
+                    );
+                });
+        });
+    // The countdown, big in the middle; GO for a second after the start.
+    let shown = match race.phase() {
+        Phase::Countdown(left) => Some(format!("{}", left.ceil().max(1.0) as u32)),
+        Phase::Running if race.time() < 1.0 => Some("GO!".to_owned()),
+        _ => None,
+    };
+    if let Some(text) = shown.filter(|_| state != State::Paused) {
+        egui::Area::new(egui::Id::unique("countdown"))
+            .anchor(Align2::CENTER_CENTER, [0.0, -60.0])
+            .show(ctx, |ui| {
+                ui.label(RichText::new(text).size(96.0).strong().color(ACCENT));
+            });
+    }
+    if !session.popups().is_empty() {
+        egui::Area::new(egui::Id::unique("popups"))
+            .anchor(Align2::CENTER_TOP, [0.0, 40.0])
+            .show(ctx, |ui| {
+                for p in session.popups() {
+                    let colour = if p.good {
+                        Color32::from_rgb(120, 230, 120)
+                    } else {
+                        Color32::WHITE
+                    };
+                    egui::Frame::new()
+                        .fill(PANEL)
+                        .corner_radius(6.0)
+                        .inner_margin(8.0)
+                        .show(ui, |ui| {
+                            ui.label(
+                                RichText::new(&p.text)
+                                    .font(FontId::monospace(22.0))
+                                    .color(colour),
+                            );
+                        });
+                }
+            });
+    }
+}
+
+fn bar(ui: &mut egui::Ui, name: &str, value: f32, colour: Color32) {
+    let (rect, _) = ui.allocate_exact_size([220.0, 10.0].into(), egui::Sense::hover());
+    let painter = ui.painter();
+    painter.rect_filled(rect, 3.0, Color32::from_gray(40));
+    let mut filled = rect;
+    filled.set_width(rect.width() * value.clamp(0.0, 1.0));
+    painter.rect_filled(filled, 3.0, colour);
+    ui.label(RichText::new(name).size(12.0).color(Color32::LIGHT_GRAY));
+}
+
+/// The standings when the race is over: position, driver, total, best lap, gap.
+fn results(ctx: &egui::Context, session: &Session) {
+    let results = session.race().results();
+    egui::Area::new(egui::Id::unique("results"))
+        .anchor(Align2::CENTER_CENTER, [0.0, -20.0])
+        .show(ctx, |ui| {
+            egui::Frame::new()
+                .fill(PANEL)
+                .corner_radius(10.0)
+                .inner_margin(20.0)
+                .show(ui, |ui| {
+                    let title = match session.mode() {
+                        Mode::Race => format!("{}: results", results.track),
+                        Mode::Trial => format!("{}: time trial", results.track),
+                    };
+                    ui.label(
+                        RichText::new(title)
+                            .size(28.0)
+                            .strong()
+                            .color(Color32::WHITE),
+                    );
+                    ui.add_space(8.0);
+                    let mono = |t: String| {
+                        RichText::new(t)
+                            .font(FontId::monospace(17.0))
+                            .color(Color32::WHITE)
+                    };
+                    ui.label(mono(format!(
+                        "{:>3}  {:<8} {:>10} {:>10} {:>9}",
+                        "pos", "driver", "total", "best lap", "gap"
+                    )));
+                    for row in &results.rows {
+                        let total = row
+                            .total_time
+                            .map_or_else(|| format!("DNF ({})", row.laps), lap_time);
+                        let best = row.best_lap.map_or("—".to_owned(), lap_time);
+                        let gap = match (row.position, row.gap) {
+                            (1, _) | (_, None) => "—".to_owned(),
+                            (_, Some(g)) => format!("+{g:.3}"),
+                        };
+                        ui.label(mono(format!(
+                            "{:>3}  {:<8} {:>10} {:>10} {:>9}",
+                            row.position, row.driver, total, best, gap
+                        )));
+                    }
+                });
+        });
+}
+
+/// Whether the mouse moved this frame: only then does hovering choose an item, so that a
+/// pointer resting over a button does not take the selection from the keys.
+fn pointer_moved(ui: &egui::Ui) -> bool {
+    ui.ctx().input(|i| i.pointer.delta() != egui::Vec2::ZERO)
+}

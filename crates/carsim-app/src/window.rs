@@ -1,0 +1,567 @@
+//! The window: winit's event loop, the wgpu surface drawn by carsim-render, egui over it, the
+//! keyboard and gamepads in, the sound out, one frame at a time.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use carsim_audio::Theme;
+use carsim_render::{CarView, Renderer, View, livery};
+use carsim_world::Autopilot;
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow};
+use winit::keyboard::PhysicalKey;
+use winit::window::{Fullscreen, Window, WindowId};
+
+use crate::game::{Game, State};
+use crate::input::{self, Command, Keyboard};
+use crate::pad::Pads;
+use crate::settings::Settings;
+use crate::sound::Sound;
+use crate::{AppError, PlayOptions};
+
+/// How long a notice stays on screen, s.
+const NOTICE_SECONDS: f64 = 8.0;
+
+struct Graphics {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    adapter: String,
+    /// The renderer of the track last drawn, and the track's name.
+    renderer: Option<(String, Renderer)>,
+    egui: egui::Context,
+    egui_state: egui_winit::State,
+    egui_renderer: egui_wgpu::Renderer,
+}
+
+/// The application.
+pub(crate) struct App {
+    options: PlayOptions,
+    pub(crate) game: Game,
+    keyboard: Keyboard,
+    pads: Pads,
+    sound: Sound,
+    gfx: Option<Graphics>,
+    last_frame: Instant,
+    pub(crate) error: Option<AppError>,
+    notices: Vec<(String, Instant)>,
+    orbit: f64,
+    shift: (bool, bool),
+    reset: bool,
+    sessions_seen: usize,
+    racing_since: Option<Instant>,
+    /// Frames drawn while racing, and over how long.
+    pub(crate) racing_frames: u64,
+    pub(crate) racing_time: Duration,
+    pub(crate) frames: u64,
+    fps: f64,
+    settings_path: Option<PathBuf>,
+    pub(crate) adapter: Option<String>,
+    pub(crate) audible: bool,
+    pub(crate) printed: Vec<String>,
+}
+
+impl App {
+    pub(crate) fn new(options: PlayOptions, game: Game, settings_path: Option<PathBuf>) -> App {
+        let mut printed = Vec::new();
+        let mut note = |m: String| {
+            eprintln!("carsim play: {m}");
+            printed.push(m);
+        };
+        let sound = Sound::open(&game.settings, &mut note);
+        let pads = Pads::open(&mut note);
+        let audible = sound.audible();
+        let now = Instant::now();
+        App {
+            options,
+            game,
+            keyboard: Keyboard::default(),
+            pads,
+            notices: printed.iter().map(|m| (m.clone(), now)).collect(),
+            sound,
+            gfx: None,
+            last_frame: now,
+            error: None,
+            orbit: 0.0,
+            shift: (false, false),
+            reset: false,
+            sessions_seen: 0,
+            racing_since: None,
+            racing_frames: 0,
+            racing_time: Duration::ZERO,
+            frames: 0,
+            fps: 0.0,
+            settings_path,
+            adapter: None,
+            audible,
+            printed,
+        }
+    }
+
+    fn notice(&mut self, message: String) {
+        eprintln!("carsim play: {message}");
+        self.printed.push(message.clone());
+        self.notices.push((message, Instant::now()));
+    }
+
+    fn fail(&mut self, event_loop: &ActiveEventLoop, error: AppError) {
+        self.error = Some(error);
+        self.game.shut_down();
+        event_loop.exit();
+    }
+
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<Graphics, AppError> {
+        let (w, h) = self.options.size;
+        let mut attributes = Window::default_attributes()
+            .with_title("carsim")
+            .with_inner_size(PhysicalSize::new(w, h));
+        if self.options.fullscreen {
+            attributes = attributes.with_fullscreen(Some(Fullscreen::Borderless(None)));
+        }
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .map_err(|e| AppError::Window(e.to_string()))?,
+        );
+        let backends = std::env::var("WGPU_BACKEND")
+            .map_or(wgpu::Backends::VULKAN | wgpu::Backends::GL, |names| {
+                wgpu::Backends::from_comma_list(&names)
+            });
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+            backends,
+            ..wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
+                event_loop.owned_display_handle(),
+            ))
+        });
+        let surface = instance
+            .create_surface(Arc::clone(&window))
+            .map_err(|e| AppError::Window(format!("cannot draw into the window: {e}")))?;
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            compatible_surface: Some(&surface),
+            ..Default::default()
+        }))
+        .map_err(|e| AppError::Render(carsim_render::RenderError::NoAdapter(e.to_string())))?;
+        let info = adapter.get_info();
+        let adapter_name = format!("{} ({:?})", info.name, info.backend);
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("carsim play"),
+            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .map_err(|e| AppError::Render(carsim_render::RenderError::Device(e.to_string())))?;
+        let caps = surface.get_capabilities(&adapter);
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(wgpu::TextureFormat::is_srgb)
+            .or_else(|| caps.formats.first().copied())
+            .ok_or_else(|| AppError::Window("the window offers no surface format".to_owned()))?;
+        // A benchmark measures what the machine can draw; a player gets vsync.
+        let present_mode = if self.options.autodrive.is_some() {
+            wgpu::PresentMode::AutoNoVsync
+        } else {
+            wgpu::PresentMode::AutoVsync
+        };
+        let size = window.inner_size();
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            color_space: wgpu::SurfaceColorSpace::Auto,
+            width: size.width.max(1),
+            height: size.height.max(1),
+            present_mode,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps
+                .alpha_modes
+                .first()
+                .copied()
+                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
+            view_formats: vec![],
+        };
+        surface.configure(&device, &config);
+        let egui_ctx = egui::Context::default();
+        let egui_state = egui_winit::State::new(
+            egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(device.limits().max_texture_dimension_2d as usize),
+        );
+        let egui_renderer =
+            egui_wgpu::Renderer::new(&device, format, egui_wgpu::RendererOptions::default());
+        self.adapter = Some(adapter_name.clone());
+        eprintln!("carsim play: drawing on {adapter_name}");
+        Ok(Graphics {
+            window,
+            surface,
+            config,
+            device,
+            queue,
+            adapter: adapter_name,
+            renderer: None,
+            egui: egui_ctx,
+            egui_state,
+            egui_renderer,
+        })
+    }
+
+    /// Does a command, and what follows from it (saving settings, the sound).
+    fn command(&mut self, command: Command) {
+        match command {
+            Command::ShiftUp => self.shift.0 = true,
+            Command::ShiftDown => self.shift.1 = true,
+            Command::Reset => self.reset = true,
+            _ => {}
+        }
+        self.game.command(command);
+        self.after_change();
+    }
+
+    fn after_change(&mut self) {
+        if self.game.take_settings_changed() {
+            self.sound.apply(&self.game.settings);
+            if let Some(path) = &self.settings_path
+                && let Err(e) = self.game.settings.save(path)
+            {
+                let message = format!("{}: the settings were not saved: {e}", path.display());
+                self.notice(message);
+            }
+        }
+        if let Some(message) = self.game.message.take() {
+            self.notice(message);
+        }
+    }
+
+    fn frame(&mut self, event_loop: &ActiveEventLoop) {
+        let now = Instant::now();
+        let elapsed = now - self.last_frame;
+        self.last_frame = now;
+        // Gamepads.
+        let mut commands = Vec::new();
+        let mut found = Vec::new();
+        self.pads.poll(|m| found.push(m), &mut commands);
+        for m in found {
+            self.notice(m);
+        }
+        for c in commands {
+            self.command(c);
+        }
+        // The player's controls: the autopilot in a benchmark, the keys and pads otherwise.
+        let state = self.game.state();
+        let mut controls = match (self.options.autodrive, self.game.session()) {
+            (Some(_), Some(session)) => {
+                let race = session.race();
+                let car = &race.world().cars()[race.player().0];
+                Autopilot::default().drive(race.world().track(), car)
+            }
+            _ => input::combine(&self.keyboard.controls(), &self.pads.state.controls()),
+        };
+        controls.shift_up = std::mem::take(&mut self.shift.0);
+        controls.shift_down = std::mem::take(&mut self.shift.1);
+        let reset = std::mem::take(&mut self.reset);
+        let sound = &mut self.sound;
+        let alpha = self
+            .game
+            .frame(elapsed, controls, reset, |race| sound.step(race));
+        if let Some(session) = self.game.session() {
+            let hits: Vec<f64> = session.player_hits().collect();
+            for h in hits {
+                self.pads.rumble(h);
+            }
+        }
+        self.music(state);
+        // Frame rate, while racing.
+        if state == State::Racing {
+            self.racing_frames += 1;
+            self.racing_time += elapsed;
+            let since = *self.racing_since.get_or_insert(now);
+            if let Some(limit) = self.options.autodrive
+                && (now - since).as_secs_f64() >= limit
+            {
+                self.game.shut_down();
+            }
+        } else {
+            self.racing_since = None;
+        }
+        self.fps += (1.0 / elapsed.as_secs_f64().max(1e-4) - self.fps) * 0.05;
+        self.frames += 1;
+        self.orbit += elapsed.as_secs_f64() * 0.05;
+        self.draw(elapsed, alpha);
+        if self.game.quitting() {
+            event_loop.exit();
+        }
+    }
+
+    /// The music of the screen: the menu's theme in menus, the race's from a session's start.
+    fn music(&mut self, state: State) {
+        let started = self.game.reports.len() + usize::from(self.game.session().is_some());
+        if started != self.sessions_seen && self.game.session().is_some() {
+            self.sound.restart(Theme::Race);
+        }
+        self.sessions_seen = started;
+        match state {
+            State::Menu(_) => {
+                self.sound.play(Some(Theme::Menu));
+                self.sound.no_cars();
+            }
+            State::Paused => self.sound.no_cars(),
+            _ => self.sound.play(Some(Theme::Race)),
+        }
+    }
+
+    fn draw(&mut self, elapsed: Duration, alpha: f64) {
+        let Some(gfx) = &mut self.gfx else {
+            return;
+        };
+        let size = (gfx.config.width, gfx.config.height);
+        if size.0 < 2 || size.1 < 2 {
+            return; // minimised
+        }
+        let frame = match gfx.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                gfx.surface.configure(&gfx.device, &gfx.config);
+                return;
+            }
+            _ => return,
+        };
+        let target = frame.texture.create_view(&Default::default());
+        let mut encoder = gfx.device.create_command_encoder(&Default::default());
+        // The scene: the session's cars, or the chosen track circled behind the menu.
+        let track = match self.game.session() {
+            Some(s) => Ok(s.track().clone()),
+            None => self.game.track_choice(),
+        };
+        if let Ok(track) = track {
+            if gfx
+                .renderer
+                .as_ref()
+                .is_none_or(|(name, _)| *name != track.name)
+            {
+                let renderer = Renderer::on_device(
+                    gfx.device.clone(),
+                    gfx.queue.clone(),
+                    gfx.config.format,
+                    gfx.adapter.clone(),
+                    &track.statics,
+                );
+                gfx.renderer = Some((track.name.clone(), renderer));
+            }
+            let camera = self.game.settings.camera();
+            let orbit = self.orbit;
+            if let Some((_, renderer)) = &gfx.renderer {
+                match self.game.session_mut() {
+                    Some(session) => {
+                        let (poses, heading) = session.drawn_poses(alpha, elapsed);
+                        let race = session.race();
+                        let views: Vec<CarView> = race
+                            .world()
+                            .cars()
+                            .iter()
+                            .zip(&poses)
+                            .zip(race.entrants())
+                            .map(|((car, pose), entrant)| {
+                                let s = car.state();
+                                let colour = if entrant.role == carsim_race::Role::Ghost {
+                                    livery(7)
+                                } else {
+                                    livery(entrant.livery)
+                                };
+                                CarView::new(
+                                    car.car().params(),
+                                    *pose,
+                                    colour,
+                                    s.wheel_angle,
+                                    s.distance,
+                                )
+                            })
+                            .collect();
+                        let follow = (poses[race.player().0], heading);
+                        let view = View {
+                            cars: &views,
+                            camera,
+                            follow,
+                            orbit: None,
+                        };
+                        renderer.draw(&mut encoder, &target, size, race.world().track(), &view);
+                    }
+                    None => {
+                        let track = track.statics.track();
+                        let centre = carsim_world::Pose3::from_angles(
+                            track.samples[0].position,
+                            0.0,
+                            0.0,
+                            0.0,
+                        );
+                        let view = View {
+                            cars: &[],
+                            camera,
+                            follow: (centre, 0.0),
+                            orbit: Some(orbit),
+                        };
+                        renderer.draw(&mut encoder, &target, size, track, &view);
+                    }
+                }
+            }
+        }
+        // egui over it.
+        let now = Instant::now();
+        self.notices
+            .retain(|(_, at)| (now - *at).as_secs_f64() < NOTICE_SECONDS);
+        let notices: Vec<String> = self.notices.iter().map(|(m, _)| m.clone()).collect();
+        let raw = gfx.egui_state.take_egui_input(&gfx.window);
+        let mut clicked = None;
+        let game = &self.game;
+        let fps = self.fps;
+        let output = gfx.egui.run_ui(raw, |ui| {
+            clicked = crate::ui::draw(ui.ctx(), game, fps, &notices);
+        });
+        gfx.egui_state
+            .handle_platform_output(&gfx.window, output.platform_output);
+        let primitives = gfx.egui.tessellate(output.shapes, output.pixels_per_point);
+        let mut textures = output.textures_delta;
+        for (id, deltas) in &textures.set {
+            for delta in deltas {
+                gfx.egui_renderer
+                    .update_texture(&gfx.device, &gfx.queue, *id, delta);
+            }
+        }
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [size.0, size.1],
+            pixels_per_point: output.pixels_per_point,
+        };
+        let extra = gfx.egui_renderer.update_buffers(
+            &gfx.device,
+            &gfx.queue,
+            &mut encoder,
+            &primitives,
+            &screen,
+        );
+        {
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            gfx.egui_renderer
+                .render(&mut pass.forget_lifetime(), &primitives, &screen);
+        }
+        for id in &textures.free {
+            gfx.egui_renderer.free_texture(id);
+        }
+        // Applied: egui checks (in debug builds) that no texture change is dropped unseen.
+        textures.clear();
+        gfx.queue
+            .submit(extra.into_iter().chain([encoder.finish()]));
+        gfx.queue.present(frame);
+        if let Some((item, click)) = clicked {
+            if click {
+                self.game.activate(item);
+                self.after_change();
+            } else {
+                self.game.hover(item);
+            }
+        }
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.gfx.is_some() {
+            return;
+        }
+        event_loop.set_control_flow(ControlFlow::Poll);
+        match self.open(event_loop) {
+            Ok(gfx) => {
+                self.gfx = Some(gfx);
+                self.last_frame = Instant::now();
+                if let Some(mode) = self.options.mode
+                    && let Err(e) = self.game.start(mode)
+                {
+                    self.fail(event_loop, e);
+                }
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        if let Some(gfx) = &mut self.gfx {
+            let _ = gfx.egui_state.on_window_event(&gfx.window, &event);
+        }
+        match event {
+            WindowEvent::CloseRequested => {
+                self.game.shut_down();
+                event_loop.exit();
+            }
+            WindowEvent::Resized(size) => {
+                if let Some(gfx) = &mut self.gfx
+                    && size.width > 0
+                    && size.height > 0
+                {
+                    gfx.config.width = size.width;
+                    gfx.config.height = size.height;
+                    gfx.surface.configure(&gfx.device, &gfx.config);
+                }
+            }
+            WindowEvent::Focused(false) => self.keyboard.release_all(),
+            WindowEvent::KeyboardInput { event, .. } => {
+                let PhysicalKey::Code(code) = event.physical_key else {
+                    return;
+                };
+                let (hold, command) = input::key(code);
+                let down = event.state == ElementState::Pressed;
+                if let Some(h) = hold
+                    && !event.repeat
+                {
+                    self.keyboard.set(h, down);
+                }
+                if let Some(c) = command
+                    && down
+                    && !event.repeat
+                {
+                    self.command(c);
+                }
+                if self.game.quitting() {
+                    event_loop.exit();
+                }
+            }
+            WindowEvent::RedrawRequested => self.frame(event_loop),
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
+        if let Some(gfx) = &self.gfx {
+            gfx.window.request_redraw();
+        }
+    }
+}
+
+/// The settings at start: from the settings file.
+pub(crate) fn load_settings(path: Option<&std::path::Path>) -> (Settings, Option<String>) {
+    match path {
+        Some(p) => Settings::load(p),
+        None => (Settings::default(), None),
+    }
+}

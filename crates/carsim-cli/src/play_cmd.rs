@@ -1,0 +1,66 @@
+//! `carsim play`: the game in a window (carsim-app), and what it did printed when it closes.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use carsim_app::{Mode, PlayOptions, PlayReport};
+
+/// The flags of `carsim play`, parsed.
+pub struct PlayArgs {
+    /// Options passed to the game.
+    pub options: PlayOptions,
+    /// Where to write the JSON report (the window benchmark and tests read it).
+    pub report: Option<PathBuf>,
+}
+
+/// Parses `--mode`.
+pub fn mode(text: &str) -> Option<Mode> {
+    match text {
+        "race" => Some(Mode::Race),
+        "trial" => Some(Mode::Trial),
+        _ => None,
+    }
+}
+
+/// Plays until the window closes, then prints what was recorded and kept.
+pub fn run(args: PlayArgs) -> Result<()> {
+    let report = carsim_app::run(args.options)?;
+    print_report(&report);
+    if let Some(path) = &args.report {
+        write_report(path, &report)?;
+    }
+    Ok(())
+}
+
+fn print_report(report: &PlayReport) {
+    for session in &report.sessions {
+        let mut line = format!(
+            "{} on {}: {} laps, {:.0} m in {} steps",
+            session.mode, session.track, session.laps, session.distance, session.steps
+        );
+        if let Some(recording) = &session.recording {
+            line.push_str(&format!("; recorded to {recording}"));
+        }
+        if let Some((records, true)) = &session.record {
+            line.push_str(&format!("; a new best lap kept in {records}"));
+        }
+        eprintln!("{line}");
+        for problem in &session.problems {
+            eprintln!("  {problem}");
+        }
+    }
+    if report.racing_frames > 0 {
+        eprintln!(
+            "{} frames while racing at {:.1} FPS on {}",
+            report.racing_frames,
+            report.racing_fps,
+            report.adapter.as_deref().unwrap_or("an unknown adapter")
+        );
+    }
+}
+
+fn write_report(path: &Path, report: &PlayReport) -> Result<()> {
+    let text = serde_json::to_string_pretty(report).context("the play report")?;
+    carsim_race::write_atomically(path, text.as_bytes())
+        .with_context(|| format!("{}: cannot write the play report", path.display()))
+}

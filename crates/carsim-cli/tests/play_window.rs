@@ -1,0 +1,317 @@
+//! `carsim play` end to end in a real window: Xvfb, Mesa's software Vulkan, real X key events
+//! from xdotool (menu navigation, then throttle and steering), a screenshot of the window
+//! checked for the track and the HUD, the session's recording verified, and Esc → Quit
+//! exiting with status 0. With no display at all, a clear message naming the headless
+//! commands.
+//!
+//! Needs `Xvfb`, `xdotool` and ImageMagick's `import`; `.ci/run` installs them and sets
+//! `CARSIM_REQUIRE_WINDOW=1`, which turns their absence into a failure instead of a skip.
+
+mod common;
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn required() -> bool {
+    std::env::var("CARSIM_REQUIRE_WINDOW").as_deref() == Ok("1")
+}
+
+fn have(tool: &str) -> bool {
+    Command::new("sh")
+        .args(["-c", &format!("command -v {tool}")])
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// A virtual X server, stopped when dropped.
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Xvfb {
+    fn start() -> Xvfb {
+        // -displayfd: Xvfb picks a free display and writes its number once it is ready.
+        let mut child = Command::new("Xvfb")
+            .args([
+                "-displayfd",
+                "1",
+                "-screen",
+                "0",
+                "1280x720x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("Xvfb starts");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .expect("Xvfb says its display");
+        let display = format!(":{}", line.trim());
+        assert!(line.trim().parse::<u32>().is_ok(), "Xvfb said {line:?}");
+        Xvfb { child, display }
+    }
+
+    fn run(&self, program: &str, args: &[&str]) -> std::process::Output {
+        Command::new(program)
+            .args(args)
+            .env("DISPLAY", &self.display)
+            .output()
+            .unwrap_or_else(|e| panic!("{program}: {e}"))
+    }
+
+    /// Real key events (XTEST) to the focused window.
+    fn keys(&self, action: &str, keys: &[&str]) {
+        for k in keys {
+            let out = self.run("xdotool", &[action, k]);
+            assert!(out.status.success(), "xdotool {action} {k}: {out:?}");
+            std::thread::sleep(Duration::from_millis(250));
+        }
+    }
+
+    fn screenshot(&self, path: &Path) -> image::RgbImage {
+        let out = self.run("import", &["-window", "root", path.to_str().unwrap()]);
+        assert!(out.status.success(), "import: {out:?}");
+        image::open(path).unwrap().to_rgb8()
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// The share of pixels in a rectangle that pass `test`.
+fn share(
+    img: &image::RgbImage,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+    test: impl Fn([u8; 3]) -> bool,
+) -> f64 {
+    let mut n = 0;
+    let mut hit = 0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            n += 1;
+            if test(img.get_pixel(x, y).0) {
+                hit += 1;
+            }
+        }
+    }
+    f64::from(hit) / f64::from(n)
+}
+
+/// The menu's highlight colour (the selected item's frame and text).
+fn accent([r, g, b]: [u8; 3]) -> bool {
+    r > 230 && (170..220).contains(&g) && b < 80
+}
+
+fn wait_for(what: &str, limit: Duration, mut done: impl FnMut() -> bool) {
+    let start = Instant::now();
+    while !done() {
+        assert!(start.elapsed() < limit, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(300));
+    }
+}
+
+#[test]
+fn a_person_drives_a_race_in_the_window_with_real_key_events() {
+    let missing: Vec<&str> = ["Xvfb", "xdotool", "import"]
+        .into_iter()
+        .filter(|t| !have(t))
+        .collect();
+    if !missing.is_empty() {
+        assert!(
+            !required(),
+            "CARSIM_REQUIRE_WINDOW=1 but {missing:?} missing (apt-get install xvfb xdotool imagemagick)"
+        );
+        eprintln!("SKIPPED: the window test needs {missing:?}");
+        return;
+    }
+    let dir = common::dir("play-window");
+    let runtime = dir.join("run");
+    std::fs::create_dir_all(&runtime).unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let data = dir.join("data");
+    let report = dir.join("report.json");
+    let x = Xvfb::start();
+    let stderr = std::fs::File::create(dir.join("stderr.txt")).unwrap();
+    let mut game = Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args([
+            "play",
+            "--size",
+            "1280x720",
+            "--report",
+            report.to_str().unwrap(),
+        ])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("HOME", &dir)
+        .env("XDG_DATA_HOME", &data)
+        .env("XDG_RUNTIME_DIR", &runtime)
+        .stdout(Stdio::null())
+        .stderr(stderr)
+        .spawn()
+        .unwrap();
+    let log = || std::fs::read_to_string(dir.join("stderr.txt")).unwrap_or_default();
+    let shot = dir.join("shot.png");
+    // The main menu over the orbiting track, its first item highlighted.
+    wait_for("the window", Duration::from_secs(120), || {
+        assert!(
+            game.try_wait().unwrap().is_none(),
+            "carsim play exited: {}",
+            log()
+        );
+        let out = x.run("xdotool", &["search", "--name", "^carsim$"]);
+        out.status.success() && !out.stdout.is_empty()
+    });
+    let window = {
+        let out = x.run("xdotool", &["search", "--name", "^carsim$"]);
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap()
+            .to_owned()
+    };
+    wait_for("the menu", Duration::from_secs(120), || {
+        assert!(
+            game.try_wait().unwrap().is_none(),
+            "carsim play exited: {}",
+            log()
+        );
+        share(&x.screenshot(&shot), (320, 150, 960, 570), accent) > 0.002
+    });
+    let menu = x.screenshot(&dir.join("menu.png"));
+    assert!(
+        share(&menu, (0, 0, 1280, 80), |[r, _, b]| u16::from(b)
+            > u16::from(r) + 30)
+            > 0.5,
+        "sky behind the menu"
+    );
+    assert!(x.run("xdotool", &["windowfocus", &window]).status.success());
+    // Race → its page; down to Start; Enter.
+    x.keys("key", &["Return", "Down", "Down", "Down", "Down", "Return"]);
+    // The 3-2-1 countdown, then throttle for four seconds with a second of steering left.
+    std::thread::sleep(Duration::from_millis(3_500));
+    x.keys("keydown", &["w"]);
+    std::thread::sleep(Duration::from_secs(3));
+    x.keys("keydown", &["a"]);
+    std::thread::sleep(Duration::from_secs(1));
+    x.keys("keyup", &["a"]);
+    let racing = x.screenshot(&dir.join("racing.png"));
+    x.keys("keyup", &["w"]);
+    // The road (grey asphalt) fills the lower middle; the sky the top.
+    let asphalt = |[r, g, b]: [u8; 3]| {
+        let (lo, hi) = (r.min(g).min(b), r.max(g).max(b));
+        hi - lo < 14 && (30..110).contains(&lo)
+    };
+    let road = share(&racing, (340, 450, 940, 700), asphalt);
+    assert!(
+        road > 0.35,
+        "the road in the lower middle: {road:.2} of pixels"
+    );
+    assert!(
+        share(&racing, (0, 0, 1280, 60), |[r, _, b]| u16::from(b)
+            > u16::from(r) + 30)
+            > 0.5,
+        "the sky"
+    );
+    // The HUD: the instrument panel bottom left (dark, with white text), the race panel top right.
+    let white = |[r, g, b]: [u8; 3]| r > 215 && g > 215 && b > 215;
+    // The panel darkens the scene under it: far more dark pixels than beside it (shadows).
+    let dark = |[r, g, b]: [u8; 3]| r < 40 && g < 40 && b < 44;
+    let instruments = (16, 560, 250, 700);
+    let (panel, beside) = (
+        share(&racing, instruments, dark),
+        share(&racing, (260, 560, 494, 700), dark),
+    );
+    assert!(
+        panel > beside + 0.15,
+        "the instrument panel: {panel:.2} dark, {beside:.2} beside it"
+    );
+    assert!(
+        share(&racing, instruments, white) > 0.01,
+        "its speed and rpm"
+    );
+    assert!(
+        share(&racing, (1130, 16, 1264, 90), white) > 0.02,
+        "lap and position top right"
+    );
+    // Esc pauses; down to Quit; Enter: the game ends with status 0.
+    x.keys("key", &["Escape"]);
+    std::thread::sleep(Duration::from_millis(500));
+    let paused = x.screenshot(&dir.join("paused.png"));
+    assert!(
+        share(&paused, (320, 150, 960, 570), accent) > 0.002,
+        "the pause menu"
+    );
+    x.keys("key", &["Down", "Down", "Down", "Return"]);
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = game.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the game did not quit: {}",
+            log()
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    assert!(status.success(), "exit {status}: {}", log());
+    // What the game did: one race, the car driven, recorded in the user's data directory.
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let sessions = report["sessions"].as_array().unwrap();
+    assert_eq!(sessions.len(), 1, "{report}");
+    assert_eq!(sessions[0]["mode"], "race");
+    let distance = sessions[0]["distance"].as_f64().unwrap();
+    assert!(distance > 15.0, "the car moved: {distance} m");
+    let recording = PathBuf::from(sessions[0]["recording"].as_str().unwrap());
+    assert!(
+        recording.starts_with(data.join("carsim").join("recordings")),
+        "{recording:?}"
+    );
+    // The keys reached the physics: full throttle, and steering left for a while.
+    let rec = carsim_telemetry::Recording::load(&recording).unwrap();
+    let inputs = rec.inputs[0]
+        .as_ref()
+        .expect("the player's inputs are recorded");
+    assert!(inputs.iter().any(|i| i.controls.throttle == 1.0));
+    assert!(inputs.iter().filter(|i| i.controls.steer > 0.5).count() > 20);
+    // And it re-simulates bit for bit.
+    let out = common::carsim(&["replay", recording.to_str().unwrap(), "--verify"]);
+    let said = common::ok(&out);
+    assert!(said.contains("verified"), "{said}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn with_no_display_play_says_so_and_names_the_headless_commands() {
+    let out = Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(["play"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("display"), "{err}");
+    assert!(
+        err.contains("carsim race") && err.contains("carsim trial"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -1,0 +1,85 @@
+//! Keeping a time trial's best lap: the record in the records file, and the ghost beside it.
+//! `carsim trial` and `carsim play` both keep their laps this way.
+
+use std::path::{Path, PathBuf};
+
+use carsim_core::CarParams;
+use carsim_race::{RaceConfig, Records, TrialResults};
+use carsim_world::CarInput;
+
+use crate::error::TelemetryError;
+use crate::ghost::{ghost_path, write_ghost};
+use crate::meta::RecordingMeta;
+
+/// What keeping a trial's best lap did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeptLap {
+    /// The record before, s.
+    pub previous: Option<f64>,
+    /// Whether the trial set a new record (and its ghost was saved).
+    pub improved: bool,
+    /// The records file.
+    pub records_file: PathBuf,
+    /// The ghost's file.
+    pub ghost_file: PathBuf,
+    /// A problem with the old records file (kept aside as a backup), if there was one.
+    pub warning: Option<String>,
+}
+
+/// The track and car a trial was driven on, as its ghost records them.
+#[derive(Debug, Clone, Copy)]
+pub struct TrialSetting<'a> {
+    /// Track name.
+    pub track_name: &'a str,
+    /// The track file's text.
+    pub track_text: &'a str,
+    /// The car.
+    pub params: &'a CarParams,
+    /// The trial's set-up.
+    pub config: &'a RaceConfig,
+}
+
+/// Submits a trial's best lap to the records file; when it is a new record, keeps the player's
+/// `inputs` up to the end of that lap as the ghost beside the records.
+///
+/// # Errors
+/// [`TelemetryError::Records`] when the records file cannot be read or saved,
+/// [`TelemetryError::Write`] when the ghost cannot be written.
+pub fn keep_best_lap(
+    records_file: &Path,
+    results: &TrialResults,
+    inputs: &[CarInput],
+    setting: TrialSetting<'_>,
+) -> Result<KeptLap, TelemetryError> {
+    let loaded = Records::load(records_file)?;
+    let mut book = loaded.records;
+    let ghost_file = ghost_path(records_file, &results.track, &results.car);
+    let previous = book.best(&results.track, &results.car).map(|r| r.best_lap);
+    let improved = results
+        .best_lap
+        .as_ref()
+        .is_some_and(|lap| book.submit(&results.track, &results.car, lap.time, &lap.splits));
+    if improved {
+        book.save(records_file)?;
+        if let Some(end) = results.best_lap_end_step {
+            let inputs = &inputs[..(end as usize).min(inputs.len())];
+            let car_text = setting.params.to_toml_string();
+            let meta = RecordingMeta::new(
+                "ghost",
+                setting.track_name,
+                setting.track_text,
+                setting.params,
+                &car_text,
+                setting.config,
+            );
+            write_ghost(&ghost_file, &meta, setting.track_text, &car_text, inputs)?;
+        }
+    }
+    Ok(KeptLap {
+        previous,
+        improved,
+        records_file: records_file.to_owned(),
+        ghost_file,
+        warning: loaded.warning,
+    })
+}
