@@ -248,6 +248,34 @@ fn a_person_drives_a_race_in_the_window_with_real_key_events() {
         share(&racing, (1130, 16, 1264, 90), white) > 0.02,
         "lap and position top right"
     );
+    // Resizing, down to a 1×1 window (X's nearest to minimised), neither crashes the game nor
+    // stops it drawing: at 640×400 the sky is still at the top of the smaller window.
+    for (w, h) in [("1", "1"), ("640", "400")] {
+        assert!(
+            x.run("xdotool", &["windowsize", &window, w, h])
+                .status
+                .success()
+        );
+        std::thread::sleep(Duration::from_millis(1_500));
+        assert!(
+            game.try_wait().unwrap().is_none(),
+            "resized to {w}×{h}: {}",
+            log()
+        );
+    }
+    let small = x.screenshot(&dir.join("resized.png"));
+    assert!(
+        share(&small, (0, 0, 640, 30), |[r, _, b]| u16::from(b)
+            > u16::from(r) + 30)
+            > 0.5,
+        "the sky in the resized window"
+    );
+    assert!(
+        x.run("xdotool", &["windowsize", &window, "1280", "720"])
+            .status
+            .success()
+    );
+    std::thread::sleep(Duration::from_millis(1_000));
     // Esc pauses; down to Quit; Enter: the game ends with status 0.
     x.keys("key", &["Escape"]);
     std::thread::sleep(Duration::from_millis(500));
