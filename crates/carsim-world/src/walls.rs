@@ -118,6 +118,22 @@ impl WallIndex {
         &self.boxes
     }
 
+    /// The distance along a ray from `origin` in the unit `direction` to the first wall it
+    /// meets, up to `max_distance` m; `None` where no wall is that near. A ray that starts
+    /// inside a wall hits it at 0. Used for the distance sensors of a learning environment.
+    pub fn cast_ray(
+        &self,
+        origin: &Vector3<f64>,
+        direction: &Vector3<f64>,
+        max_distance: f64,
+    ) -> Option<f64> {
+        let ray = rapier3d::parry::query::Ray::new(to_glam(origin), to_glam(direction));
+        self.colliders
+            .pipeline()
+            .cast_ray(&ray, max_distance, true)
+            .map(|(_, distance)| distance)
+    }
+
     /// Sweeps `car` along `motion` (its rotation held) and returns the first wall contact.
     ///
     /// Each wall near the path is cast against on its own. A wall the box moves away from (or

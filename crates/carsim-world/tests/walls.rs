@@ -192,3 +192,29 @@ fn steering_into_the_wall_slides_along_it_and_never_sticks() {
         car.state().position.y
     );
 }
+
+/// The distance sensors: rays across the oval's main straight (16 m wide, the car in its
+/// middle at y = −90) meet the walls 8 m away to either side, 8 / sin 45° = 11.31 m at 45°,
+/// and along the straight nothing within 40 m.
+#[test]
+fn rays_across_the_straight_meet_the_walls_at_the_distances_the_geometry_gives() {
+    let (world, _) = world_with_car();
+    let walls = world.walls();
+    let origin = Vector3::new(-150.0, -90.0, 0.5);
+    let cast = |dx: f64, dy: f64, max: f64| {
+        let d = Vector3::new(dx, dy, 0.0).normalize();
+        walls.cast_ray(&origin, &d, max)
+    };
+    let right = cast(0.0, -1.0, 100.0).expect("the right wall");
+    let left = cast(0.0, 1.0, 100.0).expect("the left wall");
+    assert!((right - 8.0).abs() < 0.05, "right wall at {right}");
+    assert!((left - 8.0).abs() < 0.05, "left wall at {left}");
+    let diagonal = cast(1.0, -1.0, 100.0).expect("the right wall at 45°");
+    let expected = 8.0 / std::f64::consts::FRAC_1_SQRT_2;
+    assert!(
+        (diagonal - expected).abs() < 0.08,
+        "45° ray at {diagonal}, expected {expected}"
+    );
+    assert_eq!(cast(1.0, 0.0, 40.0), None, "nothing ahead on the straight");
+    assert_eq!(cast(0.0, -1.0, 7.0), None, "the wall is beyond the range");
+}

@@ -1,0 +1,325 @@
+//! The learning environments: one (`Env`) and many stepped at once with the GIL released
+//! (`VecEnv`). `carsim.gym` wraps them as Gymnasium environments.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use carsim_env::{EnvConfig, EnvMode, OBS_LEN, Reward, Shaping, StepInfo, obs_bounds};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{env_error, value_error};
+use crate::track::{resolve, resolve_name};
+
+/// The set-up from Python's arguments.
+#[allow(clippy::too_many_arguments)]
+fn env_config(
+    track: Option<&Bound<'_, PyAny>>,
+    mode: &str,
+    laps: u32,
+    opponents: usize,
+    rubber_band: bool,
+    frame_skip: u32,
+    max_time: Option<f64>,
+    shaping: &str,
+    ray_range: f64,
+    reward: Option<HashMap<String, f64>>,
+    car: Option<HashMap<String, f64>>,
+) -> PyResult<EnvConfig> {
+    let (statics, _, _) = match track {
+        Some(t) => resolve(t)?,
+        None => resolve_name("oval")?,
+    };
+    let mut config = EnvConfig::new(statics);
+    config.mode = match mode {
+        "race" => EnvMode::Race,
+        "trial" => EnvMode::Trial,
+        other => {
+            return Err(value_error(format!(
+                "mode must be \"race\" or \"trial\", not {other:?}"
+            )));
+        }
+    };
+    config.shaping = match shaping {
+        "analog" => Shaping::Analog,
+        "keys" => Shaping::Keys,
+        other => {
+            return Err(value_error(format!(
+                "shaping must be \"analog\" or \"keys\", not {other:?}"
+            )));
+        }
+    };
+    config.laps = laps;
+    config.opponents = opponents;
+    config.rubber_band = rubber_band;
+    config.frame_skip = frame_skip;
+    config.max_time = max_time;
+    config.ray_range = ray_range;
+    config.params = Arc::new(crate::track::car(car)?);
+    let mut weights = Reward::default();
+    for (key, value) in reward.unwrap_or_default() {
+        match key.as_str() {
+            "progress" => weights.progress = value,
+            "time" => weights.time = value,
+            "wall_hit" => weights.wall_hit = value,
+            "reset" => weights.reset = value,
+            "finish" => weights.finish = value,
+            other => {
+                return Err(value_error(format!(
+                    "reward has no term {other:?} (progress, time, wall_hit, reset, finish)"
+                )));
+            }
+        }
+    }
+    config.reward = weights;
+    Ok(config)
+}
+
+fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    dict.set_item("time", info.time)?;
+    dict.set_item("laps", info.laps)?;
+    dict.set_item("position", info.position)?;
+    dict.set_item("progress", info.progress)?;
+    dict.set_item("wall_hits", info.wall_hits)?;
+    dict.set_item("impact_speed", info.impact_speed)?;
+    dict.set_item("resets", info.resets)?;
+    dict.set_item("finish_time", info.finish_time)?;
+    Ok(dict)
+}
+
+/// One learning environment (see `carsim.gym.RaceEnv` for the documented interface).
+#[pyclass(module = "carsim")]
+pub(crate) struct Env {
+    env: carsim_env::Env,
+}
+
+#[pymethods]
+impl Env {
+    /// An environment on `track` (default the oval).
+    #[new]
+    #[pyo3(signature = (track = None, *, mode = "race", laps = 1, opponents = 0,
+        rubber_band = true, frame_skip = 2, max_time = None, shaping = "analog",
+        ray_range = 100.0, reward = None, car = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        track: Option<&Bound<'_, PyAny>>,
+        mode: &str,
+        laps: u32,
+        opponents: usize,
+        rubber_band: bool,
+        frame_skip: u32,
+        max_time: Option<f64>,
+        shaping: &str,
+        ray_range: f64,
+        reward: Option<HashMap<String, f64>>,
+        car: Option<HashMap<String, f64>>,
+    ) -> PyResult<Self> {
+        let config = env_config(
+            track,
+            mode,
+            laps,
+            opponents,
+            rubber_band,
+            frame_skip,
+            max_time,
+            shaping,
+            ray_range,
+            reward,
+            car,
+        )?;
+        Ok(Env {
+            env: carsim_env::Env::new(config).map_err(env_error)?,
+        })
+    }
+
+    /// Starts an episode; returns the first observation.
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let obs = self.env.reset(seed).map_err(env_error)?;
+        Ok(PyArray1::from_slice(py, &obs))
+    }
+
+    /// One step: `(obs, reward, terminated, truncated, info)`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: [f32; 3],
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
+        let step = self.env.step(action);
+        Ok((
+            PyArray1::from_slice(py, &step.obs),
+            step.reward,
+            step.terminated,
+            step.truncated,
+            info_dict(py, &step.info)?,
+        ))
+    }
+
+    /// The lower bounds of the observation's values.
+    #[getter]
+    fn obs_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, &obs_bounds(self.env.config().ray_range).0)
+    }
+
+    /// The upper bounds of the observation's values.
+    #[getter]
+    fn obs_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, &obs_bounds(self.env.config().ray_range).1)
+    }
+
+    /// The player's car: position (x, y, z), heading (rad) and speed, for drawing.
+    fn pose(&self) -> PyResult<(f64, f64, f64, f64, f64)> {
+        let race = self.env.race();
+        let car = race.world().car(race.player()).map_err(value_error)?;
+        let p = car.position();
+        Ok((p.x, p.y, p.z, car.state().heading, car.state().speed))
+    }
+
+    /// The simulated time after which an episode is truncated, s.
+    #[getter]
+    fn time_limit(&self) -> f64 {
+        self.env.config().time_limit()
+    }
+
+    /// A top view of the track and the cars: `(size, size, 3)` uint8 RGB.
+    fn top_view<'py>(&self, py: Python<'py>, size: usize) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let size = size.clamp(16, 4096);
+        self.env
+            .top_view(size)
+            .into_pyarray(py)
+            .reshape([size, size, 3])
+    }
+}
+
+/// Many environments of one set-up, stepped at once in Rust with the GIL released (see
+/// `carsim.gym.VectorRaceEnv`).
+#[pyclass(module = "carsim")]
+pub(crate) struct VecEnv {
+    envs: carsim_env::VecEnv,
+}
+
+#[pymethods]
+impl VecEnv {
+    /// `num_envs` environments on `track`, sharing its static data; same arguments as `Env`.
+    #[new]
+    #[pyo3(signature = (num_envs, track = None, *, mode = "race", laps = 1, opponents = 0,
+        rubber_band = true, frame_skip = 2, max_time = None, shaping = "analog",
+        ray_range = 100.0, reward = None, car = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        num_envs: usize,
+        track: Option<&Bound<'_, PyAny>>,
+        mode: &str,
+        laps: u32,
+        opponents: usize,
+        rubber_band: bool,
+        frame_skip: u32,
+        max_time: Option<f64>,
+        shaping: &str,
+        ray_range: f64,
+        reward: Option<HashMap<String, f64>>,
+        car: Option<HashMap<String, f64>>,
+    ) -> PyResult<Self> {
+        let config = env_config(
+            track,
+            mode,
+            laps,
+            opponents,
+            rubber_band,
+            frame_skip,
+            max_time,
+            shaping,
+            ray_range,
+            reward,
+            car,
+        )?;
+        Ok(VecEnv {
+            envs: carsim_env::VecEnv::new(&config, num_envs).map_err(env_error)?,
+        })
+    }
+
+    /// The number of environments.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// The seed of each environment's current episode (an environment reset by a step draws
+    /// its next seed from its last).
+    #[getter]
+    fn seeds(&self) -> Vec<u64> {
+        self.envs.seeds().collect()
+    }
+
+    /// Resets all, the i-th with `seed + i`; returns the observations, `(num_envs, OBS_LEN)`.
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let mut obs = vec![0.0f32; self.envs.len() * OBS_LEN];
+        let envs = &mut self.envs;
+        py.detach(|| envs.reset(seed, &mut obs))
+            .map_err(env_error)?;
+        obs.into_pyarray(py).reshape([self.envs.len(), OBS_LEN])
+    }
+
+    /// One step of all: `actions` is `(num_envs, 3)` float32; returns `(obs, rewards,
+    /// terminated, truncated, infos)` with `infos` a dict of arrays. An environment whose
+    /// episode ended is reset by the next step (which ignores its action and rewards 0).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyDict>,
+    )> {
+        let n = self.envs.len();
+        let actions: Vec<f32> = actions.as_array().iter().copied().collect();
+        let mut obs = vec![0.0f32; n * OBS_LEN];
+        let (mut rewards, mut terminated, mut truncated) =
+            (vec![0.0f64; n], vec![false; n], vec![false; n]);
+        let envs = &mut self.envs;
+        py.detach(|| {
+            envs.step(
+                &actions,
+                &mut obs,
+                &mut rewards,
+                &mut terminated,
+                &mut truncated,
+            )
+        })
+        .map_err(env_error)?;
+        let infos = PyDict::new(py);
+        let column = |f: fn(&StepInfo) -> f64| -> Vec<f64> { self.envs.infos().map(f).collect() };
+        infos.set_item("time", column(|i| i.time).into_pyarray(py))?;
+        infos.set_item("laps", column(|i| f64::from(i.laps)).into_pyarray(py))?;
+        infos.set_item("position", column(|i| i.position as f64).into_pyarray(py))?;
+        infos.set_item("progress", column(|i| i.progress).into_pyarray(py))?;
+        infos.set_item(
+            "wall_hits",
+            column(|i| f64::from(i.wall_hits)).into_pyarray(py),
+        )?;
+        infos.set_item("resets", column(|i| f64::from(i.resets)).into_pyarray(py))?;
+        infos.set_item(
+            "finish_time",
+            column(|i| i.finish_time.unwrap_or(f64::NAN)).into_pyarray(py),
+        )?;
+        Ok((
+            obs.into_pyarray(py).reshape([n, OBS_LEN])?,
+            rewards.into_pyarray(py),
+            terminated.into_pyarray(py),
+            truncated.into_pyarray(py),
+            infos,
+        ))
+    }
+}

@@ -1,0 +1,501 @@
+//! Races and trials: run to results, or stepped from Python with external controls,
+//! snapshotted, recorded to MCAP; recordings summarised and verified.
+
+use std::collections::HashMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, PoisonError};
+
+use carsim_core::{CarParams, Controls};
+use carsim_race::{Phase, PlayerDriver, RaceConfig, trial_config};
+use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict};
+use carsim_world::CarId;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::to_py;
+use crate::errors::{carsim_error, race_error, value_error};
+use crate::track::{resolve, resolve_name};
+
+fn player_driver(player: &str, skill: f64) -> PyResult<PlayerDriver> {
+    match player {
+        "external" => Ok(PlayerDriver::External),
+        "autopilot" => Ok(PlayerDriver::Autopilot { skill }),
+        other => Err(value_error(format!(
+            "player must be \"external\" or \"autopilot\", not {other:?}"
+        ))),
+    }
+}
+
+/// The set-up of a race or trial from Python's arguments.
+#[allow(clippy::too_many_arguments)]
+fn config(
+    mode: &str,
+    length: f64,
+    laps: u32,
+    opponents: usize,
+    seed: u64,
+    rubber_band: bool,
+    player: PlayerDriver,
+    countdown: Option<f64>,
+) -> PyResult<RaceConfig> {
+    let mut config = match mode {
+        "race" => RaceConfig::default()
+            .with_laps(laps)
+            .with_opponents(opponents)
+            .with_seed(seed)
+            .with_rubber_band(rubber_band)
+            .with_player(player),
+        "trial" => trial_config(laps, length, player, seed, 0.01, None),
+        other => {
+            return Err(value_error(format!(
+                "mode must be \"race\" or \"trial\", not {other:?}"
+            )));
+        }
+    };
+    if let Some(c) = countdown {
+        config.countdown = c;
+    }
+    Ok(config)
+}
+
+struct ActiveRecording {
+    recorder: Recorder<BufWriter<File>>,
+    path: PathBuf,
+}
+
+fn recording(slot: &mut Mutex<Option<ActiveRecording>>) -> Option<&mut ActiveRecording> {
+    slot.get_mut()
+        .unwrap_or_else(PoisonError::into_inner)
+        .as_mut()
+}
+
+/// A race (or trial) stepped from Python. The player's car (car 0) is driven by
+/// [`Race::set_controls`] (`player="external"`, the default) or by the autopilot.
+#[pyclass(module = "carsim")]
+pub(crate) struct Race {
+    race: carsim_race::Race,
+    /// In a mutex only because the recorder's channel is not `Sync` (Python may hand the
+    /// object between threads); it is only ever used through `&mut self`.
+    recording: Mutex<Option<ActiveRecording>>,
+}
+
+/// A saved moment of a race, to go back to with `Race.restore`.
+#[pyclass(module = "carsim", frozen)]
+pub(crate) struct Snapshot {
+    snapshot: carsim_race::RaceSnapshot,
+}
+
+fn open_recording(
+    path: &str,
+    mode: &str,
+    track_name: &str,
+    track_text: &str,
+    params: &CarParams,
+    config: &RaceConfig,
+    race: &carsim_race::Race,
+) -> PyResult<ActiveRecording> {
+    let path = PathBuf::from(path);
+    let file = File::create(&path).map_err(|e| {
+        carsim_error(format!(
+            "cannot create the recording {}: {e}",
+            path.display()
+        ))
+    })?;
+    let car_text = params.to_toml_string();
+    let meta = RecordingMeta::new(mode, track_name, track_text, params, &car_text, config);
+    let recorder = Recorder::new(
+        BufWriter::new(file),
+        &path.display().to_string(),
+        &meta,
+        track_text,
+        &car_text,
+        race,
+    )
+    .map_err(carsim_error)?;
+    Ok(ActiveRecording { recorder, path })
+}
+
+#[pymethods]
+impl Race {
+    /// A race on `track` (a `Track`, a bundled name or a track file): `laps`, `opponents`
+    /// (0–7 AI cars), `seed`, rubber-banding; `mode="trial"` for a time trial (one car, no
+    /// countdown); `player="autopilot"` lets carsim's autopilot drive car 0 at `skill`;
+    /// `countdown` seconds before GO (default 3 in a race); `car` overrides car parameters
+    /// (`{"body.mass": 1500}`); `record` a path to record every step to MCAP.
+    #[new]
+    #[pyo3(signature = (track = None, *, laps = 3, opponents = 3, seed = 1, rubber_band = true,
+        mode = "race", player = "external", skill = 0.8, countdown = None, car = None,
+        record = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        track: Option<&Bound<'_, PyAny>>,
+        laps: u32,
+        opponents: usize,
+        seed: u64,
+        rubber_band: bool,
+        mode: &str,
+        player: &str,
+        skill: f64,
+        countdown: Option<f64>,
+        car: Option<HashMap<String, f64>>,
+        record: Option<&str>,
+    ) -> PyResult<Self> {
+        let (statics, name, text) = match track {
+            Some(t) => resolve(t)?,
+            None => resolve_name(carsim_world::DEFAULT_TRACK)?,
+        };
+        let params = crate::track::car(car)?;
+        let config = config(
+            mode,
+            statics.track().length,
+            laps,
+            opponents,
+            seed,
+            rubber_band,
+            player_driver(player, skill)?,
+            countdown,
+        )?;
+        let race = carsim_race::Race::new(statics, Arc::new(params.clone()), config.clone())
+            .map_err(race_error)?;
+        let recording = record
+            .map(|path| open_recording(path, mode, &name, &text, &params, &config, &race))
+            .transpose()?;
+        Ok(Race {
+            race,
+            recording: Mutex::new(recording),
+        })
+    }
+
+    /// The player's controls from now on: steer −1..1 (positive to the left), throttle and
+    /// brake 0..1; `analog=True` applies the pedals as given (a gamepad), otherwise they are
+    /// weighted as keys are. Manual shifts with `shift_up`/`shift_down`.
+    #[pyo3(signature = (steer = 0.0, throttle = 0.0, brake = 0.0, *, analog = false))]
+    fn set_controls(
+        &mut self,
+        steer: f64,
+        throttle: f64,
+        brake: f64,
+        analog: bool,
+    ) -> PyResult<()> {
+        let player = self.race.player();
+        let controls = Controls {
+            steer,
+            throttle,
+            brake,
+            analog,
+            ..Controls::default()
+        };
+        self.race.set_controls(player, controls).map_err(race_error)
+    }
+
+    /// Puts the player's car back on the road at its last gate on the next step.
+    fn request_reset(&mut self) -> PyResult<()> {
+        let player = self.race.player();
+        self.race.request_reset(player).map_err(race_error)
+    }
+
+    /// Advances `n` physics steps (0.01 s each), stopping early at the finish; returns the
+    /// events of those steps as dicts.
+    #[pyo3(signature = (n = 1))]
+    fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<Vec<Py<PyAny>>> {
+        let mut events = Vec::new();
+        for _ in 0..n {
+            if self.race.phase() == Phase::Finished {
+                break;
+            }
+            self.race.step();
+            if let Some(r) = recording(&mut self.recording) {
+                r.recorder.record(&self.race).map_err(carsim_error)?;
+            }
+            for e in self.race.events() {
+                events.push(to_py(py, e)?);
+            }
+        }
+        Ok(events)
+    }
+
+    /// Runs to the finish (the player's car must be driven by the autopilot, or it keeps its
+    /// last controls) and returns the results.
+    fn run(&mut self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        while self.race.phase() != Phase::Finished {
+            self.race.step();
+            if let Some(r) = recording(&mut self.recording) {
+                r.recorder.record(&self.race).map_err(carsim_error)?;
+            }
+        }
+        self.results(py)
+    }
+
+    /// Race time, s (negative during the countdown).
+    #[getter]
+    fn time(&self) -> f64 {
+        self.race.time()
+    }
+
+    /// Physics steps so far.
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.race.steps()
+    }
+
+    /// "countdown", "running" or "finished".
+    #[getter]
+    fn phase(&self) -> &'static str {
+        match self.race.phase() {
+            Phase::Countdown(_) => "countdown",
+            Phase::Running => "running",
+            Phase::Finished => "finished",
+        }
+    }
+
+    /// Whether the race is over.
+    #[getter]
+    fn finished(&self) -> bool {
+        self.race.phase() == Phase::Finished
+    }
+
+    /// The cars' drivers, in grid order (car 0 is the player).
+    #[getter]
+    fn drivers(&self) -> Vec<String> {
+        self.race
+            .entrants()
+            .iter()
+            .map(|e| e.name.clone())
+            .collect()
+    }
+
+    /// The state of car `car` (default the player's): the core's state (position, heading,
+    /// speed, rpm, gear, pedals…) plus height, lap, distance along the lap and lateral offset.
+    #[pyo3(signature = (car = 0))]
+    fn car_state(&self, py: Python<'_>, car: usize) -> PyResult<Py<PyAny>> {
+        let wc = self.race.world().car(CarId(car)).map_err(value_error)?;
+        let state = to_py(py, wc.state())?;
+        let dict = state.bind(py).cast::<PyDict>()?.clone();
+        let p = wc.position();
+        dict.set_item("z", p.z)?;
+        let point = wc.track_point();
+        dict.set_item("distance", point.distance)?;
+        dict.set_item("lateral", point.lateral)?;
+        dict.set_item("progress", wc.progress())?;
+        dict.set_item(
+            "laps",
+            self.race
+                .timer(CarId(car))
+                .map_or(0, |t| t.laps_completed()),
+        )?;
+        dict.set_item("position", self.race.position(CarId(car)))?;
+        Ok(dict.into_any().unbind())
+    }
+
+    /// The standings now, leader first: car, driver, laps, distance, finish time.
+    fn standings(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
+        self.race
+            .standings()
+            .iter()
+            .enumerate()
+            .map(|(k, s)| {
+                let dict = PyDict::new(py);
+                dict.set_item("position", k + 1)?;
+                dict.set_item("car", s.car.0)?;
+                dict.set_item("driver", &self.race.entrants()[s.car.0].name)?;
+                dict.set_item("laps", s.laps)?;
+                dict.set_item("distance", s.distance)?;
+                dict.set_item("finish_time", s.finish_time)?;
+                Ok(dict.into_any().unbind())
+            })
+            .collect()
+    }
+
+    /// The results so far (final once finished): rows with position, driver, total time,
+    /// best lap, gap, lap times; the race time, steps and state digest.
+    fn results(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        to_py(py, &self.race.results())
+    }
+
+    /// Saves this moment (about a microsecond; a recorded race cannot go back).
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            snapshot: self.race.snapshot(),
+        }
+    }
+
+    /// Goes back to a snapshot of this race.
+    fn restore(&mut self, snapshot: &Snapshot) -> PyResult<()> {
+        if recording(&mut self.recording).is_some() {
+            return Err(value_error(
+                "a race being recorded cannot go back to a snapshot (the recording would lie)",
+            ));
+        }
+        self.race.restore(&snapshot.snapshot).map_err(race_error)
+    }
+
+    /// Ends the recording, if any (at the finish, or stopped here), and returns its path.
+    fn close(&mut self) -> PyResult<Option<String>> {
+        let taken = self
+            .recording
+            .get_mut()
+            .unwrap_or_else(PoisonError::into_inner)
+            .take();
+        let Some(r) = taken else {
+            return Ok(None);
+        };
+        let mut out = if self.race.phase() == Phase::Finished {
+            r.recorder.finish(&self.race.results())
+        } else {
+            r.recorder.stop(&self.race)
+        }
+        .map_err(carsim_error)?;
+        out.flush().map_err(|e| {
+            carsim_error(format!(
+                "cannot write the recording {}: {e}",
+                r.path.display()
+            ))
+        })?;
+        Ok(Some(r.path.display().to_string()))
+    }
+
+    fn __enter__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    #[pyo3(signature = (*_args))]
+    fn __exit__(&mut self, _args: &Bound<'_, pyo3::types::PyTuple>) -> PyResult<bool> {
+        self.close()?;
+        Ok(false)
+    }
+}
+
+/// Runs a race headless to its end (the player's car driven by the autopilot) and returns
+/// the results; `record` a path to record it to MCAP. Same arguments as `Race`.
+#[pyfunction]
+#[pyo3(signature = (track = None, *, laps = 3, opponents = 3, seed = 1, rubber_band = true,
+    skill = 0.8, car = None, record = None))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run_race(
+    py: Python<'_>,
+    track: Option<&Bound<'_, PyAny>>,
+    laps: u32,
+    opponents: usize,
+    seed: u64,
+    rubber_band: bool,
+    skill: f64,
+    car: Option<HashMap<String, f64>>,
+    record: Option<&str>,
+) -> PyResult<Py<PyAny>> {
+    let mut race = Race::new(
+        track,
+        laps,
+        opponents,
+        seed,
+        rubber_band,
+        "race",
+        "autopilot",
+        skill,
+        None,
+        car,
+        record,
+    )?;
+    finish(py, &mut race)
+}
+
+/// Runs a time trial headless (the autopilot drives) and returns the results.
+#[pyfunction]
+#[pyo3(signature = (track = None, *, laps = 3, seed = 1, skill = 0.8, car = None,
+    record = None))]
+pub(crate) fn run_trial(
+    py: Python<'_>,
+    track: Option<&Bound<'_, PyAny>>,
+    laps: u32,
+    seed: u64,
+    skill: f64,
+    car: Option<HashMap<String, f64>>,
+    record: Option<&str>,
+) -> PyResult<Py<PyAny>> {
+    let mut race = Race::new(
+        track,
+        laps,
+        0,
+        seed,
+        false,
+        "trial",
+        "autopilot",
+        skill,
+        None,
+        car,
+        record,
+    )?;
+    finish(py, &mut race)
+}
+
+/// Runs with the GIL released (other Python threads go on), then the results.
+fn finish(py: Python<'_>, race: &mut Race) -> PyResult<Py<PyAny>> {
+    let outcome: Result<(), carsim_telemetry::TelemetryError> = py.detach(|| {
+        while race.race.phase() != Phase::Finished {
+            race.race.step();
+            if let Some(r) = recording(&mut race.recording) {
+                r.recorder.record(&race.race)?;
+            }
+        }
+        Ok(())
+    });
+    outcome.map_err(carsim_error)?;
+    let results = race.results(py)?;
+    if let Some(path) = race.close()? {
+        results.bind(py).set_item("recording", path)?;
+    }
+    Ok(results)
+}
+
+/// Re-simulates a recording from its set-up and inputs and compares every state and lap
+/// time bit for bit: `{"verdict": "verified", "steps", "cars", "laps", "finished"}`,
+/// `{"verdict": "mismatch", "step", "detail"}` or `{"verdict": "other_physics_version",
+/// "recorded", "current"}`.
+#[pyfunction]
+pub(crate) fn verify(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
+    let verdict = py.detach(|| {
+        let rec = Recording::load(&path)?;
+        carsim_telemetry::verify(&rec)
+    });
+    let verdict = verdict.map_err(carsim_error)?;
+    let dict = PyDict::new(py);
+    match verdict {
+        Verdict::Verified {
+            steps,
+            cars,
+            laps,
+            finished,
+        } => {
+            dict.set_item("verdict", "verified")?;
+            dict.set_item("steps", steps)?;
+            dict.set_item("cars", cars)?;
+            dict.set_item("laps", laps)?;
+            dict.set_item("finished", finished)?;
+        }
+        Verdict::Mismatch { step, detail } => {
+            dict.set_item("verdict", "mismatch")?;
+            dict.set_item("step", step)?;
+            dict.set_item("detail", detail)?;
+        }
+        Verdict::OtherPhysicsVersion { recorded, current } => {
+            dict.set_item("verdict", "other_physics_version")?;
+            dict.set_item("recorded", recorded)?;
+            dict.set_item("current", current)?;
+        }
+    }
+    Ok(dict.into_any().unbind())
+}
+
+/// What a recording holds: its session (`meta`: mode, track, seed, set-up, physics version),
+/// the number of cars and recorded steps, and its events.
+#[pyfunction]
+pub(crate) fn summary(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
+    let rec = py.detach(|| Recording::load(&path)).map_err(carsim_error)?;
+    let dict = PyDict::new(py);
+    dict.set_item("meta", to_py(py, &rec.meta)?)?;
+    dict.set_item("cars", rec.states.len())?;
+    dict.set_item("steps", rec.states.first().map_or(0, Vec::len))?;
+    dict.set_item("events", to_py(py, &rec.events)?)?;
+    Ok(dict.into_any().unbind())
+}

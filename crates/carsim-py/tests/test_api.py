@@ -1,0 +1,115 @@
+"""The Python API over carsim's Rust types: tracks, races and trials to results, a race
+stepped from Python, snapshots, recordings and their verification, errors."""
+
+import math
+
+import pytest
+
+import carsim
+
+
+def test_the_bundled_tracks_load_and_measure_their_laps():
+    assert set(carsim.tracks()) == {"oval", "hill", "figure8"}
+    oval = carsim.Track("oval")
+    # Two 400 m straights and two 90 m-radius half circles.
+    assert oval.length == pytest.approx(800 + 2 * math.pi * 90, rel=0.01)
+    assert oval.gates > 3
+
+
+def test_a_headless_race_gives_standings_and_is_the_same_for_the_same_seed():
+    a = carsim.run_race("oval", laps=2, opponents=3, seed=4)
+    b = carsim.run_race(carsim.Track("oval"), laps=2, opponents=3, seed=4)
+    assert a == b
+    rows = a["rows"]
+    assert [r["position"] for r in rows] == [1, 2, 3, 4]
+    assert sorted(r["driver"] for r in rows)[0:1] and "Player" in {r["driver"] for r in rows}
+    winner = rows[0]
+    assert winner["finished"] and len(winner["lap_times"]) == 2
+    assert winner["total_time"] == pytest.approx(sum(winner["lap_times"]), abs=60)
+    assert winner["best_lap"] == min(winner["lap_times"])
+    other = carsim.run_race("oval", laps=2, opponents=3, seed=5)
+    assert other["state_digest"] != a["state_digest"]
+
+
+def test_a_heavier_car_is_slower_and_impossible_parameters_are_refused():
+    base = carsim.run_trial("oval", laps=1)
+    heavy = carsim.run_trial("oval", laps=1, car={"body.mass": 2400.0})
+    assert heavy["rows"][0]["total_time"] > base["rows"][0]["total_time"]
+    with pytest.raises(ValueError, match="mass"):
+        carsim.run_trial("oval", laps=1, car={"body.mass": -5.0})
+    with pytest.raises(ValueError, match="body.wings"):
+        carsim.run_trial("oval", laps=1, car={"body.wings": 2.0})
+
+
+def test_full_throttle_from_rest_is_bounded_by_grip_and_snapshots_go_back():
+    race = carsim.Race("oval", laps=1, opponents=0, countdown=0.0)
+    assert race.phase == "running" and race.drivers == ["Player"]
+    race.set_controls(throttle=1.0, analog=True)
+    race.step(100)
+    speed = race.car_state()["speed"]
+    # No car accelerates faster than its tyres' grip allows: v <= mu_s g t = 1.0 * 9.81 * 1 s.
+    assert 3.0 < speed <= 9.81
+    assert race.time == pytest.approx(1.0)
+    saved = race.snapshot()
+    race.step(200)
+    later = race.car_state()
+    race.restore(saved)
+    assert race.car_state()["speed"] == speed
+    race.step(200)
+    assert race.car_state() == later
+
+
+def test_events_and_standings_while_stepping():
+    race = carsim.Race("oval", laps=1, opponents=2, seed=3)
+    events = race.step(400)
+    assert race.phase == "running"
+    kinds = {next(iter(e)) if isinstance(e, dict) else e for e in events}
+    assert "Go" in kinds
+    standings = race.standings()
+    assert [s["position"] for s in standings] == [1, 2, 3]
+    assert {s["driver"] for s in standings} >= {"Player"}
+
+
+def test_a_recorded_race_verifies_and_a_damaged_one_is_named(tmp_path):
+    path = tmp_path / "race.mcap"
+    results = carsim.run_race("oval", laps=1, opponents=1, seed=2, record=str(path))
+    assert results["recording"] == str(path)
+    assert carsim.verify(path) == {
+        "verdict": "verified",
+        "steps": results["steps"],
+        "cars": 2,
+        "laps": 2,
+        "finished": True,
+    }
+    info = carsim.summary(path)
+    assert info["cars"] == 2 and info["meta"]["track"] == "oval"
+    # A session stopped half way verifies up to there.
+    stopped = tmp_path / "stopped.mcap"
+    with carsim.Race("oval", laps=1, opponents=1, record=str(stopped)) as race:
+        race.set_controls(throttle=1.0, steer=0.02)
+        race.step(700)
+        with pytest.raises(ValueError, match="snapshot"):
+            race.restore(race.snapshot())
+    verdict = carsim.verify(stopped)
+    assert verdict["verdict"] == "verified" and not verdict["finished"]
+    assert verdict["steps"] == 700 - 300  # the states after the 3 s countdown
+    # A truncated file: an error that names it, not a crash.
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(path.read_bytes()[:5000])
+    with pytest.raises(carsim.CarsimError, match="cut.mcap"):
+        carsim.verify(cut)
+
+
+def test_bad_input_is_an_error_naming_it(tmp_path):
+    with pytest.raises(carsim.CarsimError, match="nowhere.toml"):
+        carsim.Track(str(tmp_path / "nowhere.toml"))
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = 3\n[[[")
+    with pytest.raises(carsim.CarsimError, match="bad.toml"):
+        carsim.Race(str(bad))
+    with pytest.raises(ValueError, match="laps"):
+        carsim.Race("oval", laps=0)
+    with pytest.raises(ValueError, match="player"):
+        carsim.Race("oval", player="ghost")
+    with pytest.raises(carsim.CarsimError, match="recording"):
+        carsim.Race("oval", record=str(tmp_path / "no" / "such" / "dir.mcap"))

@@ -1,0 +1,133 @@
+"""The Gymnasium environments: Gymnasium's own checker, determinism, the vector env against
+the same environments stepped one by one, and an episode driven to the finish."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import carsim
+import carsim.gym
+from carsim.gym import RaceEnv, VectorRaceEnv
+
+
+def driver(obs):
+    """Back to the centreline at a speed the curvature ahead allows (v^2 k <= 6 m/s^2)."""
+    speed, lateral, heading, curvature = obs[0], obs[3], obs[4], obs[6]
+    steer = -0.2 * lateral - 2.0 * heading + 6.0 * curvature
+    sharpest = np.abs(obs[5:9]).max()
+    target = math.sqrt(6.0 / sharpest) if sharpest > 1e-4 else 80.0
+    throttle, brake = (1.0, 0.0) if speed < target else (0.0, 0.5)
+    return np.array([np.clip(steer, -1, 1), throttle, brake], dtype=np.float32)
+
+
+@pytest.mark.parametrize("env_id", ["carsim/Race-v0", "carsim/TimeTrial-v0"])
+def test_gymnasiums_checker_passes(env_id):
+    env = gym.make(env_id, render_mode="rgb_array")
+    check_env(env.unwrapped, skip_render_check=False)
+    frame = env.unwrapped.render()
+    assert frame.shape == (256, 256, 3) and frame.dtype == np.uint8
+    # The road (grey) and the player's car (red) are in the picture.
+    grey = (np.abs(frame.astype(int) - [92, 92, 96]).sum(axis=2) < 6).mean()
+    red = (np.abs(frame.astype(int) - [230, 40, 30]).sum(axis=2) < 6).sum()
+    assert 0.05 < grey < 0.6 and red > 4
+
+
+def test_the_observation_is_what_the_docs_say():
+    env = RaceEnv("oval")
+    obs, _ = env.reset(seed=1)
+    assert obs.dtype == np.float32 and obs.shape == (len(carsim.OBS_FIELDS),) == (17,)
+    assert env.observation_space.contains(obs)
+    # On the grid, on the oval's 16 m straight: 8 m to each wall, less the lateral offset.
+    lateral, right, left = obs[3], obs[9], obs[15]
+    assert left == pytest.approx(8.0 - lateral, abs=0.1)
+    assert right == pytest.approx(8.0 + lateral, abs=0.1)
+    assert obs[2] == 1.0 and obs[0] == 0.0
+
+
+def run(env, seed, steps):
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    rng = np.random.default_rng(seed)
+    for _ in range(steps):
+        action = driver(obs) + rng.normal(0, 0.1, 3).astype(np.float32)
+        obs, reward, terminated, truncated, _ = env.step(np.clip(action, env.action_space.low, env.action_space.high))
+        out.append(obs)
+        out.append(np.array([reward], dtype=np.float32))
+        if terminated or truncated:
+            break
+    return np.concatenate(out)
+
+
+def test_the_same_seed_and_actions_give_the_same_observations_bit_for_bit():
+    a = run(RaceEnv("hill", opponents=3), 9, 800)
+    b = run(RaceEnv("hill", opponents=3), 9, 800)
+    assert a.tobytes() == b.tobytes()
+
+
+def test_an_episode_runs_to_the_finish_with_the_rewards_documented():
+    env = RaceEnv("oval")
+    obs, _ = env.reset(seed=0)
+    total, progress = 0.0, 0.0
+    for _ in range(10_000):
+        obs, reward, terminated, truncated, info = env.step(driver(obs))
+        total += reward
+        progress += info["progress"]
+        if terminated or truncated:
+            break
+    assert terminated and not truncated
+    assert info["laps"] == 1 and 30 < info["finish_time"] < 60
+    # The race time at the last step ends at the finish, within the step (0.02 s).
+    assert total == pytest.approx(0.1 * progress - info["finish_time"] + 100.0, abs=0.021)
+    assert obs[16] == pytest.approx(1.0, abs=0.01)
+
+
+def test_the_vector_env_equals_the_same_envs_stepped_one_by_one():
+    n, steps = 4, 300
+    vector = VectorRaceEnv(num_envs=n, track="oval", opponents=1, max_time=2.0)
+    singles = [carsim.Env("oval", opponents=1, max_time=2.0) for _ in range(n)]
+    obs, _ = vector.reset(seed=50)
+    assert obs.shape == (n, 17) and vector.observation_space.contains(obs)
+    for i, env in enumerate(singles):
+        np.testing.assert_array_equal(obs[i], env.reset(50 + i))
+    pending = [False] * n
+    rng = np.random.default_rng(0)
+    for _ in range(steps):
+        actions = vector.action_space.sample() if rng.random() < 0.5 else np.tile([0.05, 1.0, 0.0], (n, 1)).astype(np.float32)
+        obs, rewards, terminated, truncated, infos = vector.step(actions)
+        assert rewards.shape == (n,) and terminated.dtype == bool and "_time" in infos
+        for i, env in enumerate(singles):
+            if pending[i]:
+                # Reset by the vector in this step: reward 0, a fresh first observation.
+                assert rewards[i] == 0.0 and not terminated[i] and not truncated[i]
+                assert infos["time"][i] == 0.0
+                np.testing.assert_array_equal(obs[i], env.reset(vector.episode_seeds[i]))
+                pending[i] = False
+                continue
+            o, r, te, tr, _ = env.step(actions[i])
+            np.testing.assert_array_equal(obs[i], o)
+            assert rewards[i] == r and terminated[i] == te and truncated[i] == tr
+            pending[i] = te or tr
+    with pytest.raises(ValueError):
+        vector.step(np.zeros((n + 1, 3), np.float32))
+
+
+def test_gymnasium_makes_the_vector_env():
+    envs = gym.make_vec("carsim/Race-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    assert isinstance(envs.unwrapped, VectorRaceEnv)
+    obs, _ = envs.reset(seed=1)
+    obs, *_ = envs.step(envs.action_space.sample())
+    assert obs.shape == (3, 17)
+
+
+def test_bad_settings_are_value_errors():
+    with pytest.raises(ValueError, match="frame_skip"):
+        RaceEnv(frame_skip=0)
+    with pytest.raises(ValueError, match="shaping"):
+        RaceEnv(shaping="telepathy")
+    with pytest.raises(ValueError, match="reward"):
+        RaceEnv(reward={"style": 1.0})
+    with pytest.raises(carsim.CarsimError, match="nowhere"):
+        RaceEnv("nowhere")

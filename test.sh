@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Every test: the Rust workspace's, then the Python package's (built by maturin and installed
+# into a virtual environment, .venv, with what its tests need: gymnasium, numpy, pytest, and
+# Ray for the sweep tests). `.ci/run` calls exactly this.
+set -euo pipefail
+cd "$(dirname "$0")"
+
+cargo test --workspace
+
+python=${PYTHON:-python3}
+[[ -x .venv/bin/python ]] || "$python" -m venv .venv
+.venv/bin/python -m pip install -q 'maturin>=1.16,<2' 'gymnasium>=1.0' numpy pytest 'ray>=2.9'
+# maturin builds the extension in release mode into the workspace's target directory.
+PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip install -q --no-build-isolation ./crates/carsim-py
+RAY_USAGE_STATS_ENABLED=0 .venv/bin/python -m pytest -q crates/carsim-py/tests
