@@ -18,6 +18,28 @@ use serde::{Deserialize, Serialize};
 struct Goldens {
     physics_version: u32,
     default_race_digest: String,
+    /// A car thrown from wall to wall, full throttle, on every bundled track: the walls of
+    /// both sides in curves and on straights (the AI of the default race rarely touches one).
+    wall_scrape_digests: Vec<String>,
+}
+
+/// The state digest of a race whose player's car swings full left and full right every
+/// 2.5 s at full throttle for 40 s.
+fn wall_scrape_digest(track: &str) -> String {
+    let track = carsim::world::bundled_track(track).unwrap().unwrap();
+    let config = RaceConfig::default()
+        .with_opponents(1)
+        .with_player(PlayerDriver::External);
+    let mut race = Race::new(track, CarParams::boxster_s(), config).unwrap();
+    let player = race.player();
+    while race.time() < 40.0 {
+        let left = (race.steps() / 250).is_multiple_of(2);
+        let mut controls = Controls::full_throttle();
+        controls.steer = if left { 1.0 } else { -1.0 };
+        race.set_controls(player, controls).unwrap();
+        race.step();
+    }
+    race.results().state_digest
 }
 
 fn golden(name: &str) -> PathBuf {
@@ -42,6 +64,9 @@ fn the_default_race_gives_the_golden_digest() {
     let now = Goldens {
         physics_version: PHYSICS_VERSION,
         default_race_digest: results.state_digest,
+        wall_scrape_digests: carsim::world::bundled_names()
+            .map(wall_scrape_digest)
+            .collect(),
     };
     let path = golden("goldens.json");
     if regenerating() {
@@ -56,6 +81,10 @@ fn the_default_race_gives_the_golden_digest() {
     assert_eq!(
         kept.default_race_digest, now.default_race_digest,
         "the default race's state digest changed, so the physics' output changed: {HOW}"
+    );
+    assert_eq!(
+        kept.wall_scrape_digests, now.wall_scrape_digests,
+        "the wall-scrape races' state digests changed, so the walls' response changed: {HOW}"
     );
 }
 

@@ -50,7 +50,9 @@ mod trial;
 /// * 2: the terrain's outer edge got boundary walls.
 /// * 3: every transcendental function of the step path is carsim's own or libm's (no more
 ///   platform libm), rapier's enhanced determinism; gates counted by the world.
-pub const PHYSICS_VERSION: u32 = 3;
+/// * 4: the walls on one side of the road (whose axes are left-handed) had wrongly rotated
+///   colliders wherever the road curves; now every wall collider is its box.
+pub const PHYSICS_VERSION: u32 = 4;
 
 pub use ai::{AiDriver, AiState};
 pub use config::{

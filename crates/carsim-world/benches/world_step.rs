@@ -61,6 +61,33 @@ fn world_step(c: &mut Criterion) {
     c.bench_function("ground_ray_cached", |b| {
         b.iter(|| black_box(ground.cast(black_box(&origin), &down, 3.0, cached)))
     });
+    // The distance sensors' fan: seven level rays of 100 m from the car, 0.5 m up.
+    let walls = world.walls();
+    let eye = Vector3::new(p.x, p.y, p.z + 0.5);
+    let fan: Vec<Vector3<f64>> = (0..7)
+        .map(|k| {
+            let (s, c) = carsim_core::math::sin_cos((k as f64 - 3.0) * 0.5);
+            Vector3::new(c, s, 0.0)
+        })
+        .collect();
+    c.bench_function("wall_rays_7_grid", |b| {
+        b.iter(|| {
+            fan.iter()
+                .map(|d| walls.cast_ray(black_box(&eye), d, 100.0).unwrap_or(100.0))
+                .sum::<f64>()
+        })
+    });
+    c.bench_function("wall_rays_7_pipeline", |b| {
+        b.iter(|| {
+            fan.iter()
+                .map(|d| {
+                    walls
+                        .cast_ray_pipeline(black_box(&eye), d, 100.0)
+                        .unwrap_or(100.0)
+                })
+                .sum::<f64>()
+        })
+    });
 }
 
 criterion_group!(benches, world_step);

@@ -44,6 +44,7 @@ mod spline;
 mod statics;
 mod track;
 mod track_file;
+mod wall_grid;
 mod walls;
 mod world;
 

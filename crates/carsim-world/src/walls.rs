@@ -11,6 +11,7 @@ use crate::colliders::StaticColliders;
 
 use crate::convert::{to_glam, to_na};
 use crate::mesh::WallBox;
+use crate::wall_grid::WallGrid;
 
 /// An oriented box: a car's collider or a wall.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,11 +26,13 @@ pub struct OrientedBox {
 
 impl OrientedBox {
     fn pose(&self) -> Pose {
-        let m = Matrix::from_cols(
-            to_glam(&self.axes[0]),
-            to_glam(&self.axes[1]),
-            to_glam(&self.axes[2]),
-        );
+        // A wall's axes (along, outward, up) are left-handed on one side of the road. A
+        // reflection is no rotation: turned into a quaternion it gave those walls a wrong
+        // orientation wherever the road curves. The box is symmetric, so flipping one axis
+        // describes the same box with a proper rotation.
+        let [a, b, c] = self.axes;
+        let b = if a.cross(&b).dot(&c) < 0.0 { -b } else { b };
+        let m = Matrix::from_cols(to_glam(&a), to_glam(&b), to_glam(&c));
         Pose::from_parts(to_glam(&self.centre), Rotation::from_mat3(&m).normalize())
     }
 
@@ -78,6 +81,7 @@ pub struct Penetration {
 pub struct WallIndex {
     boxes: Vec<WallBox>,
     colliders: StaticColliders,
+    grid: WallGrid,
 }
 
 impl std::fmt::Debug for WallIndex {
@@ -110,7 +114,12 @@ impl WallIndex {
             )
             .position(as_box.pose())
         }));
-        WallIndex { boxes, colliders }
+        let grid = WallGrid::new(&boxes);
+        WallIndex {
+            boxes,
+            colliders,
+            grid,
+        }
     }
 
     /// The wall boxes.
@@ -120,8 +129,20 @@ impl WallIndex {
 
     /// The distance along a ray from `origin` in the unit `direction` to the first wall it
     /// meets, up to `max_distance` m; `None` where no wall is that near. A ray that starts
-    /// inside a wall hits it at 0. Used for the distance sensors of a learning environment.
+    /// inside a wall hits it at 0. Used for the distance sensors of a learning environment;
+    /// walks a grid of the walls (see [`WallIndex::cast_ray_pipeline`] for rapier's cast,
+    /// which gives the same distances, slower).
     pub fn cast_ray(
+        &self,
+        origin: &Vector3<f64>,
+        direction: &Vector3<f64>,
+        max_distance: f64,
+    ) -> Option<f64> {
+        self.grid.cast(&self.boxes, origin, direction, max_distance)
+    }
+
+    /// [`WallIndex::cast_ray`] through rapier's query pipeline.
+    pub fn cast_ray_pipeline(
         &self,
         origin: &Vector3<f64>,
         direction: &Vector3<f64>,

@@ -218,3 +218,62 @@ fn rays_across_the_straight_meet_the_walls_at_the_distances_the_geometry_gives()
     assert_eq!(cast(1.0, 0.0, 40.0), None, "nothing ahead on the straight");
     assert_eq!(cast(0.0, -1.0, 7.0), None, "the wall is beyond the range");
 }
+
+/// The grid's ray cast against rapier's, ray by ray: 20,000 rays on every track from points
+/// on and beside the road (some inside walls, some from outside the grid), level and tilted.
+#[test]
+fn the_walls_grid_casts_the_same_distances_as_rapier() {
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for track in tracks() {
+        let world = World::new(track);
+        let walls = world.walls();
+        let track = world.track();
+        let (mut hits, mut misses) = (0, 0);
+        for k in 0..20_000 {
+            let (centre, _, width) = track.at_distance(next() * track.length);
+            let spread = if k % 10 == 0 { 400.0 } else { width };
+            let origin = centre
+                + Vector3::new(
+                    (next() - 0.5) * spread,
+                    (next() - 0.5) * spread,
+                    0.2 + next() * 1.5,
+                );
+            let angle = next() * std::f64::consts::TAU;
+            let tilt = if k % 3 == 0 {
+                (next() - 0.5) * 0.4
+            } else {
+                0.0
+            };
+            let direction = Vector3::new(angle.cos(), angle.sin(), tilt).normalize();
+            let range = 1.0 + next() * 150.0;
+            let grid = walls.cast_ray(&origin, &direction, range);
+            let rapier = walls.cast_ray_pipeline(&origin, &direction, range);
+            match (grid, rapier) {
+                (Some(a), Some(b)) => {
+                    hits += 1;
+                    assert!(
+                        (a - b).abs() < 1e-6,
+                        "{}: ray {k} from {origin:?} along {direction:?}: grid {a}, rapier {b}",
+                        track.name
+                    );
+                }
+                (None, None) => misses += 1,
+                (a, b) => panic!(
+                    "{}: ray {k} from {origin:?} along {direction:?} (range {range}): grid {a:?}, rapier {b:?}",
+                    track.name
+                ),
+            }
+        }
+        assert!(
+            hits > 5_000 && misses > 1_000,
+            "{}: {hits} hits, {misses} misses",
+            track.name
+        );
+    }
+}
