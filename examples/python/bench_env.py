@@ -3,6 +3,7 @@ python examples/python/bench_env.py [--seconds S]
 
 * carsim.gym.RaceEnv (one env, state observations, through Gymnasium's API);
 * carsim.Env (the same without the Python wrapper);
+* RaceEnv with obs_type="pixels" (96 x 96, carsim-render: a GPU, or Mesa's lavapipe);
 * carsim.gym.VectorRaceEnv with 64 envs (all stepped in Rust in one call, GIL released);
 * Gymnasium's CarRacing-v3 if Box2D is installed (pip install "gymnasium[box2d]").
 """
@@ -61,9 +62,26 @@ def main():
             vec.step(actions)
         return 20 * 64
 
+    try:
+        pix = RaceEnv("oval", obs_type="pixels")
+        pix.reset(seed=0)
+
+        def pix_step():
+            for _ in range(50):
+                _, _, terminated, truncated, _ = pix.step(action)
+                if terminated or truncated:
+                    pix.reset()
+            return 50
+
+    except carsim.CarsimError as e:
+        pix_step = None
+        print(f"pixel observations: not measured ({e})")
+
     print(f"cpus: {os.cpu_count()}, frame_skip 2 (two 0.01 s physics steps per env step)")
     print(f"RaceEnv (gymnasium API), 1 env:   {rate(gym_step, args.seconds):10.0f} steps/s")
     print(f"carsim.Env (no wrapper), 1 env:   {rate(raw_step, args.seconds):10.0f} steps/s")
+    if pix_step is not None:
+        print(f"RaceEnv, 96x96 pixels, 1 env:     {rate(pix_step, args.seconds):10.0f} steps/s")
     print(f"VectorRaceEnv, 64 envs:           {rate(vec_step, args.seconds):10.0f} steps/s in all")
     try:
         import gymnasium as gym

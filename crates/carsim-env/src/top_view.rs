@@ -60,7 +60,14 @@ impl Env {
             let p = car.position();
             let (x, y) = to_px(p.x, p.y);
             let colour = if k == player.0 { PLAYER } else { OTHER };
-            disc(&mut pixels, size, x, y, (2.5 * scale).max(1.5), colour);
+            disc(
+                &mut pixels,
+                size,
+                x,
+                y,
+                (2.5 * scale).max(size as f64 / 80.0),
+                colour,
+            );
         }
         pixels
     }

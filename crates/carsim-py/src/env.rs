@@ -93,6 +93,10 @@ fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, PyDic
 #[pyclass(module = "carsim")]
 pub(crate) struct Env {
     env: carsim_env::Env,
+    /// Opened by the first `pixels` call (a device of its own); in a mutex because the
+    /// renderer is not `Sync`, though only ever used through `&mut self`.
+    #[cfg(feature = "pixels")]
+    renderer: std::sync::Mutex<Option<carsim_render::Renderer>>,
 }
 
 #[pymethods]
@@ -131,6 +135,8 @@ impl Env {
         )?;
         Ok(Env {
             env: carsim_env::Env::new(config).map_err(env_error)?,
+            #[cfg(feature = "pixels")]
+            renderer: std::sync::Mutex::new(None),
         })
     }
 
@@ -187,6 +193,50 @@ impl Env {
     #[getter]
     fn time_limit(&self) -> f64 {
         self.env.config().time_limit()
+    }
+
+    /// What the chase camera sees now, `(height, width, 3)` uint8 RGB, rendered by
+    /// carsim-render (the first call opens a graphics device: any GPU, or Mesa's lavapipe).
+    #[cfg(feature = "pixels")]
+    fn pixels<'py>(
+        &mut self,
+        py: Python<'py>,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        if !(8..=4096).contains(&width) || !(8..=4096).contains(&height) {
+            return Err(value_error(format!(
+                "a frame of {width}×{height} pixels: each side must be 8 to 4096"
+            )));
+        }
+        let slot = self
+            .renderer
+            .get_mut()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if slot.is_none() {
+            let statics = std::sync::Arc::clone(&self.env.config().track);
+            *slot =
+                Some(carsim_render::Renderer::new(&statics).map_err(crate::errors::carsim_error)?);
+        }
+        let renderer = slot.as_ref().expect("opened above");
+        let race = self.env.race();
+        let image = renderer
+            .frame(
+                race.world(),
+                carsim_render::CameraKind::Chase,
+                race.player(),
+                width,
+                height,
+                None,
+            )
+            .map_err(crate::errors::carsim_error)?;
+        let rgb: Vec<u8> = image
+            .into_raw()
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect();
+        rgb.into_pyarray(py)
+            .reshape([height as usize, width as usize, 3])
     }
 
     /// A top view of the track and the cars: `(size, size, 3)` uint8 RGB.

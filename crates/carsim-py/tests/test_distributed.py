@@ -52,3 +52,23 @@ def test_the_example_sweep_config_loads():
     here = os.path.dirname(__file__)
     runs = load_config(os.path.join(here, "..", "..", "..", "examples", "python", "sweep_mass_drag.toml"))
     assert len(runs) == 6 and {r.mode for r in runs} == {"trial"}
+
+
+def test_environment_rollouts_on_ray_equal_serial_ones():
+    from carsim.distributed import rollouts
+
+    # Defined in the test, so Ray's pickler sends it by value (workers cannot import tests).
+    def steady(obs):
+        """Back to the centreline at 20 m/s."""
+        import numpy as np
+
+        steer = -0.2 * obs[3] - 2.0 * obs[4] + 6.0 * obs[6]
+        throttle = 1.0 if obs[0] < 20.0 else 0.0
+        return np.array([np.clip(steer, -1, 1), throttle, 0.0], dtype=np.float32)
+
+    kwargs = {"track": "oval", "opponents": 2, "max_time": 20.0}
+    on_ray = rollouts(steady, range(4), kwargs, num_cpus=2)
+    serial = rollouts(steady, range(4), kwargs, serial=True)
+    assert on_ray == serial
+    assert all(r["steps"] == 1000 and not r["terminated"] for r in on_ray)  # 20 s of 0.02 s
+    assert [r["seed"] for r in on_ray] == [0, 1, 2, 3]

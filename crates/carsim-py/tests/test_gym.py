@@ -131,3 +131,39 @@ def test_bad_settings_are_value_errors():
         RaceEnv(reward={"style": 1.0})
     with pytest.raises(carsim.CarsimError, match="nowhere"):
         RaceEnv("nowhere")
+
+
+def pixel_env(**kwargs):
+    """A pixel environment, or a skip where no graphics adapter exists (a failure in CI,
+    where CARSIM_REQUIRE_GPU=1 and Mesa's lavapipe is installed)."""
+    import os
+
+    try:
+        return RaceEnv("oval", obs_type="pixels", **kwargs)
+    except carsim.CarsimError as e:
+        if os.environ.get("CARSIM_REQUIRE_GPU") == "1" or "adapter" not in str(e):
+            raise
+        pytest.skip(f"no graphics adapter: {e}")
+
+
+def test_pixel_observations_show_the_road_and_the_sky_and_pass_the_checker():
+    env = pixel_env()
+    check_env(env, skip_render_check=True)
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (96, 96, 3) and obs.dtype == np.uint8
+    assert env.observation_space.contains(obs) and info["state"].shape == (17,)
+    pixels = obs.astype(int)
+    sky = (pixels[:12, :, 2] > pixels[:12, :, 0] + 30).mean()
+    lo, hi = pixels.min(axis=2), pixels.max(axis=2)
+    asphalt = ((hi - lo < 14) & (lo >= 30) & (lo < 110))[60:, 20:76].mean()
+    assert sky > 0.5, f"the sky at the top: {sky:.2f}"
+    assert asphalt > 0.3, f"the road in the lower middle: {asphalt:.2f}"
+    # Driving changes the picture; the same seed and actions give the same pixels.
+    frames = [env.step(np.array([0.0, 1.0, 0.0], np.float32))[0] for _ in range(100)]
+    assert not np.array_equal(frames[0], frames[-1])
+    again = pixel_env()
+    again.reset(seed=0)
+    replay = [again.step(np.array([0.0, 1.0, 0.0], np.float32))[0] for _ in range(100)]
+    assert np.array_equal(np.stack(frames), np.stack(replay))
+    with pytest.raises(ValueError, match="8 to 4096"):
+        RaceEnv("oval", obs_type="pixels", pixel_size=(4, 4))

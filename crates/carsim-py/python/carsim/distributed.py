@@ -7,6 +7,9 @@ any cluster.
     rows = sweep(runs, address=None, num_cpus=2)   # a local Ray; or address="ray://host:10001"
     assert rows == run_serially(runs)               # the same, bit for bit
 
+``rollouts(policy, seeds, env_kwargs)`` runs episodes of ``carsim.gym.RaceEnv`` driven by a
+policy the same way, one row per episode.
+
 Each run is a headless race or time trial (the player's car driven by the autopilot) whose
 results come back as one row (a dict): the run's set-up, then the player's position, total
 time, best lap, lap times and the state digest; with ``record_dir`` each run also writes
@@ -31,7 +34,7 @@ from dataclasses import asdict, dataclass, field
 
 from . import _carsim
 
-__all__ = ["Run", "grid", "run_one", "run_serially", "sweep", "main"]
+__all__ = ["Run", "grid", "run_one", "run_serially", "sweep", "rollout", "rollouts", "main"]
 
 
 @dataclass(frozen=True)
@@ -113,6 +116,47 @@ def sweep(runs, *, address=None, num_cpus=None, record_dir=None) -> list[dict]:
     try:
         task = ray.remote(num_cpus=1)(run_one)
         return ray.get([task.remote(r, record_dir) for r in runs])
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def rollout(policy, seed, env_kwargs=None) -> dict:
+    """One episode of ``carsim.gym.RaceEnv(**env_kwargs)`` from ``reset(seed=seed)``, driven
+    by ``policy(obs) -> action``: its return, length, laps and finish time (None if it did
+    not finish)."""
+    from .gym import RaceEnv
+
+    env = RaceEnv(**(env_kwargs or {}))
+    obs, _ = env.reset(seed=int(seed))
+    total, steps = 0.0, 0
+    while True:
+        obs, reward, terminated, truncated, info = env.step(policy(obs))
+        total += reward
+        steps += 1
+        if terminated or truncated:
+            break
+    return {"seed": int(seed), "return": total, "steps": steps, "laps": info["laps"],
+            "finish_time": info["finish_time"], "terminated": terminated}
+
+
+def rollouts(policy, seeds, env_kwargs=None, *, address=None, num_cpus=None, serial=False) -> list[dict]:
+    """``rollout`` for every seed, as Ray tasks (``policy`` must pickle: a module-level
+    function or a callable object), in the order of ``seeds``; ``serial=True`` in this
+    process."""
+    if serial:
+        return [rollout(policy, s, env_kwargs) for s in seeds]
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    import ray
+
+    started = False
+    if not ray.is_initialized():
+        ray.init(address=address, num_cpus=num_cpus if address is None else None,
+                 include_dashboard=False, log_to_driver=False)
+        started = True
+    try:
+        task = ray.remote(num_cpus=1)(rollout)
+        return ray.get([task.remote(policy, s, env_kwargs) for s in seeds])
     finally:
         if started:
             ray.shutdown()

@@ -74,6 +74,9 @@ def _max_time(max_time, max_episode_steps, frame_skip):
 class RaceEnv(gym.Env):
     """One carsim race whose player's car the agent drives (see the module's documentation).
 
+    ``obs_type="pixels"`` observes instead what the chase camera sees, ``pixel_size``
+    (width, height, default CarRacing's 96 x 96) uint8 RGB rendered by carsim-render (any GPU,
+    or Mesa's lavapipe without one); the state vector is then in ``info["state"]``.
     ``render_mode="rgb_array"`` gives a top view of the track and the cars as an RGB array.
     """
 
@@ -94,9 +97,13 @@ class RaceEnv(gym.Env):
         ray_range=100.0,
         reward=None,
         car=None,
+        obs_type="state",
+        pixel_size=(96, 96),
         render_mode=None,
         render_size=256,
     ):
+        if obs_type not in ("state", "pixels"):
+            raise ValueError(f"obs_type must be 'state' or 'pixels', not {obs_type!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, not {render_mode!r}")
         self.render_mode = render_mode
@@ -115,15 +122,28 @@ class RaceEnv(gym.Env):
             car=car,
         )
         self.observation_space, self.action_space = _spaces(self._env)
+        self.obs_type = obs_type
+        if obs_type == "pixels":
+            width, height = (int(v) for v in pixel_size)
+            self._pixel_size = (width, height)
+            # Opens the graphics device now, so a machine without one says so at once.
+            self._env.pixels(width, height)
+            self.observation_space = spaces.Box(0, 255, (height, width, 3), dtype=np.uint8)
         self.metadata = dict(self.metadata, render_fps=int(round(1.0 / (frame_skip * PHYSICS_DT))))
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         obs = self._env.reset(int(self.np_random.integers(0, 2**63)))
+        if self.obs_type == "pixels":
+            return self._env.pixels(*self._pixel_size), {"state": obs}
         return obs, {}
 
     def step(self, action):
-        return self._env.step(action)
+        obs, reward, terminated, truncated, info = self._env.step(action)
+        if self.obs_type == "pixels":
+            info["state"] = obs
+            obs = self._env.pixels(*self._pixel_size)
+        return obs, reward, terminated, truncated, info
 
     def render(self):
         if self.render_mode != "rgb_array":
