@@ -25,7 +25,7 @@ fn env_config(
     shaping: &str,
     ray_range: f64,
     reward: Option<HashMap<String, f64>>,
-    car: Option<HashMap<String, f64>>,
+    car: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<EnvConfig> {
     let (statics, _, _) = match track {
         Some(t) => resolve(t)?,
@@ -118,7 +118,7 @@ impl Env {
         shaping: &str,
         ray_range: f64,
         reward: Option<HashMap<String, f64>>,
-        car: Option<HashMap<String, f64>>,
+        car: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let config = env_config(
             track,
@@ -276,7 +276,7 @@ impl VecEnv {
         shaping: &str,
         ray_range: f64,
         reward: Option<HashMap<String, f64>>,
-        car: Option<HashMap<String, f64>>,
+        car: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let config = env_config(
             track,

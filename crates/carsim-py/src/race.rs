@@ -1,7 +1,6 @@
 //! Races and trials: run to results, or stepped from Python with external controls,
 //! snapshotted, recorded to MCAP; recordings summarised and verified.
 
-use std::collections::HashMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
@@ -139,7 +138,7 @@ impl Race {
         player: &str,
         skill: f64,
         countdown: Option<f64>,
-        car: Option<HashMap<String, f64>>,
+        car: Option<&Bound<'_, PyAny>>,
         record: Option<&str>,
     ) -> PyResult<Self> {
         let (statics, name, text) = match track {
@@ -381,7 +380,7 @@ pub(crate) fn run_race(
     seed: u64,
     rubber_band: bool,
     skill: f64,
-    car: Option<HashMap<String, f64>>,
+    car: Option<&Bound<'_, PyAny>>,
     record: Option<&str>,
 ) -> PyResult<Py<PyAny>> {
     let mut race = Race::new(
@@ -410,7 +409,7 @@ pub(crate) fn run_trial(
     laps: u32,
     seed: u64,
     skill: f64,
-    car: Option<HashMap<String, f64>>,
+    car: Option<&Bound<'_, PyAny>>,
     record: Option<&str>,
 ) -> PyResult<Py<PyAny>> {
     let mut race = Race::new(

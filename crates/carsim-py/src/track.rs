@@ -85,14 +85,46 @@ pub(crate) fn resolve_name(name: &str) -> PyResult<(Arc<TrackStatics>, String, S
     Ok((t.statics, t.name, t.text))
 }
 
+/// A car argument: `None` for the Boxster S, a path to a car file (the format of
+/// `assets/cars/boxster-s.toml`), or a dict of overrides of the Boxster's parameters.
+pub(crate) fn car(car: Option<&Bound<'_, PyAny>>) -> PyResult<CarParams> {
+    let Some(car) = car else {
+        return Ok(CarParams::boxster_s());
+    };
+    if let Ok(overrides) = car.extract::<HashMap<String, f64>>() {
+        return with_overrides(overrides);
+    }
+    let path: std::path::PathBuf = car.extract().map_err(|_| {
+        value_error("car must be a path to a car file or a dict of parameter overrides")
+    })?;
+    car_file(&path)
+}
+
+/// Reads at most this much of a car file (the core refuses longer texts).
+const MAX_CAR_FILE: u64 = 1 << 20;
+
+fn car_file(path: &std::path::Path) -> PyResult<CarParams> {
+    use std::io::Read;
+    let named = |e: &dyn std::fmt::Display| carsim_error(format!("car file {}: {e}", path.display()));
+    let file = std::fs::File::open(path).map_err(|e| named(&e))?;
+    if !file.metadata().map_err(|e| named(&e))?.is_file() {
+        return Err(named(&"not a regular file"));
+    }
+    let mut text = String::new();
+    file.take(MAX_CAR_FILE + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| named(&e))?;
+    CarParams::from_toml_str(&text, &path.display().to_string()).map_err(carsim_error)
+}
+
 /// The Boxster S with `overrides`: `{"body.mass": 1500.0, "body.drag_coefficient": 0.35}`
 /// (dotted paths into the car file's tables, `assets/cars/boxster-s.toml`), checked as a
 /// car file is.
-pub(crate) fn car(overrides: Option<HashMap<String, f64>>) -> PyResult<CarParams> {
+fn with_overrides(overrides: HashMap<String, f64>) -> PyResult<CarParams> {
     let base = CarParams::boxster_s();
-    let Some(overrides) = overrides.filter(|o| !o.is_empty()) else {
+    if overrides.is_empty() {
         return Ok(base);
-    };
+    }
     let mut doc: toml::Table = toml::from_str(&base.to_toml_string()).map_err(carsim_error)?;
     let mut keys: Vec<_> = overrides.into_iter().collect();
     keys.sort_by(|a, b| a.0.cmp(&b.0));

@@ -2,6 +2,7 @@
 stepped from Python, snapshots, recordings and their verification, errors."""
 
 import math
+import os
 
 import pytest
 
@@ -39,6 +40,22 @@ def test_a_heavier_car_is_slower_and_impossible_parameters_are_refused():
         carsim.run_trial("oval", laps=1, car={"body.mass": -5.0})
     with pytest.raises(ValueError, match="body.wings"):
         carsim.run_trial("oval", laps=1, car={"body.wings": 2.0})
+
+
+def test_a_car_file_loads_and_a_broken_one_is_named(tmp_path):
+    here = os.path.dirname(__file__)
+    text = open(os.path.join(here, "..", "..", "..", "assets", "cars", "boxster-s.toml")).read()
+    assert "mass = 1393.0" in text
+    heavy = tmp_path / "heavy.toml"
+    heavy.write_text(text.replace("mass = 1393.0", "mass = 2400.0"))
+    same = carsim.run_trial("oval", laps=1, car={"body.mass": 2400.0})
+    assert carsim.run_trial("oval", laps=1, car=str(heavy)) == same
+    broken = tmp_path / "broken.toml"
+    broken.write_text(text.replace("mass = 1393.0", "mass = \"heavy\""))
+    with pytest.raises(carsim.CarsimError, match="broken.toml"):
+        carsim.run_trial("oval", car=str(broken))
+    with pytest.raises(carsim.CarsimError, match="missing.toml"):
+        carsim.Env("oval", car=str(tmp_path / "missing.toml"))
 
 
 def test_full_throttle_from_rest_is_bounded_by_grip_and_snapshots_go_back():
