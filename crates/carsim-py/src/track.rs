@@ -105,7 +105,8 @@ const MAX_CAR_FILE: u64 = 1 << 20;
 
 fn car_file(path: &std::path::Path) -> PyResult<CarParams> {
     use std::io::Read;
-    let named = |e: &dyn std::fmt::Display| carsim_error(format!("car file {}: {e}", path.display()));
+    let named =
+        |e: &dyn std::fmt::Display| carsim_error(format!("car file {}: {e}", path.display()));
     let file = std::fs::File::open(path).map_err(|e| named(&e))?;
     if !file.metadata().map_err(|e| named(&e))?.is_file() {
         return Err(named(&"not a regular file"));

@@ -277,3 +277,42 @@ fn the_walls_grid_casts_the_same_distances_as_rapier() {
         );
     }
 }
+
+/// The walls are continuous: every 0.25 m along every bundled track, on both sides, a level
+/// ray from 1 m inside the road edge outward meets a wall collider (rapier's, what the
+/// physics uses) within 2 m. With the colliders of one side wrongly rotated in curves (before
+/// physics version 4), this failed on the hill circuit east of the grid, where the audit's
+/// cars drove through the right-hand wall.
+#[test]
+fn the_walls_are_continuous_along_both_edges_of_every_track() {
+    for track in tracks() {
+        let world = World::new(track);
+        let (walls, track) = (world.walls(), world.track());
+        let mut gaps = Vec::new();
+        let n = track.samples.len();
+        for (k, a) in track.samples.iter().enumerate() {
+            let b = &track.samples[(k + 1) % n];
+            let parts = ((track.spacing() / 0.25).ceil() as usize).max(1);
+            // Between two samples, along the straight edge segment the walls are built on.
+            for j in 0..parts {
+                let t = j as f64 / parts as f64;
+                for side in [1.0, -1.0] {
+                    let edge = a.edge(side).lerp(&b.edge(side), t);
+                    let left = a.left.lerp(&b.left, t).normalize() * side;
+                    let outward = Vector3::new(left.x, left.y, 0.0);
+                    let origin = edge - outward + Vector3::new(0.0, 0.0, 0.6);
+                    if walls.cast_ray_pipeline(&origin, &outward, 2.0).is_none() {
+                        gaps.push((a.distance + t * track.spacing(), side));
+                    }
+                }
+            }
+        }
+        assert!(
+            gaps.is_empty(),
+            "{}: {} points with no wall beside the road, first at {:?} (distance, side)",
+            track.name,
+            gaps.len(),
+            gaps.first()
+        );
+    }
+}
