@@ -11,9 +11,11 @@ mod render_cmd;
 mod replay_cmd;
 mod snapshot;
 mod soundtrack;
+mod status;
 mod tracks;
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
@@ -21,11 +23,19 @@ use clap::{Args, Parser, Subcommand};
 /// carsim: a 3D driving simulator with real car physics. With no command it runs a 3-lap race
 /// on the default track against three AI ghost racers and prints the results.
 #[derive(Debug, Parser)]
-#[command(version, about, long_about = None)]
+#[command(name = "carsim", version, about, long_about = None)]
+#[command(after_long_help = EXIT_CODES)]
 struct Cli {
+    /// No status lines on stderr (results and errors are still printed).
+    #[arg(short, long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Option<Command>,
 }
+
+const EXIT_CODES: &str = "Exit codes: 0 success; 1 failure (a file that cannot be read or \
+written, a recording that does not verify); 2 usage (an unknown flag, a value out of range, \
+contradicting flags); 3 replay --verify of a recording from another physics version.";
 
 /// Options shared by `race` and `trial`.
 #[derive(Debug, Clone, Args)]
@@ -42,10 +52,11 @@ pub struct SessionArgs {
     /// Seed of all randomness: the same seed and inputs give the same run to the last bit.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Who drives the player's car: `autopilot`, or `script` with --script FILE.
-    #[arg(long, default_value = "autopilot", value_parser = ["autopilot", "script"])]
-    pub player: String,
-    /// The controls script (CSV: time,throttle,brake,steer) for --player script.
+    /// Who drives the player's car: `autopilot` (the default), or `script` (implied by
+    /// --script FILE).
+    #[arg(long, value_parser = ["autopilot", "script"])]
+    pub player: Option<String>,
+    /// The controls script (CSV: time,throttle,brake,steer) that drives the player's car.
     #[arg(long, value_name = "FILE")]
     pub script: Option<PathBuf>,
     /// Skill of the autopilot, 0.1 to 1.
@@ -236,12 +247,29 @@ enum Command {
     },
 }
 
-fn main() -> Result<()> {
+fn main() -> ExitCode {
+    status::die_quietly_on_closed_pipe();
+    status::give_graphics_a_runtime_dir();
     // With no command, carsim runs `carsim race` with its defaults.
     let cli = match Cli::parse() {
-        Cli { command: None } => Cli::parse_from(["carsim", "race"]),
+        Cli {
+            command: None,
+            quiet,
+        } => {
+            let mut cli = Cli::parse_from(["carsim", "race"]);
+            cli.quiet = quiet;
+            cli
+        }
         cli => cli,
     };
+    status::set_quiet(cli.quiet);
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => status::report(&error),
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Some(Command::Play {
             track,
@@ -314,7 +342,7 @@ fn main() -> Result<()> {
         Some(Command::Audio { demo }) => {
             let samples = carsim_audio::render_demo()?;
             carsim_audio::write_wav(&demo, &samples)?;
-            eprintln!(
+            status!(
                 "{:.1} s of sound written to {}",
                 samples.len() as f64 / 2.0 / f64::from(carsim_audio::SAMPLE_RATE),
                 demo.display()

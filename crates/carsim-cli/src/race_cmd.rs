@@ -15,12 +15,18 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::SessionArgs;
 use crate::car_report::load_params;
+use crate::status::Usage;
 
 fn player(session: &SessionArgs) -> Result<PlayerDriver> {
-    match session.player.as_str() {
+    let chosen = match (session.player.as_deref(), &session.script) {
+        (Some(p), _) => p,
+        (None, Some(_)) => "script",
+        (None, None) => "autopilot",
+    };
+    match chosen {
         "script" => {
             let Some(path) = &session.script else {
-                bail!("--player script needs --script FILE")
+                return Err(Usage("--player script needs --script FILE".into()).into());
             };
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("cannot read controls script {}", path.display()))?;
@@ -30,11 +36,19 @@ fn player(session: &SessionArgs) -> Result<PlayerDriver> {
             )?)))
         }
         _ => {
+            if session.script.is_some() {
+                return Err(Usage(
+                    "--script FILE drives the player's car, so it cannot go with --player autopilot"
+                        .into(),
+                )
+                .into());
+            }
             if !(0.1..=1.0).contains(&session.skill) {
-                bail!(
+                return Err(Usage(format!(
                     "--skill {} is out of range; it must lie between 0.1 and 1",
                     session.skill
-                );
+                ))
+                .into());
             }
             Ok(PlayerDriver::Autopilot {
                 skill: session.skill,
@@ -45,7 +59,10 @@ fn player(session: &SessionArgs) -> Result<PlayerDriver> {
 
 fn check_dt(dt: f64) -> Result<()> {
     if !(0.001..=0.05).contains(&dt) {
-        bail!("--dt {dt} is out of range; the physics step must lie between 0.001 and 0.05 s");
+        return Err(Usage(format!(
+            "--dt {dt} is out of range; the physics step must lie between 0.001 and 0.05 s"
+        ))
+        .into());
     }
     Ok(())
 }
@@ -147,7 +164,7 @@ fn drive(
         let mut file = r.recorder.finish(&results)?;
         std::io::Write::flush(&mut file)
             .with_context(|| format!("cannot write {}", r.path.display()))?;
-        eprintln!("recorded to {}", r.path.display());
+        crate::status!("recorded to {}", r.path.display());
     }
     Ok(results)
 }
@@ -303,7 +320,7 @@ pub fn trial(
         let mut file = r.recorder.finish(&trial.race().results())?;
         std::io::Write::flush(&mut file)
             .with_context(|| format!("cannot write {}", r.path.display()))?;
-        eprintln!("recorded to {}", r.path.display());
+        crate::status!("recorded to {}", r.path.display());
     }
     let kept = carsim_telemetry::keep_best_lap(
         &path,

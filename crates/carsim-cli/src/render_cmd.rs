@@ -31,14 +31,14 @@ pub fn run(
     camera: CameraKind,
 ) -> Result<()> {
     if !(1.0..=240.0).contains(&fps) {
-        bail!("--fps {fps} is out of range (1 to 240)");
+        return Err(crate::status::Usage(format!("--fps {fps} is out of range (1 to 240)")).into());
     }
     let rec = Recording::load(file)?;
     if let Some(wav) = audio {
         let samples = crate::soundtrack::render(&rec)
             .with_context(|| format!("{}: cannot make its soundtrack", file.display()))?;
         carsim_audio::write_wav(wav, &samples)?;
-        eprintln!(
+        crate::status!(
             "{:.1} s of sound of {} written to {}",
             samples.len() as f64 / 2.0 / f64::from(carsim_audio::SAMPLE_RATE),
             file.display(),
@@ -133,7 +133,7 @@ pub fn run(
         bar.inc(1);
     }
     bar.finish_and_clear();
-    println!(
+    crate::status!(
         "{frames} frames of {} at {fps} fps written to {}",
         file.display(),
         out.display()

@@ -53,10 +53,13 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
             "{}: does not verify: first difference at step {step}: {detail}",
             path.display()
         ),
-        Verdict::OtherPhysicsVersion { recorded, current } => bail!(
-            "{}: recorded with physics version {recorded}; this carsim has physics version {current}, so it cannot be re-simulated here (this is not a mismatch)",
-            path.display()
-        ),
+        Verdict::OtherPhysicsVersion { recorded, current } => {
+            Err(crate::status::OtherPhysicsVersion(format!(
+                "{}: recorded with physics version {recorded}; this carsim has physics version {current}, so it cannot be re-simulated here (this is not a mismatch)",
+                path.display()
+            ))
+            .into())
+        }
     }
 }
 
@@ -64,7 +67,7 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
 pub fn plot(path: &Path, car: usize, out: &Path) -> Result<()> {
     let rec = Recording::load(path)?;
     carsim_telemetry::plot(&rec, car, out)?;
-    println!(
+    crate::status!(
         "plotted car {car} of {} to {}",
         path.display(),
         out.display()

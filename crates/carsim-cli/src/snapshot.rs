@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use carsim_core::CarParams;
 use carsim_render::{CameraKind, Hud, HudMode, Renderer};
 use carsim_world::{CarId, CarOptions, World};
@@ -14,9 +14,10 @@ pub fn size(text: &str) -> Result<(u32, u32)> {
         .and_then(|(w, h)| Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?)));
     match parsed {
         Some((w, h)) if (16..=8192).contains(&w) && (16..=8192).contains(&h) => Ok((w, h)),
-        _ => bail!(
+        _ => Err(crate::status::Usage(format!(
             "--size {text:?} is not WIDTHxHEIGHT with both between 16 and 8192 (say 1280x720)"
-        ),
+        ))
+        .into()),
     }
 }
 
@@ -48,7 +49,7 @@ pub fn run(track: &str, camera: &str, size_text: &str, out: &Path) -> Result<()>
     image
         .save(out)
         .with_context(|| format!("cannot write {}", out.display()))?;
-    println!(
+    crate::status!(
         "{}: {width}×{height} on {}",
         out.display(),
         renderer.adapter()

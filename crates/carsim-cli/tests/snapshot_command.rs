@@ -138,6 +138,6 @@ fn without_vulkan_the_snapshot_falls_back_to_gl() {
         return;
     }
     assert!(run.status.success(), "{err}");
-    let said = String::from_utf8_lossy(&run.stdout);
-    assert!(said.contains("(Gl)"), "the GL backend drew it: {said}");
+    // The status line (on stderr) names the adapter.
+    assert!(err.contains("(Gl)"), "the GL backend drew it: {err}");
 }

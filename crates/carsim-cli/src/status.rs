@@ -1,0 +1,112 @@
+//! How the program ends and what it says on the way, as cargo does: results on stdout, status
+//! lines on stderr (silenced by `--quiet`), errors as one `error:` line with their causes and
+//! no backtrace, and these exit codes:
+//!
+//! | code | meaning |
+//! |---|---|
+//! | 0 | success |
+//! | 1 | failure: a file that cannot be read or written, a recording that does not verify… |
+//! | 2 | usage: an unknown flag, a value out of range, flags that contradict each other |
+//! | 3 | `replay --verify`: recorded by another physics version, so not re-simulated here |
+//!
+//! A closed pipe (`carsim race --json | head -1`) ends the program quietly.
+
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static QUIET: AtomicBool = AtomicBool::new(false);
+
+/// Silences status lines from now on.
+pub fn set_quiet(quiet: bool) {
+    QUIET.store(quiet, Ordering::Relaxed);
+}
+
+/// Whether status lines are silenced.
+pub fn quiet() -> bool {
+    QUIET.load(Ordering::Relaxed)
+}
+
+/// A status line on stderr, unless `--quiet`.
+#[macro_export]
+macro_rules! status {
+    ($($arg:tt)*) => {
+        if !$crate::status::quiet() {
+            eprintln!($($arg)*);
+        }
+    };
+}
+
+/// A mistake in how the command was called (exit code 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Usage(pub String);
+
+/// A recording made by another physics version (exit code 3).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct OtherPhysicsVersion(pub String);
+
+/// Prints `error` as one line (its causes after colons, no backtrace whatever
+/// `RUST_BACKTRACE` says) and gives its exit code; a broken pipe ends quietly with 0.
+pub fn report(error: &anyhow::Error) -> ExitCode {
+    let broken_pipe = error.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    });
+    if broken_pipe {
+        return ExitCode::SUCCESS;
+    }
+    eprintln!("error: {error:#}");
+    if error.downcast_ref::<Usage>().is_some() {
+        ExitCode::from(2)
+    } else if error.downcast_ref::<OtherPhysicsVersion>().is_some() {
+        ExitCode::from(3)
+    } else {
+        ExitCode::FAILURE
+    }
+}
+
+/// Restores the default action of SIGPIPE (Rust ignores it, so a write to a closed pipe
+/// became a panic in `println!`): the program then ends quietly when its reader goes away,
+/// as `cat` and cargo do.
+pub fn die_quietly_on_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: called first thing in `main`, before any thread exists; SIG_DFL is a valid
+    // disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+/// Gives the graphics stack a private runtime directory where the environment has none:
+/// without one, Mesa's Wayland probing printed "error: XDG_RUNTIME_DIR is invalid or not set"
+/// twice on every headless render (a server, CI), though nothing had failed.
+pub fn give_graphics_a_runtime_dir() {
+    let usable = std::env::var_os("XDG_RUNTIME_DIR")
+        .map(std::path::PathBuf::from)
+        .is_some_and(|dir| dir.is_absolute() && dir.is_dir());
+    if usable {
+        return;
+    }
+    // One directory per user, reused: nothing is left behind per run.
+    #[cfg(unix)]
+    // SAFETY: getuid has no preconditions and cannot fail.
+    let user = unsafe { libc::getuid() }.to_string();
+    #[cfg(not(unix))]
+    let user = String::from("user");
+    let dir = std::env::temp_dir().join(format!("carsim-runtime-{user}"));
+    if std::fs::create_dir_all(&dir).is_err() {
+        return;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+    }
+    // SAFETY: called in `main` before any thread exists (nothing reads the environment
+    // concurrently).
+    unsafe {
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    }
+}

@@ -1,0 +1,186 @@
+//! The command line behaves as cargo's does: a closed pipe ends quietly, user errors are one
+//! line without a backtrace, exit codes say what went wrong, status lines go to stderr and
+//! `--quiet` silences them, `-V` names the program.
+
+mod common;
+
+use std::process::{Command, Stdio};
+
+use common::*;
+
+fn stderr(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn a_closed_pipe_ends_the_program_quietly() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(["race", "--laps", "1", "--opponents", "1", "--json"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The reader goes away before carsim writes its results (as `| head -0` would).
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let said = stderr(&out);
+    assert!(!said.contains("panicked"), "{said}");
+    assert!(!said.contains("Broken pipe"), "{said}");
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt;
+        assert!(
+            out.status.success() || out.status.signal() == Some(libc::SIGPIPE),
+            "{:?}",
+            out.status
+        );
+    }
+}
+
+#[test]
+fn user_errors_are_one_line_without_a_backtrace_even_with_rust_backtrace() {
+    let out = Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(["race", "--track", "moon"])
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap();
+    let said = stderr(&out);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(said.lines().count(), 1, "{said}");
+    assert!(
+        said.starts_with("error: ") && said.contains("moon"),
+        "{said}"
+    );
+    assert!(!said.to_lowercase().contains("backtrace"), "{said}");
+}
+
+#[test]
+fn usage_mistakes_exit_with_2_as_clap_errors_do() {
+    for args in [
+        &["race", "--skill", "2"][..],
+        &["race", "--opponents", "9"],
+        &["race", "--dt", "0"],
+        &["race", "--player", "script"],
+        &["race", "--player", "autopilot", "--script", "drive.csv"],
+        &["snapshot", "--size", "0x0"],
+        &["render", "nowhere.mcap", "--out", "frames", "--fps", "0"],
+        &["no-such-command"],
+    ] {
+        let out = carsim(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains("error"), "{args:?}");
+    }
+}
+
+#[test]
+fn a_script_alone_means_the_script_drives() {
+    let dir = dir("script-alone");
+    let script = dir.join("drive.csv");
+    std::fs::write(&script, "time,throttle,brake,steer\n0,1,0,0\n").unwrap();
+    let out = carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "0",
+        "--script",
+        script.to_str().unwrap(),
+        "--json",
+    ]);
+    let json: serde_json::Value = serde_json::from_str(&ok(&out)).unwrap();
+    assert_eq!(json["rows"].as_array().unwrap().len(), 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_version_names_the_program() {
+    let out = carsim(&["-V"]);
+    assert_eq!(ok(&out), format!("carsim {}\n", env!("CARGO_PKG_VERSION")));
+}
+
+#[test]
+fn status_lines_go_to_stderr_and_quiet_silences_them() {
+    let dir = dir("quiet");
+    let rec = dir.join("race.mcap");
+    let rec = rec.to_str().unwrap();
+    let loud = carsim(&["race", "--laps", "1", "--opponents", "1", "--record", rec]);
+    let table = ok(&loud);
+    assert!(table.contains("Player"), "results on stdout: {table}");
+    assert!(!table.contains("recorded to"), "{table}");
+    assert!(stderr(&loud).contains("recorded to"), "{}", stderr(&loud));
+    let quiet = carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "1",
+        "--record",
+        rec,
+        "--quiet",
+    ]);
+    assert!(ok(&quiet).contains("Player"));
+    assert_eq!(stderr(&quiet), "");
+    // `plot` says what it wrote on stderr; its stdout stays empty for pipes.
+    let png = dir.join("p.png");
+    let plotted = carsim(&["plot", rec, "-o", png.to_str().unwrap()]);
+    assert_eq!(ok(&plotted), "");
+    assert!(stderr(&plotted).contains("plotted"), "{}", stderr(&plotted));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A recording whose metadata say physics version 3: `replay --verify` exits with 3, not 1.
+#[test]
+fn a_recording_of_another_physics_version_exits_with_3() {
+    use carsim_core::CarParams;
+    use carsim_race::{Race, RaceConfig};
+    use carsim_telemetry::{Recorder, RecordingMeta};
+
+    let dir = dir("other-physics");
+    let path = dir.join("old.mcap");
+    let (track, text) = carsim_world::load_track("oval").unwrap();
+    let params = CarParams::boxster_s();
+    let config = RaceConfig::default().with_laps(1).with_opponents(0);
+    let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
+    let car_text = params.to_toml_string();
+    let mut meta = RecordingMeta::new("race", "oval", &text, &params, &car_text, &config);
+    meta.physics_version = carsim_race::PHYSICS_VERSION - 1;
+    let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    let mut recorder = Recorder::new(file, "old.mcap", &meta, &text, &car_text, &race).unwrap();
+    for _ in 0..400 {
+        race.step();
+        recorder.record(&race).unwrap();
+    }
+    let mut file = recorder.stop(&race).unwrap();
+    std::io::Write::flush(&mut file).unwrap();
+    drop(file);
+    let out = carsim(&["replay", path.to_str().unwrap(), "--verify"]);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(stderr(&out).contains("physics version"), "{}", stderr(&out));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn headless_rendering_prints_no_stray_lines_without_a_runtime_dir() {
+    let dir = dir("no-runtime-dir");
+    let shot = dir.join("shot.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(["snapshot", "--size", "64x48", "-o", shot.to_str().unwrap()])
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    if !out.status.success() && stderr(&out).contains("adapter") {
+        assert!(
+            std::env::var("CARSIM_REQUIRE_GPU").as_deref() != Ok("1"),
+            "CARSIM_REQUIRE_GPU=1 but no adapter: {}",
+            stderr(&out)
+        );
+        eprintln!("SKIPPED: no graphics adapter");
+        return;
+    }
+    assert!(out.status.success(), "{}", stderr(&out));
+    let said = stderr(&out);
+    assert!(!said.contains("XDG_RUNTIME_DIR"), "{said}");
+    assert_eq!(said.lines().count(), 1, "only the status line: {said}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
