@@ -60,7 +60,7 @@ pub fn run(params_path: Option<&Path>, json: bool) -> Result<()> {
 
 fn print_spec(p: &CarParams) {
     let b = &p.body;
-    println!("{}", p.name);
+    println!("{}", crate::status::shown(&p.name));
     println!(
         "  mass {:.0} kg, C_D {:.2}, frontal area {:.2} m², wheelbase {:.2} m",
         b.mass, b.drag_coefficient, b.frontal_area, b.wheelbase

@@ -54,8 +54,8 @@ pub struct SessionArgs {
     pub seed: u64,
     /// Who drives the player's car: `autopilot` (the default), or `script` (implied by
     /// --script FILE).
-    #[arg(long, value_parser = ["autopilot", "script"])]
-    pub player: Option<String>,
+    #[arg(long, value_enum)]
+    pub player: Option<PlayerKind>,
     /// The controls script (CSV: time,throttle,brake,steer) that drives the player's car.
     #[arg(long, value_name = "FILE")]
     pub script: Option<PathBuf>,
@@ -70,6 +70,42 @@ pub struct SessionArgs {
     pub json: bool,
 }
 
+/// Who drives the player's car.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlayerKind {
+    /// carsim's autopilot, at --skill.
+    Autopilot,
+    /// A controls script, --script FILE.
+    Script,
+}
+
+/// A mode of the game.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ModeArg {
+    /// A race against AI cars.
+    Race,
+    /// A time trial.
+    Trial,
+}
+
+/// A camera of the headless renderer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum CameraArg {
+    /// Behind the player's car.
+    Chase,
+    /// The whole track from above.
+    Top,
+}
+
+impl From<CameraArg> for carsim_render::CameraKind {
+    fn from(c: CameraArg) -> Self {
+        match c {
+            CameraArg::Chase => carsim_render::CameraKind::Chase,
+            CameraArg::Top => carsim_render::CameraKind::Top,
+        }
+    }
+}
+
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Drive in a window: race three AI cars or a time trial with the keyboard or a gamepad.
@@ -78,8 +114,8 @@ enum Command {
         #[arg(long, value_name = "NAME|FILE")]
         track: Option<String>,
         /// Start this mode at once instead of the main menu.
-        #[arg(long, value_parser = ["race", "trial"])]
-        mode: Option<String>,
+        #[arg(long, value_enum)]
+        mode: Option<ModeArg>,
         /// Laps of a race.
         #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=20))]
         laps: u32,
@@ -119,6 +155,9 @@ enum Command {
         report: Option<PathBuf>,
     },
     /// Run a race headless against AI ghost racers and print the results.
+    #[command(
+        after_long_help = "Examples:\n  carsim race                                  3 laps of the hill against 3 AI cars\n  carsim race --track oval --laps 5 --seed 7   another track, laps and grid\n  carsim race --script drive.csv --opponents 0 your own controls (CSV: time,throttle,brake,steer)\n  carsim race --record --json | jq .rows       record to MCAP, results as JSON"
+    )]
     Race {
         #[command(flatten)]
         session: SessionArgs,
@@ -133,6 +172,9 @@ enum Command {
         record: Option<String>,
     },
     /// Drive a time trial headless: laps, the best lap, and the track record.
+    #[command(
+        after_long_help = "Examples:\n  carsim trial --track oval --laps 3        the best lap is kept as the track record\n  carsim trial --ghost                      race the ghost of the record\n  carsim trial --records my-records.json    another records file"
+    )]
     Trial {
         #[command(flatten)]
         session: SessionArgs,
@@ -147,6 +189,9 @@ enum Command {
         record: Option<String>,
     },
     /// Summarise a recording; with --verify, re-simulate it and check it bit for bit.
+    #[command(
+        after_long_help = "Examples:\n  carsim replay race.mcap             what the recording holds\n  carsim replay race.mcap --verify    re-simulate it (exit 1 if it differs, 3 if made by another physics version)"
+    )]
     Replay {
         /// The MCAP recording.
         file: PathBuf,
@@ -158,6 +203,7 @@ enum Command {
         json: bool,
     },
     /// Plot speed, rpm, gear, pedals and the driven line of a recorded car to a PNG.
+    #[command(after_long_help = "Example:\n  carsim plot race.mcap --car 1 -o yellow.png")]
     Plot {
         /// The MCAP recording.
         file: PathBuf,
@@ -179,8 +225,8 @@ enum Command {
         #[arg(long, default_value = carsim_world::DEFAULT_TRACK, value_name = "NAME|FILE")]
         track: String,
         /// The camera: chase (behind the player) or top (the whole track).
-        #[arg(long, default_value = "chase", value_parser = ["chase", "top"])]
-        camera: String,
+        #[arg(long, value_enum, default_value_t = CameraArg::Chase)]
+        camera: CameraArg,
         /// Image size, WIDTHxHEIGHT.
         #[arg(long, default_value = "1280x720", value_name = "WxH")]
         size: String,
@@ -194,6 +240,9 @@ enum Command {
         out: PathBuf,
     },
     /// Render a recorded run: its frames as PNGs, its soundtrack as a WAV, or both.
+    #[command(
+        after_long_help = "Examples:\n  carsim render race.mcap --out frames --audio race.wav\n  ffmpeg -framerate 30 -i frames/frame-%05d.png -i race.wav -c:v libx264 -pix_fmt yuv420p race.mp4"
+    )]
     #[command(group(clap::ArgGroup::new("output").required(true).multiple(true).args(["out", "audio"])))]
     Render {
         /// The MCAP recording.
@@ -211,8 +260,8 @@ enum Command {
         #[arg(long, default_value = "1280x720", value_name = "WxH")]
         size: String,
         /// The camera: chase (behind the player) or top (the whole track).
-        #[arg(long, default_value = "chase", value_parser = ["chase", "top"])]
-        camera: String,
+        #[arg(long, value_enum, default_value_t = CameraArg::Chase)]
+        camera: CameraArg,
     },
     /// Write carsim's sounds: `--demo` renders the engine through the gears, a passing car,
     /// crashes, tyres and the race theme.
@@ -235,6 +284,14 @@ enum Command {
         /// Print JSON instead of tables.
         #[arg(long)]
         json: bool,
+    },
+    /// Print a shell's completion script for carsim (bash, zsh, fish, elvish, powershell).
+    #[command(
+        after_long_help = "Example:\n  carsim completions bash > ~/.local/share/bash-completion/completions/carsim"
+    )]
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
     },
     /// Measure simulation speed: core and world car-steps/s and a race's real-time factor.
     Bench {
@@ -289,7 +346,10 @@ fn run(cli: Cli) -> Result<()> {
         }) => play_cmd::run(play_cmd::PlayArgs {
             options: carsim_app::PlayOptions {
                 track,
-                mode: mode.as_deref().and_then(play_cmd::mode),
+                mode: mode.map(|m| match m {
+                    ModeArg::Race => carsim_app::Mode::Race,
+                    ModeArg::Trial => carsim_app::Mode::Trial,
+                }),
                 laps,
                 opponents: usize::from(opponents),
                 rubber_band: !no_rubber_band,
@@ -323,7 +383,7 @@ fn run(cli: Cli) -> Result<()> {
             camera,
             size,
             out,
-        }) => snapshot::run(&track, &camera, &size, &out),
+        }) => snapshot::run(&track, camera.into(), &size, &out),
         Some(Command::Render {
             file,
             out,
@@ -337,7 +397,7 @@ fn run(cli: Cli) -> Result<()> {
             audio.as_deref(),
             fps,
             snapshot::size(&size)?,
-            carsim_render::CameraKind::parse(&camera).unwrap_or(carsim_render::CameraKind::Chase),
+            camera.into(),
         ),
         Some(Command::Audio { demo }) => {
             let samples = carsim_audio::render_demo()?;
@@ -352,6 +412,11 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Tracks { json }) => tracks::list(json),
         Some(Command::Car { params, json }) => car_report::run(params.as_deref(), json),
         Some(Command::Bench { runs, json }) => bench::run(runs, json),
+        Some(Command::Completions { shell }) => {
+            use clap::CommandFactory;
+            clap_complete::generate(shell, &mut Cli::command(), "carsim", &mut std::io::stdout());
+            Ok(())
+        }
         None => Ok(()),
     }
 }

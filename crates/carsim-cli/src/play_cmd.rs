@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use carsim_app::{Mode, PlayOptions, PlayReport};
+use carsim_app::{PlayOptions, PlayReport};
 
 /// The flags of `carsim play`, parsed.
 pub struct PlayArgs {
@@ -11,15 +11,6 @@ pub struct PlayArgs {
     pub options: PlayOptions,
     /// Where to write the JSON report (the window benchmark and tests read it).
     pub report: Option<PathBuf>,
-}
-
-/// Parses `--mode`.
-pub fn mode(text: &str) -> Option<Mode> {
-    match text {
-        "race" => Some(Mode::Race),
-        "trial" => Some(Mode::Trial),
-        _ => None,
-    }
 }
 
 /// Plays until the window closes, then prints what was recorded and kept.

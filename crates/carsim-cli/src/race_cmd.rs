@@ -13,18 +13,18 @@ use carsim_race::{
 use carsim_telemetry::{Recorder, RecordingMeta};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::SessionArgs;
 use crate::car_report::load_params;
 use crate::status::Usage;
+use crate::{PlayerKind, SessionArgs};
 
 fn player(session: &SessionArgs) -> Result<PlayerDriver> {
-    let chosen = match (session.player.as_deref(), &session.script) {
+    let chosen = match (session.player, &session.script) {
         (Some(p), _) => p,
-        (None, Some(_)) => "script",
-        (None, None) => "autopilot",
+        (None, Some(_)) => PlayerKind::Script,
+        (None, None) => PlayerKind::Autopilot,
     };
     match chosen {
-        "script" => {
+        PlayerKind::Script => {
             let Some(path) = &session.script else {
                 return Err(Usage("--player script needs --script FILE".into()).into());
             };
@@ -35,7 +35,7 @@ fn player(session: &SessionArgs) -> Result<PlayerDriver> {
                 &path.display().to_string(),
             )?)))
         }
-        _ => {
+        PlayerKind::Autopilot => {
             if session.script.is_some() {
                 return Err(Usage(
                     "--script FILE drives the player's car, so it cannot go with --player autopilot"
@@ -211,9 +211,9 @@ pub fn race(
 
 fn print_race(r: &RaceResults, wall: f64) {
     println!(
-        "{}: {} laps, seed {}, rubber-banding {}",
-        r.track,
-        r.laps,
+        "{}: {}, seed {}, rubber-banding {}",
+        crate::status::shown(&r.track),
+        crate::status::count(r.laps, "lap", "laps"),
         r.seed,
         if r.rubber_band { "on" } else { "off" }
     );
@@ -225,7 +225,7 @@ fn print_race(r: &RaceResults, wall: f64) {
         let total = if row.finished {
             time(row.total_time)
         } else {
-            format!("DNF ({} laps)", row.laps)
+            format!("DNF ({})", crate::status::count(row.laps, "lap", "laps"))
         };
         let gap = match (row.position, row.gap) {
             (1, _) => "—".to_owned(),
@@ -375,10 +375,10 @@ fn print_trial(
         return Ok(());
     }
     println!(
-        "{} — {}: time trial, {} laps",
-        results.track,
-        results.car,
-        results.laps.len()
+        "{} — {}: time trial, {}",
+        crate::status::shown(&results.track),
+        crate::status::shown(&results.car),
+        crate::status::count(results.laps.len() as u64, "lap", "laps")
     );
     for lap in &results.laps {
         let splits: Vec<String> = lap.splits.iter().map(|s| format!("{s:.2}")).collect();

@@ -21,6 +21,30 @@ fn angle_between(from: f64, to: f64) -> f64 {
     (to - from + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }
 
+/// Whether `name` is one of the frames this command writes (`frame-NNNNN.png`).
+fn is_frame(name: &str) -> bool {
+    name.strip_prefix("frame-")
+        .and_then(|rest| rest.strip_suffix(".png"))
+        .is_some_and(|digits| digits.len() >= 5 && digits.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// Removes the frames an earlier render left in `out`, so the folder holds this render's
+/// frames only (a shorter recording would otherwise end in stale ones); other files stay.
+fn remove_old_frames(out: &Path) -> Result<usize> {
+    let mut removed = 0;
+    let entries =
+        std::fs::read_dir(out).with_context(|| format!("cannot read {}", out.display()))?;
+    for entry in entries {
+        let entry = entry.with_context(|| format!("cannot read {}", out.display()))?;
+        if entry.file_name().to_str().is_some_and(is_frame) && entry.path().is_file() {
+            std::fs::remove_file(entry.path())
+                .with_context(|| format!("cannot remove {}", entry.path().display()))?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
 /// Renders a recording's frames to `out/frame-NNNNN.png` and its soundtrack to `audio`.
 pub fn run(
     file: &Path,
@@ -55,6 +79,13 @@ pub fn run(
         bail!("{}: the recording holds no car states", file.display());
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let stale = remove_old_frames(out)?;
+    if stale > 0 {
+        crate::status!(
+            "removed {stale} frames of an earlier render from {}",
+            out.display()
+        );
+    }
     let statics = TrackStatics::new(track);
     let renderer = Renderer::new(&statics)?;
     let dt = rec.meta.dt;

@@ -9,17 +9,34 @@ use carsim_telemetry::{Recording, Verdict, verify};
 pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
     let rec = Recording::load(path)?;
     let steps = rec.states.iter().map(Vec::len).max().unwrap_or(0);
+    if !check && json {
+        let m = &rec.meta;
+        let summary = serde_json::json!({
+            "file": path.display().to_string(),
+            "mode": m.mode,
+            "track": m.track,
+            "car": m.car,
+            "laps": m.laps,
+            "seed": m.seed,
+            "cars": rec.states.len(),
+            "steps": steps,
+            "dt": m.dt,
+            "physics_version": m.physics_version,
+        });
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+        return Ok(());
+    }
     if !check {
         let m = &rec.meta;
         println!(
-            "{}: {} on {} with the {}, {} laps, seed {}, {} cars, {steps} steps of {} s, physics version {}",
+            "{}: {} on {} with the {}, {}, seed {}, {}, {steps} steps of {} s, physics version {}",
             path.display(),
-            m.mode,
-            m.track,
-            m.car,
-            m.laps,
+            crate::status::shown(&m.mode),
+            crate::status::shown(&m.track),
+            crate::status::shown(&m.car),
+            crate::status::count(m.laps, "lap", "laps"),
             m.seed,
-            rec.states.len(),
+            crate::status::count(rec.states.len() as u64, "car", "cars"),
             m.dt,
             m.physics_version
         );
@@ -27,7 +44,10 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
     }
     let verdict = verify(&rec)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&verdict)?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&verdict_json(path, &verdict))?
+        );
     }
     match verdict {
         Verdict::Verified {
@@ -63,9 +83,57 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
     }
 }
 
+/// The verdict as a flat JSON object: `status` ("verified", "mismatch" or
+/// "other_physics_version") and that verdict's fields, with the file.
+fn verdict_json(path: &Path, verdict: &Verdict) -> serde_json::Value {
+    let file = path.display().to_string();
+    match verdict {
+        Verdict::Verified {
+            steps,
+            cars,
+            laps,
+            finished,
+        } => serde_json::json!({
+            "status": "verified", "file": file, "steps": steps, "cars": cars,
+            "laps": laps, "finished": finished,
+        }),
+        Verdict::Mismatch { step, detail } => serde_json::json!({
+            "status": "mismatch", "file": file, "step": step, "detail": detail,
+        }),
+        Verdict::OtherPhysicsVersion { recorded, current } => serde_json::json!({
+            "status": "other_physics_version", "file": file, "recorded": recorded,
+            "current": current,
+        }),
+    }
+}
+
 /// Plots one car of a recording to a PNG.
 pub fn plot(path: &Path, car: usize, out: &Path) -> Result<()> {
+    let png = out
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        return Err(crate::status::Usage(format!(
+            "-o {}: the plot is a PNG, so its name must end in .png",
+            out.display()
+        ))
+        .into());
+    }
     let rec = Recording::load(path)?;
+    let cars: Vec<usize> = (0..rec.states.len())
+        .filter(|&k| !rec.states[k].is_empty())
+        .collect();
+    if !cars.contains(&car) {
+        let have = match (cars.first(), cars.last()) {
+            (Some(a), Some(b)) if a == b => format!("only car {a}"),
+            (Some(a), Some(b)) => format!("cars {a} to {b}"),
+            _ => "no car states at all".to_owned(),
+        };
+        return Err(
+            crate::status::Usage(format!("--car {car}: {} has {have}", path.display())).into(),
+        );
+    }
     carsim_telemetry::plot(&rec, car, out)?;
     crate::status!(
         "plotted car {car} of {} to {}",

@@ -22,9 +22,8 @@ pub fn size(text: &str) -> Result<(u32, u32)> {
 }
 
 /// Renders the start grid of a race (the player and three opponents) with the HUD.
-pub fn run(track: &str, camera: &str, size_text: &str, out: &Path) -> Result<()> {
+pub fn run(track: &str, camera: CameraKind, size_text: &str, out: &Path) -> Result<()> {
     let (width, height) = size(size_text)?;
-    let camera = CameraKind::parse(camera).unwrap_or(CameraKind::Chase);
     let track = crate::tracks::load(track)?;
     let mut world = World::new(track);
     let params = std::sync::Arc::new(CarParams::boxster_s());

@@ -184,3 +184,100 @@ fn headless_rendering_prints_no_stray_lines_without_a_runtime_dir() {
     assert_eq!(said.lines().count(), 1, "only the status line: {said}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn plot_names_the_recording_and_its_cars_when_the_car_is_not_there() {
+    let dir = dir("plot-car");
+    let rec = dir.join("race.mcap");
+    let rec = rec.to_str().unwrap();
+    ok(&carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "1",
+        "--record",
+        rec,
+        "-q",
+    ]));
+    let png = dir.join("p.png");
+    let out = carsim(&["plot", rec, "--car", "9", "-o", png.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let said = stderr(&out);
+    assert!(said.contains("race.mcap has cars 0 to 1"), "{said}");
+    assert!(
+        !said.contains("p.png"),
+        "the message is about the recording: {said}"
+    );
+    let out = carsim(&["plot", rec, "-o", dir.join("plot").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("must end in .png"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!png.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn replay_prints_flat_json_with_and_without_verify() {
+    let dir = dir("replay-json");
+    let rec = dir.join("race.mcap");
+    let rec = rec.to_str().unwrap();
+    ok(&carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "1",
+        "--record",
+        rec,
+        "-q",
+    ]));
+    let summary: serde_json::Value =
+        serde_json::from_str(&ok(&carsim(&["replay", rec, "--json"]))).unwrap();
+    assert_eq!(summary["cars"], 2);
+    assert_eq!(summary["mode"], "race");
+    assert_eq!(summary["physics_version"], carsim_race::PHYSICS_VERSION);
+    let verdict: serde_json::Value =
+        serde_json::from_str(&ok(&carsim(&["replay", rec, "--verify", "--json"]))).unwrap();
+    assert_eq!(verdict["status"], "verified");
+    assert_eq!(verdict["cars"], 2);
+    assert_eq!(verdict["finished"], true);
+    assert_eq!(
+        verdict["steps"], summary["steps"],
+        "every recorded step (they start at GO)"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_track_named_with_escape_sequences_is_printed_escaped() {
+    let dir = dir("ansi-name");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/tracks/oval.toml"
+    ))
+    .unwrap();
+    let evil = text.replace("name = \"Oval\"", "name = \"Oval\\u001b[2J\\rGotcha\"");
+    assert_ne!(evil, text);
+    let track = dir.join("evil.toml");
+    std::fs::write(&track, evil).unwrap();
+    let out = carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "0",
+        "--track",
+        track.to_str().unwrap(),
+    ]);
+    let table = ok(&out);
+    assert!(
+        !table.contains('\u{1b}') && !table.contains('\r'),
+        "{table:?}"
+    );
+    assert!(table.contains("Oval\\u{1b}[2J\\rGotcha"), "{table}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

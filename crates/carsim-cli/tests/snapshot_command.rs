@@ -71,7 +71,7 @@ fn the_frames_of_a_recording_are_rendered() {
         "--out",
         frames.to_str().unwrap(),
         "--fps",
-        "1",
+        "2",
         "--size",
         "160x90",
     ]);
@@ -85,10 +85,39 @@ fn the_frames_of_a_recording_are_rendered() {
     }
     assert!(run.status.success(), "{err}");
     let count = std::fs::read_dir(&frames).unwrap().count();
-    // One frame per second of the recorded race (a lap of the oval takes about 48 s).
-    assert!((40..70).contains(&count), "{count} frames");
+    // Two frames per second of the recorded race (a lap of the oval takes about 48 s).
+    assert!((80..140).contains(&count), "{count} frames");
     let first = image::open(frames.join("frame-00000.png")).unwrap();
     assert_eq!((first.width(), first.height()), (160, 90));
+    // Rendered again into the used folder at a lower rate: only this render's frames remain,
+    // and files that are not frames stay.
+    std::fs::write(frames.join("notes.txt"), "mine").unwrap();
+    let again = carsim(&[
+        "render",
+        file.to_str().unwrap(),
+        "--out",
+        frames.to_str().unwrap(),
+        "--fps",
+        "1",
+        "--size",
+        "160x90",
+    ]);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    assert!(String::from_utf8_lossy(&again.stderr).contains(&format!("removed {count} frames")));
+    let names: Vec<String> = std::fs::read_dir(&frames)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    let frames_now = names.iter().filter(|n| n.starts_with("frame-")).count();
+    assert!(
+        frames_now * 2 <= count + 2,
+        "{frames_now} frames now, {count} before"
+    );
+    assert!(names.contains(&"notes.txt".to_owned()));
     std::fs::remove_dir_all(&dir).ok();
 }
 
