@@ -1,8 +1,9 @@
 //! A controls script: time-stamped raw controls for a headless player.
 //!
 //! CSV with a header line `time,throttle,brake,steer` (seconds from GO, then the raw pedal and
-//! steering values); each line holds until the next one. Blank lines and lines starting with `#`
-//! are skipped. The controls still pass through the car's weighted-input shaping.
+//! steering values; the columns in any order); each line holds until the next one. Blank lines
+//! and lines starting with `#` are skipped. What spreadsheets write is read too: a byte-order
+//! mark, quoted fields, `;` or tab separators (with `;`, decimal commas). The controls still pass through the car's weighted-input shaping.
 
 use carsim_core::Controls;
 use serde::{Deserialize, Serialize};
@@ -50,46 +51,89 @@ impl ControlsScript {
                 ),
             ));
         }
-        let mut lines = text
+        // What spreadsheets write: a UTF-8 byte-order mark, `;` (with decimal commas) or tabs
+        // between fields, quoted headers.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let first = text
             .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-        let Some((n, header)) = lines.next() else {
+            .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+        let Some(header) = first else {
             return Err(fail(
                 1,
                 "the script is empty; it needs the header time,throttle,brake,steer".to_owned(),
             ));
         };
-        let columns: Vec<&str> = header.split(',').map(str::trim).collect();
-        if columns != ["time", "throttle", "brake", "steer"] {
+        let delimiter = if header.contains(';') {
+            b';'
+        } else if header.contains('\t') && !header.contains(',') {
+            b'\t'
+        } else {
+            b','
+        };
+        let decimal_comma = delimiter != b',';
+        let mut reader = csv::ReaderBuilder::new()
+            .delimiter(delimiter)
+            .comment(Some(b'#'))
+            .trim(csv::Trim::All)
+            .flexible(true)
+            .from_reader(text.as_bytes());
+        let line_of = |pos: Option<&csv::Position>| pos.map_or(1, |p| p.line() as usize);
+        let names: Vec<String> = reader
+            .headers()
+            .map_err(|e| {
+                fail(
+                    line_of(e.position()),
+                    format!("cannot read the header: {e}"),
+                )
+            })?
+            .iter()
+            .map(|h| h.to_ascii_lowercase())
+            .collect();
+        let header_line = text.lines().position(|l| l == header).map_or(1, |i| i + 1);
+        // The four columns in any order.
+        const COLUMNS: [&str; 4] = ["time", "throttle", "brake", "steer"];
+        let mut index = [0usize; 4];
+        let mut sorted = names.clone();
+        sorted.sort();
+        let mut wanted = COLUMNS.map(str::to_owned).to_vec();
+        wanted.sort();
+        if sorted != wanted {
             return Err(fail(
-                n + 1,
-                format!("the header is {header:?}; expected time,throttle,brake,steer"),
+                header_line,
+                format!(
+                    "the header is {header:?}; expected time,throttle,brake,steer (in any order)"
+                ),
             ));
         }
+        for (k, name) in COLUMNS.iter().enumerate() {
+            index[k] = names.iter().position(|n| n == name).unwrap_or(k);
+        }
         let mut entries: Vec<(f64, Controls)> = Vec::new();
-        for (n, line) in lines {
-            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-            if fields.len() != 4 {
+        for record in reader.records() {
+            let record = record.map_err(|e| fail(line_of(e.position()), e.to_string()))?;
+            let n = line_of(record.position());
+            if record.len() != 4 {
                 return Err(fail(
-                    n + 1,
+                    n,
                     format!(
                         "{} fields; expected 4 (time,throttle,brake,steer)",
-                        fields.len()
+                        record.len()
                     ),
                 ));
             }
             let mut values = [0.0; 4];
-            for (k, (field, name)) in fields
-                .iter()
-                .zip(["time", "throttle", "brake", "steer"])
-                .enumerate()
-            {
-                let v: f64 = field
+            for (k, name) in COLUMNS.iter().enumerate() {
+                let field = &record[index[k]];
+                let number = if decimal_comma {
+                    field.replace(',', ".")
+                } else {
+                    field.to_owned()
+                };
+                let v: f64 = number
                     .parse()
-                    .map_err(|_| fail(n + 1, format!("{name} {field:?} is not a number")))?;
+                    .map_err(|_| fail(n, format!("{name} {field:?} is not a number")))?;
                 if !v.is_finite() {
-                    return Err(fail(n + 1, format!("{name} is {v}, not a finite number")));
+                    return Err(fail(n, format!("{name} is {v}, not a finite number")));
                 }
                 values[k] = v;
             }
@@ -99,13 +143,13 @@ impl ControlsScript {
                 || !(-1.0..=1.0).contains(&steer)
             {
                 return Err(fail(
-                    n + 1,
+                    n,
                     "throttle and brake must lie in 0..1 and steer in −1..1".to_owned(),
                 ));
             }
             if entries.last().is_some_and(|(t, _)| time < *t) {
                 return Err(fail(
-                    n + 1,
+                    n,
                     format!("time {time} goes back before the previous line"),
                 ));
             }

@@ -285,3 +285,28 @@ fn a_recorded_set_up_rebuilds_the_same_config() {
         assert_eq!(rebuilt, config);
     }
 }
+
+/// What spreadsheets write: a byte-order mark, quoted headers, `;` with decimal commas, tabs,
+/// columns in another order. Each gives the same script as the plain file.
+#[test]
+fn scripts_from_spreadsheets_are_read() {
+    let plain = ControlsScript::parse(
+        "time,throttle,brake,steer\n0,1,0,0\n2.5,0,0.5,-0.25\n",
+        "a.csv",
+    )
+    .unwrap();
+    for text in [
+        "\u{feff}time,throttle,brake,steer\n0,1,0,0\n2.5,0,0.5,-0.25\n",
+        "\"time\",\"throttle\",\"brake\",\"steer\"\r\n\"0\",\"1\",\"0\",\"0\"\r\n2.5,0,0.5,-0.25\r\n",
+        "time;throttle;brake;steer\n0;1;0;0\n2,5;0;0,5;-0,25\n",
+        "time\tthrottle\tbrake\tsteer\n0\t1\t0\t0\n2.5\t0\t0.5\t-0.25\n",
+        "# made by hand\nsteer,time,brake,throttle\n0,0,0,1\n\n-0.25,2.5,0.5,0\n",
+        "Time, Throttle, Brake, Steer\n0, 1, 0, 0\n2.5, 0, 0.5, -0.25\n",
+    ] {
+        let parsed =
+            ControlsScript::parse(text, "b.csv").unwrap_or_else(|e| panic!("{text:?}: {e}"));
+        assert_eq!(parsed, plain, "{text:?}");
+    }
+    let err = ControlsScript::parse("time;throttle;brake;steer\n0;1;0\n", "c.csv").unwrap_err();
+    assert!(err.to_string().starts_with("c.csv:2: 3 fields"), "{err}");
+}
