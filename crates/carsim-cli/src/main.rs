@@ -7,6 +7,7 @@ mod bench;
 mod car_report;
 mod play_cmd;
 mod race_cmd;
+mod record_path;
 mod render_cmd;
 mod replay_cmd;
 mod snapshot;
@@ -167,9 +168,14 @@ enum Command {
         /// Turn rubber-banding off (opponents ignore the player's speed).
         #[arg(long)]
         no_rubber_band: bool,
-        /// Record every physics step to an MCAP file (default: carsim/recordings/ in the user's data directory).
+        /// Record every physics step to an MCAP file (default: a new file in carsim/recordings/
+        /// in the user's data directory). It never replaces an input of the command, nor a
+        /// file that is not a carsim recording unless --force.
         #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "")]
         record: Option<String>,
+        /// Let --record FILE replace an existing file that is not a carsim recording.
+        #[arg(long, requires = "record")]
+        force: bool,
     },
     /// Drive a time trial headless: laps, the best lap, and the track record.
     #[command(
@@ -184,9 +190,14 @@ enum Command {
         /// Race against the ghost of the best lap kept beside the records file.
         #[arg(long)]
         ghost: bool,
-        /// Record every physics step to an MCAP file (default: carsim/recordings/ in the user's data directory).
+        /// Record every physics step to an MCAP file (default: a new file in carsim/recordings/
+        /// in the user's data directory). It never replaces an input of the command, nor a
+        /// file that is not a carsim recording unless --force.
         #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "")]
         record: Option<String>,
+        /// Let --record FILE replace an existing file that is not a carsim recording.
+        #[arg(long, requires = "record")]
+        force: bool,
     },
     /// Summarise a recording; with --verify, re-simulate it and check it bit for bit.
     #[command(
@@ -369,13 +380,21 @@ fn run(cli: Cli) -> Result<()> {
             opponents,
             no_rubber_band,
             record,
-        }) => race_cmd::race(&session, usize::from(opponents), !no_rubber_band, &record),
+            force,
+        }) => race_cmd::race(
+            &session,
+            usize::from(opponents),
+            !no_rubber_band,
+            &record,
+            force,
+        ),
         Some(Command::Trial {
             session,
             records,
             ghost,
             record,
-        }) => race_cmd::trial(&session, records, ghost, &record),
+            force,
+        }) => race_cmd::trial(&session, records, ghost, &record, force),
         Some(Command::Replay { file, verify, json }) => replay_cmd::replay(&file, verify, json),
         Some(Command::Plot { file, car, out }) => replay_cmd::plot(&file, car, &out),
         Some(Command::Snapshot {

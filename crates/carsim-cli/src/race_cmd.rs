@@ -105,7 +105,54 @@ fn default_recording(mode: &str, track: &str, seed: u64) -> Result<PathBuf> {
 /// A recorder for a session, if `--record` was given.
 struct Recording {
     recorder: Recorder<BufWriter<File>>,
-    path: PathBuf,
+    pending: crate::record_path::Pending,
+}
+
+impl Recording {
+    /// Records the step just made; a failure removes the partial file.
+    fn record(recording: &mut Option<Recording>, race: &Race) -> Result<()> {
+        if let Some(r) = recording.as_mut()
+            && let Err(e) = r.recorder.record(race)
+        {
+            if let Some(r) = recording.take() {
+                r.pending.abandon();
+            }
+            return Err(e.into());
+        }
+        Ok(())
+    }
+
+    /// Writes the end of the recording and moves it into place.
+    fn finish(self, results: &RaceResults) -> Result<PathBuf> {
+        let Recording { recorder, pending } = self;
+        let written = recorder
+            .finish(results)
+            .map_err(anyhow::Error::from)
+            .and_then(|mut file| {
+                std::io::Write::flush(&mut file).with_context(|| {
+                    format!("cannot write the recording {}", pending.path.display())
+                })
+            });
+        match written {
+            Ok(()) => pending.commit(),
+            Err(e) => {
+                pending.abandon();
+                Err(e)
+            }
+        }
+    }
+}
+
+/// Ends a recording after the results are printed: a failure is reported then, and the
+/// results are not lost.
+fn finish_recording(recording: Option<Recording>, results: &RaceResults) -> Result<()> {
+    if let Some(r) = recording {
+        let path = r
+            .finish(results)
+            .context("the results above stand, but the recording could not be saved")?;
+        crate::status!("recorded to {}", path.display());
+    }
+    Ok(())
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -118,29 +165,36 @@ fn start_recording(
     track_text: &str,
     params: &CarParams,
     race: &Race,
+    inputs: &[&Path],
+    force: bool,
 ) -> Result<Option<Recording>> {
     let Some(path) = record else { return Ok(None) };
     let path = if path.is_empty() {
-        default_recording(mode, track_name, session.seed)?
+        crate::record_path::unused(default_recording(mode, track_name, session.seed)?)
     } else {
-        PathBuf::from(path)
+        let path = PathBuf::from(path);
+        crate::record_path::check_explicit(&path, inputs, force)?;
+        path
     };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    let file = File::create(&path)
-        .with_context(|| format!("cannot create the recording {}", path.display()))?;
+    let (pending, file) = crate::record_path::Pending::create(path)?;
+    let path = pending.path.clone();
     let car_text = params.to_toml_string();
     let meta = RecordingMeta::new(mode, track_name, track_text, params, &car_text, config);
-    let recorder = Recorder::new(
+    let recorder = match Recorder::new(
         BufWriter::new(file),
         &path.display().to_string(),
         &meta,
         track_text,
         &car_text,
         race,
-    )?;
-    Ok(Some(Recording { recorder, path }))
+    ) {
+        Ok(r) => r,
+        Err(e) => {
+            pending.abandon();
+            return Err(e.into());
+        }
+    };
+    Ok(Some(Recording { recorder, pending }))
 }
 
 /// Steps a race to its end, recording each step if asked.
@@ -152,21 +206,12 @@ fn drive(
     let bar = progress_bar(race.config().laps as f64 * race.world().track().length / 30.0);
     while race.phase() != Phase::Finished {
         race.step();
-        if let Some(r) = recording.as_mut() {
-            r.recorder.record(race)?;
-        }
+        Recording::record(recording, race)?;
         each(race);
         bar.set_position(race.time().max(0.0) as u64);
     }
     bar.finish_and_clear();
-    let results = race.results();
-    if let Some(r) = recording.take() {
-        let mut file = r.recorder.finish(&results)?;
-        std::io::Write::flush(&mut file)
-            .with_context(|| format!("cannot write {}", r.path.display()))?;
-        crate::status!("recorded to {}", r.path.display());
-    }
-    Ok(results)
+    Ok(race.results())
 }
 
 /// Runs a race.
@@ -175,6 +220,7 @@ pub fn race(
     opponents: usize,
     rubber_band: bool,
     record: &Option<String>,
+    force: bool,
 ) -> Result<()> {
     check_dt(session.dt)?;
     let (track, track_text) = crate::tracks::load_with_text(&session.track)?;
@@ -188,6 +234,8 @@ pub fn race(
     config.dt = session.dt;
     let track_name = track.name.clone();
     let mut race = Race::new(track, params.clone(), config.clone())?;
+    let inputs = session_inputs(session);
+    let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     let mut recording = start_recording(
         record,
         "race",
@@ -197,6 +245,8 @@ pub fn race(
         &track_text,
         &params,
         &race,
+        &inputs,
+        force,
     )?;
     let started = std::time::Instant::now();
     let results = drive(&mut race, &mut recording, |_| {})?;
@@ -206,7 +256,17 @@ pub fn race(
     } else {
         print_race(&results, wall);
     }
-    Ok(())
+    finish_recording(recording, &results)
+}
+
+/// The files a session reads: its track, car and script files.
+fn session_inputs(session: &SessionArgs) -> Vec<PathBuf> {
+    let mut inputs: Vec<PathBuf> = session.car.iter().chain(&session.script).cloned().collect();
+    let track = Path::new(&session.track);
+    if track.exists() {
+        inputs.push(track.to_owned());
+    }
+    inputs
 }
 
 fn print_race(r: &RaceResults, wall: f64) {
@@ -265,6 +325,7 @@ pub fn trial(
     records: Option<PathBuf>,
     ghost: bool,
     record: &Option<String>,
+    force: bool,
 ) -> Result<()> {
     check_dt(session.dt)?;
     let (track, track_text) = crate::tracks::load_with_text(&session.track)?;
@@ -295,6 +356,9 @@ pub fn trial(
         ghost_inputs,
     )?;
     let config = trial.race().config().clone();
+    let mut protected = session_inputs(session);
+    protected.extend([path.clone(), ghost_file.clone()]);
+    let protected: Vec<&Path> = protected.iter().map(PathBuf::as_path).collect();
     let mut recording = start_recording(
         record,
         "trial",
@@ -304,24 +368,18 @@ pub fn trial(
         &track_text,
         &params,
         trial.race(),
+        &protected,
+        force,
     )?;
     let mut inputs = Vec::new();
     while !trial.finished() {
         trial.step();
-        if let Some(r) = recording.as_mut() {
-            r.recorder.record(trial.race())?;
-        }
+        Recording::record(&mut recording, trial.race())?;
         if trial.race().steps() as usize > inputs.len() {
             inputs.push(trial.race().last_inputs()[trial.race().player().0]);
         }
     }
     let results = trial.results();
-    if let Some(r) = recording.take() {
-        let mut file = r.recorder.finish(&trial.race().results())?;
-        std::io::Write::flush(&mut file)
-            .with_context(|| format!("cannot write {}", r.path.display()))?;
-        crate::status!("recorded to {}", r.path.display());
-    }
     let kept = carsim_telemetry::keep_best_lap(
         &path,
         &results,
@@ -332,27 +390,44 @@ pub fn trial(
             params: &params,
             config: &config,
         },
-    )?;
-    if let Some(warning) = &kept.warning {
-        eprintln!("warning: {warning}");
+    );
+    let race_results = trial.race().results();
+    match kept {
+        Ok(kept) => {
+            if let Some(warning) = &kept.warning {
+                eprintln!("warning: {warning}");
+            }
+            let outcome = RecordOutcome {
+                previous: kept.previous,
+                improved: kept.improved,
+                ghost: &kept.ghost_file,
+            };
+            print_trial(session.json, &results, Some(outcome), &path)?;
+            finish_recording(recording, &race_results)
+        }
+        Err(e) => {
+            // The lap times first: a records file that cannot be written loses nothing else.
+            print_trial(session.json, &results, None, &path)?;
+            finish_recording(recording, &race_results)?;
+            Err(anyhow::Error::from(e)
+                .context("the lap times above stand, but the record could not be saved"))
+        }
     }
-    print_trial(
-        session.json,
-        &results,
-        kept.previous,
-        kept.improved,
-        &path,
-        &kept.ghost_file,
-    )
 }
 
+/// What became of the records file after a trial.
+struct RecordOutcome<'a> {
+    previous: Option<f64>,
+    improved: bool,
+    ghost: &'a Path,
+}
+
+/// Prints a trial's laps and, where the records file was updated (`kept`), the record.
 fn print_trial(
     json: bool,
     results: &TrialResults,
-    previous: Option<f64>,
-    improved: bool,
+    kept: Option<RecordOutcome<'_>>,
     path: &Path,
-    ghost: &Path,
 ) -> Result<()> {
     if json {
         #[derive(serde::Serialize)]
@@ -361,15 +436,17 @@ fn print_trial(
             results: &'a TrialResults,
             previous_record: Option<f64>,
             new_record: bool,
+            record_saved: bool,
             records_file: String,
-            ghost_file: String,
+            ghost_file: Option<String>,
         }
         let out = Out {
             results,
-            previous_record: previous,
-            new_record: improved,
+            previous_record: kept.as_ref().and_then(|k| k.previous),
+            new_record: kept.as_ref().is_some_and(|k| k.improved),
+            record_saved: kept.is_some(),
             records_file: path.display().to_string(),
-            ghost_file: ghost.display().to_string(),
+            ghost_file: kept.as_ref().map(|k| k.ghost.display().to_string()),
         };
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
@@ -396,6 +473,14 @@ fn print_trial(
     if let Some(g) = results.ghost_best_lap {
         println!("  ghost    {}", time(Some(g)));
     }
+    let Some(RecordOutcome {
+        previous,
+        improved,
+        ghost,
+    }) = kept
+    else {
+        return Ok(());
+    };
     match (improved, previous) {
         (true, Some(p)) => println!(
             "  new record! (was {}) saved to {}; ghost kept at {}",

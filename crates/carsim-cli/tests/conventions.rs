@@ -281,3 +281,172 @@ fn a_track_named_with_escape_sequences_is_printed_escaped() {
     assert!(table.contains("Oval\\u{1b}[2J\\rGotcha"), "{table}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+fn data_home_run(data: &std::path::Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(args)
+        .env("XDG_DATA_HOME", data)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_recording_never_replaces_an_input_or_a_foreign_file() {
+    let dir = dir("record-safety");
+    let track = dir.join("mine.toml");
+    let oval = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/tracks/oval.toml"
+    ))
+    .unwrap();
+    std::fs::write(&track, &oval).unwrap();
+    let t = track.to_str().unwrap();
+    // The track of the same command.
+    let out = carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "0",
+        "--track",
+        t,
+        "--record",
+        t,
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("input of this command"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read_to_string(&track).unwrap(), oval);
+    // The records file of the same trial, also spelled another way.
+    let records = dir.join("records.json");
+    let r = records.to_str().unwrap();
+    ok(&carsim(&[
+        "trial",
+        "--laps",
+        "1",
+        "--track",
+        "oval",
+        "--records",
+        r,
+        "-q",
+    ]));
+    let kept = std::fs::read(&records).unwrap();
+    let other_spelling = format!("{}/./records.json", dir.display());
+    let out = carsim(&[
+        "trial",
+        "--laps",
+        "1",
+        "--track",
+        "oval",
+        "--records",
+        r,
+        "--record",
+        &other_spelling,
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert_eq!(std::fs::read(&records).unwrap(), kept);
+    // A file that is not a recording: refused, then replaced with --force.
+    let notes = dir.join("notes.mcap");
+    std::fs::write(&notes, "my notes").unwrap();
+    let n = notes.to_str().unwrap();
+    let out = carsim(&["race", "--laps", "1", "--opponents", "0", "--record", n]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--force"), "{}", stderr(&out));
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "my notes");
+    ok(&carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "0",
+        "--record",
+        n,
+        "--force",
+        "-q",
+    ]));
+    assert!(std::fs::read(&notes).unwrap().starts_with(b"\x89MCAP0\r\n"));
+    // A recording may replace a recording.
+    ok(&carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "0",
+        "--record",
+        n,
+        "-q",
+    ]));
+    // Not a regular file.
+    let out = carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "0",
+        "--record",
+        "/dev/null",
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    // Default names never replace an earlier recording.
+    let data = dir.join("data");
+    for _ in 0..2 {
+        let out = data_home_run(
+            &data,
+            &["race", "--laps", "1", "--opponents", "0", "--record"],
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let mut names: Vec<String> = std::fs::read_dir(data.join("carsim/recordings"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "race-hill-circuit-seed1-2.mcap",
+            "race-hill-circuit-seed1.mcap"
+        ]
+    );
+    // No temporary files left anywhere.
+    let stray: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
+    assert!(stray.is_empty(), "{stray:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_records_file_that_cannot_be_saved_loses_no_lap_times() {
+    let dir = dir("records-unsaved");
+    let blocker = dir.join("not-a-folder");
+    std::fs::write(&blocker, "a file").unwrap();
+    let records = blocker.join("records.json");
+    let out = carsim(&[
+        "trial",
+        "--laps",
+        "1",
+        "--track",
+        "oval",
+        "--records",
+        records.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        table.contains("lap  1") && table.contains("best"),
+        "the laps are printed: {table}"
+    );
+    assert!(!table.contains("saved"), "{table}");
+    let said = stderr(&out);
+    assert!(
+        said.contains("the lap times above stand, but the record could not be saved"),
+        "{said}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
