@@ -62,7 +62,7 @@ pub use config::{
 pub use files::{slug, temporary_beside, write_atomically};
 pub use personality::{Personality, opponents};
 pub use race::{Entrant, Phase, Race, RaceEvent, RaceResults, RaceSnapshot, ResultRow, Role};
-pub use records::{Loaded, Record, Records, RecordsError};
+pub use records::{Loaded, RECORDS_LOCK_WAIT, Record, Records, RecordsError, RecordsLock};
 pub use rng::SplitMix64;
 pub use script::{ControlsScript, MAX_SCRIPT_BYTES, ScriptError};
 pub use standings::{Standing, past_gate};

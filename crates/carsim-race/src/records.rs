@@ -28,7 +28,29 @@ pub enum RecordsError {
         /// The system's error.
         source: std::io::Error,
     },
+    /// Another carsim session held the records file for longer than we waited.
+    #[error(
+        "{path}: another carsim session has been saving its records for {waited_s:.0} s; \
+         try again when it has finished (or remove {path}.lock if no carsim is running)"
+    )]
+    Busy {
+        /// The records file.
+        path: PathBuf,
+        /// How long we waited, s.
+        waited_s: f64,
+    },
 }
+
+/// An exclusive hold on a records file between sessions: an advisory lock on `NAME.lock`
+/// beside it, released when dropped. Load, change and save under it, so sessions that end
+/// at the same time merge their records instead of each writing over the others'.
+#[derive(Debug)]
+pub struct RecordsLock {
+    _file: std::fs::File,
+}
+
+/// The default wait for [`Records::lock`].
+pub const RECORDS_LOCK_WAIT: std::time::Duration = std::time::Duration::from_secs(10);
 
 /// One record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -191,7 +213,58 @@ impl Records {
         }
     }
 
-    /// Writes the records atomically (temporary file, flush, rename).
+    /// Takes the records file's lock, waiting up to `wait` for another session to release it.
+    ///
+    /// # Errors
+    /// [`RecordsError::Io`] when the lock file cannot be opened, [`RecordsError::Busy`]
+    /// when the wait runs out.
+    pub fn lock(path: &Path, wait: std::time::Duration) -> Result<RecordsLock, RecordsError> {
+        let mut name = path.file_name().unwrap_or_default().to_owned();
+        name.push(".lock");
+        let lock_path = path.with_file_name(name);
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|source| RecordsError::Io {
+                path: dir.to_owned(),
+                action: "cannot create the folder",
+                source,
+            })?;
+        }
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&lock_path)
+            .map_err(|source| RecordsError::Io {
+                path: lock_path.clone(),
+                action: "cannot open the lock file",
+                source,
+            })?;
+        let started = std::time::Instant::now();
+        loop {
+            match file.try_lock() {
+                Ok(()) => return Ok(RecordsLock { _file: file }),
+                Err(std::fs::TryLockError::WouldBlock) if started.elapsed() < wait => {
+                    std::thread::sleep(std::time::Duration::from_millis(20));
+                }
+                Err(std::fs::TryLockError::WouldBlock) => {
+                    return Err(RecordsError::Busy {
+                        path: path.to_owned(),
+                        waited_s: started.elapsed().as_secs_f64(),
+                    });
+                }
+                Err(std::fs::TryLockError::Error(source)) => {
+                    return Err(RecordsError::Io {
+                        path: lock_path,
+                        action: "cannot lock",
+                        source,
+                    });
+                }
+            }
+        }
+    }
+
+    /// Writes the records atomically (temporary file, flush, rename); hold [`Records::lock`]
+    /// from the load to here when other sessions may save too.
     ///
     /// # Errors
     /// The system's error creating the directory or writing the file; the old file is then

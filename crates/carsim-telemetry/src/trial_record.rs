@@ -51,6 +51,8 @@ pub fn keep_best_lap(
     inputs: &[CarInput],
     setting: TrialSetting<'_>,
 ) -> Result<KeptLap, TelemetryError> {
+    // Held to the end: a session that ends at the same time merges its record with ours.
+    let _lock = Records::lock(records_file, carsim_race::RECORDS_LOCK_WAIT)?;
     let loaded = Records::load(records_file)?;
     let mut book = loaded.records;
     let ghost_file = ghost_path(records_file, &results.track, &results.car);
@@ -60,7 +62,8 @@ pub fn keep_best_lap(
         .as_ref()
         .is_some_and(|lap| book.submit(&results.track, &results.car, lap.time, &lap.splits));
     if improved {
-        book.save(records_file)?;
+        // The ghost first: a session killed between the two leaves the old record with a
+        // faster ghost, never a record without its ghost.
         if let Some(end) = results.best_lap_end_step {
             let inputs = &inputs[..(end as usize).min(inputs.len())];
             let car_text = setting.params.to_toml_string();
@@ -74,6 +77,7 @@ pub fn keep_best_lap(
             );
             write_ghost(&ghost_file, &meta, setting.track_text, &car_text, inputs)?;
         }
+        book.save(records_file)?;
     }
     Ok(KeptLap {
         previous,

@@ -1,0 +1,73 @@
+//! Sessions that end at once share one records file without losing each other's records.
+
+mod common;
+
+use std::process::{Command, Stdio};
+
+use common::*;
+
+#[test]
+fn concurrent_trials_on_one_records_file_keep_every_record() {
+    let dir = dir("concurrent-records");
+    let records = dir.join("records.json");
+    let boxster = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/cars/boxster-s.toml"
+    ))
+    .unwrap();
+    let second = dir.join("second.toml");
+    std::fs::write(
+        &second,
+        boxster.replace("name = \"Porsche Boxster S\"", "name = \"Second Car\""),
+    )
+    .unwrap();
+    let cars = [None, Some(second.to_str().unwrap().to_owned())];
+    let tracks = ["oval", "figure8", "hill"];
+    let mut children = Vec::new();
+    for track in tracks {
+        for car in &cars {
+            let mut command = Command::new(env!("CARGO_BIN_EXE_carsim"));
+            command
+                .args([
+                    "trial",
+                    "--laps",
+                    "1",
+                    "--track",
+                    track,
+                    "--json",
+                    "--records",
+                ])
+                .arg(&records)
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped());
+            if let Some(car) = car {
+                command.args(["--car", car]);
+            }
+            children.push(command.spawn().unwrap());
+        }
+    }
+    let mut saved = 0;
+    for child in children {
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(json["record_saved"], true);
+        assert_eq!(json["new_record"], true, "each pair is new: {json}");
+        saved += 1;
+    }
+    assert_eq!(saved, 6);
+    let book = carsim_race::Records::load(&records).unwrap().records;
+    for track in ["Oval", "Figure Eight", "Hill Circuit"] {
+        for car in ["Porsche Boxster S", "Second Car"] {
+            assert!(
+                book.best(track, car).is_some(),
+                "the record of {track} / {car} was lost"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
