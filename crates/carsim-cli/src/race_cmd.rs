@@ -28,8 +28,10 @@ fn player(session: &SessionArgs) -> Result<PlayerDriver> {
             let Some(path) = &session.script else {
                 return Err(Usage("--player script needs --script FILE".into()).into());
             };
-            let text = std::fs::read_to_string(path)
+            let bytes = carsim_race::read_bounded(path, carsim_race::MAX_SCRIPT_BYTES as u64)
                 .with_context(|| format!("cannot read controls script {}", path.display()))?;
+            let text = String::from_utf8(bytes)
+                .with_context(|| format!("controls script {}: not UTF-8 text", path.display()))?;
             Ok(PlayerDriver::Script(Arc::new(ControlsScript::parse(
                 &text,
                 &path.display().to_string(),

@@ -450,3 +450,56 @@ fn a_records_file_that_cannot_be_saved_loses_no_lap_times() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Devices, FIFOs and junk as inputs: refused at once with the file named, never read until
+/// memory runs out, never waited on.
+#[test]
+fn devices_fifos_and_junk_are_refused_without_reading_them() {
+    let dir = dir("hostile-inputs");
+    let fifo = dir.join("fifo");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    let junk = dir.join("junk.mcap");
+    std::fs::write(&junk, vec![7u8; 3 << 20]).unwrap();
+    let mut cases: Vec<Vec<String>> = vec![
+        vec!["race".into(), "--car".into(), "/dev/zero".into()],
+        vec!["race".into(), "--script".into(), "/dev/zero".into()],
+        vec!["race".into(), "--track".into(), "/dev/zero".into()],
+        vec!["replay".into(), "/dev/zero".into()],
+        vec!["replay".into(), junk.display().to_string()],
+    ];
+    if made.is_ok_and(|s| s.success()) {
+        let f = fifo.display().to_string();
+        cases.push(vec!["race".into(), "--track".into(), f.clone()]);
+        cases.push(vec!["race".into(), "--car".into(), f.clone()]);
+        cases.push(vec!["replay".into(), f]);
+    }
+    for args in cases {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_carsim"))
+            .args(&args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let started = std::time::Instant::now();
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            if started.elapsed() > std::time::Duration::from_secs(20) {
+                let _ = child.kill();
+                panic!("{args:?} hangs");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        let mut said = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut said).unwrap();
+        assert_eq!(status.code(), Some(1), "{args:?}: {said}");
+        let named = args.last().unwrap();
+        assert!(said.contains(named.as_str()), "{args:?}: {said}");
+        assert!(
+            said.contains("not a regular file") || said.contains("not an MCAP recording"),
+            "{args:?}: {said}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

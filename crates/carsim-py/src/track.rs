@@ -100,21 +100,12 @@ pub(crate) fn car(car: Option<&Bound<'_, PyAny>>) -> PyResult<CarParams> {
     car_file(&path)
 }
 
-/// Reads at most this much of a car file (the core refuses longer texts).
-const MAX_CAR_FILE: u64 = 1 << 20;
-
 fn car_file(path: &std::path::Path) -> PyResult<CarParams> {
-    use std::io::Read;
     let named =
         |e: &dyn std::fmt::Display| carsim_error(format!("car file {}: {e}", path.display()));
-    let file = std::fs::File::open(path).map_err(|e| named(&e))?;
-    if !file.metadata().map_err(|e| named(&e))?.is_file() {
-        return Err(named(&"not a regular file"));
-    }
-    let mut text = String::new();
-    file.take(MAX_CAR_FILE + 1)
-        .read_to_string(&mut text)
+    let bytes = carsim_race::read_bounded(path, carsim_core::MAX_PARAMS_TEXT_BYTES as u64)
         .map_err(|e| named(&e))?;
+    let text = String::from_utf8(bytes).map_err(|_| named(&"not UTF-8 text"))?;
     CarParams::from_toml_str(&text, &path.display().to_string()).map_err(carsim_error)
 }
 

@@ -59,7 +59,7 @@ pub use config::{
     DT_RANGE, FinishGrace, LAPS_RANGE, MAX_COUNTDOWN, MAX_OPPONENTS, PlayerDriver, RaceConfig,
     RaceError, RecordedConfig, RecordedDriver, SKILL_RANGE,
 };
-pub use files::{slug, temporary_beside, write_atomically};
+pub use files::{read_bounded, slug, temporary_beside, write_atomically};
 pub use personality::{Personality, opponents};
 pub use race::{Entrant, Phase, Race, RaceEvent, RaceResults, RaceSnapshot, ResultRow, Role};
 pub use records::{Loaded, RECORDS_LOCK_WAIT, Record, Records, RecordsError, RecordsLock};

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use carsim_world::CarInput;
 
-use crate::error::TelemetryError;
+use crate::error::{TelemetryError, read_error};
 use crate::mcap_out::{CHUNK_BYTES, Chunk};
 use crate::messages::{self, InputMessage};
 use crate::meta::RecordingMeta;
@@ -33,6 +33,7 @@ pub fn write_ghost(
     car_toml: &str,
     inputs: &[CarInput],
 ) -> Result<(), TelemetryError> {
+    check_inputs(path, inputs)?;
     let origin = path.display().to_string();
     let mut w = crate::recorder::start_writer(Vec::new(), &origin, meta, track_toml, car_toml)?;
     let schema = w
@@ -71,5 +72,26 @@ pub fn write_ghost(
 pub fn read_ghost(path: &Path) -> Result<(RecordingMeta, Vec<CarInput>), TelemetryError> {
     let rec = Recording::load(path)?;
     let inputs = rec.inputs.into_iter().next().flatten().unwrap_or_default();
+    check_inputs(path, &inputs)?;
     Ok((rec.meta, inputs))
+}
+
+/// A ghost drives a car: its inputs must be controls a driver could give, as a script's are
+/// (NaN included: it is neither in range nor writable as a JSON number).
+fn check_inputs(path: &Path, inputs: &[CarInput]) -> Result<(), TelemetryError> {
+    for (step, input) in inputs.iter().enumerate() {
+        let c = &input.controls;
+        let pedal = |v: f64| (0.0..=1.0).contains(&v);
+        if !(pedal(c.throttle) && pedal(c.brake) && (-1.0..=1.0).contains(&c.steer)) {
+            return Err(read_error(
+                &path.display().to_string(),
+                format!(
+                    "the ghost's input at step {step} is out of range (throttle {}, brake {}, \
+                     steer {}): pedals must lie in 0..1 and steering in −1..1",
+                    c.throttle, c.brake, c.steer
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

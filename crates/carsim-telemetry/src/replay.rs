@@ -60,18 +60,25 @@ impl Recording {
     /// that cannot be read or is too large.
     pub fn load(path: &std::path::Path) -> Result<Self, TelemetryError> {
         let name = path.display().to_string();
-        let size = std::fs::metadata(path)
-            .map_err(|e| read_error(&name, format!("cannot read the recording: {e}")))?
-            .len();
-        if size > MAX_RECORDING_BYTES {
-            return Err(read_error(
-                &name,
-                format!(
-                    "the file is {size} bytes; recordings are at most {MAX_RECORDING_BYTES} bytes"
-                ),
-            ));
+        // The magic first: a large file that is no recording is not read whole.
+        {
+            use std::io::Read;
+            let mut head = [0u8; 8];
+            let is_file = std::fs::metadata(path)
+                .map_err(|e| read_error(&name, format!("cannot read the recording: {e}")))?
+                .is_file();
+            if !is_file {
+                return Err(read_error(&name, "not a regular file".to_owned()));
+            }
+            let read = std::fs::File::open(path).and_then(|mut f| f.read_exact(&mut head));
+            if read.is_err() || &head != b"\x89MCAP0\r\n" {
+                return Err(read_error(
+                    &name,
+                    "not an MCAP recording (it does not start with MCAP's magic bytes)".to_owned(),
+                ));
+            }
         }
-        let bytes = std::fs::read(path)
+        let bytes = carsim_race::read_bounded(path, MAX_RECORDING_BYTES)
             .map_err(|e| read_error(&name, format!("cannot read the recording: {e}")))?;
         Recording::parse(&bytes, &name)
     }

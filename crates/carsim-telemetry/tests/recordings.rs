@@ -677,3 +677,61 @@ fn a_stopped_session_with_an_altered_input_does_not_verify() {
         other => panic!("{other:?}"),
     }
 }
+
+/// A ghost whose inputs no driver could give (throttle 5, steering 9) is refused by name and
+/// step, as a controls script would be; a sane one reads back as written.
+#[test]
+fn ghosts_with_impossible_inputs_are_refused() {
+    let dir = std::env::temp_dir().join(format!("carsim-ghost-inputs-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = RaceConfig::default().with_opponents(0);
+    let meta = meta(&config, "ghost");
+    let car = CarParams::boxster_s().to_toml_string();
+    let mut inputs: Vec<carsim_world::CarInput> = (0..10)
+        .map(|_| carsim_core::Controls::full_throttle().into())
+        .collect();
+    let good = dir.join("good.mcap");
+    carsim_telemetry::write_ghost(&good, &meta, track_text(), &car, &inputs).unwrap();
+    assert_eq!(carsim_telemetry::read_ghost(&good).unwrap().1, inputs);
+    for (step, throttle, steer) in [(3, 5.0, 0.0), (7, 1.0, 9.0), (0, f64::NAN, 0.0)] {
+        let mut bad = inputs.clone();
+        bad[step].controls.throttle = throttle;
+        bad[step].controls.steer = steer;
+        let path = dir.join(format!("bad-{step}.mcap"));
+        // Refused when written…
+        let err = carsim_telemetry::write_ghost(&path, &meta, track_text(), &car, &bad)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(&format!("step {step}")), "{err}");
+        assert!(!path.exists());
+    }
+    // …and when read from a file made by other means: a recorded race whose player was fed
+    // throttle 5 from outside (the shaping clamps it; the recording keeps what was given).
+    let config = RaceConfig::default()
+        .with_opponents(0)
+        .with_player(PlayerDriver::External);
+    let mut race = Race::new(
+        carsim_world::Track::from_toml_str(track_text(), "oval").unwrap(),
+        CarParams::boxster_s(),
+        config.clone(),
+    )
+    .unwrap();
+    let path = dir.join("fed.mcap");
+    let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    let mut recorder = Recorder::new(file, "fed.mcap", &meta, track_text(), &car, &race).unwrap();
+    let mut controls = carsim_core::Controls::full_throttle();
+    controls.throttle = 5.0;
+    race.set_controls(race.player(), controls).unwrap();
+    for _ in 0..320 {
+        race.step();
+        recorder.record(&race).unwrap();
+    }
+    let mut file = recorder.stop(&race).unwrap();
+    std::io::Write::flush(&mut file).unwrap();
+    drop(file);
+    let err = carsim_telemetry::read_ghost(&path).unwrap_err().to_string();
+    assert!(err.contains("fed.mcap") && err.contains("step 0"), "{err}");
+    inputs.clear();
+    let _ = std::fs::remove_dir_all(&dir);
+}

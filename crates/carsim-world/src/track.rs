@@ -230,10 +230,11 @@ impl Track {
             origin: origin.clone(),
             source,
         };
-        let file = std::fs::File::open(path).map_err(io)?;
-        if !file.metadata().map_err(io)?.is_file() {
+        // Look before opening: opening a FIFO for reading blocks until a writer comes.
+        if !std::fs::metadata(path).map_err(io)?.is_file() {
             return Err(invalid(&origin, "not a regular file"));
         }
+        let file = std::fs::File::open(path).map_err(io)?;
         let mut bytes = Vec::new();
         file.take(MAX_TRACK_FILE_BYTES as u64 + 1)
             .read_to_end(&mut bytes)
