@@ -71,3 +71,39 @@ fn concurrent_trials_on_one_records_file_keep_every_record() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn temporary_files_of_killed_sessions_are_cleaned_up() {
+    let dir = dir("stale-temporaries");
+    let records = dir.join("records.json");
+    std::fs::create_dir_all(dir.join("ghosts")).unwrap();
+    let stale = [
+        dir.join("records.json.tmp-4242"),
+        dir.join("ghosts/oval--porsche-boxster-s.mcap.tmp-4243"),
+    ];
+    let mine = [
+        dir.join("records.json.tmp-notes"),
+        dir.join("ghosts/keep.txt"),
+    ];
+    for f in stale.iter().chain(&mine) {
+        std::fs::write(f, "left over").unwrap();
+    }
+    let out = carsim(&[
+        "trial",
+        "--laps",
+        "1",
+        "--track",
+        "oval",
+        "-q",
+        "--records",
+        records.to_str().unwrap(),
+    ]);
+    ok(&out);
+    for f in &stale {
+        assert!(!f.exists(), "{} is still there", f.display());
+    }
+    for f in &mine {
+        assert!(f.exists(), "{} was not carsim's to remove", f.display());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

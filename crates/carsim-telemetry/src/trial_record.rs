@@ -39,12 +39,54 @@ pub struct TrialSetting<'a> {
     pub config: &'a RaceConfig,
 }
 
+/// Removes what killed sessions left: `records.json.tmp-PID` beside the records file and
+/// `*.mcap.tmp-PID` in its `ghosts/` folder. Only the holder of the records lock writes
+/// these, and we hold it, so every one found is stale.
+fn remove_stale_temporaries(records_file: &Path) {
+    let Some(name) = records_file.file_name().and_then(|n| n.to_str()) else {
+        return;
+    };
+    let dir = records_file
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let stale = |entry: &std::fs::DirEntry, prefix: &str| {
+        entry.file_name().to_str().is_some_and(|n| {
+            n.strip_prefix(prefix)
+                .and_then(|rest| rest.strip_prefix(".tmp-"))
+                .is_some_and(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
+        })
+    };
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for entry in entries.flatten() {
+            if stale(&entry, name) {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+    }
+    if let Ok(entries) = std::fs::read_dir(dir.join("ghosts")) {
+        for entry in entries.flatten() {
+            let ghost = entry.file_name().to_str().and_then(|n| {
+                n.split_once(".mcap.tmp-")
+                    .map(|(stem, _)| format!("{stem}.mcap"))
+            });
+            if let Some(ghost) = ghost
+                && stale(&entry, &ghost)
+            {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+    }
+}
+
 /// Submits a trial's best lap to the records file; when it is a new record, keeps the player's
 /// `inputs` up to the end of that lap as the ghost beside the records.
 ///
 /// # Errors
 /// [`TelemetryError::Records`] when the records file cannot be read or saved,
-/// [`TelemetryError::Write`] when the ghost cannot be written.
+/// [`TelemetryError::Write`] when the ghost cannot be written; [`TelemetryError::Records`]
+/// also when another session holds the records file for longer than
+/// [`carsim_race::RECORDS_LOCK_WAIT`].
 pub fn keep_best_lap(
     records_file: &Path,
     results: &TrialResults,
@@ -53,6 +95,7 @@ pub fn keep_best_lap(
 ) -> Result<KeptLap, TelemetryError> {
     // Held to the end: a session that ends at the same time merges its record with ours.
     let _lock = Records::lock(records_file, carsim_race::RECORDS_LOCK_WAIT)?;
+    remove_stale_temporaries(records_file);
     let loaded = Records::load(records_file)?;
     let mut book = loaded.records;
     let ghost_file = ghost_path(records_file, &results.track, &results.car);
