@@ -307,17 +307,18 @@ impl CarParams {
     pub fn validate(&self) -> Result<(), ParamsError> {
         let mut check = Checker::default();
         let b = &self.body;
-        check.positive("body.mass", b.mass);
-        check.positive("body.frontal_area", b.frontal_area);
-        check.non_negative("body.drag_coefficient", b.drag_coefficient);
-        check.non_negative("body.air_density", b.air_density);
-        check.positive("body.wheelbase", b.wheelbase);
-        check.positive("body.track_width", b.track_width);
-        check.positive("body.cg_height", b.cg_height);
+        // Ranges wide enough for anything from a go-kart to a lorry.
+        check.within("body.mass", b.mass, 50.0, 50_000.0, "kg");
+        check.within("body.frontal_area", b.frontal_area, 0.1, 20.0, "m²");
+        check.within("body.drag_coefficient", b.drag_coefficient, 0.0, 3.0, "");
+        check.within("body.air_density", b.air_density, 0.0, 5.0, "kg/m³");
+        check.within("body.wheelbase", b.wheelbase, 0.5, 10.0, "m");
+        check.within("body.track_width", b.track_width, 0.5, 5.0, "m");
+        check.within("body.cg_height", b.cg_height, 0.05, 3.0, "m");
         check.fraction("body.rear_weight_fraction", b.rear_weight_fraction);
-        check.positive("body.length", b.length);
-        check.positive("body.width", b.width);
-        check.positive("body.height", b.height);
+        check.within("body.length", b.length, 1.0, 30.0, "m");
+        check.within("body.width", b.width, 0.5, 5.0, "m");
+        check.within("body.height", b.height, 0.3, 6.0, "m");
         if b.length.is_finite() && b.wheelbase.is_finite() && b.wheelbase >= b.length {
             check.fail(
                 "body.wheelbase",
@@ -329,10 +330,10 @@ impl CarParams {
         }
 
         let t = &self.tyres;
-        check.positive("tyres.wheel_radius", t.wheel_radius);
-        check.positive("tyres.static_friction", t.static_friction);
-        check.positive("tyres.kinetic_friction", t.kinetic_friction);
-        check.non_negative("tyres.rolling_friction", t.rolling_friction);
+        check.within("tyres.wheel_radius", t.wheel_radius, 0.1, 2.0, "m");
+        check.within("tyres.static_friction", t.static_friction, 0.05, 3.0, "");
+        check.within("tyres.kinetic_friction", t.kinetic_friction, 0.05, 3.0, "");
+        check.within("tyres.rolling_friction", t.rolling_friction, 0.0, 0.5, "");
         if t.kinetic_friction > t.static_friction {
             check.fail(
                 "tyres.kinetic_friction",
@@ -354,7 +355,7 @@ impl CarParams {
         }
         for (i, &ratio) in d.gear_ratios.iter().enumerate() {
             let field = format!("drivetrain.gear_ratios[{i}]");
-            check.positive(&field, ratio);
+            check.within(&field, ratio, 0.1, 20.0, "");
             if i > 0 && ratio >= d.gear_ratios[i - 1] {
                 check.fail(
                     &field,
@@ -367,8 +368,8 @@ impl CarParams {
                 );
             }
         }
-        check.positive("drivetrain.reverse_ratio", d.reverse_ratio);
-        check.positive("drivetrain.final_drive", d.final_drive);
+        check.within("drivetrain.reverse_ratio", d.reverse_ratio, 0.1, 20.0, "");
+        check.within("drivetrain.final_drive", d.final_drive, 0.5, 20.0, "");
 
         let g = &self.gearbox;
         check.finite("gearbox.srv_speed_weight", g.srv_speed_weight);
@@ -538,6 +539,18 @@ impl Checker {
     fn non_negative(&mut self, field: &str, value: f64) {
         if self.finite(field, value) && value < 0.0 {
             self.fail(field, format!("{value} must not be negative"));
+        }
+    }
+
+    /// A physical quantity: finite and within `lo..=hi` (in the field's unit), so values that
+    /// are merely positive (a mass of 1e-9 kg, a car 1e300 m long) cannot make the physics
+    /// meaningless.
+    fn within(&mut self, field: &str, value: f64, lo: f64, hi: f64, unit: &str) {
+        if self.finite(field, value) && !(lo..=hi).contains(&value) {
+            self.fail(
+                field,
+                format!("{value} {unit} is outside the physical range {lo} to {hi} {unit}"),
+            );
         }
     }
 

@@ -28,6 +28,14 @@ type Spoiler = Box<dyn Fn(&mut CarParams)>;
 fn impossible_values_name_their_field() {
     let cases: Vec<(&str, Spoiler)> = vec![
         ("body.mass", Box::new(|p| p.body.mass = 0.0)),
+        // Merely positive is not enough: the audit's values that gave NaN physics or panics.
+        ("body.mass", Box::new(|p| p.body.mass = 1e-9)),
+        ("body.length", Box::new(|p| p.body.length = 1e300)),
+        ("body.width", Box::new(|p| p.body.width = 1e300)),
+        ("body.frontal_area", Box::new(|p| p.body.frontal_area = 1e9)),
+        ("body.air_density", Box::new(|p| p.body.air_density = 1e9)),
+        ("body.wheelbase", Box::new(|p| p.body.wheelbase = 1e-300)),
+        ("tyres.wheel_radius", Box::new(|p| p.tyres.wheel_radius = 1e-6)),
         ("body.mass", Box::new(|p| p.body.mass = -5.0)),
         ("body.mass", Box::new(|p| p.body.mass = f64::NAN)),
         (
