@@ -35,7 +35,10 @@ fn impossible_values_name_their_field() {
         ("body.frontal_area", Box::new(|p| p.body.frontal_area = 1e9)),
         ("body.air_density", Box::new(|p| p.body.air_density = 1e9)),
         ("body.wheelbase", Box::new(|p| p.body.wheelbase = 1e-300)),
-        ("tyres.wheel_radius", Box::new(|p| p.tyres.wheel_radius = 1e-6)),
+        (
+            "tyres.wheel_radius",
+            Box::new(|p| p.tyres.wheel_radius = 1e-6),
+        ),
         ("body.mass", Box::new(|p| p.body.mass = -5.0)),
         ("body.mass", Box::new(|p| p.body.mass = f64::NAN)),
         (
