@@ -67,8 +67,11 @@ pub struct SessionArgs {
     #[arg(long, default_value_t = 0.01)]
     pub dt: f64,
     /// Print JSON instead of tables.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "csv")]
     pub json: bool,
+    /// Print the results as CSV (one row per car in a race, per lap in a trial).
+    #[arg(long)]
+    pub csv: bool,
 }
 
 /// Who drives the player's car.

@@ -255,10 +255,55 @@ pub fn race(
     let wall = started.elapsed().as_secs_f64();
     if session.json {
         println!("{}", serde_json::to_string_pretty(&results)?);
+    } else if session.csv {
+        race_csv(&results)?;
     } else {
         print_race(&results, wall);
     }
     finish_recording(recording, &results)
+}
+
+/// The results as CSV: one row per car, times in seconds, one column per lap.
+fn race_csv(r: &RaceResults) -> Result<()> {
+    let laps = r
+        .rows
+        .iter()
+        .map(|row| row.lap_times.len())
+        .max()
+        .unwrap_or(0);
+    let mut out = csv::Writer::from_writer(std::io::stdout().lock());
+    let mut header: Vec<String> = [
+        "position",
+        "driver",
+        "finished",
+        "total_s",
+        "best_lap_s",
+        "gap_s",
+        "laps",
+        "resets",
+    ]
+    .map(str::to_owned)
+    .to_vec();
+    header.extend((1..=laps).map(|k| format!("lap{k}_s")));
+    out.write_record(&header)?;
+    let num = |v: Option<f64>| v.map(|t| format!("{t:.3}")).unwrap_or_default();
+    for row in &r.rows {
+        let mut fields = vec![
+            row.position.to_string(),
+            row.driver.clone(),
+            row.finished.to_string(),
+            num(row.total_time),
+            num(row.best_lap),
+            num(row.gap),
+            row.laps.to_string(),
+            row.resets.to_string(),
+        ];
+        fields.extend(row.lap_times.iter().map(|t| format!("{t:.3}")));
+        fields.resize(header.len(), String::new());
+        out.write_record(&fields)?;
+    }
+    out.flush()?;
+    Ok(())
 }
 
 /// The files a session reads: its track, car and script files.
@@ -404,12 +449,12 @@ pub fn trial(
                 improved: kept.improved,
                 ghost: &kept.ghost_file,
             };
-            print_trial(session.json, &results, Some(outcome), &path)?;
+            print_trial(session.json, session.csv, &results, Some(outcome), &path)?;
             finish_recording(recording, &race_results)
         }
         Err(e) => {
             // The lap times first: a records file that cannot be written loses nothing else.
-            print_trial(session.json, &results, None, &path)?;
+            print_trial(session.json, session.csv, &results, None, &path)?;
             finish_recording(recording, &race_results)?;
             Err(anyhow::Error::from(e)
                 .context("the lap times above stand, but the record could not be saved"))
@@ -427,10 +472,31 @@ struct RecordOutcome<'a> {
 /// Prints a trial's laps and, where the records file was updated (`kept`), the record.
 fn print_trial(
     json: bool,
+    csv_out: bool,
     results: &TrialResults,
     kept: Option<RecordOutcome<'_>>,
     path: &Path,
 ) -> Result<()> {
+    if csv_out {
+        let mut out = csv::Writer::from_writer(std::io::stdout().lock());
+        let sectors = results
+            .laps
+            .iter()
+            .map(|l| l.splits.len())
+            .max()
+            .unwrap_or(0);
+        let mut header: Vec<String> = ["lap", "time_s"].map(str::to_owned).to_vec();
+        header.extend((1..=sectors).map(|k| format!("sector{k}_s")));
+        out.write_record(&header)?;
+        for lap in &results.laps {
+            let mut fields = vec![lap.number.to_string(), format!("{:.3}", lap.time)];
+            fields.extend(lap.splits.iter().map(|s| format!("{s:.3}")));
+            fields.resize(header.len(), String::new());
+            out.write_record(&fields)?;
+        }
+        out.flush()?;
+        return Ok(());
+    }
     if json {
         #[derive(serde::Serialize)]
         struct Out<'a> {

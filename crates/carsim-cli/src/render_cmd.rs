@@ -158,9 +158,7 @@ pub fn run(
             Some(&hud),
         )?;
         let path = out.join(format!("frame-{frame:05}.png"));
-        image
-            .save(&path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        crate::status::save_png(&image, &path, false)?;
         bar.inc(1);
     }
     bar.finish_and_clear();

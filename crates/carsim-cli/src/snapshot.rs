@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use carsim_core::CarParams;
 use carsim_render::{CameraKind, Hud, HudMode, Renderer};
 use carsim_world::{CarId, CarOptions, World};
@@ -45,9 +45,7 @@ pub fn run(track: &str, camera: CameraKind, size_text: &str, out: &Path) -> Resu
         },
     };
     let image = renderer.frame(&world, camera, CarId(0), width, height, Some(&hud))?;
-    image
-        .save(out)
-        .with_context(|| format!("cannot write {}", out.display()))?;
+    crate::status::save_png(&image, out, true)?;
     crate::status!(
         "{}: {width}×{height} on {}",
         out.display(),

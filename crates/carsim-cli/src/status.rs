@@ -61,6 +61,36 @@ pub fn count(n: impl Into<u64>, one: &str, many: &str) -> String {
     format!("{n} {}", if n == 1 { one } else { many })
 }
 
+/// Writes `image` as a PNG at `path` whole or not at all: encoded in memory, written to a
+/// temporary file beside it and renamed over it, so a full disk never leaves an empty or torn
+/// PNG. `sync` also flushes it to disk first (one snapshot; not every frame of a video).
+pub fn save_png(
+    image: &image::RgbaImage,
+    path: &std::path::Path,
+    sync: bool,
+) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .with_context(|| format!("cannot encode {}", path.display()))?;
+    if sync {
+        return carsim_race::write_atomically(path, &bytes)
+            .with_context(|| format!("cannot write {}", path.display()));
+    }
+    let temporary = carsim_race::temporary_beside(path);
+    let written =
+        std::fs::write(&temporary, &bytes).and_then(|()| std::fs::rename(&temporary, path));
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&temporary);
+        return Err(e).with_context(|| format!("cannot write {}", path.display()));
+    }
+    Ok(())
+}
+
 /// A mistake in how the command was called (exit code 2).
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]

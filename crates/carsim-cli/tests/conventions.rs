@@ -503,3 +503,55 @@ fn devices_fifos_and_junk_are_refused_without_reading_them() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn results_export_as_csv() {
+    let out = carsim(&["race", "--laps", "2", "--opponents", "2", "--csv"]);
+    let text = ok(&out);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        lines[0],
+        "position,driver,finished,total_s,best_lap_s,gap_s,laps,resets,lap1_s,lap2_s"
+    );
+    assert_eq!(lines.len(), 4, "a header and three cars: {text}");
+    for (k, line) in lines[1..].iter().enumerate() {
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(fields.len(), 10, "{line}");
+        assert_eq!(fields[0], (k + 1).to_string());
+        let total: f64 = fields[3].parse().unwrap();
+        let laps: f64 = fields[8].parse::<f64>().unwrap() + fields[9].parse::<f64>().unwrap();
+        // The total includes the run from the grid to the line, before the first lap.
+        assert!(total >= laps && total < laps + 5.0, "{line}");
+    }
+    assert_eq!(carsim(&["race", "--csv", "--json"]).status.code(), Some(2));
+}
+
+#[test]
+fn a_plot_is_written_whole_or_not_at_all() {
+    let dir = dir("plot-atomic");
+    let rec = dir.join("race.mcap");
+    let rec = rec.to_str().unwrap();
+    ok(&carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "0",
+        "--record",
+        rec,
+        "-q",
+    ]));
+    let png = dir.join("p.png");
+    ok(&carsim(&["plot", rec, "-o", png.to_str().unwrap(), "-q"]));
+    assert!(image::open(&png).is_ok());
+    // Into a folder that does not exist: an error, and nothing left behind.
+    let nowhere = dir.join("missing").join("p.png");
+    let out = carsim(&["plot", rec, "-o", nowhere.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains(".tmp-")), "{names:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

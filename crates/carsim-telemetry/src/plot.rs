@@ -60,7 +60,23 @@ fn gear_number(gear: &str) -> f64 {
 /// # Errors
 /// A car the recording does not have, or a PNG that cannot be written (both name the file).
 pub fn plot(rec: &Recording, car: usize, out: &Path) -> Result<(), TelemetryError> {
-    let e = err(out);
+    // Drawn into a temporary PNG beside `out` and renamed over it, so a failure (a full disk)
+    // never leaves a torn or empty plot; the encoder picks the format by the extension.
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temporary = out.with_file_name(format!(".{name}.tmp-{}.png", std::process::id()));
+    let drawn = draw(rec, car, &temporary, out)
+        .and_then(|()| std::fs::rename(&temporary, out).map_err(|x| err(out)(x.to_string())));
+    if drawn.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    drawn
+}
+
+fn draw(rec: &Recording, car: usize, out: &Path, named: &Path) -> Result<(), TelemetryError> {
+    let e = err(named);
     let states = rec
         .states
         .get(car)
