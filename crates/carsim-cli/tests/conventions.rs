@@ -8,6 +8,23 @@ use std::process::{Command, Stdio};
 
 use common::*;
 
+/// Records a one-lap race with `opponents` AI cars to `dir/race.mcap`; returns its path.
+fn recorded_race(dir: &std::path::Path, opponents: u8) -> String {
+    let rec = dir.join("race.mcap").to_str().unwrap().to_owned();
+    let opponents = opponents.to_string();
+    ok(&carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        &opponents,
+        "--record",
+        &rec,
+        "-q",
+    ]));
+    rec
+}
+
 fn stderr(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
@@ -188,18 +205,8 @@ fn headless_rendering_prints_no_stray_lines_without_a_runtime_dir() {
 #[test]
 fn plot_names_the_recording_and_its_cars_when_the_car_is_not_there() {
     let dir = dir("plot-car");
-    let rec = dir.join("race.mcap");
-    let rec = rec.to_str().unwrap();
-    ok(&carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "1",
-        "--record",
-        rec,
-        "-q",
-    ]));
+    let rec = recorded_race(&dir, 1);
+    let rec = rec.as_str();
     let png = dir.join("p.png");
     let out = carsim(&["plot", rec, "--car", "9", "-o", png.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
@@ -223,18 +230,8 @@ fn plot_names_the_recording_and_its_cars_when_the_car_is_not_there() {
 #[test]
 fn replay_prints_flat_json_with_and_without_verify() {
     let dir = dir("replay-json");
-    let rec = dir.join("race.mcap");
-    let rec = rec.to_str().unwrap();
-    ok(&carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "1",
-        "--record",
-        rec,
-        "-q",
-    ]));
+    let rec = recorded_race(&dir, 1);
+    let rec = rec.as_str();
     let summary: serde_json::Value =
         serde_json::from_str(&ok(&carsim(&["replay", rec, "--json"]))).unwrap();
     assert_eq!(summary["cars"], 2);
@@ -529,18 +526,8 @@ fn results_export_as_csv() {
 #[test]
 fn a_plot_is_written_whole_or_not_at_all() {
     let dir = dir("plot-atomic");
-    let rec = dir.join("race.mcap");
-    let rec = rec.to_str().unwrap();
-    ok(&carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "0",
-        "--record",
-        rec,
-        "-q",
-    ]));
+    let rec = recorded_race(&dir, 0);
+    let rec = rec.as_str();
     let png = dir.join("p.png");
     ok(&carsim(&["plot", rec, "-o", png.to_str().unwrap(), "-q"]));
     assert!(image::open(&png).is_ok());

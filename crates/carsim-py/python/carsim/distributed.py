@@ -105,6 +105,13 @@ def sweep(runs, *, address=None, num_cpus=None, record_dir=None) -> list[dict]:
     Ray with ``num_cpus`` CPUs (all by default) unless one is already initialised in this
     process, and shuts it down again afterwards.
     """
+    return _on_ray(run_one, [(r, record_dir) for r in runs], address, num_cpus)
+
+
+def _on_ray(function, calls, address, num_cpus):
+    """``function(*args)`` for every ``args`` in ``calls`` as Ray tasks of one CPU each, the
+    results in order; starts (and afterwards stops) a Ray of its own unless this process
+    already has one."""
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     import ray
 
@@ -114,8 +121,8 @@ def sweep(runs, *, address=None, num_cpus=None, record_dir=None) -> list[dict]:
                  include_dashboard=False, log_to_driver=False)
         started = True
     try:
-        task = ray.remote(num_cpus=1)(run_one)
-        return ray.get([task.remote(r, record_dir) for r in runs])
+        task = ray.remote(num_cpus=1)(function)
+        return ray.get([task.remote(*args) for args in calls])
     finally:
         if started:
             ray.shutdown()
@@ -146,20 +153,7 @@ def rollouts(policy, seeds, env_kwargs=None, *, address=None, num_cpus=None, ser
     process."""
     if serial:
         return [rollout(policy, s, env_kwargs) for s in seeds]
-    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-    import ray
-
-    started = False
-    if not ray.is_initialized():
-        ray.init(address=address, num_cpus=num_cpus if address is None else None,
-                 include_dashboard=False, log_to_driver=False)
-        started = True
-    try:
-        task = ray.remote(num_cpus=1)(rollout)
-        return ray.get([task.remote(policy, s, env_kwargs) for s in seeds])
-    finally:
-        if started:
-            ray.shutdown()
+    return _on_ray(rollout, [(policy, s, env_kwargs) for s in seeds], address, num_cpus)
 
 
 def load_config(path):
