@@ -39,6 +39,16 @@ pub enum State {
     Finished,
 }
 
+/// The music of a screen: the menu's theme in the menus, the race's from the countdown on
+/// (the countdown starts it from its intro), and while paused whatever played before.
+pub fn theme_for(state: State) -> Option<carsim_audio::Theme> {
+    match state {
+        State::Menu(_) => Some(carsim_audio::Theme::Menu),
+        State::Paused => None,
+        State::Countdown | State::Racing | State::Finished => Some(carsim_audio::Theme::Race),
+    }
+}
+
 /// A page of the main menu.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Page {

@@ -307,13 +307,11 @@ impl App {
             self.sound.restart(Theme::Race);
         }
         self.sessions_seen = started;
-        match state {
-            State::Menu(_) => {
-                self.sound.play(Some(Theme::Menu));
-                self.sound.no_cars();
-            }
-            State::Paused => self.sound.no_cars(),
-            _ => self.sound.play(Some(Theme::Race)),
+        if let Some(theme) = crate::game::theme_for(state) {
+            self.sound.play(Some(theme));
+        }
+        if matches!(state, State::Menu(_) | State::Paused) {
+            self.sound.no_cars();
         }
     }
 

@@ -5,9 +5,10 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::Duration;
 
-use carsim_app::game::{Game, Item, Page, Services, State, items};
+use carsim_app::game::{Game, Item, Page, Services, State, items, theme_for};
 use carsim_app::input::Command;
 use carsim_app::{Mode, Settings, Storage};
+use carsim_audio::Theme;
 use carsim_core::{CarParams, Controls};
 use carsim_world::Autopilot;
 
@@ -159,9 +160,13 @@ fn settings_change_and_ask_to_be_saved() {
 #[test]
 fn a_race_goes_countdown_racing_paused_racing_finished_menu() {
     let mut game = game();
+    assert_eq!(theme_for(game.state()), Some(Theme::Menu));
     start_race(&mut game);
     assert_eq!(game.state(), State::Countdown);
     assert!(items(State::Countdown).is_empty());
+    // The race theme starts with the countdown, and pausing keeps it.
+    assert_eq!(theme_for(game.state()), Some(Theme::Race));
+    assert_eq!(theme_for(State::Paused), None);
     // 3 s of countdown: still counting at 2.9 s, racing after 3 s.
     for _ in 0..29 {
         idle(&mut game, 100);
