@@ -211,7 +211,7 @@ pub fn run(runs: u32, json: bool) -> Result<()> {
         repeat(snapshot_restore_us),
     ));
     if json {
-        println!("{}", serde_json::to_string_pretty(&stats)?);
+        crate::json_out::print_list("bench", "benchmarks", &stats)?;
         return Ok(());
     }
     println!(

@@ -44,13 +44,13 @@ pub fn run(params_path: Option<&Path>, json: bool) -> Result<()> {
         }
     }
     if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&CarJson {
+        crate::json_out::print_object(
+            "car",
+            &CarJson {
                 params: &params,
-                dyno: &reports
-            })?
-        );
+                dyno: &reports,
+            },
+        )?;
     } else {
         print_spec(&params);
         for report in &reports {

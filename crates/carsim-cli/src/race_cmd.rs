@@ -48,7 +48,7 @@ fn player(session: &SessionArgs) -> Result<PlayerDriver> {
             if !(0.1..=1.0).contains(&session.skill) {
                 return Err(Usage(format!(
                     "--skill {} is out of range; it must lie between 0.1 and 1",
-                    session.skill
+                    carsim_core::Short(session.skill)
                 ))
                 .into());
             }
@@ -62,7 +62,8 @@ fn player(session: &SessionArgs) -> Result<PlayerDriver> {
 fn check_dt(dt: f64) -> Result<()> {
     if !(0.001..=0.05).contains(&dt) {
         return Err(Usage(format!(
-            "--dt {dt} is out of range; the physics step must lie between 0.001 and 0.05 s"
+            "--dt {} is out of range; the physics step must lie between 0.001 and 0.05 s",
+            carsim_core::Short(dt)
         ))
         .into());
     }
@@ -254,7 +255,7 @@ pub fn race(
     let results = drive(&mut race, &mut recording, |_| {})?;
     let wall = started.elapsed().as_secs_f64();
     if session.json {
-        println!("{}", serde_json::to_string_pretty(&results)?);
+        crate::json_out::print_object("race", &results)?;
     } else if session.csv {
         race_csv(&results)?;
     } else {
@@ -339,7 +340,7 @@ fn print_race(r: &RaceResults, wall: f64) {
             (_, Some(g)) => format!("+{g:.3}"),
             _ => "—".to_owned(),
         };
-        let laps: Vec<String> = row.lap_times.iter().map(|t| format!("{t:.2}")).collect();
+        let laps: Vec<String> = row.lap_times.iter().map(|&t| time(Some(t))).collect();
         println!(
             "{:>3}  {:<8} {:>11} {:>10} {:>9}  {}",
             row.position,
@@ -350,6 +351,9 @@ fn print_race(r: &RaceResults, wall: f64) {
             laps.join(" ")
         );
     }
+    println!(
+        "total: from GO to the finish, so it includes the run from the grid to the line before lap 1"
+    );
     println!(
         "{:.1} s of racing simulated in {:.3} s ({:.0}× real time); state digest {}",
         r.race_time,
@@ -516,7 +520,7 @@ fn print_trial(
             records_file: path.display().to_string(),
             ghost_file: kept.as_ref().map(|k| k.ghost.display().to_string()),
         };
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        crate::json_out::print_object("trial", &out)?;
         return Ok(());
     }
     println!(

@@ -55,9 +55,14 @@ pub fn run(
     camera: CameraKind,
 ) -> Result<()> {
     if !(1.0..=240.0).contains(&fps) {
-        return Err(crate::status::Usage(format!("--fps {fps} is out of range (1 to 240)")).into());
+        return Err(crate::status::Usage(format!(
+            "--fps {} is out of range (1 to 240)",
+            carsim_core::Short(fps)
+        ))
+        .into());
     }
     let rec = Recording::load(file)?;
+    crate::status::warn_cut_off(file, &rec);
     if let Some(wav) = audio {
         let samples = crate::soundtrack::render(&rec)
             .with_context(|| format!("{}: cannot make its soundtrack", file.display()))?;

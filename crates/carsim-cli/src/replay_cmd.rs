@@ -3,13 +3,18 @@
 use std::path::Path;
 
 use anyhow::{Result, bail};
-use carsim_telemetry::{Recording, Verdict, verify};
+use carsim_telemetry::{Recording, Verdict, verify_file};
 
-/// Summarises a recording, and with `verify` re-simulates it and checks it bit for bit.
+/// Summarises a recording, and with `verify` re-simulates it and checks it bit for bit
+/// (streamed from the file: the memory does not grow with its length).
 pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
+    if check {
+        return verify_recording(path, json);
+    }
     let rec = Recording::load(path)?;
     let steps = rec.states.iter().map(Vec::len).max().unwrap_or(0);
-    if !check && json {
+    let ghost = ghost_steps(&rec);
+    if json {
         let m = &rec.meta;
         let summary = serde_json::json!({
             "file": path.display().to_string(),
@@ -19,35 +24,74 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
             "laps": m.laps,
             "seed": m.seed,
             "cars": rec.states.len(),
-            "steps": steps,
+            "steps": ghost.unwrap_or(steps),
             "dt": m.dt,
             "physics_version": m.physics_version,
+            "ghost": ghost.is_some(),
+            "warning": rec.cut_off,
         });
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-        return Ok(());
+        return crate::json_out::print_object("recording", &summary);
     }
-    if !check {
-        let m = &rec.meta;
+    crate::status::warn_cut_off(path, &rec);
+    let m = &rec.meta;
+    if let Some(inputs) = ghost {
         println!(
-            "{}: {} on {} with the {}, {}, seed {}, {}, {steps} steps of {} s, physics version {}",
+            "{}: the ghost of {} with the {}: its best lap as {inputs} steps of inputs of {} s \
+             (a ghost holds no states: `carsim trial --ghost` races it), physics version {}",
             path.display(),
-            crate::status::shown(&m.mode),
             crate::status::shown(&m.track),
             crate::status::shown(&m.car),
-            crate::status::count(m.laps, "lap", "laps"),
-            m.seed,
-            crate::status::count(rec.states.len() as u64, "car", "cars"),
             m.dt,
             m.physics_version
         );
         return Ok(());
     }
-    let verdict = verify(&rec)?;
-    if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&verdict_json(path, &verdict))?
+    println!(
+        "{}: {} on {} with the {}, {}, seed {}, {}, {steps} steps of {} s, physics version {}",
+        path.display(),
+        crate::status::shown(&m.mode),
+        crate::status::shown(&m.track),
+        crate::status::shown(&m.car),
+        crate::status::count(m.laps, "lap", "laps"),
+        m.seed,
+        crate::status::count(rec.states.len() as u64, "car", "cars"),
+        m.dt,
+        m.physics_version
+    );
+    Ok(())
+}
+
+/// A ghost (a trial's best lap kept as the player's inputs only): its number of steps.
+fn ghost_steps(rec: &Recording) -> Option<usize> {
+    let no_states = rec.states.iter().all(Vec::is_empty);
+    let inputs = rec.inputs.first().and_then(Option::as_ref).map(Vec::len);
+    (no_states && rec.events.is_empty())
+        .then_some(inputs)
+        .flatten()
+        .filter(|&n| n > 0)
+}
+
+fn verify_recording(path: &Path, json: bool) -> Result<()> {
+    let verified = verify_file(path);
+    // A ghost holds no states to compare: say what it is rather than "does not verify".
+    let at_once = match &verified {
+        Ok((Verdict::Mismatch { step, .. }, _)) => *step <= 1,
+        Ok(_) => false,
+        Err(_) => true,
+    };
+    if at_once && Recording::load(path).is_ok_and(|rec| ghost_steps(&rec).is_some()) {
+        bail!(
+            "{}: this is a ghost (a time trial's best lap, kept as inputs only), so it has no \
+             states to verify; verify the trial's recording instead",
+            path.display()
         );
+    }
+    let (verdict, cut_off) = verified?;
+    if let Some(cut_off) = &cut_off {
+        eprintln!("warning: {}: {cut_off}", path.display());
+    }
+    if json {
+        crate::json_out::print_object("verdict", &verdict_json(path, &verdict))?;
     }
     match verdict {
         Verdict::Verified {
@@ -57,10 +101,12 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
             finished,
         } => {
             if !json {
-                let stopped = if finished {
-                    ""
-                } else {
-                    " (the session was stopped before the finish; verified up to there)"
+                let stopped = match (finished, &cut_off) {
+                    (true, _) => "",
+                    (false, Some(_)) => " (the recording is cut off; verified up to the cut)",
+                    (false, None) => {
+                        " (the session was stopped before the finish; verified up to there)"
+                    }
                 };
                 println!(
                     "{}: verified — {steps} steps of {cars} cars and {laps} lap times re-simulated bit for bit{stopped}",
@@ -121,6 +167,7 @@ pub fn plot(path: &Path, car: usize, out: &Path) -> Result<()> {
         .into());
     }
     let rec = Recording::load(path)?;
+    crate::status::warn_cut_off(path, &rec);
     let cars: Vec<usize> = (0..rec.states.len())
         .filter(|&k| !rec.states[k].is_empty())
         .collect();

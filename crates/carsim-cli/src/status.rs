@@ -165,3 +165,11 @@ pub fn give_graphics_a_runtime_dir() {
         std::env::set_var("XDG_RUNTIME_DIR", &dir);
     }
 }
+
+/// Warns (even with `--quiet`: it is about the data) that a recording was cut off and only
+/// its first part is used.
+pub fn warn_cut_off(path: &std::path::Path, rec: &carsim_telemetry::Recording) {
+    if let Some(cut_off) = &rec.cut_off {
+        eprintln!("warning: {}: {cut_off}", path.display());
+    }
+}

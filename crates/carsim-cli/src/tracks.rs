@@ -50,7 +50,7 @@ pub fn list(json: bool) -> Result<()> {
         });
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&infos)?);
+        crate::json_out::print_list("tracks", "tracks", &infos)?;
         return Ok(());
     }
     println!(

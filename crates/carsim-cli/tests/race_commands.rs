@@ -97,7 +97,9 @@ fn a_time_trial_keeps_its_record_in_the_records_file() {
 fn tracks_are_listed_with_length_and_elevation() {
     let json: serde_json::Value =
         serde_json::from_str(&ok(&carsim(&["tracks", "--json"]))).unwrap();
-    let names: Vec<&str> = json
+    assert_eq!(json["kind"], "tracks");
+    assert_eq!(json["format_version"], 1);
+    let names: Vec<&str> = json["tracks"]
         .as_array()
         .unwrap()
         .iter()
@@ -112,7 +114,8 @@ fn tracks_are_listed_with_length_and_elevation() {
 fn bench_reports_median_min_and_max() {
     let json: serde_json::Value =
         serde_json::from_str(&ok(&carsim(&["bench", "--runs", "1", "--json"]))).unwrap();
-    let stats = json.as_array().unwrap();
+    assert_eq!(json["kind"], "bench");
+    let stats = json["benchmarks"].as_array().unwrap();
     assert_eq!(
         stats.len(),
         7,

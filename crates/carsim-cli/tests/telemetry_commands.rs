@@ -29,11 +29,25 @@ fn a_recorded_race_verifies_plots_and_a_broken_one_is_refused() {
         "2",
     ]));
     assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
-    // A truncated copy is refused with the file named.
+    // A copy cut off as by a crash is read up to the cut, with a warning: it verifies that
+    // far and plots.
     let bytes = std::fs::read(&file).unwrap();
     let cut = d.join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
-    let out = carsim(&["replay", cut.to_str().unwrap(), "--verify"]);
+    let cut_s = cut.to_str().unwrap();
+    let out = carsim(&["replay", cut_s, "--verify"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("warning: ") && err.contains("cut.mcap") && err.contains("cut off"),
+        "{err}"
+    );
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(said.contains("verified up to the cut"), "{said}");
+    ok(&carsim(&["plot", cut_s, "-o", png.to_str().unwrap()]));
+    // One cut before its first chunk holds nothing to read: refused, with the file named.
+    std::fs::write(&cut, &bytes[..200]).unwrap();
+    let out = carsim(&["replay", cut_s, "--verify"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(

@@ -529,8 +529,13 @@ impl Car {
     /// As [`Car::new`].
     pub fn shared(params: Arc<CarParams>) -> Result<Self, ParamsError> {
         params.validate()?;
+        Ok(Car::unchecked(params))
+    }
+
+    /// A car from parameters that are not validated (the validation's own trial run).
+    pub(crate) fn unchecked(params: Arc<CarParams>) -> Self {
         let idle = params.engine.idle_rpm;
-        Ok(Car {
+        Car {
             derived: Derived::new(&params),
             wheel_trig: SinCosMemo::default(),
             params,
@@ -559,7 +564,7 @@ impl Car {
             direction_hold: 0.0,
             last_shift_up: false,
             last_shift_down: false,
-        })
+        }
     }
 
     /// The same car with a different transmission mode.

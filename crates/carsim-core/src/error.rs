@@ -68,3 +68,40 @@ pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
         + 1;
     (line, column)
 }
+
+/// A number as messages show it: as written for everyday magnitudes, in scientific notation
+/// beyond them, so `1e300` reads as `1e300` and not as 301 digits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Short(pub f64);
+
+impl std::fmt::Display for Short {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        let everyday = x == 0.0 || (1e-4..1e9).contains(&x.abs());
+        if !x.is_finite() || everyday {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Short;
+
+    #[test]
+    fn short_numbers_stay_short() {
+        assert_eq!(Short(1e300).to_string(), "1e300");
+        assert_eq!(Short(-2.5e-300).to_string(), "-2.5e-300");
+        assert_eq!(
+            Short(f64::MAX).to_string().len(),
+            "1.7976931348623157e308".len()
+        );
+        assert_eq!(Short(1352.5).to_string(), "1352.5");
+        assert_eq!(Short(0.0).to_string(), "0");
+        assert_eq!(Short(f64::NAN).to_string(), "NaN");
+        assert_eq!(Short(123456789.0).to_string(), "123456789");
+        assert_eq!(Short(2e9).to_string(), "2e9");
+    }
+}

@@ -41,7 +41,7 @@ pub use dyno::{
     DYNO_STEP, DynoReport, DynoSetup, GearTopSpeed, QUARTER_MILE, ShiftPoint, dyno_report,
 };
 pub use engine::{rpm_after_shift, rpm_from_speed, segment_at, speed_from_rpm, torque_at};
-pub use error::{ParamsError, line_column};
+pub use error::{ParamsError, Short, line_column};
 pub use fnv::Fnv1a64;
 pub use gearbox::{
     Gear, Shift, ShiftInputs, Transmission, automatic_choice, manual_down, manual_up, shift_bounds,

@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ParamsError, line_column};
+use crate::error::{ParamsError, Short, line_column};
 
 /// The largest parameter text accepted, so a hostile file cannot exhaust memory.
 pub const MAX_PARAMS_TEXT_BYTES: usize = 1 << 20;
@@ -372,14 +372,63 @@ impl CarParams {
         check.within("drivetrain.final_drive", d.final_drive, 0.5, 20.0, "");
 
         let g = &self.gearbox;
-        check.finite("gearbox.srv_speed_weight", g.srv_speed_weight);
-        check.finite("gearbox.srv_accel_weight", g.srv_accel_weight);
-        check.finite("gearbox.srv_slope_weight", g.srv_slope_weight);
-        check.positive("gearbox.upshift_light", g.upshift_light);
-        check.positive("gearbox.upshift_full", g.upshift_full);
-        check.non_negative("gearbox.downshift_light", g.downshift_light);
-        check.non_negative("gearbox.downshift_full", g.downshift_full);
-        check.non_negative("gearbox.min_shift_interval", g.min_shift_interval);
+        // The shift reference value is in rpm, so its weights and bounds are rpm-sized.
+        check.within(
+            "gearbox.srv_speed_weight",
+            g.srv_speed_weight,
+            -1e3,
+            1e3,
+            "rpm per m/s",
+        );
+        check.within(
+            "gearbox.srv_accel_weight",
+            g.srv_accel_weight,
+            -1e4,
+            1e4,
+            "rpm per m/s²",
+        );
+        check.within(
+            "gearbox.srv_slope_weight",
+            g.srv_slope_weight,
+            -100.0,
+            100.0,
+            "rpm per N",
+        );
+        check.within(
+            "gearbox.upshift_light",
+            g.upshift_light,
+            100.0,
+            50_000.0,
+            "rpm",
+        );
+        check.within(
+            "gearbox.upshift_full",
+            g.upshift_full,
+            100.0,
+            50_000.0,
+            "rpm",
+        );
+        check.within(
+            "gearbox.downshift_light",
+            g.downshift_light,
+            0.0,
+            50_000.0,
+            "rpm",
+        );
+        check.within(
+            "gearbox.downshift_full",
+            g.downshift_full,
+            0.0,
+            50_000.0,
+            "rpm",
+        );
+        check.within(
+            "gearbox.min_shift_interval",
+            g.min_shift_interval,
+            0.0,
+            10.0,
+            "s",
+        );
         if g.downshift_light >= g.upshift_light {
             check.fail(
                 "gearbox.downshift_light",
@@ -399,10 +448,23 @@ impl CarParams {
             );
         }
 
-        check.positive("brakes.deceleration", self.brakes.deceleration);
+        // Up to 10 g: beyond any brake a tyre can use.
+        check.within(
+            "brakes.deceleration",
+            self.brakes.deceleration,
+            0.5,
+            100.0,
+            "m/s²",
+        );
 
         let s = &self.steering;
-        check.positive("steering.max_wheel_angle_deg", s.max_wheel_angle_deg);
+        check.within(
+            "steering.max_wheel_angle_deg",
+            s.max_wheel_angle_deg,
+            1.0,
+            80.0,
+            "°",
+        );
         if s.max_wheel_angle_deg >= 80.0 {
             check.fail(
                 "steering.max_wheel_angle_deg",
@@ -410,24 +472,99 @@ impl CarParams {
             );
         }
         check.fraction("steering.turn_drive_loss", s.turn_drive_loss);
-        check.non_negative("steering.slide_yaw_margin", s.slide_yaw_margin);
-        check.positive("steering.slip_relaxation_time", s.slip_relaxation_time);
+        check.within(
+            "steering.slide_yaw_margin",
+            s.slide_yaw_margin,
+            0.0,
+            10.0,
+            "",
+        );
+        check.within(
+            "steering.slip_relaxation_time",
+            s.slip_relaxation_time,
+            0.001,
+            10.0,
+            "s",
+        );
 
+        // Rates in full travel per second: from a 100 s lag to an instant response.
         let i = &self.inputs;
-        check.positive("inputs.pedal_rise_rate", i.pedal_rise_rate);
-        check.positive("inputs.pedal_return_rate", i.pedal_return_rate);
-        check.positive("inputs.steer_rate", i.steer_rate);
-        check.positive("inputs.steer_return_rate", i.steer_return_rate);
-        check.positive("inputs.steer_speed_halving", i.steer_speed_halving);
-        check.non_negative("inputs.reverse_hold_time", i.reverse_hold_time);
+        check.within(
+            "inputs.pedal_rise_rate",
+            i.pedal_rise_rate,
+            0.01,
+            1e4,
+            "per s",
+        );
+        check.within(
+            "inputs.pedal_return_rate",
+            i.pedal_return_rate,
+            0.01,
+            1e4,
+            "per s",
+        );
+        check.within("inputs.steer_rate", i.steer_rate, 0.01, 1e4, "per s");
+        check.within(
+            "inputs.steer_return_rate",
+            i.steer_return_rate,
+            0.01,
+            1e4,
+            "per s",
+        );
+        check.within(
+            "inputs.steer_speed_halving",
+            i.steer_speed_halving,
+            0.1,
+            1e4,
+            "m/s",
+        );
+        check.within(
+            "inputs.reverse_hold_time",
+            i.reverse_hold_time,
+            0.0,
+            10.0,
+            "s",
+        );
 
+        if check.first.is_none() {
+            self.check_derived(&mut check);
+        }
         check.finish()
+    }
+
+    /// Figures derived from the values, each within range on its own, must still make sense:
+    /// a short full-throttle run from standstill must stay finite and below a physical bound.
+    fn check_derived(&self, check: &mut Checker) {
+        let mut car = crate::Car::unchecked(std::sync::Arc::new(self.clone()));
+        let ground = crate::Ground::flat();
+        let controls = crate::Controls {
+            throttle: 1.0,
+            ..crate::Controls::default()
+        };
+        for _ in 0..200 {
+            car.step(0.01, &controls, &ground);
+        }
+        let s = car.state();
+        let speed = (s.speed * s.speed + s.lateral_slip * s.lateral_slip).sqrt();
+        let finite = [speed, s.yaw_rate, s.rpm, s.position.x, s.position.y]
+            .iter()
+            .all(|v| v.is_finite());
+        // 2 s of full throttle: no road car passes 150 m/s (540 km/h) by then.
+        if !finite || speed > 150.0 {
+            check.fail(
+                "<car>",
+                format!(
+                    "the values give no physical car: after 2 s at full throttle it would move at {} m/s",
+                    Short(speed)
+                ),
+            );
+        }
     }
 
     fn validate_engine(&self, check: &mut Checker) {
         let e = &self.engine;
-        check.positive("engine.idle_rpm", e.idle_rpm);
-        check.positive("engine.redline_rpm", e.redline_rpm);
+        check.within("engine.idle_rpm", e.idle_rpm, 100.0, 10_000.0, "rpm");
+        check.within("engine.redline_rpm", e.redline_rpm, 500.0, 25_000.0, "rpm");
         if e.redline_rpm <= e.idle_rpm {
             check.fail(
                 "engine.redline_rpm",
@@ -501,9 +638,23 @@ impl CarParams {
                 );
                 break;
             }
+            // A lorry's engine gives about 3,000 N·m; 20,000 leaves room for any vehicle.
+            if torque > MAX_ENGINE_TORQUE {
+                check.fail(
+                    "engine.torque_curve",
+                    format!(
+                        "the torque is {} N·m at {rpm} rpm, beyond the physical limit of {MAX_ENGINE_TORQUE} N·m",
+                        Short(torque)
+                    ),
+                );
+                break;
+            }
         }
     }
 }
+
+/// The most torque an engine may give, N·m.
+const MAX_ENGINE_TORQUE: f64 = 20_000.0;
 
 /// Neighbouring torque segments must meet within this many N·m.
 const TORQUE_JUMP_TOLERANCE: f64 = 0.5;
@@ -525,20 +676,14 @@ impl Checker {
         if value.is_finite() {
             true
         } else {
-            self.fail(field, format!("{value} is not a finite number"));
+            self.fail(field, format!("{} is not a finite number", Short(value)));
             false
-        }
-    }
-
-    fn positive(&mut self, field: &str, value: f64) {
-        if self.finite(field, value) && value <= 0.0 {
-            self.fail(field, format!("{value} must be greater than zero"));
         }
     }
 
     fn non_negative(&mut self, field: &str, value: f64) {
         if self.finite(field, value) && value < 0.0 {
-            self.fail(field, format!("{value} must not be negative"));
+            self.fail(field, format!("{} must not be negative", Short(value)));
         }
     }
 
@@ -549,14 +694,17 @@ impl Checker {
         if self.finite(field, value) && !(lo..=hi).contains(&value) {
             self.fail(
                 field,
-                format!("{value} {unit} is outside the physical range {lo} to {hi} {unit}"),
+                format!(
+                    "{} {unit} is outside the physical range {lo} to {hi} {unit}",
+                    Short(value)
+                ),
             );
         }
     }
 
     fn fraction(&mut self, field: &str, value: f64) {
         if self.finite(field, value) && !(0.0..=1.0).contains(&value) {
-            self.fail(field, format!("{value} must lie between 0 and 1"));
+            self.fail(field, format!("{} must lie between 0 and 1", Short(value)));
         }
     }
 

@@ -111,6 +111,45 @@ fn impossible_values_name_their_field() {
             "inputs.steer_rate",
             Box::new(|p| p.inputs.steer_rate = f64::NAN),
         ),
+        // The engine, gearbox, brakes, steering and pedals have physical ranges too.
+        ("engine.idle_rpm", Box::new(|p| p.engine.idle_rpm = 1e-300)),
+        (
+            "engine.torque_curve",
+            Box::new(|p| {
+                for seg in &mut p.engine.torque_curve {
+                    seg.b *= 100.0;
+                    seg.d *= 100.0;
+                }
+            }),
+        ),
+        (
+            "gearbox.upshift_full",
+            Box::new(|p| p.gearbox.upshift_full = 1e300),
+        ),
+        (
+            "gearbox.srv_slope_weight",
+            Box::new(|p| p.gearbox.srv_slope_weight = 1e9),
+        ),
+        (
+            "gearbox.min_shift_interval",
+            Box::new(|p| p.gearbox.min_shift_interval = 1e9),
+        ),
+        (
+            "brakes.deceleration",
+            Box::new(|p| p.brakes.deceleration = 1e6),
+        ),
+        (
+            "steering.slip_relaxation_time",
+            Box::new(|p| p.steering.slip_relaxation_time = 1e-300),
+        ),
+        (
+            "inputs.pedal_rise_rate",
+            Box::new(|p| p.inputs.pedal_rise_rate = 1e-300),
+        ),
+        (
+            "inputs.steer_speed_halving",
+            Box::new(|p| p.inputs.steer_speed_halving = 1e300),
+        ),
     ];
     for (field, spoil) in cases {
         let mut p = CarParams::boxster_s();
@@ -121,6 +160,34 @@ fn impossible_values_name_their_field() {
             "Car::new accepted a bad {field}"
         );
     }
+}
+
+#[test]
+fn huge_values_are_shown_short() {
+    let mut p = CarParams::boxster_s();
+    p.body.length = 1e300;
+    let message = p.validate().unwrap_err().to_string();
+    assert!(message.contains("1e300 m is outside"), "{message}");
+    assert!(message.len() < 200, "{message}");
+}
+
+#[test]
+fn values_each_in_range_that_give_no_physical_car_are_refused() {
+    // A light car with a lorry's engine and instant pedals: each value is possible, together
+    // they launch the car past 150 m/s in 2 s.
+    let mut p = CarParams::boxster_s();
+    p.body.mass = 50.0;
+    p.body.drag_coefficient = 0.0;
+    p.tyres.static_friction = 3.0;
+    p.drivetrain.traction_limit = false;
+    p.drivetrain.final_drive = 0.5;
+    for seg in &mut p.engine.torque_curve {
+        seg.b *= 30.0;
+        seg.d *= 30.0;
+    }
+    p.inputs.pedal_rise_rate = 1e4;
+    let message = p.validate().unwrap_err().to_string();
+    assert!(message.contains("no physical car"), "{message}");
 }
 
 #[test]

@@ -206,7 +206,10 @@ impl RaceConfig {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                Err(setting(name, format!("{v} is not between {lo} and {hi}")))
+                Err(setting(
+                    name,
+                    format!("{} is not between {lo} and {hi}", carsim_core::Short(v)),
+                ))
             }
         };
         within("dt", self.dt, DT_RANGE)?;

@@ -393,6 +393,39 @@ impl Race {
         }
     }
 
+    /// Sets the whole input (controls and a reset request) an externally driven car uses in
+    /// the next step: a recording's inputs fed one step at a time, as a verification that
+    /// streams its file does.
+    ///
+    /// # Errors
+    /// As [`Race::set_controls`].
+    pub fn set_input(&mut self, car: CarId, input: CarInput) -> Result<(), RaceError> {
+        match self.state.drivers.get_mut(car.0) {
+            Some(Driver::External(held)) => {
+                *held = input;
+                Ok(())
+            }
+            Some(other) => Err(RaceError::NotExternal(car.0, other.kind())),
+            None => Err(RaceError::NotExternal(car.0, "none: there is no such car")),
+        }
+    }
+
+    /// Drives a car replayed from recorded inputs from outside instead, from the next step
+    /// on ([`Race::set_input`]): the inputs then need not all be known when the race starts.
+    ///
+    /// # Errors
+    /// [`RaceError::NotExternal`] for a car that is not replayed from inputs (or no car).
+    pub fn take_over(&mut self, car: CarId) -> Result<(), RaceError> {
+        match self.state.drivers.get_mut(car.0) {
+            Some(driver @ Driver::Recorded(_)) => {
+                *driver = Driver::External(CarInput::default());
+                Ok(())
+            }
+            Some(other) => Err(RaceError::NotExternal(car.0, other.kind())),
+            None => Err(RaceError::NotExternal(car.0, "none: there is no such car")),
+        }
+    }
+
     /// Asks the world to put an externally driven car back on the road at its last gate in
     /// the next step (a driver stuck against a wall pressing R).
     ///

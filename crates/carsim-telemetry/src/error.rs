@@ -17,6 +17,10 @@ pub enum TelemetryError {
     /// The records file could not be read or saved.
     #[error(transparent)]
     Records(#[from] carsim_race::RecordsError),
+    /// A file attached to a recording (its track or car) is refused; the message names the
+    /// recording and the attachment.
+    #[error("{0}")]
+    Attachment(String),
     /// The file is not a readable carsim recording.
     #[error("{path}: {message}")]
     Read {

@@ -13,14 +13,18 @@
 
 mod error;
 mod ghost;
+mod json_read;
 mod mcap_out;
 mod messages;
 mod meta;
 #[cfg(feature = "plot")]
 mod plot;
+mod reader;
 mod recorder;
 mod replay;
 mod trial_record;
+mod verify;
+mod verify_stream;
 
 pub use error::TelemetryError;
 pub use ghost::{ghost_path, read_ghost, write_ghost};
@@ -34,5 +38,7 @@ pub use recorder::{
     CAR_ATTACHMENT, EVENTS_TOPIC, METADATA_NAME, Recorder, TRACK_ATTACHMENT, inputs_topic,
     state_topic,
 };
-pub use replay::{MAX_CARS, MAX_RECORDING_BYTES, Recording, Verdict, race_config, verify};
+pub use replay::{MAX_CARS, Recording};
 pub use trial_record::{KeptLap, TrialSetting, keep_best_lap};
+pub use verify::{Verdict, race_config, verify};
+pub use verify_stream::verify_file;

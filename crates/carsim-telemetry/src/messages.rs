@@ -101,6 +101,39 @@ impl CarStateMessage {
     }
 }
 
+impl CarStateMessage {
+    /// The largest magnitude any recorded value may have: far beyond any track (100 km) or
+    /// speed, far below where plotting and rendering would overflow.
+    pub const MAX_MAGNITUDE: f64 = 1e9;
+
+    /// The first value that no car could have had (not finite, or beyond
+    /// [`CarStateMessage::MAX_MAGNITUDE`]): its name and value.
+    pub fn implausible(&self) -> Option<(&'static str, f64)> {
+        let values = [
+            ("time", self.time),
+            ("x", self.x),
+            ("y", self.y),
+            ("z", self.z),
+            ("heading", self.heading),
+            ("pitch", self.pitch),
+            ("roll", self.roll),
+            ("speed", self.speed),
+            ("acceleration", self.acceleration),
+            ("rpm", self.rpm),
+            ("throttle", self.throttle),
+            ("brake", self.brake),
+            ("steer", self.steer),
+            ("wheel_angle", self.wheel_angle),
+            ("lateral_slip", self.lateral_slip),
+            ("distance", self.distance),
+            ("rubber_band", self.rubber_band.unwrap_or(0.0)),
+        ];
+        values
+            .into_iter()
+            .find(|(_, v)| !(v.abs() <= Self::MAX_MAGNITUDE))
+    }
+}
+
 /// A gear as the recordings write it: R, N or its number (without allocating, and without the
 /// formatting machinery, which showed in the profile of a recorded race).
 fn gear_label(gear: carsim_core::Gear) -> Cow<'static, str> {

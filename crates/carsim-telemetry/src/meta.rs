@@ -91,7 +91,36 @@ impl RecordingMeta {
                 serde_json::from_str(v).map_err(|e| format!("metadata field {k}: {e}"))?;
             object.insert(k.clone(), value);
         }
-        serde_json::from_value(serde_json::Value::Object(object))
-            .map_err(|e| format!("metadata: {e}"))
+        let meta: RecordingMeta = serde_json::from_value(serde_json::Value::Object(object))
+            .map_err(|e| format!("metadata: {e}"))?;
+        meta.check()?;
+        Ok(meta)
+    }
+
+    /// The metadata must be what carsim could have recorded: the step and the set-up within
+    /// the ranges the command line and the race accept (a step of 1e-300 s or a countdown of
+    /// 1e300 s would make a replay or a render run for ever).
+    fn check(&self) -> Result<(), String> {
+        let (low, high) = carsim_race::DT_RANGE;
+        if !(low..=high).contains(&self.dt) {
+            return Err(format!(
+                "metadata: dt is {} s; recordings have steps of {low} to {high} s",
+                carsim_core::Short(self.dt)
+            ));
+        }
+        if let Some(config) = &self.config {
+            if config.dt.to_bits() != self.dt.to_bits() {
+                return Err(format!(
+                    "metadata: dt is {} s but the race set-up's is {} s",
+                    carsim_core::Short(self.dt),
+                    carsim_core::Short(config.dt)
+                ));
+            }
+            let none = Some(std::sync::Arc::from([]));
+            carsim_race::RaceConfig::from_recorded(config, none.clone(), none)
+                .validate()
+                .map_err(|e| format!("metadata: the race set-up is impossible: {e}"))?;
+        }
+        Ok(())
     }
 }

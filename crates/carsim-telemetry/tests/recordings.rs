@@ -6,7 +6,7 @@ use std::io::Cursor;
 use carsim_core::CarParams;
 use carsim_race::{ControlsScript, PlayerDriver, Race, RaceConfig, Trial};
 use carsim_telemetry::{CarStateMessage, EventMessage, InputMessage};
-use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict, verify};
+use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict, verify, verify_file};
 use carsim_world::CarId;
 
 const TRACK: &str = "oval";
@@ -33,6 +33,14 @@ fn meta(config: &RaceConfig, mode: &str) -> RecordingMeta {
 
 /// Records a race; returns the file bytes and every live state (per car) for comparison.
 fn record(config: RaceConfig) -> (Vec<u8>, Vec<Vec<CarStateMessage>>, u64) {
+    record_as(config.clone(), &config)
+}
+
+/// Records a race whose metadata claim the set-up `claimed`.
+fn record_as(
+    config: RaceConfig,
+    claimed: &RaceConfig,
+) -> (Vec<u8>, Vec<Vec<CarStateMessage>>, u64) {
     let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
     let params = CarParams::boxster_s();
     let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
@@ -40,7 +48,7 @@ fn record(config: RaceConfig) -> (Vec<u8>, Vec<Vec<CarStateMessage>>, u64) {
     let mut recorder = Recorder::new(
         out,
         "test.mcap",
-        &meta(&config, "race"),
+        &meta(claimed, "race"),
         track_text(),
         &params.to_toml_string(),
         &race,
@@ -287,6 +295,58 @@ fn the_plot_is_drawn_and_not_blank() {
 }
 
 #[test]
+fn a_recording_streamed_from_its_file_verifies_and_a_killed_one_verifies_up_to_its_cut() {
+    let dir = std::env::temp_dir().join(format!("carsim-verify-file-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // A scripted player: its recorded inputs are fed to the race as the file is read.
+    let (bytes, _, steps) = record(scripted());
+    let whole = dir.join("whole.mcap");
+    std::fs::write(&whole, &bytes).unwrap();
+    match verify_file(&whole).unwrap() {
+        (
+            Verdict::Verified {
+                steps: s, finished, ..
+            },
+            None,
+        ) => {
+            assert_eq!(s, steps);
+            assert!(finished);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        verify_file(&whole).unwrap().0,
+        verify(&Recording::load(&whole).unwrap()).unwrap(),
+        "streamed and in memory agree"
+    );
+    // A session killed while recording: the complete chunks verify.
+    let killed = dir.join("killed.mcap");
+    std::fs::write(&killed, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    match verify_file(&killed).unwrap() {
+        (
+            Verdict::Verified {
+                steps: s, finished, ..
+            },
+            Some(warning),
+        ) => {
+            assert!(s > 0 && s < steps, "{s} of {steps}");
+            assert!(!finished);
+            assert!(warning.contains("cut off"), "{warning}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // A recording whose metadata claim another seed does not verify.
+    let (bytes, _, _) = record_as(scripted(), &scripted().with_seed(99));
+    let other = dir.join("other-seed.mcap");
+    std::fs::write(&other, &bytes).unwrap();
+    assert!(matches!(
+        verify_file(&other).unwrap().0,
+        Verdict::Mismatch { .. }
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn truncated_corrupt_and_random_files_give_errors_not_panics() {
     let (bytes, _, _) = record(
         RaceConfig::default()
@@ -294,12 +354,26 @@ fn truncated_corrupt_and_random_files_give_errors_not_panics() {
             .with_opponents(0)
             .with_time_limit(Some(5.0)),
     );
+    let whole = Recording::parse(&bytes, "whole.mcap").unwrap();
+    assert_eq!(whole.cut_off, None);
+    let mut readable = 0;
     for k in 0..200 {
         let cut = bytes.len() * k / 200;
-        let err =
-            Recording::parse(&bytes[..cut], "cut.mcap").expect_err("a truncated file is refused");
-        assert!(err.to_string().starts_with("cut.mcap: "), "{err}");
+        // A file cut after its first chunks is read up to the cut, with a warning; one cut
+        // before them is refused, naming the file.
+        match Recording::parse(&bytes[..cut], "cut.mcap") {
+            Ok(rec) => {
+                let warning = rec.cut_off.as_deref().expect("a cut file says so");
+                assert!(warning.contains("cut off"), "{warning}");
+                for (part, all) in rec.states.iter().zip(&whole.states) {
+                    assert_eq!(part[..], all[..part.len()], "the part read is the start");
+                }
+                readable += 1;
+            }
+            Err(err) => assert!(err.to_string().starts_with("cut.mcap: "), "{err}"),
+        }
     }
+    assert!(readable > 0, "no cut file was readable");
     let mut state = 0x1234_5678_9ABC_DEF0u64;
     let mut random = |n: usize| -> Vec<u8> {
         (0..n)
@@ -734,4 +808,73 @@ fn ghosts_with_impossible_inputs_are_refused() {
     assert!(err.contains("fed.mcap") && err.contains("step 0"), "{err}");
     inputs.clear();
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A recording of a short race whose metadata are altered by `alter` before writing.
+fn recorded_with_meta(alter: impl Fn(&mut RecordingMeta)) -> Vec<u8> {
+    let config = RaceConfig::default()
+        .with_laps(1)
+        .with_opponents(0)
+        .with_time_limit(Some(2.0));
+    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let params = CarParams::boxster_s();
+    let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
+    let mut m = meta(&config, "race");
+    alter(&mut m);
+    let mut recorder = Recorder::new(
+        Cursor::new(Vec::new()),
+        "crafted.mcap",
+        &m,
+        track_text(),
+        &params.to_toml_string(),
+        &race,
+    )
+    .unwrap();
+    while race.phase() != carsim_race::Phase::Finished {
+        race.step();
+        recorder.record(&race).unwrap();
+    }
+    recorder.finish(&race.results()).unwrap().into_inner()
+}
+
+#[test]
+fn impossible_metadata_are_refused_before_any_loop_runs_on_them() {
+    let cases: Vec<(&str, Box<dyn Fn(&mut RecordingMeta)>)> = vec![
+        ("dt is 1e-300 s", Box::new(|m| m.dt = 1e-300)),
+        ("dt is 0 s", Box::new(|m| m.dt = 0.0)),
+        ("dt is 1e300 s", Box::new(|m| m.dt = 1e300)),
+        (
+            "countdown",
+            Box::new(|m| m.config.as_mut().unwrap().countdown = 1e300),
+        ),
+        (
+            "but the race set-up's",
+            Box::new(|m| m.config.as_mut().unwrap().dt = 0.02),
+        ),
+    ];
+    for (said, alter) in cases {
+        let bytes = recorded_with_meta(alter);
+        let err = Recording::parse(&bytes, "crafted.mcap").expect_err(said);
+        let message = err.to_string();
+        assert!(
+            message.starts_with("crafted.mcap: ") && message.contains(said),
+            "{message}"
+        );
+        assert!(message.len() < 300, "numbers are shortened: {message}");
+    }
+    // Unaltered, the same recording reads.
+    Recording::parse(&recorded_with_meta(|_| {}), "fine.mcap").unwrap();
+}
+
+#[test]
+fn a_state_no_car_could_have_is_named() {
+    let (bytes, _, _) = record(scripted());
+    let rec = Recording::parse(&bytes, "s.mcap").unwrap();
+    let mut state = rec.states[0][10].clone();
+    assert_eq!(state.implausible(), None);
+    state.speed = 1e308;
+    assert_eq!(state.implausible(), Some(("speed", 1e308)));
+    state.speed = 10.0;
+    state.x = f64::NAN;
+    assert!(matches!(state.implausible(), Some(("x", v)) if v.is_nan()));
 }

@@ -1,7 +1,7 @@
 //! A validated track: the centreline sampled at a uniform spacing from the start line, its
 //! checkpoint gates and start grid, and queries for timing and AI.
 
-use carsim_core::math;
+use carsim_core::{Short, math};
 use nalgebra::{Vector2, Vector3};
 use serde::Serialize;
 
@@ -165,7 +165,7 @@ fn finite(origin: &str, what: &str, value: f64) -> Result<f64, TrackError> {
     } else {
         Err(invalid(
             origin,
-            format!("{what} is {value}, not a finite number"),
+            format!("{what} is {}, not a finite number", Short(value)),
         ))
     }
 }
@@ -175,7 +175,10 @@ fn in_range(origin: &str, what: &str, value: f64, low: f64, high: f64) -> Result
     if value < low || value > high {
         return Err(invalid(
             origin,
-            format!("{what} is {value}; it must lie between {low} and {high}"),
+            format!(
+                "{what} is {}; it must lie between {low} and {high}",
+                Short(value)
+            ),
         ));
     }
     Ok(value)
@@ -282,7 +285,10 @@ impl Track {
         if width <= 0.0 {
             return Err(invalid(
                 origin,
-                format!("width is {width}; the road width must be greater than zero"),
+                format!(
+                    "width is {}; the road width must be greater than zero",
+                    Short(width)
+                ),
             ));
         }
         in_range(origin, "width", width, 0.0, 100.0)?;

@@ -1,0 +1,374 @@
+//! Verifying a recording streamed from its file: a second thread reads and decompresses it and
+//! sends its messages ahead in batches through a bounded channel, while the calling thread
+//! re-simulates the race and compares. Recorded states stay the bytes recorded: the simulated
+//! state is encoded the same way and the bytes compared (decoding the recorded JSON instead
+//! took three quarters of a verification's time). Only the messages not yet compared are held
+//! (a few batches), so the memory does not grow with the recording's length.
+
+use std::collections::VecDeque;
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+
+use carsim_race::RaceConfig;
+use carsim_world::CarInput;
+
+use crate::error::{TelemetryError, read_error};
+use crate::messages::{CarStateMessage, EventMessage};
+use crate::reader::{Head, Item, Parser, Sink, scan};
+use crate::verify::{Source, Stop, Verdict, check, first_difference, state_mismatch};
+
+/// Messages are sent in batches of this many (a few steps of a race).
+const BATCH_ITEMS: usize = 256;
+/// Batches in flight between the threads: the memory a verification holds.
+const BATCHES_IN_FLIGHT: usize = 8;
+
+/// What the reading thread sends.
+enum Message {
+    Head(Box<Head>),
+    /// Inputs and events, and states as ranges of the batch's bytes (one allocation per
+    /// batch, freed when its last state is compared: a buffer per message, allocated on one
+    /// thread and freed on the other, cost a fifth of the time in the allocator's locks).
+    Items {
+        items: Vec<Item>,
+        states: Vec<(usize, std::ops::Range<usize>)>,
+        bytes: Arc<Vec<u8>>,
+    },
+    /// The end of the file, with what was lost if it was cut off.
+    End(Option<String>),
+    Failed(TelemetryError),
+}
+
+/// The verification stopped listening (it found a difference): the reading stops too.
+fn hung_up() -> TelemetryError {
+    read_error("recording", "the verification stopped reading")
+}
+
+/// The reading thread's sink: batches of messages into a bounded channel.
+struct Forward {
+    out: SyncSender<Message>,
+    batch: Vec<Item>,
+    states: Vec<(usize, std::ops::Range<usize>)>,
+    bytes: Vec<u8>,
+}
+
+impl Forward {
+    fn send(&mut self) -> Result<(), TelemetryError> {
+        if self.batch.is_empty() && self.states.is_empty() {
+            return Ok(());
+        }
+        let message = Message::Items {
+            items: std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH_ITEMS)),
+            states: std::mem::replace(&mut self.states, Vec::with_capacity(BATCH_ITEMS)),
+            bytes: Arc::new(std::mem::replace(
+                &mut self.bytes,
+                Vec::with_capacity(BATCH_ITEMS * 512),
+            )),
+        };
+        self.out.send(message).map_err(|_| hung_up())
+    }
+}
+
+impl Sink for Forward {
+    fn item(&mut self, item: Item) -> Result<(), TelemetryError> {
+        self.batch.push(item);
+        if self.batch.len() >= BATCH_ITEMS {
+            self.send()?;
+        }
+        Ok(())
+    }
+
+    fn head(&mut self, head: &Head) -> Result<(), TelemetryError> {
+        self.out
+            .send(Message::Head(Box::new(head.clone())))
+            .map_err(|_| hung_up())
+    }
+
+    fn raw_states(&self) -> bool {
+        true
+    }
+
+    fn raw_state(&mut self, car: usize, bytes: &[u8]) -> Result<(), TelemetryError> {
+        let start = self.bytes.len();
+        self.bytes.extend_from_slice(bytes);
+        self.states.push((car, start..self.bytes.len()));
+        if self.states.len() >= BATCH_ITEMS {
+            self.send()?;
+        }
+        Ok(())
+    }
+
+    fn record_done(&mut self) -> Result<(), TelemetryError> {
+        self.send()
+    }
+}
+
+/// A recorded state's bytes, in its batch.
+struct RawState {
+    bytes: Arc<Vec<u8>>,
+    range: std::ops::Range<usize>,
+}
+
+/// The simulating thread's side: the messages received and not yet compared.
+struct Streamed {
+    from: Receiver<Message>,
+    origin: String,
+    ended: bool,
+    cut_off: Option<String>,
+    states: Vec<VecDeque<RawState>>,
+    /// Per car: its queued inputs, and the step of the first of them.
+    inputs: Vec<(VecDeque<CarInput>, u64)>,
+    events: VecDeque<EventMessage>,
+    /// States received per car (for "the recording goes on to step N").
+    received: Vec<u64>,
+    compared: Vec<u64>,
+    scratch: Vec<u8>,
+}
+
+impl Streamed {
+    /// Takes the next batch; false at the end of the file.
+    fn pull(&mut self) -> Result<bool, TelemetryError> {
+        if self.ended {
+            return Ok(false);
+        }
+        let Ok(message) = self.from.recv() else {
+            return Err(read_error(
+                &self.origin,
+                "the reading thread stopped unexpectedly",
+            ));
+        };
+        match message {
+            Message::Items {
+                items,
+                states,
+                bytes,
+            } => {
+                for (car, range) in states {
+                    if let Some(queue) = self.states.get_mut(car) {
+                        queue.push_back(RawState {
+                            bytes: Arc::clone(&bytes),
+                            range,
+                        });
+                        self.received[car] += 1;
+                    }
+                }
+                for item in items {
+                    match item {
+                        Item::Input(car, input) => {
+                            if let Some((queue, _)) = self.inputs.get_mut(car) {
+                                queue.push_back(input);
+                            }
+                        }
+                        Item::Event(event, _) => self.events.push_back(*event),
+                        // The sink asks for raw states.
+                        Item::State(..) => {}
+                    }
+                }
+            }
+            Message::End(cut_off) => {
+                self.ended = true;
+                self.cut_off = cut_off;
+            }
+            Message::Failed(e) => return Err(e),
+            Message::Head(_) => {}
+        }
+        Ok(true)
+    }
+
+    /// Whether the recorded bytes are the simulated state, encoded the same way (shortest
+    /// round-trip floats make equal bytes mean equal bits); bytes that differ are decoded and
+    /// compared as values, as a recording written in another layout would need.
+    fn difference(&mut self, bytes: &[u8], simulated: &CarStateMessage) -> Option<String> {
+        self.scratch.clear();
+        simulated.write_json(&mut self.scratch);
+        if self.scratch == bytes {
+            return None;
+        }
+        let recorded = match crate::json_read::state(bytes) {
+            Some(state) => state,
+            None => match serde_json::from_slice::<CarStateMessage>(bytes) {
+                Ok(state) => state,
+                Err(e) => return Some(format!("its recorded state is not readable: {e}")),
+            },
+        };
+        (recorded != *simulated).then(|| first_difference(&recorded, simulated))
+    }
+}
+
+impl Source for Streamed {
+    fn input(&mut self, car: usize, step: u64) -> Result<Option<CarInput>, TelemetryError> {
+        loop {
+            let Some((queue, first)) = self.inputs.get_mut(car) else {
+                return Ok(None);
+            };
+            // Inputs of steps already taken are no longer needed.
+            while *first < step && queue.pop_front().is_some() {
+                *first += 1;
+            }
+            if *first == step
+                && let Some(input) = queue.front()
+            {
+                return Ok(Some(*input));
+            }
+            if !self.pull()? {
+                return Ok(None);
+            }
+        }
+    }
+
+    fn state(
+        &mut self,
+        car: usize,
+        name: &str,
+        simulated: CarStateMessage,
+    ) -> Result<Option<Verdict>, TelemetryError> {
+        let recorded = loop {
+            if let Some(bytes) = self.states.get_mut(car).and_then(VecDeque::pop_front) {
+                break Some(bytes);
+            }
+            if !self.pull()? {
+                break None;
+            }
+        };
+        let k = self.compared.get(car).copied().unwrap_or(0);
+        if let Some(count) = self.compared.get_mut(car) {
+            *count += 1;
+        }
+        let Some(raw) = recorded else {
+            return Ok(Some(Verdict::Mismatch {
+                step: k + 1,
+                detail: format!("car {car}: the recording ends at step {k}"),
+            }));
+        };
+        let bytes = raw.bytes.get(raw.range).unwrap_or_default();
+        Ok(self
+            .difference(bytes, &simulated)
+            .map(|detail| state_mismatch(k + 1, car, name, &detail)))
+    }
+
+    fn next_event(&mut self) -> Result<Option<EventMessage>, TelemetryError> {
+        loop {
+            if let Some(event) = self.events.pop_front() {
+                return Ok(Some(event));
+            }
+            if !self.pull()? {
+                return Ok(None);
+            }
+        }
+    }
+
+    fn stop(&mut self, frames: u64, _steps: u64) -> Result<Stop, TelemetryError> {
+        // While every car's next state is still to come, the recording goes on (a stopped
+        // session records no state after its last frame).
+        while self.states.iter().any(VecDeque::is_empty) {
+            if !self.pull()? {
+                break;
+            }
+        }
+        if !self.states.iter().any(VecDeque::is_empty) {
+            return Ok(Stop::No);
+        }
+        if self.cut_off.is_some() {
+            return Ok(Stop::Cut);
+        }
+        let stopped = self.events.iter().any(|e| match e {
+            EventMessage::Stopped { frames: f, .. } => frames >= *f,
+            _ => false,
+        });
+        Ok(if stopped { Stop::Stopped } else { Stop::No })
+    }
+
+    fn finish(
+        &mut self,
+        steps: u64,
+        cut: bool,
+        _names: &[String],
+    ) -> Result<Option<Verdict>, TelemetryError> {
+        if cut {
+            return Ok(None);
+        }
+        while self.pull()? {
+            for queue in &mut self.states {
+                queue.clear();
+            }
+        }
+        let most = self.received.iter().copied().max().unwrap_or(0);
+        Ok((most > steps).then(|| Verdict::Mismatch {
+            step: steps,
+            detail: format!("the recording goes on to step {most}"),
+        }))
+    }
+}
+
+/// [`crate::verify`] streamed from the file (see the module documentation). Returns the
+/// verdict and, for a recording cut off by a crash, what was lost.
+///
+/// # Errors
+/// As [`crate::verify`], and [`TelemetryError::Read`] naming the file for one that cannot be
+/// read or is corrupt.
+pub fn verify_file(path: &Path) -> Result<(Verdict, Option<String>), TelemetryError> {
+    let origin = path.display().to_string();
+    crate::replay::check_magic(path)?;
+    let file = std::fs::File::open(path)
+        .map_err(|e| read_error(&origin, format!("cannot read the recording: {e}")))?;
+    let (out, from) = sync_channel(BATCHES_IN_FLIGHT);
+    let reader_origin = origin.clone();
+    let reading = std::thread::Builder::new()
+        .name("carsim-verify-reader".to_owned())
+        .spawn(move || {
+            let sink = Forward {
+                out: out.clone(),
+                batch: Vec::with_capacity(BATCH_ITEMS),
+                states: Vec::with_capacity(BATCH_ITEMS),
+                bytes: Vec::with_capacity(BATCH_ITEMS * 512),
+            };
+            let mut parser = Parser::new(&reader_origin, sink);
+            let read = scan(
+                std::io::BufReader::with_capacity(1 << 20, file),
+                &mut parser,
+            )
+            .and_then(|cut_off| {
+                parser.finish()?;
+                parser.sink.send()?;
+                Ok(cut_off)
+            });
+            // A failed send means the verification stopped listening: nothing to report.
+            let _ = out.send(match read {
+                Ok(cut_off) => Message::End(cut_off),
+                Err(e) => Message::Failed(e),
+            });
+        })
+        .map_err(|e| read_error(&origin, format!("cannot start a reading thread: {e}")))?;
+    let head = match from.recv() {
+        Ok(Message::Head(head)) => *head,
+        Ok(Message::Failed(e)) => return Err(e),
+        _ => {
+            return Err(read_error(
+                &origin,
+                "the reading thread stopped unexpectedly",
+            ));
+        }
+    };
+    let config = head.meta.config.as_ref().map(|c| {
+        let none = Some(Arc::from([]));
+        RaceConfig::from_recorded(c, none.clone(), none)
+    });
+    let mut source = Streamed {
+        from,
+        origin: origin.clone(),
+        ended: false,
+        cut_off: None,
+        states: (0..head.cars).map(|_| VecDeque::new()).collect(),
+        inputs: (0..head.cars).map(|_| (VecDeque::new(), 0)).collect(),
+        events: VecDeque::new(),
+        received: vec![0; head.cars],
+        compared: vec![0; head.cars],
+        scratch: Vec::with_capacity(1024),
+    };
+    let verdict = check(&head, config, &mut source, &origin);
+    let cut_off = source.cut_off.take();
+    // Dropping the receiver ends the reading thread at its next batch.
+    drop(source);
+    let _ = reading.join();
+    Ok((verdict?, cut_off))
+}
