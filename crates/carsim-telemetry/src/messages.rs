@@ -130,7 +130,7 @@ impl CarStateMessage {
         ];
         values
             .into_iter()
-            .find(|(_, v)| !(v.abs() <= Self::MAX_MAGNITUDE))
+            .find(|(_, v)| !v.is_finite() || v.abs() > Self::MAX_MAGNITUDE)
     }
 }
 
