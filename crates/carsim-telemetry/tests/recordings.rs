@@ -839,7 +839,8 @@ fn recorded_with_meta(alter: impl Fn(&mut RecordingMeta)) -> Vec<u8> {
 
 #[test]
 fn impossible_metadata_are_refused_before_any_loop_runs_on_them() {
-    let cases: Vec<(&str, Box<dyn Fn(&mut RecordingMeta)>)> = vec![
+    type Alter = Box<dyn Fn(&mut RecordingMeta)>;
+    let cases: Vec<(&str, Alter)> = vec![
         ("dt is 1e-300 s", Box::new(|m| m.dt = 1e-300)),
         ("dt is 0 s", Box::new(|m| m.dt = 0.0)),
         ("dt is 1e300 s", Box::new(|m| m.dt = 1e300)),
