@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use anyhow::{Result, bail};
-use carsim_telemetry::{Recording, Verdict, verify_file};
+use carsim_telemetry::{Recording, Summary, Verdict, verify_file};
 
 /// Summarises a recording, and with `verify` re-simulates it and checks it bit for bit
 /// (streamed from the file: the memory does not grow with its length).
@@ -11,36 +11,37 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
     if check {
         return verify_recording(path, json);
     }
-    let rec = Recording::load(path)?;
-    let steps = rec.states.iter().map(Vec::len).max().unwrap_or(0);
-    let ghost = ghost_steps(&rec);
+    let summary = Summary::load(path)?;
+    let steps = summary.steps();
+    let m = &summary.meta;
     if json {
-        let m = &rec.meta;
-        let summary = serde_json::json!({
+        let out = serde_json::json!({
             "file": path.display().to_string(),
             "mode": m.mode,
             "track": m.track,
             "car": m.car,
             "laps": m.laps,
             "seed": m.seed,
-            "cars": rec.states.len(),
-            "steps": ghost.unwrap_or(steps),
+            "cars": summary.cars,
+            "steps": if summary.is_ghost() { summary.inputs[0] } else { steps },
             "dt": m.dt,
             "physics_version": m.physics_version,
-            "ghost": ghost.is_some(),
-            "warning": rec.cut_off,
+            "ghost": summary.is_ghost(),
+            "warning": summary.cut_off,
         });
-        return crate::json_out::print_object("recording", &summary);
+        return crate::json_out::print_object("recording", &out);
     }
-    crate::status::warn_cut_off(path, &rec);
-    let m = &rec.meta;
-    if let Some(inputs) = ghost {
+    if let Some(cut_off) = &summary.cut_off {
+        eprintln!("warning: {}: {cut_off}", path.display());
+    }
+    if summary.is_ghost() {
         println!(
-            "{}: the ghost of {} with the {}: its best lap as {inputs} steps of inputs of {} s \
+            "{}: the ghost of {} with the {}: its best lap as {} steps of inputs of {} s \
              (a ghost holds no states: `carsim trial --ghost` races it), physics version {}",
             path.display(),
             crate::status::shown(&m.track),
             crate::status::shown(&m.car),
+            summary.inputs[0],
             m.dt,
             m.physics_version
         );
@@ -54,21 +55,11 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
         crate::status::shown(&m.car),
         crate::status::count(m.laps, "lap", "laps"),
         m.seed,
-        crate::status::count(rec.states.len() as u64, "car", "cars"),
+        crate::status::count(summary.cars as u64, "car", "cars"),
         m.dt,
         m.physics_version
     );
     Ok(())
-}
-
-/// A ghost (a trial's best lap kept as the player's inputs only): its number of steps.
-fn ghost_steps(rec: &Recording) -> Option<usize> {
-    let no_states = rec.states.iter().all(Vec::is_empty);
-    let inputs = rec.inputs.first().and_then(Option::as_ref).map(Vec::len);
-    (no_states && rec.events.is_empty())
-        .then_some(inputs)
-        .flatten()
-        .filter(|&n| n > 0)
 }
 
 fn verify_recording(path: &Path, json: bool) -> Result<()> {
@@ -79,7 +70,7 @@ fn verify_recording(path: &Path, json: bool) -> Result<()> {
         Ok(_) => false,
         Err(_) => true,
     };
-    if at_once && Recording::load(path).is_ok_and(|rec| ghost_steps(&rec).is_some()) {
+    if at_once && Summary::load(path).is_ok_and(|s| s.is_ghost()) {
         bail!(
             "{}: this is a ghost (a time trial's best lap, kept as inputs only), so it has no \
              states to verify; verify the trial's recording instead",

@@ -108,5 +108,22 @@ fn a_time_trial_keeps_its_best_lap_as_a_ghost_to_race_against() {
     let second: serde_json::Value = serde_json::from_str(&ok(&carsim(&args))).unwrap();
     assert_eq!(second["ghost_best_lap"], first["best_lap"]["time"]);
     assert_eq!(second["new_record"], false);
+    // The ghost file is described as a ghost, not as an empty or broken recording.
+    let said = ok(&carsim(&["replay", &ghost_file]));
+    assert!(
+        said.contains("the ghost of") && !said.contains(" 0 steps"),
+        "{said}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&ok(&carsim(&["replay", &ghost_file, "--json"]))).unwrap();
+    assert_eq!(summary["ghost"], true);
+    assert!(summary["steps"].as_u64().unwrap() > 1000, "{summary}");
+    let out = carsim(&["replay", &ghost_file, "--verify"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        err.contains("this is a ghost") && !err.contains("corrupt"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&d).ok();
 }

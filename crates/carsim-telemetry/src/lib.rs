@@ -38,7 +38,7 @@ pub use recorder::{
     CAR_ATTACHMENT, EVENTS_TOPIC, METADATA_NAME, Recorder, TRACK_ATTACHMENT, inputs_topic,
     state_topic,
 };
-pub use replay::{MAX_CARS, Recording};
+pub use replay::{MAX_CARS, Recording, Summary};
 pub use trial_record::{KeptLap, TrialSetting, keep_best_lap};
 pub use verify::{Verdict, race_config, verify};
 pub use verify_stream::verify_file;

@@ -140,6 +140,8 @@ pub(crate) struct FileWriter<W: Write> {
     attachment_indexes: Vec<records::AttachmentIndex>,
     metadata_indexes: Vec<records::MetadataIndex>,
     stats: records::Statistics,
+    /// Message bytes written so far, uncompressed: bounded by what the reader accepts.
+    expanded: u64,
 }
 
 fn binrw_error(e: binrw::Error) -> io::Error {
@@ -162,6 +164,7 @@ impl<W: Write> FileWriter<W> {
             attachment_indexes: Vec::new(),
             metadata_indexes: Vec::new(),
             stats: records::Statistics::default(),
+            expanded: 0,
         };
         writer.put(mcap::MAGIC)?;
         writer.record(
@@ -314,6 +317,15 @@ impl<W: Write> FileWriter<W> {
     fn sealed_chunk(&mut self, sealed: &Sealed, chunk: &Chunk) -> io::Result<()> {
         if chunk.is_empty() {
             return Ok(());
+        }
+        // One limit for writer and reader: never write what cannot be read back.
+        self.expanded += chunk.records.len() as u64;
+        if self.expanded > crate::reader::MAX_MESSAGE_BYTES {
+            return Err(io::Error::other(format!(
+                "the recording reached {} GiB of messages, the most carsim reads back; it \
+                 stops here",
+                crate::reader::MAX_MESSAGE_BYTES >> 30
+            )));
         }
         let compressed = &sealed.compressed;
         let chunk_start = self.position;

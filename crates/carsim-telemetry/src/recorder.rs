@@ -391,6 +391,19 @@ impl<W: Write + Send + 'static> Recorder<W> {
                     self.push(channel, Pending::Input(message));
                 }
                 let state = CarStateMessage::of(race, CarId(car));
+                // Only what can be read back is written: never a non-finite value (it would
+                // be JSON `null` where the schema says number).
+                if let Some((field, value)) = state.implausible() {
+                    return Err(crate::error::write_error(
+                        &self.path,
+                        format!(
+                            "car {car}'s state at step {} has {field} = {}, which cannot be \
+                             recorded; the recording stops here",
+                            state.step,
+                            carsim_core::Short(value)
+                        ),
+                    ));
+                }
                 self.push(self.states[car], Pending::State(state));
             }
         }

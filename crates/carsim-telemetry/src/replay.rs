@@ -95,6 +95,107 @@ impl Recording {
     }
 }
 
+/// What a recording holds, counted as it streams by (its messages are not kept, so the
+/// memory does not grow with its length).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// How it was made.
+    pub meta: RecordingMeta,
+    /// Cars recorded.
+    pub cars: usize,
+    /// Per car: states recorded.
+    pub states: Vec<u64>,
+    /// Per car: inputs recorded (cars not driven by the AI).
+    pub inputs: Vec<u64>,
+    /// Events recorded.
+    pub events: u64,
+    /// What was lost, for a recording cut off by a crash.
+    pub cut_off: Option<String>,
+}
+
+impl Summary {
+    /// Steps recorded: the most states of any car.
+    pub fn steps(&self) -> u64 {
+        self.states.iter().copied().max().unwrap_or(0)
+    }
+
+    /// Whether it is a ghost: a time trial's best lap kept as the player's inputs only.
+    pub fn is_ghost(&self) -> bool {
+        self.steps() == 0 && self.events == 0 && self.inputs.first().is_some_and(|&n| n > 0)
+    }
+}
+
+/// Counts messages for a [`Summary`].
+#[derive(Default)]
+struct Count {
+    states: Vec<u64>,
+    inputs: Vec<u64>,
+    events: u64,
+}
+
+fn bump(counts: &mut Vec<u64>, car: usize) {
+    if counts.len() <= car {
+        counts.resize(car + 1, 0);
+    }
+    counts[car] += 1;
+}
+
+impl Sink for Count {
+    fn item(&mut self, item: Item) -> Result<(), TelemetryError> {
+        match item {
+            Item::State(car, _) => bump(&mut self.states, car),
+            Item::Input(car, _) => bump(&mut self.inputs, car),
+            Item::Event(..) => self.events += 1,
+        }
+        Ok(())
+    }
+
+    // Counting needs no decoding.
+    fn raw_states(&self) -> bool {
+        true
+    }
+
+    fn raw_state(&mut self, car: usize, _bytes: &[u8]) -> Result<(), TelemetryError> {
+        bump(&mut self.states, car);
+        Ok(())
+    }
+}
+
+impl Summary {
+    /// Reads a recording file's summary, streaming it.
+    ///
+    /// # Errors
+    /// As [`Recording::load`].
+    pub fn load(path: &std::path::Path) -> Result<Self, TelemetryError> {
+        let name = path.display().to_string();
+        check_magic(path)?;
+        let file = std::fs::File::open(path)
+            .map_err(|e| read_error(&name, format!("cannot read the recording: {e}")))?;
+        let mut parser = Parser::new(&name, Count::default());
+        let cut_off = scan(
+            std::io::BufReader::with_capacity(1 << 20, file),
+            &mut parser,
+        )?;
+        let head = parser.finish()?;
+        let Count {
+            mut states,
+            mut inputs,
+            events,
+        } = parser.sink;
+        let cars = head.cars.max(states.len()).max(inputs.len());
+        states.resize(cars, 0);
+        inputs.resize(cars, 0);
+        Ok(Summary {
+            meta: head.meta,
+            cars,
+            states,
+            inputs,
+            events,
+            cut_off,
+        })
+    }
+}
+
 /// Refuses what is not a regular file starting with MCAP's magic bytes, before reading it
 /// (a device or a large file of something else is never read whole).
 pub(crate) fn check_magic(path: &std::path::Path) -> Result<(), TelemetryError> {

@@ -61,8 +61,8 @@ pub use mesh::{
 pub use pose::{Pose3, shortest_turn};
 pub use statics::TrackStatics;
 pub use track::{
-    BRIDGE_CLEARANCE, Gate, GridSlot, MAX_CONTROL_POINTS, MAX_LAP_LENGTH, MAX_TRACK_FILE_BYTES,
-    Sample, Track, TrackPoint, WALL_THICKNESS,
+    BRIDGE_CLEARANCE, Gate, GridSlot, MAX_CONTROL_POINTS, MAX_LAP_LENGTH, MAX_SAMPLES,
+    MAX_TRACK_FILE_BYTES, Sample, Track, TrackPoint, WALL_THICKNESS,
 };
 pub use track_file::{ControlPoint, TrackFile};
 pub use walls::{OrientedBox, Penetration, SweepHit, WallIndex, box_overlap};

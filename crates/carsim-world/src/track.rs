@@ -16,6 +16,16 @@ pub const MAX_TRACK_FILE_BYTES: usize = 1 << 20;
 pub const MAX_CONTROL_POINTS: usize = 4096;
 /// The longest lap accepted, m.
 pub const MAX_LAP_LENGTH: f64 = 100_000.0;
+/// The narrowest road, m: twice a car's width and some, so that two cars can pass and a
+/// driver can hold a line (the audit's tracks down to 1e-300 m had no finisher).
+pub const MIN_WIDTH: f64 = 4.0;
+/// The lowest surface friction relative to dry asphalt: packed snow. Below it (ice) no car
+/// finishes a lap at the speeds drivers take corners.
+pub const MIN_FRICTION: f64 = 0.3;
+/// The steepest banking, degrees (Daytona's turns are 31°).
+pub const MAX_BANK: f64 = 30.0;
+/// The most centreline samples a track may have (a 100 km lap every 2.5 m).
+pub const MAX_SAMPLES: usize = 40_000;
 /// Two stretches of road closer than their widths must differ in height by this much (a bridge).
 pub const BRIDGE_CLEARANCE: f64 = 5.0;
 /// Thickness of the walls, m.
@@ -170,6 +180,51 @@ fn finite(origin: &str, what: &str, value: f64) -> Result<f64, TrackError> {
     }
 }
 
+/// The horizontal distance between two pieces of centreline, and the heights of each at
+/// their closest points.
+fn closest_between(
+    a: (&Vector3<f64>, &Vector3<f64>),
+    b: (&Vector3<f64>, &Vector3<f64>),
+) -> (f64, f64, f64) {
+    let height = |(p, q): (&Vector3<f64>, &Vector3<f64>), t: f64| p.z + (q.z - p.z) * t;
+    // Where the point lies along the piece (0..1), and how far from it.
+    let project = |point: &Vector3<f64>, (p, q): (&Vector3<f64>, &Vector3<f64>)| {
+        let d = (q - p).xy();
+        let len2 = d.norm_squared();
+        let t = if len2 > 0.0 {
+            ((point - p).xy().dot(&d) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (t, (p.xy() + d * t - point.xy()).norm())
+    };
+    // Pieces that cross meet at distance 0.
+    let (da, db) = ((a.1 - a.0).xy(), (b.1 - b.0).xy());
+    let denominator = da.perp(&db);
+    if denominator != 0.0 {
+        let w = (b.0 - a.0).xy();
+        let (s, t) = (w.perp(&db) / denominator, w.perp(&da) / denominator);
+        if (0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&t) {
+            return (0.0, height(a, s), height(b, t));
+        }
+    }
+    let candidates = [
+        (project(a.0, b), 0.0, true),
+        (project(a.1, b), 1.0, true),
+        (project(b.0, a), 0.0, false),
+        (project(b.1, a), 1.0, false),
+    ];
+    let ((t, gap), end, on_b) = candidates
+        .into_iter()
+        .min_by(|x, y| x.0.1.total_cmp(&y.0.1))
+        .unwrap_or(((0.0, f64::INFINITY), 0.0, true));
+    if on_b {
+        (gap, height(a, end), height(b, t))
+    } else {
+        (gap, height(a, t), height(b, end))
+    }
+}
+
 fn in_range(origin: &str, what: &str, value: f64, low: f64, high: f64) -> Result<f64, TrackError> {
     let value = finite(origin, what, value)?;
     if value < low || value > high {
@@ -291,9 +346,9 @@ impl Track {
                 ),
             ));
         }
-        in_range(origin, "width", width, 0.0, 100.0)?;
+        in_range(origin, "width", width, MIN_WIDTH, 100.0)?;
         in_range(origin, "wall_height", file.wall_height, 0.1, 20.0)?;
-        in_range(origin, "friction", file.friction, 0.05, 2.0)?;
+        in_range(origin, "friction", file.friction, MIN_FRICTION, 2.0)?;
         in_range(origin, "terrain_width", file.terrain_width, 0.0, 500.0)?;
         in_range(origin, "sample_spacing", file.sample_spacing, 0.5, 20.0)?;
         in_range(origin, "grid_spacing", file.grid_spacing, 5.0, 50.0)?;
@@ -335,9 +390,9 @@ impl Track {
                         ),
                     ));
                 }
-                in_range(origin, &at("width"), w, 0.0, 100.0)?;
+                in_range(origin, &at("width"), w, MIN_WIDTH, 100.0)?;
             }
-            in_range(origin, &at("bank"), p.bank, -45.0, 45.0)?;
+            in_range(origin, &at("bank"), p.bank, -MAX_BANK, MAX_BANK)?;
             let next = &points[(i + 1) % points.len()];
             let gap = (Vector3::new(next.x, next.y, next.z) - Vector3::new(p.x, p.y, p.z)).norm();
             if gap < 1.0 {
@@ -377,6 +432,18 @@ impl Track {
             ));
         }
         let count = ((length / file.sample_spacing).round() as usize).max(16);
+        if count > MAX_SAMPLES {
+            return Err(invalid(
+                origin,
+                format!(
+                    "the lap of {length:.0} m sampled every {} m needs {count} samples; at most \
+                     {MAX_SAMPLES} are accepted (its meshes would outgrow a graphics device and \
+                     memory): set sample_spacing to at least {:.1} m",
+                    file.sample_spacing,
+                    (length / MAX_SAMPLES as f64 * 10.0).ceil() / 10.0
+                ),
+            ));
+        }
         let spacing = length / count as f64;
         let start = file.start_distance.rem_euclid(length);
         // Resample from the start line; the cursor restarts once when the lap wraps.
@@ -493,22 +560,32 @@ impl Track {
         Ok(track)
     }
 
-    /// Refuses a road that crosses or overlaps itself without a bridge's clearance.
+    /// Refuses a road that crosses or overlaps itself without a bridge's clearance. The
+    /// pieces of centreline between samples are compared, not the samples alone: two narrow
+    /// roads sampled every 20 m can cross between samples that are all far apart.
     fn check_no_crossing(&self, origin: &str) -> Result<(), TrackError> {
+        let n = self.samples.len();
         let max_width = self.samples.iter().map(|s| s.width).fold(0.0, f64::max);
-        let cell = max_width + 2.0 * WALL_THICKNESS + 1.0;
+        let spacing = self.spacing();
+        // A piece within reach of another has an end within reach + spacing of its start.
+        let cell = max_width + 2.0 * WALL_THICKNESS + 1.0 + spacing;
         let grid = SpatialGrid::new(self.samples.iter().map(|s| &s.position), cell);
-        let neighbourhood = 2.0 * max_width + 20.0;
+        let neighbourhood = 2.0 * max_width + 20.0 + spacing;
         for (i, a) in self.samples.iter().enumerate() {
+            let a_end = &self.samples[(i + 1) % n];
             for j in grid.near(&a.position).filter(|&j| j > i) {
                 let b = &self.samples[j];
+                let b_end = &self.samples[(j + 1) % n];
                 let along = (b.distance - a.distance).abs();
                 if along.min(self.length - along) < neighbourhood {
                     continue;
                 }
-                let gap = (b.position.xy() - a.position.xy()).norm();
+                let (gap, za, zb) = closest_between(
+                    (&a.position, &a_end.position),
+                    (&b.position, &b_end.position),
+                );
                 let reach = 0.5 * (a.width + b.width) + 2.0 * WALL_THICKNESS;
-                let rise = (b.position.z - a.position.z).abs();
+                let rise = (zb - za).abs();
                 if gap < reach && rise < BRIDGE_CLEARANCE {
                     return Err(invalid(
                         origin,

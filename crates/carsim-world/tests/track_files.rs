@@ -77,6 +77,22 @@ fn every_kind_of_bad_track_is_refused_with_its_reason() {
             format!("name = \"x\"\nwidth = -4.0\n{good}"),
             "the road width must be greater than zero",
         ),
+        // Ranges that keep a track drivable: the audit's tracks without a finisher.
+        (
+            format!("name = \"x\"\nwidth = 1e-300\n{good}"),
+            "width is 1e-300; it must lie between 4 and 100",
+        ),
+        (
+            format!("name = \"x\"\nwidth = 12.0\nfriction = 0.1\n{good}"),
+            "friction is 0.1; it must lie between 0.3 and 2",
+        ),
+        (
+            format!(
+                "name = \"x\"\nwidth = 12.0\n{}",
+                good.replacen("y = 0\n", "y = 0\nbank = 45.0\n", 1)
+            ),
+            "bank is 45; it must lie between -30 and 30",
+        ),
         (
             format!(
                 "{HEADER}{}",
@@ -139,6 +155,21 @@ fn a_road_that_crosses_itself_needs_a_bridge() {
         "3 m is not enough clearance: {m}"
     );
     load(&figure_eight(0.0, 9.0)).expect("9 m of clearance is a bridge");
+    // A narrow road sampled coarsely crosses between samples: still refused (the audit's
+    // bowtie: 8 m wide, a sample every 20 m).
+    for spacing in [5.0, 12.5, 20.0] {
+        for width in [4.0, 8.0] {
+            let text = figure_eight(0.0, 0.0).replace(
+                "width = 12.0\n",
+                &format!("width = {width}\nsample_spacing = {spacing}\n"),
+            );
+            let m = message(&text);
+            assert!(
+                m.contains("crosses or overlaps itself at the same level"),
+                "width {width}, spacing {spacing}: {m}"
+            );
+        }
+    }
 }
 
 #[test]
@@ -158,6 +189,23 @@ fn absurd_sizes_are_refused_before_they_cost_memory() {
         );
     }
     assert!(message(&many).contains("at most 4096 are accepted"));
+    // A long lap finely sampled (the audit's 98.6 km at 0.5 m) is refused before its meshes
+    // are built, with the spacing that would do.
+    let mut long =
+        String::from(HEADER).replace("width = 12.0\n", "width = 12.0\nsample_spacing = 0.5\n");
+    for i in 0..64 {
+        let t = std::f64::consts::TAU * i as f64 / 64.0;
+        long += &format!(
+            "[[points]]\nx={:.1}\ny={:.1}\n",
+            15_000.0 * t.cos(),
+            15_000.0 * t.sin()
+        );
+    }
+    let m = message(&long);
+    assert!(
+        m.contains("samples; at most") && m.contains("set sample_spacing to at least"),
+        "{m}"
+    );
     // A huge lap with few points.
     let giant = format!("{HEADER}{}", square(90_000.0, [0.0; 4]));
     assert!(message(&giant).contains("long; at most"));
