@@ -287,10 +287,12 @@ impl Game {
     /// The ghost of the best lap on a track, if one is kept.
     fn ghost_for(&self, track: &TrackChoice) -> Option<Arc<[CarInput]>> {
         let records = self.services.storage.records.as_ref()?;
+        let key = carsim_telemetry::record_key(&track.text, &self.services.params);
         let file = carsim_telemetry::ghost_path(
             records,
             &track.statics.track().name,
             &self.services.params.name,
+            &key,
         );
         if !file.exists() {
             return None;

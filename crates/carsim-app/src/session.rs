@@ -493,6 +493,9 @@ impl Session {
                         if let Some(w) = kept.warning {
                             self.problems.push(w);
                         }
+                        if let Some(note) = kept.other_version {
+                            self.problems.push(note);
+                        }
                         record = Some((kept.records_file.display().to_string(), kept.improved));
                     }
                     Err(e) => self.problems.push(format!("the lap was not saved: {e}")),

@@ -382,7 +382,8 @@ pub fn trial(
     let (track, track_text) = crate::tracks::load_with_text(&session.track)?;
     let params = load_params(session.car.as_deref())?;
     let path = records_path(records)?;
-    let ghost_file = carsim_telemetry::ghost_path(&path, &track.name, &params.name);
+    let key = carsim_telemetry::record_key(&track_text, &params);
+    let ghost_file = carsim_telemetry::ghost_path(&path, &track.name, &params.name, &key);
     let ghost_inputs = if ghost {
         if !ghost_file.exists() {
             bail!(
@@ -447,6 +448,9 @@ pub fn trial(
         Ok(kept) => {
             if let Some(warning) = &kept.warning {
                 eprintln!("warning: {warning}");
+            }
+            if let Some(note) = &kept.other_version {
+                crate::status!("note: {note}");
             }
             let outcome = RecordOutcome {
                 previous: kept.previous,

@@ -64,11 +64,76 @@ fn concurrent_trials_on_one_records_file_keep_every_record() {
     for track in ["Oval", "Figure Eight", "Hill Circuit"] {
         for car in ["Porsche Boxster S", "Second Car"] {
             assert!(
-                book.best(track, car).is_some(),
+                book.records()
+                    .iter()
+                    .any(|r| r.track == track && r.car == car && !r.key.is_empty()),
                 "the record of {track} / {car} was lost"
             );
         }
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_car_file_under_the_real_cars_name_keeps_records_of_its_own() {
+    let dir = dir("content-keyed");
+    let records = dir.join("records.json");
+    let records_s = records.to_str().unwrap();
+    let boxster = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/cars/boxster-s.toml"
+    ))
+    .unwrap();
+    // The audit's impostor: the same name, a stronger engine.
+    let impostor = dir.join("impostor.toml");
+    std::fs::write(
+        &impostor,
+        boxster
+            .replace("d = 220.0", "d = 260.0")
+            .replace("d = 195.0", "d = 235.0")
+            .replace("d = 457.2", "d = 497.2"),
+    )
+    .unwrap();
+    let trial = |car: Option<&str>| {
+        let mut args = vec![
+            "trial",
+            "--laps",
+            "1",
+            "--track",
+            "oval",
+            "--json",
+            "--records",
+            records_s,
+        ];
+        if let Some(car) = car {
+            args.extend(["--car", car]);
+        }
+        let out = carsim(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (json, String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let (real, _) = trial(None);
+    assert_eq!(real["new_record"], true);
+    let (fake, said) = trial(Some(impostor.to_str().unwrap()));
+    assert_eq!(fake["new_record"], true, "a record of its own: {fake}");
+    assert_eq!(fake["previous_record"], serde_json::Value::Null);
+    assert!(
+        said.contains("another version of the track or car file"),
+        "{said}"
+    );
+    assert_ne!(
+        real["ghost_file"], fake["ghost_file"],
+        "and a ghost of its own"
+    );
+    // The real car's record and ghost are untouched.
+    let (again, _) = trial(None);
+    assert_eq!(again["previous_record"], real["best_lap"]["time"]);
+    assert!(std::path::Path::new(real["ghost_file"].as_str().unwrap()).exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -59,6 +59,11 @@ pub struct Record {
     pub track: String,
     /// Car name.
     pub car: String,
+    /// What the record belongs to beyond the names: a digest of the track file's and the car
+    /// file's content, so that a file edited under the same name does not inherit it (empty
+    /// in records saved before carsim kept it).
+    #[serde(default)]
+    pub key: String,
     /// Best lap, s.
     pub best_lap: f64,
     /// Its sector splits, s.
@@ -178,28 +183,49 @@ impl Records {
             .unwrap_or_else(|| path.with_extension("corrupt"))
     }
 
-    /// The record for a track and car.
-    pub fn best(&self, track: &str, car: &str) -> Option<&Record> {
+    /// The record for a track and car, with `key` the digest of their files ([`Record::key`]).
+    pub fn best(&self, track: &str, car: &str, key: &str) -> Option<&Record> {
         self.records
             .iter()
-            .find(|r| r.track == track && r.car == car)
+            .find(|r| r.track == track && r.car == car && r.key == key)
+    }
+
+    /// Every record.
+    pub fn records(&self) -> &[Record] {
+        &self.records
+    }
+
+    /// A record for the same track and car names kept for other content (another version of
+    /// the track or car file), if there is one: it is kept, and not compared with.
+    pub fn other_version(&self, track: &str, car: &str, key: &str) -> Option<&Record> {
+        self.records
+            .iter()
+            .find(|r| r.track == track && r.car == car && r.key != key)
     }
 
     /// Offers a lap; returns true if it is a new record.
-    pub fn submit(&mut self, track: &str, car: &str, lap_time: f64, splits: &[f64]) -> bool {
+    pub fn submit(
+        &mut self,
+        track: &str,
+        car: &str,
+        key: &str,
+        lap_time: f64,
+        splits: &[f64],
+    ) -> bool {
         if !(lap_time.is_finite() && lap_time > 0.0) {
             return false;
         }
         let record = Record {
             track: track.to_owned(),
             car: car.to_owned(),
+            key: key.to_owned(),
             best_lap: lap_time,
             splits: splits.to_vec(),
         };
         match self
             .records
             .iter_mut()
-            .find(|r| r.track == track && r.car == car)
+            .find(|r| r.track == track && r.car == car && r.key == key)
         {
             Some(old) if old.best_lap <= lap_time => false,
             Some(old) => {

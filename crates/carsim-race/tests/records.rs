@@ -14,10 +14,10 @@ fn records_survive_a_crash_during_save() {
     let d = dir("crash");
     let path = d.join("records.json");
     let mut records = Records::default();
-    assert!(records.submit("Hill Circuit", "Boxster", 70.0, &[7.0; 10]));
+    assert!(records.submit("Hill Circuit", "Boxster", "k", 70.0, &[7.0; 10]));
     records.save(&path).unwrap();
     // A faster lap, and the process dies half-way through writing it.
-    assert!(records.submit("Hill Circuit", "Boxster", 65.0, &[6.5; 10]));
+    assert!(records.submit("Hill Circuit", "Boxster", "k", 65.0, &[6.5; 10]));
     let full = serde_json::to_vec_pretty(&records).unwrap().len();
     records.save_interrupted(&path, full / 2).unwrap();
     let loaded = Records::load(&path).unwrap();
@@ -25,7 +25,7 @@ fn records_survive_a_crash_during_save() {
     assert_eq!(
         loaded
             .records
-            .best("Hill Circuit", "Boxster")
+            .best("Hill Circuit", "Boxster", "k")
             .unwrap()
             .best_lap,
         70.0,
@@ -37,7 +37,7 @@ fn records_survive_a_crash_during_save() {
         Records::load(&path)
             .unwrap()
             .records
-            .best("Hill Circuit", "Boxster")
+            .best("Hill Circuit", "Boxster", "k")
             .unwrap()
             .best_lap,
         65.0
@@ -56,7 +56,7 @@ fn a_corrupt_records_file_is_backed_up_and_reported() {
         warning.contains("records.json") && warning.contains("corrupt-1"),
         "{warning}"
     );
-    assert!(loaded.records.best("x", "y").is_none());
+    assert!(loaded.records.best("x", "y", "k").is_none());
     assert_eq!(
         std::fs::read(d.join("records.json.corrupt-1")).unwrap(),
         b"{ this is not json",
@@ -72,10 +72,28 @@ fn a_corrupt_records_file_is_backed_up_and_reported() {
 #[test]
 fn only_a_faster_lap_replaces_a_record() {
     let mut records = Records::default();
-    assert!(records.submit("T", "C", 60.0, &[]));
-    assert!(!records.submit("T", "C", 61.0, &[]));
-    assert!(!records.submit("T", "C", f64::NAN, &[]));
-    assert!(records.submit("T", "C", 59.5, &[]));
-    assert!(records.submit("T", "Other car", 80.0, &[]));
-    assert_eq!(records.best("T", "C").unwrap().best_lap, 59.5);
+    assert!(records.submit("T", "C", "k", 60.0, &[]));
+    assert!(!records.submit("T", "C", "k", 61.0, &[]));
+    assert!(!records.submit("T", "C", "k", f64::NAN, &[]));
+    assert!(records.submit("T", "C", "k", 59.5, &[]));
+    assert!(records.submit("T", "Other car", "k", 80.0, &[]));
+    assert_eq!(records.best("T", "C", "k").unwrap().best_lap, 59.5);
+}
+
+#[test]
+fn records_are_kept_per_content_not_per_name() {
+    let mut records = Records::default();
+    assert!(records.submit("T", "C", "old", 60.0, &[]));
+    // The same names with other files: a record of its own, even if slower.
+    assert!(records.submit("T", "C", "new", 70.0, &[]));
+    assert_eq!(records.best("T", "C", "old").unwrap().best_lap, 60.0);
+    assert_eq!(records.best("T", "C", "new").unwrap().best_lap, 70.0);
+    assert_eq!(records.other_version("T", "C", "new").unwrap().key, "old");
+    // Records saved before keys were kept read back with an empty key.
+    let old_file: Records = serde_json::from_str(
+        r#"{"format":"carsim-records","version":1,"records":[{"track":"T","car":"C","best_lap":60.0,"splits":[]}]}"#,
+    )
+    .unwrap();
+    assert_eq!(old_file.best("T", "C", "").unwrap().best_lap, 60.0);
+    assert!(old_file.other_version("T", "C", "k").is_some());
 }

@@ -13,12 +13,26 @@ use crate::recorder::inputs_topic;
 use crate::recorder::werr;
 use crate::replay::Recording;
 
-/// Where the ghost of a track and car lives, beside the records file.
-pub fn ghost_path(records_file: &Path, track: &str, car: &str) -> PathBuf {
+/// What a record and its ghost belong to: the track file's and the car's content, digested
+/// (so an edited file under the same name, or a car called "Porsche Boxster S" with another
+/// engine, keeps records of its own).
+pub fn record_key(track_text: &str, params: &carsim_core::CarParams) -> String {
+    let track = crate::meta::content_hash(track_text.as_bytes());
+    let car = crate::meta::content_hash(params.to_toml_string().as_bytes());
+    format!(
+        "{}-{}",
+        &track[..8.min(track.len())],
+        &car[..8.min(car.len())]
+    )
+}
+
+/// Where the ghost of a track and car (of the content `key`, [`record_key`]) lives, beside
+/// the records file.
+pub fn ghost_path(records_file: &Path, track: &str, car: &str, key: &str) -> PathBuf {
     use carsim_race::slug;
     let dir = records_file.parent().unwrap_or(Path::new("."));
     dir.join("ghosts")
-        .join(format!("{}--{}.mcap", slug(track), slug(car)))
+        .join(format!("{}--{}--{key}.mcap", slug(track), slug(car)))
 }
 
 /// Writes a ghost atomically (temporary file, then rename).

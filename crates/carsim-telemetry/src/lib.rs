@@ -27,7 +27,7 @@ mod verify;
 mod verify_stream;
 
 pub use error::TelemetryError;
-pub use ghost::{ghost_path, read_ghost, write_ghost};
+pub use ghost::{ghost_path, read_ghost, record_key, write_ghost};
 pub use messages::{
     CarStateMessage, EventMessage, InputMessage, event_schema, input_schema, state_schema,
 };
@@ -38,7 +38,7 @@ pub use recorder::{
     CAR_ATTACHMENT, EVENTS_TOPIC, METADATA_NAME, Recorder, TRACK_ATTACHMENT, inputs_topic,
     state_topic,
 };
-pub use replay::{MAX_CARS, Recording, Summary};
+pub use replay::{MAX_CARS, MAX_STATES_IN_MEMORY, Recording, Summary};
 pub use trial_record::{KeptLap, TrialSetting, keep_best_lap};
 pub use verify::{Verdict, race_config, verify};
 pub use verify_stream::verify_file;

@@ -9,6 +9,11 @@ use crate::reader::{Item, Parser, Sink, scan};
 
 /// The most cars a recording may hold.
 pub const MAX_CARS: usize = 64;
+/// The most states a recording read into memory may hold (about 800 MB: 4 cars for 2.7 hours
+/// at 100 steps a second). Replays, verifications and summaries stream and have no such limit;
+/// plots and renders hold the states, and a crafted file of copies of one well-compressed
+/// chunk must not make them take gigabytes.
+pub const MAX_STATES_IN_MEMORY: usize = 4_000_000;
 /// A recording read into memory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
@@ -70,6 +75,7 @@ impl Recording {
         let head = parser.finish()?;
         let Collect {
             origin: _,
+            held: _,
             mut states,
             mut inputs,
             events,
@@ -222,6 +228,7 @@ pub(crate) fn check_magic(path: &std::path::Path) -> Result<(), TelemetryError> 
 #[derive(Default)]
 struct Collect {
     origin: String,
+    held: usize,
     states: Vec<Vec<CarStateMessage>>,
     inputs: Vec<Option<Vec<CarInput>>>,
     events: Vec<EventMessage>,
@@ -232,6 +239,17 @@ impl Sink for Collect {
     fn item(&mut self, item: Item) -> Result<(), TelemetryError> {
         match item {
             Item::State(k, state) => {
+                self.held += 1;
+                if self.held > MAX_STATES_IN_MEMORY {
+                    return Err(read_error(
+                        &self.origin,
+                        format!(
+                            "it holds more than {MAX_STATES_IN_MEMORY} states, the most carsim \
+                             reads into memory to plot or render (about 2.7 hours of a 4-car \
+                             race); `carsim replay --verify` streams it"
+                        ),
+                    ));
+                }
                 // What plots and renders use must be values a car could have: a speed of
                 // 1e308 would make the plot's axes endless.
                 if let Some((field, value)) = state.implausible() {

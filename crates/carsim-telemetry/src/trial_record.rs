@@ -24,6 +24,8 @@ pub struct KeptLap {
     pub ghost_file: PathBuf,
     /// A problem with the old records file (kept aside as a backup), if there was one.
     pub warning: Option<String>,
+    /// A record for the same names kept for another version of the track or car file.
+    pub other_version: Option<String>,
 }
 
 /// The track and car a trial was driven on, as its ghost records them.
@@ -98,12 +100,25 @@ pub fn keep_best_lap(
     remove_stale_temporaries(records_file);
     let loaded = Records::load(records_file)?;
     let mut book = loaded.records;
-    let ghost_file = ghost_path(records_file, &results.track, &results.car);
-    let previous = book.best(&results.track, &results.car).map(|r| r.best_lap);
+    let key = crate::ghost::record_key(setting.track_text, setting.params);
+    let ghost_file = ghost_path(records_file, &results.track, &results.car, &key);
+    let previous = book
+        .best(&results.track, &results.car, &key)
+        .map(|r| r.best_lap);
+    let other_version = book
+        .other_version(&results.track, &results.car, &key)
+        .filter(|_| previous.is_none())
+        .map(|r| {
+            format!(
+                "the record of {:.3} s for {} with the {} was set with another version of the \
+                 track or car file; it is kept, and this one has records of its own",
+                r.best_lap, results.track, results.car
+            )
+        });
     let improved = results
         .best_lap
         .as_ref()
-        .is_some_and(|lap| book.submit(&results.track, &results.car, lap.time, &lap.splits));
+        .is_some_and(|lap| book.submit(&results.track, &results.car, &key, lap.time, &lap.splits));
     if improved {
         // The ghost first: a session killed between the two leaves the old record with a
         // faster ghost, never a record without its ghost.
@@ -128,5 +143,6 @@ pub fn keep_best_lap(
         records_file: records_file.to_owned(),
         ghost_file,
         warning: loaded.warning,
+        other_version,
     })
 }
