@@ -448,17 +448,16 @@ fn finish(py: Python<'_>, race: &mut Race) -> PyResult<Py<PyAny>> {
 }
 
 /// Re-simulates a recording from its set-up and inputs and compares every state and lap
-/// time bit for bit: `{"verdict": "verified", "steps", "cars", "laps", "finished"}`,
-/// `{"verdict": "mismatch", "step", "detail"}` or `{"verdict": "other_physics_version",
-/// "recorded", "current"}`.
+/// time bit for bit, streaming the file: `{"verdict": "verified", "steps", "cars", "laps",
+/// "finished"}`, `{"verdict": "mismatch", "step", "detail"}` or `{"verdict":
+/// "other_physics_version", "recorded", "current"}`, with `"cut_off"` saying what was lost of
+/// a recording cut off by a crash (`None` otherwise).
 #[pyfunction]
 pub(crate) fn verify(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
-    let verdict = py.detach(|| {
-        let rec = Recording::load(&path)?;
-        carsim_telemetry::verify(&rec)
-    });
-    let verdict = verdict.map_err(carsim_error)?;
+    let verified = py.detach(|| carsim_telemetry::verify_file(&path));
+    let (verdict, cut_off) = verified.map_err(carsim_error)?;
     let dict = PyDict::new(py);
+    dict.set_item("cut_off", cut_off)?;
     match verdict {
         Verdict::Verified {
             steps,

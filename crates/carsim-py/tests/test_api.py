@@ -97,6 +97,7 @@ def test_a_recorded_race_verifies_and_a_damaged_one_is_named(tmp_path):
         "cars": 2,
         "laps": 2,
         "finished": True,
+        "cut_off": None,
     }
     info = carsim.summary(path)
     assert info["cars"] == 2 and info["meta"]["track"] == "oval"
@@ -115,6 +116,14 @@ def test_a_recorded_race_verifies_and_a_damaged_one_is_named(tmp_path):
     cut.write_bytes(path.read_bytes()[:5000])
     with pytest.raises(carsim.CarsimError, match="cut.mcap"):
         carsim.verify(cut)
+    # One cut off by a crash after its first chunks verifies up to the cut, and says so.
+    killed = tmp_path / "killed.mcap"
+    whole = path.read_bytes()
+    killed.write_bytes(whole[: len(whole) * 2 // 3])
+    verdict = carsim.verify(killed)
+    assert verdict["verdict"] == "verified" and not verdict["finished"], verdict
+    assert 0 < verdict["steps"] < results["steps"]
+    assert "cut off" in verdict["cut_off"]
 
 
 def test_bad_input_is_an_error_naming_it(tmp_path):
