@@ -28,6 +28,9 @@ pub const MAX_BANK: f64 = 30.0;
 pub const MAX_SAMPLES: usize = 40_000;
 /// Two stretches of road closer than their widths must differ in height by this much (a bridge).
 pub const BRIDGE_CLEARANCE: f64 = 5.0;
+/// How far above the road the terrain check looks for an apron over it, m (a car's height
+/// and more; terrain higher than this over a road below is a bridge's business).
+const TERRAIN_CHECK_HEIGHT: f64 = 3.0;
 /// Thickness of the walls, m.
 pub const WALL_THICKNESS: f64 = 0.5;
 
@@ -407,6 +410,7 @@ impl Track {
         }
         let track = Track::sample(file, origin)?;
         track.check_no_crossing(origin)?;
+        track.check_terrain_below_road(origin)?;
         Ok(track)
     }
 
@@ -558,6 +562,57 @@ impl Track {
             })
             .collect();
         Ok(track)
+    }
+
+    /// Refuses a terrain apron that lies over the road anywhere: one wider than the inside of a
+    /// curve folds across it (the oval with `terrain_width = 300` put its banked turns' aprons
+    /// over the straights, and every car on the terrain). Rays cast down onto the built ground
+    /// across the road at every sample must meet the road first.
+    fn check_terrain_below_road(&self, origin: &str) -> Result<(), TrackError> {
+        if self.terrain_width <= 0.0 {
+            return Ok(());
+        }
+        let geometry = crate::mesh::build_geometry(self);
+        let ground = crate::ground::GroundIndex::new(geometry.ground);
+        let down = Vector3::new(0.0, 0.0, -1.0);
+        for s in &self.samples {
+            let (sin_bank, cos_bank) = math::sin_cos(s.bank);
+            for across in [-0.9, -0.45, 0.0, 0.45, 0.9] {
+                let half = across * 0.5 * s.width;
+                let horizontal = s.left * (half * cos_bank);
+                let road = s.position + Vector3::new(horizontal.x, horizontal.y, half * sin_bank);
+                let above = road + Vector3::new(0.0, 0.0, TERRAIN_CHECK_HEIGHT);
+                let hit = ground.cast_pipeline(&above, &down, 2.0 * TERRAIN_CHECK_HEIGHT);
+                // Terrain below the road's level (a ray slipping between two road triangles)
+                // is where it belongs.
+                let over = hit.filter(|h| {
+                    h.kind == crate::mesh::SurfaceKind::Terrain && h.point.z > road.z - 0.01
+                });
+                if let Some(hit) = over {
+                    let radius = if s.curvature == 0.0 {
+                        String::new()
+                    } else {
+                        format!(
+                            " (the curve's radius there is {:.0} m)",
+                            1.0 / s.curvature.abs()
+                        )
+                    };
+                    return Err(invalid(
+                        origin,
+                        format!(
+                            "terrain_width = {} m: the terrain apron lies over the road at {:.0} m \
+                             along the lap ({:.2} m above it), reaching across the inside of a \
+                             curve or onto another part of the track{radius}; make terrain_width \
+                             smaller",
+                            Short(self.terrain_width),
+                            s.distance,
+                            hit.point.z - road.z
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Refuses a road that crosses or overlaps itself without a bridge's clearance. The

@@ -173,6 +173,24 @@ fn a_road_that_crosses_itself_needs_a_bridge() {
 }
 
 #[test]
+fn a_terrain_apron_that_would_lie_over_the_road_is_refused() {
+    let oval = carsim_world::BUNDLED_TRACKS
+        .iter()
+        .find(|(n, _)| *n == "oval")
+        .unwrap()
+        .1;
+    // The audit's oval: aprons of 300 m fold across the infield of its 90 m turns, over the
+    // straights (every car started on the terrain, 0.79 m above the road).
+    let m = message(&format!("terrain_width = 300\n{oval}"));
+    assert!(
+        m.contains("the terrain apron lies over the road") && m.contains("0.79 m above it"),
+        "{m}"
+    );
+    // Aprons that fit inside the turns are built.
+    load(&format!("terrain_width = 60\n{oval}")).expect("60 m fits inside a 90 m turn");
+}
+
+#[test]
 fn absurd_sizes_are_refused_before_they_cost_memory() {
     let huge = format!(
         "{HEADER}#{}",
