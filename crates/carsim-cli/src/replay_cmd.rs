@@ -100,8 +100,11 @@ fn verify_recording(path: &Path, json: bool) -> Result<()> {
                     }
                 };
                 println!(
-                    "{}: verified — {steps} steps of {cars} cars and {laps} lap times re-simulated bit for bit{stopped}",
-                    path.display()
+                    "{}: verified — {} of {} and {} re-simulated bit for bit{stopped}",
+                    path.display(),
+                    crate::status::count(steps, "step", "steps"),
+                    crate::status::count(cars as u64, "car", "cars"),
+                    crate::status::count(laps as u64, "lap time", "lap times"),
                 );
             }
             Ok(())
