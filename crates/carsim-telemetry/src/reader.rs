@@ -118,6 +118,13 @@ pub(crate) fn scan<S: Sink>(
                      metadata and attachments; is it truncated?"
                 )));
             }
+            // Cut before its first complete chunk: nothing to read, so nothing to go on with.
+            Err(mcap::McapError::UnexpectedEof) if at_end && parser.messages == 0 => {
+                return Err(parser.bad(format!(
+                    "not a complete MCAP file: it ends after {read_total} bytes, before its \
+                     first complete chunk of messages; is it truncated?"
+                )));
+            }
             Err(mcap::McapError::UnexpectedEof) if at_end && records > 0 => {
                 return Ok(Some(format!(
                     "the recording is cut off after {read_total} bytes (was it interrupted?): \
@@ -191,6 +198,8 @@ pub(crate) struct Parser<'o, S> {
     head_sent: bool,
     expanded: u64,
     steps_read: u64,
+    /// Messages read.
+    messages: u64,
 }
 
 impl<'o, S: Sink> Parser<'o, S> {
@@ -209,6 +218,7 @@ impl<'o, S: Sink> Parser<'o, S> {
             head_sent: false,
             expanded: 0,
             steps_read: 0,
+            messages: 0,
         }
     }
 
@@ -335,6 +345,7 @@ impl<'o, S: Sink> Parser<'o, S> {
             self.sink.head(&head)?;
             self.head_sent = true;
         }
+        self.messages += 1;
         if self.listed.insert(channel) {
             let topic = self.channels[&channel].0.clone();
             let (name, encoding, text) = self.schemas.get(&schema).cloned().unwrap_or_default();
