@@ -315,14 +315,14 @@ impl Session {
                 Run::Race(r) => r.step(),
                 Run::Trial(t) => t.step(),
             }
-            if let Some((recorder, path)) = &mut self.recorder
+            if let Some((recorder, _)) = &mut self.recorder
                 && let Err(e) = recorder.record(match &self.run {
                     Run::Race(r) => r,
                     Run::Trial(t) => t.race(),
                 })
             {
-                self.problems
-                    .push(format!("{}: recording stopped: {e}", path.display()));
+                // The error names the file.
+                self.problems.push(format!("recording stopped: {e}"));
                 self.recorder = None;
             }
             let race = match &self.run {

@@ -15,13 +15,13 @@ pub enum AudioError {
         message: String,
     },
     /// A WAV file could not be written.
-    #[error("{path}: cannot write the sound: {source}")]
+    #[error("{path}: cannot write the sound: {error}")]
     Wav {
         /// The file.
         path: String,
-        /// What went wrong.
-        #[source]
-        source: hound::Error,
+        /// What went wrong (in the message, and not a `source()` too: an error chain would
+        /// print it twice).
+        error: hound::Error,
     },
     /// Impossible car parameters (the demo drives a car).
     #[error(transparent)]

@@ -25,9 +25,9 @@ pub fn to_pcm16(samples: &[f32]) -> Vec<i16> {
 /// # Errors
 /// [`AudioError::Wav`] naming the file, when it cannot be written.
 pub fn write_wav(path: &Path, samples: &[f32]) -> Result<(), AudioError> {
-    let fail = |source| AudioError::Wav {
+    let fail = |error| AudioError::Wav {
         path: path.display().to_string(),
-        source,
+        error,
     };
     let spec = hound::WavSpec {
         channels: 2,

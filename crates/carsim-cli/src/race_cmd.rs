@@ -105,29 +105,34 @@ fn default_recording(mode: &str, track: &str, seed: u64) -> Result<PathBuf> {
         .join(format!("{mode}-{slug}-seed{seed}.mcap")))
 }
 
-/// A recorder for a session, if `--record` was given.
-struct Recording {
-    recorder: Recorder<BufWriter<File>>,
-    pending: crate::record_path::Pending,
+/// A session's `--record`: being written, or given up after a write error (a full disk), which
+/// is kept to be reported after the results: the session goes on and its results are printed.
+enum Recording {
+    Writing {
+        recorder: Box<Recorder<BufWriter<File>>>,
+        pending: crate::record_path::Pending,
+    },
+    Failed(anyhow::Error),
 }
 
 impl Recording {
-    /// Records the step just made; a failure removes the partial file.
-    fn record(recording: &mut Option<Recording>, race: &Race) -> Result<()> {
-        if let Some(r) = recording.as_mut()
-            && let Err(e) = r.recorder.record(race)
+    /// Records the step just made; a failure removes the partial file and stops recording.
+    fn record(recording: &mut Option<Recording>, race: &Race) {
+        if let Some(Recording::Writing { recorder, .. }) = recording.as_mut()
+            && let Err(e) = recorder.record(race)
+            && let Some(Recording::Writing { pending, .. }) = recording.take()
         {
-            if let Some(r) = recording.take() {
-                r.pending.abandon();
-            }
-            return Err(e.into());
+            pending.abandon();
+            *recording = Some(Recording::Failed(e.into()));
         }
-        Ok(())
     }
 
     /// Writes the end of the recording and moves it into place.
     fn finish(self, results: &RaceResults) -> Result<PathBuf> {
-        let Recording { recorder, pending } = self;
+        let (recorder, pending) = match self {
+            Recording::Writing { recorder, pending } => (recorder, pending),
+            Recording::Failed(e) => return Err(e),
+        };
         let written = recorder
             .finish(results)
             .map_err(anyhow::Error::from)
@@ -197,7 +202,10 @@ fn start_recording(
             return Err(e.into());
         }
     };
-    Ok(Some(Recording { recorder, pending }))
+    Ok(Some(Recording::Writing {
+        recorder: Box::new(recorder),
+        pending,
+    }))
 }
 
 /// Steps a race to its end, recording each step if asked.
@@ -205,16 +213,16 @@ fn drive(
     race: &mut Race,
     recording: &mut Option<Recording>,
     mut each: impl FnMut(&Race),
-) -> Result<RaceResults> {
+) -> RaceResults {
     let bar = progress_bar(race.config().laps as f64 * race.world().track().length / 30.0);
     while race.phase() != Phase::Finished {
         race.step();
-        Recording::record(recording, race)?;
+        Recording::record(recording, race);
         each(race);
         bar.set_position(race.time().max(0.0) as u64);
     }
     bar.finish_and_clear();
-    Ok(race.results())
+    race.results()
 }
 
 /// Runs a race.
@@ -252,7 +260,7 @@ pub fn race(
         force,
     )?;
     let started = std::time::Instant::now();
-    let results = drive(&mut race, &mut recording, |_| {})?;
+    let results = drive(&mut race, &mut recording, |_| {});
     let wall = started.elapsed().as_secs_f64();
     if session.json {
         crate::json_out::print_object("race", &results)?;
@@ -426,7 +434,7 @@ pub fn trial(
     let mut inputs = Vec::new();
     while !trial.finished() {
         trial.step();
-        Recording::record(&mut recording, trial.race())?;
+        Recording::record(&mut recording, trial.race());
         if trial.race().steps() as usize > inputs.len() {
             inputs.push(trial.race().last_inputs()[trial.race().player().0]);
         }
@@ -463,7 +471,11 @@ pub fn trial(
         Err(e) => {
             // The lap times first: a records file that cannot be written loses nothing else.
             print_trial(session.json, session.csv, &results, None, &path)?;
-            finish_recording(recording, &race_results)?;
+            // Both can fail on a full disk: the recording's error is told first, then the
+            // record's ends the run.
+            if let Err(lost) = finish_recording(recording, &race_results) {
+                eprintln!("error: {lost:#}");
+            }
             Err(anyhow::Error::from(e)
                 .context("the lap times above stand, but the record could not be saved"))
         }

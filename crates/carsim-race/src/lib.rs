@@ -52,7 +52,12 @@ mod trial;
 ///   platform libm), rapier's enhanced determinism; gates counted by the world.
 /// * 4: the walls on one side of the road (whose axes are left-handed) had wrongly rotated
 ///   colliders wherever the road curves; now every wall collider is its box.
-pub const PHYSICS_VERSION: u32 = 4;
+/// * 5: a grounded car's vertical speed is that of its velocity on the ground's plane, not the
+///   height change over the step, so a push across a banked road no longer launches it; cars
+///   overlap by a plan-view test (stacked cars had no horizontal push), are pushed apart by at
+///   most 5 cm a step and never into a wall, and a reset car passes through the others until
+///   it overlaps none.
+pub const PHYSICS_VERSION: u32 = 5;
 
 pub use ai::{AiDriver, AiState};
 pub use config::{

@@ -19,14 +19,15 @@ const VERSION: u32 = 1;
 #[derive(Debug, Error)]
 pub enum RecordsError {
     /// A file operation failed.
-    #[error("{path}: {action}: {source}")]
+    #[error("{path}: {action}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// What was being done.
         action: &'static str,
-        /// The system's error.
-        source: std::io::Error,
+        /// The system's error (in the message, and not a `source()` too: an error chain
+        /// would print it twice).
+        error: std::io::Error,
     },
     /// Another carsim session held the records file for longer than we waited.
     #[error(
@@ -101,10 +102,10 @@ fn io<'a>(
     path: &'a Path,
     action: &'static str,
 ) -> impl FnOnce(std::io::Error) -> RecordsError + 'a {
-    move |source| RecordsError::Io {
+    move |error| RecordsError::Io {
         path: path.to_owned(),
         action,
-        source,
+        error,
     }
 }
 
@@ -249,10 +250,10 @@ impl Records {
         name.push(".lock");
         let lock_path = path.with_file_name(name);
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| RecordsError::Io {
+            std::fs::create_dir_all(dir).map_err(|error| RecordsError::Io {
                 path: dir.to_owned(),
                 action: "cannot create the folder",
-                source,
+                error,
             })?;
         }
         let file = std::fs::OpenOptions::new()
@@ -260,10 +261,10 @@ impl Records {
             .truncate(false)
             .write(true)
             .open(&lock_path)
-            .map_err(|source| RecordsError::Io {
+            .map_err(|error| RecordsError::Io {
                 path: lock_path.clone(),
                 action: "cannot open the lock file",
-                source,
+                error,
             })?;
         let started = std::time::Instant::now();
         loop {
@@ -278,11 +279,11 @@ impl Records {
                         waited_s: started.elapsed().as_secs_f64(),
                     });
                 }
-                Err(std::fs::TryLockError::Error(source)) => {
+                Err(std::fs::TryLockError::Error(error)) => {
                     return Err(RecordsError::Io {
                         path: lock_path,
                         action: "cannot lock",
-                        source,
+                        error,
                     });
                 }
             }

@@ -310,3 +310,54 @@ fn scripts_from_spreadsheets_are_read() {
     let err = ControlsScript::parse("time;throttle;brake;steer\n0;1;0\n", "c.csv").unwrap_err();
     assert!(err.to_string().starts_with("c.csv:2: 3 fields"), "{err}");
 }
+
+/// A paperclip at the track format's limits: two 120 m straights joined by hairpins of
+/// `radius` m (centreline), the narrowest road, the lowest friction, `bank` degrees everywhere.
+fn paperclip(radius: f64, width: f64, friction: f64, bank: f64) -> String {
+    let mut text = format!(
+        "name = \"Paperclip\"\nwidth = {width}\nfriction = {friction}\nterrain_width = 10.0\n"
+    );
+    let half = 60.0;
+    for (centre, from) in [(half, -90.0_f64), (-half, 90.0)] {
+        // Each hairpin in 30° steps, then a point halfway down the straight after it.
+        for k in 0..=6 {
+            let a = (from + 30.0 * k as f64).to_radians();
+            text += &format!(
+                "[[points]]\nx = {}\ny = {}\nbank = {bank}\n",
+                centre + radius * carsim_core::math::cos(a),
+                radius * carsim_core::math::sin(a)
+            );
+        }
+        let y = if centre > 0.0 { radius } else { -radius };
+        text += &format!("[[points]]\nx = 0.0\ny = {y}\nbank = {bank}\n");
+    }
+    text
+}
+
+#[test]
+fn every_car_finishes_on_a_track_at_the_limits_of_the_format() {
+    // The tightest hairpins, the narrowest road and the lowest grip the format accepts, flat
+    // and banked to the limit either way (the most bank a friction allows, atan 0.3 = 16.7°
+    // on snow): the format's ranges are what keeps tracks drivable (assets/tracks/README.md),
+    // so the AI and the autopilot must finish here.
+    for (bank, friction) in [
+        (0.0, 0.3),
+        (16.5, 0.3),
+        (-16.5, 0.3),
+        (30.0, 0.6),
+        (-30.0, 0.6),
+    ] {
+        let text = paperclip(10.5, 4.0, friction, bank);
+        let track = carsim_world::Track::from_toml_str(&text, "paperclip.toml")
+            .unwrap_or_else(|e| panic!("bank {bank}: {e}"));
+        let mut config = RaceConfig::default();
+        config.laps = 2;
+        let r = Race::new(track, CarParams::boxster_s(), config)
+            .unwrap()
+            .run(|_| {});
+        for row in &r.rows {
+            assert!(row.finished, "bank {bank}: {} did not finish", row.driver);
+            assert_eq!(row.resets, 0, "bank {bank}: {} was reset", row.driver);
+        }
+    }
+}

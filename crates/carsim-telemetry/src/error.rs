@@ -5,14 +5,22 @@ use thiserror::Error;
 /// Why a recording could not be written or read.
 #[derive(Debug, Error)]
 pub enum TelemetryError {
-    /// Writing failed.
-    #[error("{path}: cannot write the recording: {source}")]
+    /// Writing failed. (The system's error is in the message and not a `source()` too, or
+    /// an error chain printed it twice: "No space left on device: No space left on device".)
+    #[error("{path}: cannot write the recording: {error}")]
     Write {
         /// The file.
         path: String,
         /// What went wrong.
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
+    },
+    /// Writing a trial's ghost lap failed.
+    #[error("{path}: cannot write the ghost lap: {error}")]
+    WriteGhost {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        error: std::io::Error,
     },
     /// The records file could not be read or saved.
     #[error(transparent)]
@@ -35,7 +43,7 @@ pub enum TelemetryError {
 pub(crate) fn write_error(path: &str, message: impl Into<String>) -> TelemetryError {
     TelemetryError::Write {
         path: path.to_owned(),
-        source: std::io::Error::other(message.into()),
+        error: std::io::Error::other(message.into()),
     }
 }
 

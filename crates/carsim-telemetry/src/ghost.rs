@@ -38,9 +38,22 @@ pub fn ghost_path(records_file: &Path, track: &str, car: &str, key: &str) -> Pat
 /// Writes a ghost atomically (temporary file, then rename).
 ///
 /// # Errors
-/// [`TelemetryError::Write`] naming the file, when it cannot be written; an old ghost is
+/// [`TelemetryError::WriteGhost`] naming the file, when it cannot be written; an old ghost is
 /// then kept.
 pub fn write_ghost(
+    path: &Path,
+    meta: &RecordingMeta,
+    track_toml: &str,
+    car_toml: &str,
+    inputs: &[CarInput],
+) -> Result<(), TelemetryError> {
+    write_ghost_file(path, meta, track_toml, car_toml, inputs).map_err(|e| match e {
+        TelemetryError::Write { path, error } => TelemetryError::WriteGhost { path, error },
+        other => other,
+    })
+}
+
+fn write_ghost_file(
     path: &Path,
     meta: &RecordingMeta,
     track_toml: &str,

@@ -191,8 +191,8 @@ pub(crate) struct Parser<'o, S> {
     car_toml: Option<String>,
     schemas: HashMap<u16, (String, String, String)>,
     channels: HashMap<u16, (String, u16)>,
-    /// What each channel carries, and its schema.
-    kinds: HashMap<u16, (Topic, u16)>,
+    /// What each channel carries, its schema, and the log time of its last message.
+    kinds: HashMap<u16, (Topic, u16, Option<u64>)>,
     listed: BTreeSet<u16>,
     pub(crate) channel_list: Vec<(String, String, String, String)>,
     head_sent: bool,
@@ -255,7 +255,8 @@ impl<'o, S: Sink> Parser<'o, S> {
                     .insert(header.id, (header.name, header.encoding, text));
             }
             Record::Channel(c) => {
-                self.kinds.insert(c.id, (Topic::of(&c.topic), c.schema_id));
+                self.kinds
+                    .insert(c.id, (Topic::of(&c.topic), c.schema_id, None));
                 self.channels.insert(c.id, (c.topic, c.schema_id));
             }
             Record::Message { header, data } => {
@@ -335,11 +336,27 @@ impl<'o, S: Sink> Parser<'o, S> {
     }
 
     fn message(&mut self, channel: u16, log_time: u64, data: &[u8]) -> Result<(), TelemetryError> {
-        let Some(&(kind, schema)) = self.kinds.get(&channel) else {
+        let Some((kind, schema, last)) = self.kinds.get_mut(&channel) else {
             return Err(self.bad(format!(
                 "a message on channel {channel}, which was never declared"
             )));
         };
+        let (kind, schema) = (*kind, *schema);
+        // One state and one input per car and step, in step order: a message that does not
+        // come after the last one on its channel is a repeated or reordered chunk (the
+        // audit's bomb repeated one chunk 300 times to claim 5.6 M steps).
+        if matches!(kind, Topic::State(_) | Topic::Inputs(_)) {
+            let previous = last.replace(log_time);
+            if previous.is_some_and(|p| log_time <= p) {
+                return Err(self.bad(format!(
+                    "the messages on {} go back in time at {:.3} s after {:.3} s (a repeated \
+                     or reordered chunk; is it a crafted file?)",
+                    self.channels[&channel].0,
+                    log_time as f64 * 1e-9,
+                    previous.unwrap_or(0) as f64 * 1e-9
+                )));
+            }
+        }
         if !self.head_sent {
             let head = self.head()?;
             self.sink.head(&head)?;

@@ -107,9 +107,9 @@ pub struct Recorder<W: Write + Send + 'static> {
 }
 
 pub(crate) fn werr(path: &str) -> impl Fn(std::io::Error) -> TelemetryError + '_ {
-    move |source| TelemetryError::Write {
+    move |error| TelemetryError::Write {
         path: path.to_owned(),
-        source,
+        error,
     }
 }
 

@@ -214,8 +214,31 @@ pub(crate) fn check_magic(path: &std::path::Path) -> Result<(), TelemetryError> 
     if !is_file {
         return Err(read_error(&name, "not a regular file".to_owned()));
     }
-    let read = std::fs::File::open(path).and_then(|mut f| f.read_exact(&mut head));
-    if read.is_err() || &head != b"\x89MCAP0\r\n" {
+    let mut file = std::fs::File::open(path)
+        .map_err(|e| read_error(&name, format!("cannot read the recording: {e}")))?;
+    let mut got = 0;
+    while got < head.len() {
+        match file.read(&mut head[got..]) {
+            Ok(0) => break,
+            Ok(n) => got += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(read_error(&name, format!("cannot read the recording: {e}"))),
+        }
+    }
+    let magic = b"\x89MCAP0\r\n";
+    // A session killed as it started leaves an empty or cut file: say so, not "not MCAP".
+    if got < head.len() && head[..got] == magic[..got] {
+        let what = if got == 0 {
+            "the file is empty".to_owned()
+        } else {
+            format!("the file ends after {got} bytes")
+        };
+        return Err(read_error(
+            &name,
+            format!("{what}, before a recording's first complete chunk; is it truncated?"),
+        ));
+    }
+    if &head != magic {
         return Err(read_error(
             &name,
             "not an MCAP recording (it does not start with MCAP's magic bytes)".to_owned(),

@@ -86,7 +86,7 @@ fn remove_stale_temporaries(records_file: &Path) {
 ///
 /// # Errors
 /// [`TelemetryError::Records`] when the records file cannot be read or saved,
-/// [`TelemetryError::Write`] when the ghost cannot be written; [`TelemetryError::Records`]
+/// [`TelemetryError::WriteGhost`] when the ghost cannot be written; [`TelemetryError::Records`]
 /// also when another session holds the records file for longer than
 /// [`carsim_race::RECORDS_LOCK_WAIT`].
 pub fn keep_best_lap(

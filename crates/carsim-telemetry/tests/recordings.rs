@@ -879,3 +879,118 @@ fn a_state_no_car_could_have_is_named() {
     state.x = f64::NAN;
     assert!(matches!(state.implausible(), Some(("x", v)) if v.is_nan()));
 }
+
+/// The records of an MCAP file after its magic: (opcode, start, end) byte ranges.
+fn mcap_records(bytes: &[u8]) -> Vec<(u8, usize, usize)> {
+    let mut records = Vec::new();
+    let mut at = 8;
+    while at + 9 <= bytes.len() {
+        let length = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        let end = at + 9 + length;
+        if end > bytes.len() {
+            break;
+        }
+        records.push((bytes[at], at, end));
+        at = end;
+    }
+    records
+}
+
+#[test]
+fn compression_bombs_are_refused_before_they_cost_memory() {
+    const CHUNK: u8 = 0x06;
+    let (bytes, _, _) = record(RaceConfig::default().with_laps(1).with_opponents(0));
+    let records = mcap_records(&bytes);
+    // The largest chunk: one full of states (the first holds the set-up).
+    let (_, start, end) = *records
+        .iter()
+        .filter(|r| r.0 == CHUNK)
+        .max_by_key(|r| r.2 - r.1)
+        .expect("a recording has chunks");
+    let first_chunk = records.iter().find(|r| r.0 == CHUNK).unwrap().1;
+    let dir = std::env::temp_dir().join(format!("carsim-bomb-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+
+    // The audit's bomb: one well-compressed chunk repeated 300 times (672 KB that claimed
+    // 5.6 M steps and took 1.2 GB to replay). The copies repeat steps already read, so the
+    // file is refused as soon as the second copy is read; verifying it stops at its first
+    // step, which is not the race's.
+    let mut bomb = bytes[..first_chunk].to_vec();
+    for _ in 0..300 {
+        bomb.extend_from_slice(&bytes[start..end]);
+    }
+    let path = dir.join("bomb.mcap");
+    std::fs::write(&path, &bomb).unwrap();
+    let refused = |what: &str, result: Result<(), carsim_telemetry::TelemetryError>| {
+        let m = result.expect_err(what).to_string();
+        assert!(m.starts_with(&path.display().to_string()), "{what}: {m}");
+        m
+    };
+    let m = refused("load", Recording::load(&path).map(|_| ()));
+    assert!(m.contains("go back in time"), "{m}");
+    refused(
+        "summary",
+        carsim_telemetry::Summary::load(&path).map(|_| ()),
+    );
+    assert!(
+        !matches!(verify_file(&path), Ok((Verdict::Verified { .. }, _))),
+        "the bomb verified"
+    );
+
+    // A chunk whose header claims far more than its compressed bytes can hold: refused
+    // before a buffer of that size is made.
+    let mut claim = bytes.clone();
+    // Chunk body: message_start_time u64, message_end_time u64, uncompressed_size u64, …
+    let size_at = start + 9 + 16;
+    claim[size_at..size_at + 8].copy_from_slice(&(200u64 << 30).to_le_bytes());
+    let m = Recording::parse(&claim, "claim.mcap")
+        .unwrap_err()
+        .to_string();
+    assert!(m.contains("claim to expand to 214748364800 bytes"), "{m}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_state_that_cannot_be_read_back_is_never_written() {
+    // A race restored from a snapshot (from another process, say) whose car has a speed no car
+    // could have: the recorder stops with an error naming the car, the step and the value,
+    // instead of writing JSON `null` or a number the reader refuses.
+    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let params = CarParams::boxster_s();
+    let config = RaceConfig::default().with_laps(1).with_opponents(0);
+    let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
+    let mut recorder = Recorder::new(
+        Cursor::new(Vec::new()),
+        "nan.mcap",
+        &meta(&config, "race"),
+        track_text(),
+        &params.to_toml_string(),
+        &race,
+    )
+    .unwrap();
+    while race.steps() < 10 {
+        race.step();
+        recorder.record(&race).unwrap();
+    }
+    let mut snapshot = serde_json::to_value(race.snapshot()).unwrap();
+    let speed = snapshot
+        .pointer_mut("/world/cars/0/car/state/speed")
+        .expect("the snapshot holds the car's speed");
+    *speed = serde_json::json!(1e300);
+    race.restore(&serde_json::from_value(snapshot).unwrap())
+        .unwrap();
+    let mut outcome = Ok(());
+    for _ in 0..3 {
+        race.step();
+        outcome = recorder.record(&race);
+        if outcome.is_err() {
+            break;
+        }
+    }
+    let m = outcome.expect_err("the state is refused").to_string();
+    assert!(
+        m.starts_with("nan.mcap: cannot write the recording: car 0's state at step 11 has ")
+            && m.ends_with(", which cannot be recorded; the recording stops here"),
+        "{m}"
+    );
+}

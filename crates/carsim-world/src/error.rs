@@ -19,13 +19,13 @@ pub enum TrackError {
         message: String,
     },
     /// The file could not be read.
-    #[error("{origin}: cannot read the track file: {source}")]
+    #[error("{origin}: cannot read the track file: {error}")]
     Io {
         /// The path.
         origin: String,
-        /// What the system said.
-        #[source]
-        source: std::io::Error,
+        /// What the system said (in the message, and not a `source()` too: an error chain
+        /// would print it twice).
+        error: std::io::Error,
     },
     /// Neither a bundled track nor a file has this name.
     #[error("no bundled track or track file named {name:?} (bundled: {})", bundled.join(", "))]

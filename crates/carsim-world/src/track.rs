@@ -22,6 +22,13 @@ pub const MIN_WIDTH: f64 = 4.0;
 /// The lowest surface friction relative to dry asphalt: packed snow. Below it (ice) no car
 /// finishes a lap at the speeds drivers take corners.
 pub const MIN_FRICTION: f64 = 0.3;
+/// The tightest curve, as the centreline's radius, m. A car with 30° of steering lock (the
+/// Boxster's) turns on a 4.4 m radius at walking pace; 10 m leaves a driver room for a line,
+/// and still allows the tightest hairpins of real circuits (Monaco's is about 10 m).
+pub const MIN_RADIUS: f64 = 10.0;
+/// The most the road's direction may turn over two sample spacings, degrees: beyond it the road
+/// is a polygon with corners, not a curve, and its edges fold at them.
+pub const MAX_TURN_PER_TWO_SAMPLES: f64 = 60.0;
 /// The steepest banking, degrees (Daytona's turns are 31°).
 pub const MAX_BANK: f64 = 30.0;
 /// The most centreline samples a track may have (a 100 km lap every 2.5 m).
@@ -287,9 +294,9 @@ impl Track {
     pub fn load_with_text(path: &std::path::Path) -> Result<(Track, String), TrackError> {
         use std::io::Read;
         let origin = path.display().to_string();
-        let io = |source: std::io::Error| TrackError::Io {
+        let io = |error: std::io::Error| TrackError::Io {
             origin: origin.clone(),
-            source,
+            error,
         };
         // Look before opening: opening a FIFO for reading blocks until a writer comes.
         if !std::fs::metadata(path).map_err(io)?.is_file() {
@@ -396,6 +403,21 @@ impl Track {
                 in_range(origin, &at("width"), w, MIN_WIDTH, 100.0)?;
             }
             in_range(origin, &at("bank"), p.bank, -MAX_BANK, MAX_BANK)?;
+            // A car standing on a cross-slope steeper than its grip slides down it: off-camber
+            // hairpins at 30° on snow had no finisher.
+            let steepest = math::atan(file.friction).to_degrees();
+            if p.bank.abs() > steepest {
+                return Err(invalid(
+                    origin,
+                    format!(
+                        "{} is {}°, steeper than a car can stand on with friction {} (at most \
+                         {steepest:.1}°, where tan(bank) equals the friction)",
+                        at("bank"),
+                        Short(p.bank),
+                        Short(file.friction)
+                    ),
+                ));
+            }
             let next = &points[(i + 1) % points.len()];
             let gap = (Vector3::new(next.x, next.y, next.z) - Vector3::new(p.x, p.y, p.z)).norm();
             if gap < 1.0 {
@@ -409,6 +431,7 @@ impl Track {
             }
         }
         let track = Track::sample(file, origin)?;
+        track.check_curves(origin)?;
         track.check_no_crossing(origin)?;
         track.check_terrain_below_road(origin)?;
         Ok(track)
@@ -610,6 +633,50 @@ impl Track {
                         ),
                     ));
                 }
+            }
+        }
+        Ok(())
+    }
+
+    /// Refuses curves no car can follow: tighter than [`MIN_RADIUS`], so tight for the road's
+    /// width that its inside edge would fold over itself, or sampled too coarsely to be a curve.
+    fn check_curves(&self, origin: &str) -> Result<(), TrackError> {
+        let spacing = self.spacing();
+        for s in &self.samples {
+            let radius = 1.0 / s.curvature.abs();
+            let inside_edge = 0.5 * s.width + 1.0;
+            if radius < MIN_RADIUS.max(inside_edge) {
+                let why = if inside_edge > MIN_RADIUS {
+                    format!(
+                        "a {:.1} m wide road needs {inside_edge:.1} m, so that its inside edge \
+                         keeps 1 m of radius",
+                        s.width
+                    )
+                } else {
+                    format!("curves need at least {MIN_RADIUS} m, so that a car can follow them")
+                };
+                return Err(invalid(
+                    origin,
+                    format!(
+                        "the curve at {:.0} m along the lap has a radius of {:.1} m; {why}",
+                        s.distance, radius
+                    ),
+                ));
+            }
+            let turn = (2.0 * spacing * s.curvature.abs()).to_degrees();
+            if turn > MAX_TURN_PER_TWO_SAMPLES {
+                return Err(invalid(
+                    origin,
+                    format!(
+                        "the road turns {turn:.0}° within {:.1} m at {:.0} m along the lap; \
+                         sampled every {:.1} m a curve may turn at most \
+                         {MAX_TURN_PER_TWO_SAMPLES}° over two samples: make sample_spacing \
+                         smaller",
+                        2.0 * spacing,
+                        s.distance,
+                        spacing
+                    ),
+                ));
             }
         }
         Ok(())

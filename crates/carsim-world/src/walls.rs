@@ -9,7 +9,7 @@ use rapier3d::parry::query::{self, ShapeCastOptions};
 
 use crate::colliders::StaticColliders;
 
-use crate::convert::{to_glam, to_na};
+use crate::convert::to_glam;
 use crate::mesh::WallBox;
 use crate::wall_grid::WallGrid;
 
@@ -270,15 +270,40 @@ impl WallIndex {
     }
 }
 
-/// Overlap of two boxes: the normal from `a` toward `b` (horizontal) and the depth.
+/// Overlap of two boxes seen from above (cars on the ground push each other sideways, never
+/// up): the horizontal normal from `a` toward `b` and the depth along it. `None` when they do
+/// not overlap, in plan or in height (a car on a bridge over another).
+///
+/// A separating-axis test on the boxes' horizontal axes, not a 3D contact: two cars reset onto
+/// the same spot overlap least in height, and a 3D contact's vertical normal gave no
+/// horizontal push at all, so they stayed stacked.
 pub fn box_overlap(a: &OrientedBox, b: &OrientedBox) -> Option<Penetration> {
-    let contact = query::contact(&a.pose(), &a.cuboid(), &b.pose(), &b.cuboid(), 0.0).ok()??;
-    if contact.dist >= 0.0 {
+    let d = b.centre - a.centre;
+    let reach = |bx: &OrientedBox, n: &Vector3<f64>| -> f64 {
+        (0..3)
+            .map(|k| (bx.half_extents[k] * bx.axes[k].dot(n)).abs())
+            .sum()
+    };
+    let up = Vector3::z();
+    if d.z.abs() >= reach(a, &up) + reach(b, &up) {
         return None;
     }
-    let normal = horizontal(&to_na(contact.normal1))?;
-    Some(Penetration {
-        normal,
-        depth: -contact.dist,
-    })
+    let mut best: Option<Penetration> = None;
+    for axis in [a.axes[0], a.axes[1], b.axes[0], b.axes[1]] {
+        let Some(n) = horizontal(&axis) else {
+            continue;
+        };
+        let n3 = Vector3::new(n.x, n.y, 0.0);
+        let gap = d.dot(&n3);
+        let depth = reach(a, &n3) + reach(b, &n3) - gap.abs();
+        if depth <= 0.0 {
+            return None;
+        }
+        if best.as_ref().is_none_or(|p| depth < p.depth) {
+            // Toward b; for coincident centres, along the axis as it is.
+            let normal = if gap < 0.0 { -n } else { n };
+            best = Some(Penetration { normal, depth });
+        }
+    }
+    best
 }

@@ -95,6 +95,13 @@ fn every_kind_of_bad_track_is_refused_with_its_reason() {
         ),
         (
             format!(
+                "name = \"x\"\nwidth = 12.0\nfriction = 0.3\n{}",
+                good.replacen("y = 0\n", "y = 0\nbank = 30.0\n", 1)
+            ),
+            "points[0].bank is 30°, steeper than a car can stand on with friction 0.3 (at most 16.7°",
+        ),
+        (
+            format!(
                 "{HEADER}{}",
                 good.replacen("y = 0\n", "y = 0\nwidth = -1.0\n", 1)
             ),
@@ -277,4 +284,43 @@ fn every_bundled_track_meets_its_brief() {
     for track in [oval, hill, eight] {
         assert!(track.grid.len() >= 8 && track.gates.len() >= 4);
     }
+}
+
+/// Two 120 m straights joined by semicircles of `radius` m through points 30° apart.
+fn paperclip(header: &str, radius: f64) -> String {
+    let mut text = header.to_owned();
+    for (centre, from) in [(60.0, -90.0_f64), (-60.0, 90.0)] {
+        for k in 0..=6 {
+            let a = (from + 30.0 * k as f64).to_radians();
+            text += &format!(
+                "[[points]]\nx = {}\ny = {}\n",
+                centre + radius * carsim_core::math::cos(a),
+                radius * carsim_core::math::sin(a)
+            );
+        }
+    }
+    text
+}
+
+#[test]
+fn curves_tighter_than_a_car_can_follow_are_refused() {
+    // The audit's 2 m hairpins, and one just under the 10 m limit.
+    for radius in [2.0, 9.0] {
+        let m = message(&paperclip("name = \"x\"\nwidth = 6.0\n", radius));
+        assert!(
+            m.contains("along the lap has a radius of") && m.contains("at least 10 m"),
+            "{radius} m: {m}"
+        );
+    }
+    // Wide enough for 10 m and more, but a 30 m road's inside edge would fold.
+    let m = message(&paperclip("name = \"x\"\nwidth = 30.0\n", 12.0));
+    assert!(m.contains("a 30.0 m wide road needs 16.0 m"), "{m}");
+    // A tight hairpin sampled every 20 m is a polygon, not a curve.
+    let m = message(&paperclip(
+        "name = \"x\"\nwidth = 6.0\nsample_spacing = 20.0\n",
+        11.0,
+    ));
+    assert!(m.contains("make sample_spacing smaller"), "{m}");
+    // At 10.5 m on a 6 m road, and every bundled track: accepted.
+    load(&paperclip("name = \"x\"\nwidth = 6.0\n", 10.5)).unwrap();
 }

@@ -59,6 +59,14 @@ pub struct WorldCar {
     pub(super) progress: f64,
     pub(super) progress_mark: f64,
     pub(super) stuck_time: f64,
+    /// Set by a reset: the car passes through other cars until it overlaps none, so cars reset
+    /// onto the same gate are not stacked and pushed apart, jumping (as games ghost a car
+    /// that respawns).
+    #[serde(default)]
+    pub(super) passing_through: bool,
+    /// Scratch of the car-to-car pass: whether the car overlapped another this step.
+    #[serde(skip)]
+    pub(super) overlaps_a_car: bool,
     pub(super) gates: GateProgress,
     pub(super) stats: ContactStats,
     /// The sine and cosine of the last heading asked for: a pure memo (the same heading always
@@ -71,6 +79,12 @@ impl WorldCar {
     /// The core car (state, parameters).
     pub fn car(&self) -> &Car {
         &self.car
+    }
+
+    /// Whether the car passes through other cars, as it does after a reset until it overlaps
+    /// none.
+    pub fn passing_through(&self) -> bool {
+        self.passing_through
     }
 
     /// The core car's state.

@@ -118,7 +118,12 @@ impl Ctx<'_> {
         };
         match touching {
             Some(c) if grounded_before && c.height >= free_z - TAKEOFF_TOLERANCE => {
-                wc.vertical_speed = (c.height - wc.z) / dt;
+                // The speed of a point gliding on the contact plane, from the car's own
+                // velocity: a height change from a push (out of a wall, away from a car)
+                // across a banked or sloped road is not motion the car has, and taken as
+                // (new height − old) / dt it launched cars into the air.
+                let s = wc.car.state();
+                wc.vertical_speed = c.along * s.speed + c.across * s.lateral_slip;
                 apply_contact(wc, &c);
             }
             Some(c) if !grounded_before && c.height >= free_z => {

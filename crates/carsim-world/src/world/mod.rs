@@ -262,6 +262,8 @@ impl World {
             progress: 0.0,
             progress_mark: 0.0,
             stuck_time: 0.0,
+            passing_through: false,
+            overlaps_a_car: false,
             gates: GateProgress::new(track, track_point.distance),
             stats: ContactStats::default(),
             heading_trig: None,

@@ -48,5 +48,6 @@ impl Ctx<'_> {
         wc.progress += gap;
         wc.track_point = self.track.project(&gate.centre, None);
         self.place(wc, gate.centre, heading);
+        wc.passing_through = true;
     }
 }

@@ -11,6 +11,9 @@ use carsim_core::{CarState, math};
 
 /// Gap kept between a car and a wall after contact, m.
 const SKIN: f64 = 0.002;
+/// The most two overlapping cars are pushed apart in one step, each, m (5 m/s): a deep overlap
+/// (a car reset onto another) comes apart over a few steps instead of in a jump.
+const MAX_PUSH: f64 = 0.05;
 
 impl Ctx<'_> {
     /// Sweeps the car's box along its motion; on contact, responds and slides along the wall.
@@ -120,8 +123,14 @@ impl Ctx<'_> {
         }
     }
 
-    /// Pushes overlapping cars apart and exchanges their speeds along the contact normal.
+    /// Pushes overlapping cars apart and exchanges their speeds along the contact normal. A car
+    /// passing through others (after a reset) does neither, until it overlaps none.
     pub(super) fn collide_cars(&self, cars: &mut [WorldCar], events: &mut Vec<WorldEvent>) {
+        let mut any_passing = false;
+        for wc in cars.iter_mut() {
+            wc.overlaps_a_car = false;
+            any_passing |= wc.passing_through;
+        }
         for i in 0..cars.len() {
             for j in (i + 1)..cars.len() {
                 if !(cars[i].options.collides_with_cars && cars[j].options.collides_with_cars) {
@@ -134,17 +143,29 @@ impl Ctx<'_> {
                 let Some(p) = crate::walls::box_overlap(&a, &b) else {
                     continue;
                 };
+                if cars[i].passing_through || cars[j].passing_through {
+                    cars[i].overlaps_a_car = true;
+                    cars[j].overlaps_a_car = true;
+                    continue;
+                }
                 let (va, vb) = (
                     cars[i].car.state().world_velocity(),
                     cars[j].car.state().world_velocity(),
                 );
                 // p.normal points from a toward b.
                 let closing = (va - vb).dot(&p.normal);
-                let shift = p.normal * (0.5 * p.depth + SKIN);
+                let shift = p.normal * (0.5 * p.depth + SKIN).min(MAX_PUSH);
                 for (k, sign, v) in [(i, -1.0, va), (j, 1.0, vb)] {
                     let wc = &mut cars[k];
                     let s = *wc.car.state();
-                    wc.car.set_pose(s.position + shift * sign, s.heading);
+                    // Never into a wall: a car jammed between a wall and another car was pushed
+                    // into the wall, out again the next step, and so on, jumping back and forth.
+                    let push = shift * sign;
+                    let room = self
+                        .walls
+                        .sweep(&wc.collision_box(), &Vector3::new(push.x, push.y, 0.0))
+                        .map_or(1.0, |hit| hit.fraction);
+                    wc.car.set_pose(s.position + push * room, s.heading);
                     wc.refresh_pose();
                     let mut v = v;
                     if closing > 0.0 {
@@ -165,6 +186,11 @@ impl Ctx<'_> {
                         });
                     }
                 }
+            }
+        }
+        if any_passing {
+            for wc in cars.iter_mut() {
+                wc.passing_through &= wc.overlaps_a_car;
             }
         }
     }
