@@ -155,6 +155,10 @@ pub struct Track {
     /// over the stretch (the autopilot asks every step, over a braking distance).
     #[serde(skip)]
     curvature_max: Vec<Vec<f64>>,
+    /// `length / samples.len()`, kept: several lookups a car-step divide by it, and working it
+    /// out each time put a second division on their critical path.
+    #[serde(skip)]
+    spacing: f64,
 }
 
 /// Levels of the curvature table: stretches of up to 2^11 samples in one query.
@@ -543,6 +547,7 @@ impl Track {
             grid: Vec::new(),
             elevation_range: (low, high),
             curvature_max: Vec::new(),
+            spacing: length / count as f64,
         };
         track.curvature_max = curvature_table(&track.samples);
         let grid_length = (file.grid_slots as f64 / 2.0 + 1.0) * file.grid_spacing;
@@ -746,7 +751,7 @@ impl Track {
 
     /// Spacing of the samples, m.
     pub fn spacing(&self) -> f64 {
-        self.length / self.samples.len() as f64
+        self.spacing
     }
 
     /// The sample at or just before `distance` along the lap.
