@@ -19,8 +19,8 @@ pub enum AudioError {
     Wav {
         /// The file.
         path: String,
-        /// What went wrong (in the message, and not a `source()` too: an error chain would
-        /// print it twice).
+        /// What went wrong (in the message, and the error's `source()`).
+        #[source]
         error: hound::Error,
     },
     /// Impossible car parameters (the demo drives a car).

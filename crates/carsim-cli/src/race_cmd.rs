@@ -474,7 +474,7 @@ pub fn trial(
             // Both can fail on a full disk: the recording's error is told first, then the
             // record's ends the run.
             if let Err(lost) = finish_recording(recording, &race_results) {
-                eprintln!("error: {lost:#}");
+                eprintln!("error: {}", crate::status::one_line(&lost));
             }
             Err(anyhow::Error::from(e)
                 .context("the lap times above stand, but the record could not be saved"))

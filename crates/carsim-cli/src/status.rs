@@ -101,6 +101,25 @@ pub struct Usage(pub String);
 #[error("{0}")]
 pub struct OtherPhysicsVersion(pub String);
 
+/// `error` and its causes on one line, after colons. A cause that the message before it already
+/// ends with is not repeated: carsim's errors name the system's error in their message and also
+/// keep it as their `source()`, and a plain chain printed "No space left on device (os error
+/// 28): No space left on device (os error 28)".
+pub fn one_line(error: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if line.ends_with(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
 /// Prints `error` as one line (its causes after colons, no backtrace whatever
 /// `RUST_BACKTRACE` says) and gives its exit code; a broken pipe ends quietly with 0.
 pub fn report(error: &anyhow::Error) -> ExitCode {
@@ -112,7 +131,7 @@ pub fn report(error: &anyhow::Error) -> ExitCode {
     if broken_pipe {
         return ExitCode::SUCCESS;
     }
-    eprintln!("error: {error:#}");
+    eprintln!("error: {}", one_line(error));
     if error.downcast_ref::<Usage>().is_some() {
         ExitCode::from(2)
     } else if error.downcast_ref::<OtherPhysicsVersion>().is_some() {

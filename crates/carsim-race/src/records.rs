@@ -25,8 +25,8 @@ pub enum RecordsError {
         path: PathBuf,
         /// What was being done.
         action: &'static str,
-        /// The system's error (in the message, and not a `source()` too: an error chain
-        /// would print it twice).
+        /// The system's error (in the message, and the error's `source()`).
+        #[source]
         error: std::io::Error,
     },
     /// Another carsim session held the records file for longer than we waited.

@@ -5,13 +5,13 @@ use thiserror::Error;
 /// Why a recording could not be written or read.
 #[derive(Debug, Error)]
 pub enum TelemetryError {
-    /// Writing failed. (The system's error is in the message and not a `source()` too, or
-    /// an error chain printed it twice: "No space left on device: No space left on device".)
+    /// Writing failed.
     #[error("{path}: cannot write the recording: {error}")]
     Write {
         /// The file.
         path: String,
-        /// What went wrong.
+        /// What went wrong (in the message, and the error's `source()`).
+        #[source]
         error: std::io::Error,
     },
     /// Writing a trial's ghost lap failed.
@@ -19,7 +19,8 @@ pub enum TelemetryError {
     WriteGhost {
         /// The file.
         path: String,
-        /// What went wrong.
+        /// What went wrong (in the message, and the error's `source()`).
+        #[source]
         error: std::io::Error,
     },
     /// The records file could not be read or saved.

@@ -23,8 +23,8 @@ pub enum TrackError {
     Io {
         /// The path.
         origin: String,
-        /// What the system said (in the message, and not a `source()` too: an error chain
-        /// would print it twice).
+        /// What the system said (in the message, and the error's `source()`).
+        #[source]
         error: std::io::Error,
     },
     /// Neither a bundled track nor a file has this name.
