@@ -207,27 +207,20 @@ impl Summary {
 pub(crate) fn check_magic(path: &std::path::Path) -> Result<(), TelemetryError> {
     use std::io::Read;
     let name = path.display().to_string();
-    let mut head = [0u8; 8];
     let is_file = std::fs::metadata(path)
         .map_err(|e| read_error(&name, format!("cannot read the recording: {e}")))?
         .is_file();
     if !is_file {
         return Err(read_error(&name, "not a regular file".to_owned()));
     }
-    let mut file = std::fs::File::open(path)
+    let mut head = Vec::with_capacity(8);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(8).read_to_end(&mut head))
         .map_err(|e| read_error(&name, format!("cannot read the recording: {e}")))?;
-    let mut got = 0;
-    while got < head.len() {
-        match file.read(&mut head[got..]) {
-            Ok(0) => break,
-            Ok(n) => got += n,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(read_error(&name, format!("cannot read the recording: {e}"))),
-        }
-    }
     let magic = b"\x89MCAP0\r\n";
+    let got = head.len();
     // A session killed as it started leaves an empty or cut file: say so, not "not MCAP".
-    if got < head.len() && head[..got] == magic[..got] {
+    if got < magic.len() && head[..] == magic[..got] {
         let what = if got == 0 {
             "the file is empty".to_owned()
         } else {
@@ -238,7 +231,7 @@ pub(crate) fn check_magic(path: &std::path::Path) -> Result<(), TelemetryError> 
             format!("{what}, before a recording's first complete chunk; is it truncated?"),
         ));
     }
-    if &head != magic {
+    if head != magic {
         return Err(read_error(
             &name,
             "not an MCAP recording (it does not start with MCAP's magic bytes)".to_owned(),

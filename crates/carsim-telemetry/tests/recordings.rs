@@ -994,3 +994,24 @@ fn a_state_that_cannot_be_read_back_is_never_written() {
         "{m}"
     );
 }
+
+#[test]
+fn an_empty_or_cut_file_is_called_truncated_not_foreign() {
+    let dir = std::env::temp_dir().join(format!("carsim-short-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (bytes, expected) in [
+        (
+            &b""[..],
+            "the file is empty, before a recording's first complete chunk",
+        ),
+        (&b"\x89MCA"[..], "the file ends after 4 bytes, before"),
+        (&b"PK\x03\x04"[..], "not an MCAP recording"),
+    ] {
+        let path = dir.join("short.mcap");
+        std::fs::write(&path, bytes).unwrap();
+        let m = Recording::load(&path).unwrap_err().to_string();
+        assert!(m.contains(expected), "{m}");
+        assert!(m.starts_with(&path.display().to_string()), "{m}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -90,17 +90,7 @@ fn identical_inputs_give_bit_identical_worlds() {
     let run = || {
         let track = carsim_world::bundled_track("hill").unwrap().unwrap();
         let mut world = World::new(track.clone());
-        let ids: Vec<_> = (0..3)
-            .map(|slot| {
-                world
-                    .add_car(
-                        carsim_core::CarParams::boxster_s(),
-                        slot,
-                        CarOptions::default(),
-                    )
-                    .unwrap()
-            })
-            .collect();
+        let ids = cars_on_grid(&mut world, 3);
         let pilots: Vec<Autopilot> = (0..3)
             .map(|k| Autopilot {
                 lane: k as f64 - 1.0,

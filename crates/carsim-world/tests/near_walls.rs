@@ -6,9 +6,10 @@
 mod common;
 
 use carsim_core::{Controls, math};
-use carsim_world::{CarInput, CarOptions, World, WorldEventKind};
+use carsim_world::{CarInput, CarOptions, TrackStatics, World, WorldEventKind, WorldSettings};
 use common::*;
 use nalgebra::Vector3;
+use std::sync::Arc;
 
 /// Outcome of one run: the worst height over the road and the worst unexplained jump.
 #[derive(Debug, Default)]
@@ -34,15 +35,16 @@ enum Start {
 /// Starts cars near a wall at `distance` along the lap and drives them with random slow
 /// controls, mostly in reverse, for 15 s of 0.01 s steps.
 fn drive_near_wall(
-    track_index: usize,
+    statics: &Arc<TrackStatics>,
     distance: f64,
     side: f64,
     start: Start,
     seed: u64,
     worst: &mut Worst,
 ) {
-    let track = tracks().swap_remove(track_index);
-    let mut world = World::new(track.clone());
+    // Worlds share the track's meshes and trees, built once per track.
+    let mut world = World::shared(statics.clone(), WorldSettings::default());
+    let track = statics.track();
     let mut rng = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
     let mut next = move || {
         rng ^= rng << 13;
@@ -118,8 +120,8 @@ fn drive_near_wall(
             let speed = car.state().ground_speed();
             let at = || {
                 format!(
-                    "track {track_index} d {distance:.0} side {side} {start:?} seed {seed} car {} step {step}",
-                    id.0
+                    "{} d {distance:.0} side {side} {start:?} seed {seed} car {} step {step}",
+                    track.name, id.0
                 )
             };
             // A start inside the wall is pushed out by the first step.
@@ -152,13 +154,14 @@ fn drive_near_wall(
 #[test]
 fn reversing_slowly_into_the_walls_never_launches_or_teleports_a_car() {
     let mut worst = Worst::default();
-    let lengths: Vec<f64> = tracks().iter().map(|t| t.length).collect();
+    let statics: Vec<_> = tracks().into_iter().map(TrackStatics::new).collect();
     for seed in 0..24u64 {
-        for (track_index, length) in lengths.iter().enumerate() {
+        for statics in &statics {
+            let length = statics.track().length;
             let distance = (seed as f64 * 0.137 * length) % length;
             for side in [-1.0, 1.0] {
                 for start in [Start::TailToWall, Start::AlongWall, Start::Crowd] {
-                    drive_near_wall(track_index, distance, side, start, seed, &mut worst);
+                    drive_near_wall(statics, distance, side, start, seed, &mut worst);
                 }
             }
         }
@@ -217,17 +220,7 @@ fn cars_pushed_apart_across_a_banked_turn_stay_on_the_road() {
 fn cars_reset_onto_one_gate_pass_through_each_other_until_apart() {
     let track = carsim_world::bundled_track("oval").unwrap().unwrap();
     let mut world = World::new(track);
-    let ids: Vec<_> = (0..3)
-        .map(|slot| {
-            world
-                .add_car(
-                    carsim_core::CarParams::boxster_s(),
-                    slot,
-                    CarOptions::default(),
-                )
-                .unwrap()
-        })
-        .collect();
+    let ids = cars_on_grid(&mut world, 3);
     for &id in &ids {
         world.reset_car(id).unwrap();
     }

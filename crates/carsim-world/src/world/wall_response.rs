@@ -155,7 +155,7 @@ impl Ctx<'_> {
                 // p.normal points from a toward b.
                 let closing = (va - vb).dot(&p.normal);
                 let shift = p.normal * (0.5 * p.depth + SKIN).min(MAX_PUSH);
-                for (k, sign, v) in [(i, -1.0, va), (j, 1.0, vb)] {
+                for (k, sign, v, bx) in [(i, -1.0, va, &a), (j, 1.0, vb, &b)] {
                     let wc = &mut cars[k];
                     let s = *wc.car.state();
                     // Never into a wall: a car jammed between a wall and another car was pushed
@@ -163,7 +163,7 @@ impl Ctx<'_> {
                     let push = shift * sign;
                     let room = self
                         .walls
-                        .sweep(&wc.collision_box(), &Vector3::new(push.x, push.y, 0.0))
+                        .sweep(bx, &Vector3::new(push.x, push.y, 0.0))
                         .map_or(1.0, |hit| hit.fraction);
                     wc.car.set_pose(s.position + push * room, s.heading);
                     wc.refresh_pose();

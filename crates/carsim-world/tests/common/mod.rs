@@ -11,6 +11,21 @@ pub fn tracks() -> Vec<carsim_world::Track> {
         .collect()
 }
 
+/// Adds `count` Boxsters on the first grid slots, colliding with each other.
+pub fn cars_on_grid(world: &mut World, count: usize) -> Vec<carsim_world::CarId> {
+    (0..count)
+        .map(|slot| {
+            world
+                .add_car(
+                    carsim_core::CarParams::boxster_s(),
+                    slot,
+                    carsim_world::CarOptions::default(),
+                )
+                .unwrap()
+        })
+        .collect()
+}
+
 /// Height of the ground right under the car's centre (a fresh ray from 2 m above, no cache).
 pub fn surface_under(world: &World, car: &WorldCar) -> Option<f64> {
     let p = car.pose().position;
