@@ -107,6 +107,28 @@ fn share(
     f64::from(hit) / f64::from(n)
 }
 
+/// A pixel's (x, y).
+type Pixel = (u32, u32);
+
+/// Share of the pixel pairs across a translucent dark plate's top and left edges (`inside`,
+/// `outside`) whose inside pixel is clearly darker than its outside neighbour: the plate
+/// darkens whatever lies behind it, and the two pixels of a pair have the same background.
+fn darkened_edge(img: &image::RgbImage, pairs: &[(Pixel, Pixel)]) -> f64 {
+    let brightness = |(x, y): Pixel| {
+        img.get_pixel(x, y)
+            .0
+            .iter()
+            .map(|&c| f64::from(c))
+            .sum::<f64>()
+            / 3.0
+    };
+    let darker = pairs
+        .iter()
+        .filter(|&&(inside, outside)| brightness(inside) < 0.75 * brightness(outside))
+        .count();
+    darker as f64 / pairs.len() as f64
+}
+
 /// The menu's highlight colour (the selected item's frame and text).
 fn accent([r, g, b]: [u8; 3]) -> bool {
     r > 230 && (170..220).contains(&g) && b < 80
@@ -229,17 +251,21 @@ fn a_person_drives_a_race_in_the_window_with_real_key_events() {
     );
     // The HUD: the instrument panel bottom left (dark, with white text), the race panel top right.
     let white = |[r, g, b]: [u8; 3]| r > 215 && g > 215 && b > 215;
-    // The panel darkens the scene under it: far more dark pixels than beside it (shadows);
-    // Under load 0.14 of its box was dark at the moment of the shot, none beside it.
-    let dark = |[r, g, b]: [u8; 3]| r < 40 && g < 40 && b < 44;
+    // The panel is a translucent dark plate from (16, 563) to (260, 704): just inside its
+    // edges the scene is far darker than just outside, whatever lies there. (Counting
+    // near-black pixels in its box failed when the car drove by the grass, under the plate
+    // (26, 46, 27); comparing its box with the box beside failed when the plate lay over the
+    // light wall and asphalt beside it.)
     let instruments = (16, 560, 250, 700);
-    let (panel, beside) = (
-        share(&racing, instruments, dark),
-        share(&racing, (260, 560, 494, 700), dark),
-    );
+    let edges: Vec<_> = (30..240)
+        .step_by(3)
+        .map(|x| ((x, 568), (x, 556)))
+        .chain((575..695).step_by(3).map(|y| ((20, y), (10, y))))
+        .collect();
+    let darkened = darkened_edge(&racing, &edges);
     assert!(
-        panel > beside + 0.08,
-        "the instrument panel: {panel:.2} dark, {beside:.2} beside it"
+        darkened > 0.8,
+        "the instrument panel: only {darkened:.2} of its edge darkens the scene"
     );
     assert!(
         share(&racing, instruments, white) > 0.01,
