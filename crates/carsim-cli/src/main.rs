@@ -234,6 +234,30 @@ enum Command {
         )]
         out: PathBuf,
     },
+    /// Compare two laps: speed, pedals, gear and the running time delta against the distance
+    /// along the lap, and both driven lines on the map, in one PNG.
+    #[command(
+        after_long_help = "Each lap is FILE[:CAR[:LAP]]: car 0 (the player) and its \
+fastest lap unless given. The second lap's time delta is against the first.\n\n\
+Examples:\n  carsim compare race.mcap:0:2 race.mcap:1:2 -o duel.png\n  \
+carsim compare monday.mcap tuesday.mcap -o progress.png"
+    )]
+    Compare {
+        /// The reference lap: FILE[:CAR[:LAP]].
+        #[arg(value_name = "A")]
+        a: String,
+        /// The lap compared with it: FILE[:CAR[:LAP]].
+        #[arg(value_name = "B")]
+        b: String,
+        /// The PNG to write.
+        #[arg(
+            short = 'o',
+            long = "out",
+            value_name = "PNG",
+            default_value = "compare.png"
+        )]
+        out: PathBuf,
+    },
     /// Render one frame of the start grid (headless wgpu; any GPU or the software Vulkan driver).
     Snapshot {
         /// A bundled track name or a track file.
@@ -401,6 +425,7 @@ fn run(cli: Cli) -> Result<()> {
         }) => race_cmd::trial(&session, records, ghost, &record, force),
         Some(Command::Replay { file, verify, json }) => replay_cmd::replay(&file, verify, json),
         Some(Command::Plot { file, car, out }) => replay_cmd::plot(&file, car, &out),
+        Some(Command::Compare { a, b, out }) => replay_cmd::compare(&a, &b, &out),
         Some(Command::Snapshot {
             track,
             camera,

@@ -5,8 +5,8 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use carsim_core::CarParams;
 use carsim_render::{CameraKind, CarView, Hud, HudMode, Renderer};
-use carsim_telemetry::CarStateMessage;
 use carsim_telemetry::Recording;
+use carsim_telemetry::{CarStateMessage, EventMessage};
 use carsim_world::{Pose3, Track, TrackStatics};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Vector3;
@@ -19,6 +19,54 @@ fn pose(s: &CarStateMessage) -> Pose3 {
 /// The smallest turn from `from` to `to`, rad.
 fn angle_between(from: f64, to: f64) -> f64 {
     (to - from + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
+/// A car's lap clock, from its recorded lap events: when each lap began (lap 1 at its
+/// `lap_started` event, each next one a lap time later, as the race timed it) and each
+/// completed lap's time.
+#[derive(Debug, Default, PartialEq)]
+struct LapClock {
+    starts: Vec<f64>,
+    laps: Vec<f64>,
+}
+
+impl LapClock {
+    fn of(events: &[EventMessage], car: usize) -> Self {
+        let mut clock = LapClock::default();
+        for event in events {
+            match *event {
+                EventMessage::LapStarted { car: c, time } if c == car => {
+                    clock.starts = vec![time];
+                    clock.laps.clear();
+                }
+                EventMessage::LapCompleted {
+                    car: c, lap_time, ..
+                } if c == car => {
+                    if let Some(&start) = clock.starts.last() {
+                        clock.starts.push(start + lap_time);
+                        clock.laps.push(lap_time);
+                    }
+                }
+                _ => {}
+            }
+        }
+        clock
+    }
+
+    /// What a time trial's HUD shows at race time `now`, with `completed` laps done: the lap
+    /// in progress (0 before the first lap begins) and the best lap so far.
+    fn trial_hud(&self, completed: u32, now: f64) -> HudMode {
+        let done = (completed as usize).min(self.laps.len());
+        let current = self
+            .starts
+            .get(done)
+            .or(self.starts.last())
+            .map_or(0.0, |start| (now - start).max(0.0));
+        HudMode::Trial {
+            current,
+            best: self.laps[..done].iter().copied().reduce(f64::min),
+        }
+    }
 }
 
 /// Whether `name` is one of the frames this command writes (`frame-NNNNN.png`).
@@ -104,6 +152,7 @@ pub fn run(
     let mut rolled = vec![0.0; rec.states.len()];
     let mut step_done = 0;
     let mut camera_heading = rec.states[0][0].heading;
+    let lap_clock = LapClock::of(&rec.events, 0);
     for frame in 0..frames {
         let step = (((frame as f64 / fps) / dt).round() as usize).min(steps - 1);
         for (car, states) in rec.states.iter().enumerate() {
@@ -133,10 +182,7 @@ pub fn run(
         camera_heading +=
             angle_between(camera_heading, player.heading) * (1.0 - (-1.0 / (fps * 0.4)).exp());
         let mode = if rec.meta.mode == "trial" {
-            HudMode::Trial {
-                current: player.time,
-                best: None,
-            }
+            lap_clock.trial_hud(player.lap, player.time)
         } else {
             HudMode::Race {
                 lap: (player.lap + 1).min(rec.meta.laps),
@@ -149,7 +195,7 @@ pub fn run(
         let hud = Hud {
             speed_kmh: player.speed * 3.6,
             rpm: player.rpm,
-            gear: player.gear.to_string(),
+            gear: player.gear_label.to_string(),
             throttle: player.throttle,
             mode,
         };
@@ -173,4 +219,43 @@ pub fn run(
         out.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_trials_hud_shows_the_lap_in_progress_and_the_best_lap_so_far() {
+        let lap = |lap, lap_time| EventMessage::LapCompleted {
+            car: 0,
+            lap,
+            lap_time,
+            splits: Vec::new(),
+        };
+        let events = [
+            EventMessage::Go,
+            EventMessage::LapStarted { car: 1, time: 2.0 },
+            EventMessage::LapStarted { car: 0, time: 4.5 },
+            lap(1, 64.0),
+            EventMessage::LapCompleted {
+                car: 1,
+                lap: 1,
+                lap_time: 50.0,
+                splits: Vec::new(),
+            },
+            lap(2, 62.5),
+            lap(3, 63.0),
+        ];
+        let clock = LapClock::of(&events, 0);
+        let trial = |current, best| HudMode::Trial { current, best };
+        // On the way from the grid to the line: no lap yet.
+        assert_eq!(clock.trial_hud(0, 3.0), trial(0.0, None));
+        // 10 s into lap 1, which began at 4.5 s.
+        assert_eq!(clock.trial_hud(0, 14.5), trial(10.0, None));
+        // Lap 2 began at 4.5 + 64 = 68.5 s; the best so far is lap 1's.
+        assert_eq!(clock.trial_hud(1, 70.5), trial(2.0, Some(64.0)));
+        // Lap 4 began at 68.5 + 62.5 + 63 = 194 s; the best is lap 2's, not car 1's 50 s.
+        assert_eq!(clock.trial_hud(3, 200.0), trial(6.0, Some(62.5)));
+    }
 }

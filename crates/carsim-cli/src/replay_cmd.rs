@@ -1,6 +1,6 @@
-//! `carsim replay` and `carsim plot`.
+//! `carsim replay`, `carsim plot` and `carsim compare`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
 use carsim_telemetry::{Recording, Summary, Verdict, verify_file};
@@ -147,8 +147,8 @@ fn verdict_json(path: &Path, verdict: &Verdict) -> serde_json::Value {
     }
 }
 
-/// Plots one car of a recording to a PNG.
-pub fn plot(path: &Path, car: usize, out: &Path) -> Result<()> {
+/// Refuses an output name that does not end in `.png`.
+fn must_be_png(out: &Path) -> Result<()> {
     let png = out
         .extension()
         .and_then(|e| e.to_str())
@@ -160,8 +160,11 @@ pub fn plot(path: &Path, car: usize, out: &Path) -> Result<()> {
         ))
         .into());
     }
-    let rec = Recording::load(path)?;
-    crate::status::warn_cut_off(path, &rec);
+    Ok(())
+}
+
+/// Refuses a car the recording holds no states of, listing those it has.
+fn must_have_car(path: &Path, rec: &Recording, car: usize, asked: &str) -> Result<()> {
     let cars: Vec<usize> = (0..rec.states.len())
         .filter(|&k| !rec.states[k].is_empty())
         .collect();
@@ -171,10 +174,17 @@ pub fn plot(path: &Path, car: usize, out: &Path) -> Result<()> {
             (Some(a), Some(b)) => format!("cars {a} to {b}"),
             _ => "no car states at all".to_owned(),
         };
-        return Err(
-            crate::status::Usage(format!("--car {car}: {} has {have}", path.display())).into(),
-        );
+        return Err(crate::status::Usage(format!("{asked}: {} has {have}", path.display())).into());
     }
+    Ok(())
+}
+
+/// Plots one car of a recording to a PNG.
+pub fn plot(path: &Path, car: usize, out: &Path) -> Result<()> {
+    must_be_png(out)?;
+    let rec = Recording::load(path)?;
+    crate::status::warn_cut_off(path, &rec);
+    must_have_car(path, &rec, car, &format!("--car {car}"))?;
     carsim_telemetry::plot(&rec, car, out)?;
     crate::status!(
         "plotted car {car} of {} to {}",
@@ -182,4 +192,109 @@ pub fn plot(path: &Path, car: usize, out: &Path) -> Result<()> {
         out.display()
     );
     Ok(())
+}
+
+/// A lap as `compare` takes it: `FILE[:CAR[:LAP]]`. A name that is an existing file is taken
+/// whole, so a file whose name holds colons still works.
+fn lap_spec(spec: &str) -> (PathBuf, usize, Option<u32>) {
+    if Path::new(spec).exists() {
+        return (spec.into(), 0, None);
+    }
+    let parts: Vec<&str> = spec.rsplitn(3, ':').collect();
+    if let [lap, car, file] = parts[..]
+        && let (Ok(car), Ok(lap)) = (car.parse(), lap.parse())
+    {
+        return (file.into(), car, Some(lap));
+    }
+    match spec.rsplit_once(':') {
+        Some((file, car)) if car.parse::<usize>().is_ok() => {
+            (file.into(), car.parse().unwrap_or(0), None)
+        }
+        _ => (spec.into(), 0, None),
+    }
+}
+
+/// Loads one side of a comparison: the recording, its car, and its lap (the fastest if none
+/// was asked for).
+fn compare_side(spec: &str) -> Result<(PathBuf, Recording, usize, u32)> {
+    let (path, car, lap) = lap_spec(spec);
+    let rec = Recording::load(&path)?;
+    crate::status::warn_cut_off(&path, &rec);
+    must_have_car(&path, &rec, car, spec)?;
+    let laps = carsim_telemetry::completed_laps(&rec, car);
+    let (Some(first), Some(last)) = (laps.first(), laps.last()) else {
+        return Err(crate::status::Usage(format!(
+            "{spec}: car {car} completed no lap in {}",
+            path.display()
+        ))
+        .into());
+    };
+    let lap = match lap {
+        Some(n) if laps.iter().any(|l| l.0 == n) => n,
+        Some(n) => {
+            return Err(crate::status::Usage(format!(
+                "{spec}: car {car} completed laps {} to {} in {}; there is no lap {n}",
+                first.0,
+                last.0,
+                path.display()
+            ))
+            .into());
+        }
+        None => laps
+            .iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or(first.0, |l| l.0),
+    };
+    Ok((path, rec, car, lap))
+}
+
+/// Draws two laps against each other into one PNG.
+pub fn compare(a: &str, b: &str, out: &Path) -> Result<()> {
+    must_be_png(out)?;
+    let (path_a, rec_a, car_a, lap_a) = compare_side(a)?;
+    let (path_b, rec_b, car_b, lap_b) = compare_side(b)?;
+    let label = |p: &Path| {
+        p.file_name().map_or_else(
+            || p.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        )
+    };
+    let (label_a, label_b) = (label(&path_a), label(&path_b));
+    let side = |recording, label, car, lap| carsim_telemetry::LapChoice {
+        recording,
+        label,
+        car,
+        lap,
+    };
+    carsim_telemetry::compare(
+        &side(&rec_a, &label_a, car_a, lap_a),
+        &side(&rec_b, &label_b, car_b, lap_b),
+        out,
+    )?;
+    crate::status!(
+        "compared lap {lap_b} of car {car_b} in {} with lap {lap_a} of car {car_a} in {} in {}",
+        path_b.display(),
+        path_a.display(),
+        out.display()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lap_is_named_file_car_lap_with_the_last_two_optional() {
+        let spec = |s| lap_spec(s);
+        assert_eq!(spec("a.mcap"), ("a.mcap".into(), 0, None));
+        assert_eq!(spec("a.mcap:2"), ("a.mcap".into(), 2, None));
+        assert_eq!(spec("a.mcap:2:3"), ("a.mcap".into(), 2, Some(3)));
+        assert_eq!(
+            spec("dir:x/a.mcap:1:2"),
+            ("dir:x/a.mcap".into(), 1, Some(2))
+        );
+        assert_eq!(spec("dir:x/a.mcap:1"), ("dir:x/a.mcap".into(), 1, None));
+        assert_eq!(spec("a.mcap:x"), ("a.mcap:x".into(), 0, None));
+    }
 }

@@ -127,3 +127,49 @@ fn a_time_trial_keeps_its_best_lap_as_a_ghost_to_race_against() {
     );
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn two_laps_compare_in_one_png_and_a_lap_not_driven_is_named() {
+    let d = dir("compare");
+    let file = d.join("duel.mcap");
+    let file_s = file.to_str().unwrap();
+    ok(&carsim(&[
+        "race",
+        "--laps",
+        "2",
+        "--track",
+        "oval",
+        "--opponents",
+        "1",
+        "--record",
+        file_s,
+    ]));
+    let png = d.join("duel.png");
+    let png_s = png.to_str().unwrap();
+    // The player's fastest lap against Blue's second.
+    let said = ok(&carsim(&[
+        "compare",
+        file_s,
+        &format!("{file_s}:1:2"),
+        "-o",
+        png_s,
+    ]));
+    let _ = said;
+    let image = image::open(&png).unwrap().to_rgb8();
+    // Both laps' colours are drawn: red for the first, blue for the second.
+    let count = |want: [u8; 3]| image.pixels().filter(|p| p.0 == want).count();
+    assert!(count([210, 40, 30]) > 2000, "the red lap is missing");
+    assert!(count([30, 80, 210]) > 2000, "the blue lap is missing");
+    // A lap that was not driven, and a car that was not there, are named with what there is.
+    let out = carsim(&["compare", file_s, &format!("{file_s}:1:3"), "-o", png_s]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("car 1 completed laps 1 to 2") && err.contains("there is no lap 3"),
+        "{err}"
+    );
+    let out = carsim(&["compare", file_s, &format!("{file_s}:5"), "-o", png_s]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("has cars 0 to 1"), "{err}");
+}

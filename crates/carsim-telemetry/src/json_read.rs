@@ -5,9 +5,7 @@
 //! else — other key orders, spaces, escapes, files from other writers — gives `None`, and
 //! the caller falls back to serde, so the result is always the one serde gives.
 
-use std::borrow::Cow;
-
-use crate::messages::{CarStateMessage, InputMessage};
+use crate::messages::{CarStateMessage, InputMessage, label_of_gear_number};
 
 /// A position in a message's bytes.
 struct Cursor<'a> {
@@ -127,15 +125,6 @@ fn exact_decimal(bytes: &[u8], start: usize) -> Option<(f64, usize)> {
     Some((if negative { -magnitude } else { magnitude }, at))
 }
 
-/// A gear label as recorded: R, N or 1–9 (others are left to serde).
-fn gear(text: &[u8]) -> Option<Cow<'static, str>> {
-    const LABELS: [&str; 11] = ["R", "N", "1", "2", "3", "4", "5", "6", "7", "8", "9"];
-    LABELS
-        .iter()
-        .find(|l| l.as_bytes() == text)
-        .map(|l| Cow::Borrowed(*l))
-}
-
 /// A state message as [`CarStateMessage::write_json`] writes it.
 pub(crate) fn state(bytes: &[u8]) -> Option<CarStateMessage> {
     let mut c = Cursor { bytes, at: 0 };
@@ -150,11 +139,13 @@ pub(crate) fn state(bytes: &[u8]) -> Option<CarStateMessage> {
     let speed = c.float(b",\"speed\":")?;
     let acceleration = c.float(b",\"acceleration\":")?;
     let rpm = c.float(b",\"rpm\":")?;
-    c.expect(b",\"gear\":\"")?;
-    let rest = c.bytes.get(c.at..)?;
-    let len = rest.iter().take(4).position(|&b| b == b'"')?;
-    let gear = gear(&rest[..len])?;
-    c.at += len + 1;
+    let reverse = c.expect(b",\"gear\":-").is_some();
+    let magnitude = i8::try_from(c.int(if reverse { b"" } else { b",\"gear\":" })?).ok()?;
+    let gear = if reverse { -magnitude } else { magnitude };
+    let gear_label = label_of_gear_number(gear);
+    c.expect(b",\"gear_label\":\"")?;
+    c.expect(gear_label.as_bytes())?;
+    c.expect(b"\"")?;
     let throttle = c.float(b",\"throttle\":")?;
     let brake = c.float(b",\"brake\":")?;
     let steer = c.float(b",\"steer\":")?;
@@ -185,6 +176,7 @@ pub(crate) fn state(bytes: &[u8]) -> Option<CarStateMessage> {
         acceleration,
         rpm,
         gear,
+        gear_label,
         throttle,
         brake,
         steer,
@@ -219,6 +211,8 @@ pub(crate) fn input(bytes: &[u8]) -> Option<InputMessage> {
 
 #[cfg(test)]
 mod tests {
+    use std::borrow::Cow;
+
     use super::*;
 
     fn sample() -> CarStateMessage {
@@ -234,7 +228,8 @@ mod tests {
             speed: 65.3,
             acceleration: -9.81,
             rpm: 7199.999999999,
-            gear: Cow::Borrowed("R"),
+            gear: -1,
+            gear_label: Cow::Borrowed("R"),
             throttle: 1.0,
             brake: 0.0,
             steer: -1.0,
@@ -331,7 +326,11 @@ mod tests {
             text.replace("\"x\":-3.25", "\"x\": -3.25"),
             text.replace("\"x\":-3.25", "\"x\":NaN"),
             text.replace("\"x\":-3.25", "\"x\":inf"),
-            text.replace("\"gear\":\"R\"", "\"gear\":\"\\u0052\""),
+            text.replace("\"gear_label\":\"R\"", "\"gear_label\":\"\\u0052\""),
+            text.replace(
+                "\"gear\":-1,\"gear_label\":\"R\"",
+                "\"gear\":1,\"gear_label\":\"R\"",
+            ),
             text.replace("\"step\":12", "\"step\":-12"),
             format!("{text} "),
             text[..text.len() - 1].to_owned(),

@@ -11,7 +11,10 @@
 #![deny(missing_docs)]
 #![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
 
+#[cfg(feature = "plot")]
+mod compare;
 mod error;
+mod foxglove_out;
 mod ghost;
 mod json_read;
 mod mcap_out;
@@ -26,7 +29,12 @@ mod trial_record;
 mod verify;
 mod verify_stream;
 
+#[cfg(feature = "plot")]
+pub use compare::{LapChoice, compare, completed_laps};
 pub use error::TelemetryError;
+pub use foxglove_out::{
+    LOG_TOPIC, SCENE_TOPIC, TRANSFORM_RATE_HZ, TRANSFORMS_TOPIC, WORLD_FRAME, car_frame, line_topic,
+};
 pub use ghost::{ghost_path, read_ghost, record_key, write_ghost};
 pub use messages::{
     CarStateMessage, EventMessage, InputMessage, event_schema, input_schema, state_schema,

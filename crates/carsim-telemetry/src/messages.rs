@@ -32,9 +32,14 @@ pub struct CarStateMessage {
     pub acceleration: f64,
     /// Engine speed, rpm.
     pub rpm: f64,
-    /// Gear: R, N, 1–6. Borrowed from a static label when recorded live, so that recording
-    /// allocates nothing per message.
-    pub gear: Cow<'static, str>,
+    /// Gear: −1 reverse, 0 neutral, 1–6 forward (a number, so that it can be plotted).
+    #[serde(deserialize_with = "gear_number_or_label")]
+    pub gear: i8,
+    /// The gear's label beside its number: R, N or the number. Borrowed from a static label
+    /// when recorded live, so that recording allocates nothing per message. Recordings made
+    /// before the number existed have only the label (as `gear`); reading them fills this in.
+    #[serde(default)]
+    pub gear_label: Cow<'static, str>,
     /// Shaped throttle, 0..1.
     pub throttle: f64,
     /// Shaped brake, 0..1.
@@ -84,7 +89,8 @@ impl CarStateMessage {
             speed: s.speed,
             acceleration: s.acceleration,
             rpm: s.rpm,
-            gear: gear_label(s.gear),
+            gear: gear_number(s.gear),
+            gear_label: gear_label(s.gear),
             throttle: s.throttle,
             brake: s.brake,
             steer: s.steer,
@@ -134,7 +140,62 @@ impl CarStateMessage {
     }
 }
 
-/// A gear as the recordings write it: R, N or its number (without allocating, and without the
+/// A gear as a number: −1 reverse, 0 neutral, 1 and up forward.
+fn gear_number(gear: carsim_core::Gear) -> i8 {
+    match gear {
+        carsim_core::Gear::Reverse => -1,
+        carsim_core::Gear::Neutral => 0,
+        carsim_core::Gear::Forward(n) => i8::try_from(n).unwrap_or(i8::MAX),
+    }
+}
+
+/// The label of a recorded gear number.
+pub(crate) fn label_of_gear_number(gear: i8) -> Cow<'static, str> {
+    const FORWARD: [&str; 9] = ["1", "2", "3", "4", "5", "6", "7", "8", "9"];
+    match gear {
+        -1 => Cow::Borrowed("R"),
+        0 => Cow::Borrowed("N"),
+        n @ 1..=9 => Cow::Borrowed(FORWARD[n as usize - 1]),
+        n => Cow::Owned(n.to_string()),
+    }
+}
+
+/// Reads `gear` as a number, or as the label that recordings before the number wrote.
+fn gear_number_or_label<'de, D: serde::Deserializer<'de>>(d: D) -> Result<i8, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum NumberOrLabel {
+        Number(i8),
+        Label(String),
+    }
+    match NumberOrLabel::deserialize(d)? {
+        NumberOrLabel::Number(n) => Ok(n),
+        NumberOrLabel::Label(label) => match label.as_str() {
+            "R" => Ok(-1),
+            "N" => Ok(0),
+            digits => digits.parse().map_err(|_| {
+                serde::de::Error::custom(format!("gear {label:?} is not R, N or a number"))
+            }),
+        },
+    }
+}
+
+impl CarStateMessage {
+    /// The message in `bytes`: the fast path for what [`CarStateMessage::write_json`]
+    /// writes, serde for anything else (older recordings, other writers).
+    pub(crate) fn read(bytes: &[u8]) -> Result<Self, serde_json::Error> {
+        if let Some(state) = crate::json_read::state(bytes) {
+            return Ok(state);
+        }
+        let mut state: CarStateMessage = serde_json::from_slice(bytes)?;
+        if state.gear_label.is_empty() {
+            state.gear_label = label_of_gear_number(state.gear);
+        }
+        Ok(state)
+    }
+}
+
+/// A gear as the recordings label it: R, N or its number (without allocating, and without the
 /// formatting machinery, which showed in the profile of a recorded race).
 fn gear_label(gear: carsim_core::Gear) -> Cow<'static, str> {
     const FORWARD: [&str; 9] = ["1", "2", "3", "4", "5", "6", "7", "8", "9"];
@@ -167,9 +228,14 @@ impl CarStateMessage {
         json.float(b",\"speed\":", self.speed);
         json.float(b",\"acceleration\":", self.acceleration);
         json.float(b",\"rpm\":", self.rpm);
-        // Gears are R, N or digits (at most three): nothing to escape.
-        json.put(b",\"gear\":\"");
-        json.put(&self.gear.as_bytes()[..self.gear.len().min(3)]);
+        json.put(b",\"gear\":");
+        if self.gear < 0 {
+            json.put(b"-");
+        }
+        json.int(u64::from(self.gear.unsigned_abs()));
+        // Gear labels are R, N or digits (at most three): nothing to escape.
+        json.put(b",\"gear_label\":\"");
+        json.put(&self.gear_label.as_bytes()[..self.gear_label.len().min(3)]);
         json.put(b"\"");
         json.float(b",\"throttle\":", self.throttle);
         json.float(b",\"brake\":", self.brake);
@@ -513,7 +579,12 @@ const STATE_FIELDS: &[(&str, &str, &str)] = &[
     ("speed", "number", "forward speed, m/s"),
     ("acceleration", "number", "forward acceleration, m/s²"),
     ("rpm", "number", "engine speed, rpm"),
-    ("gear", "string", "gear: R, N, 1–6"),
+    ("gear", "integer", "gear: −1 reverse, 0 neutral, 1–6"),
+    (
+        "gear_label",
+        "string",
+        "the gear as the HUD shows it: R, N, 1–6",
+    ),
     ("throttle", "number", "shaped throttle, 0..1"),
     ("brake", "number", "shaped brake, 0..1"),
     ("steer", "number", "shaped steering, −1..1, positive left"),
@@ -599,22 +670,249 @@ pub fn input_schema() -> String {
     object_schema("carsim.Inputs", INPUT_FIELDS)
 }
 
-/// The JSON Schema of the events channel.
+/// Each field that some event carries: `(name, JSON Schema)`.
+fn event_field(name: &str) -> serde_json::Value {
+    use serde_json::json;
+    match name {
+        "kind" => json!({ "type": "string", "description": "what happened" }),
+        "count" => json!({ "type": "integer", "description": "the countdown's number" }),
+        "car" => json!({ "type": "integer", "minimum": 0, "description": "car index" }),
+        "gate" => json!({ "type": "integer", "minimum": 0, "description": "gate index" }),
+        "time" => {
+            json!({ "type": "number", "description": "race time, s (interpolated between steps for gates and laps)" })
+        }
+        "lap" => json!({ "type": "integer", "minimum": 1, "description": "lap number" }),
+        "lap_time" => json!({ "type": "number", "description": "lap time, s" }),
+        "splits" => {
+            json!({ "type": "array", "items": { "type": "number" }, "description": "sector splits, s" })
+        }
+        "from" => json!({ "type": "string", "description": "gear before: R, N, 1–6" }),
+        "to" => json!({ "type": "string", "description": "gear after: R, N, 1–6" }),
+        "rpm" => json!({ "type": "number", "description": "engine speed before the shift, rpm" }),
+        "impact_speed" => json!({ "type": "number", "description": "speed into the wall, m/s" }),
+        "reason" => json!({ "type": "string", "description": "why the car was reset" }),
+        "position" => {
+            json!({ "type": "integer", "minimum": 1, "description": "finishing position" })
+        }
+        "results" => {
+            json!({ "type": "object", "description": "the race's results, as `carsim race --json` prints them under `results`" })
+        }
+        "frames" => {
+            json!({ "type": "integer", "minimum": 0, "description": "race steps run, countdown included" })
+        }
+        _ => json!({}),
+    }
+}
+
+/// Each kind of event and the fields it carries besides `kind`.
+pub(crate) const EVENT_KINDS: &[(&str, &[&str])] = &[
+    ("countdown", &["count"]),
+    ("go", &[]),
+    ("gate_passed", &["car", "gate", "time"]),
+    ("gate_revoked", &["car", "gate"]),
+    ("lap_started", &["car", "time"]),
+    ("lap_completed", &["car", "lap", "lap_time", "splits"]),
+    ("shift", &["car", "from", "to", "rpm"]),
+    ("wall_hit", &["car", "impact_speed"]),
+    ("reset", &["car", "reason"]),
+    ("finished", &["car", "time", "position"]),
+    ("race_finished", &["results"]),
+    ("stopped", &["frames", "time"]),
+];
+
+/// The JSON Schema of the events channel: every field that events carry, none other
+/// (`additionalProperties: false`), and for each kind exactly its own fields.
 pub fn event_schema() -> String {
+    let mut properties = serde_json::Map::new();
+    properties.insert("kind".to_owned(), {
+        let mut kind = event_field("kind");
+        kind["enum"] = EVENT_KINDS.iter().map(|(k, _)| *k).collect();
+        kind
+    });
+    for (_, fields) in EVENT_KINDS {
+        for field in *fields {
+            properties.insert((*field).to_owned(), event_field(field));
+        }
+    }
+    let one_of: Vec<serde_json::Value> = EVENT_KINDS
+        .iter()
+        .map(|(kind, fields)| {
+            let mut names = vec!["kind"];
+            names.extend_from_slice(fields);
+            serde_json::json!({
+                "properties": { "kind": { "const": kind } },
+                "required": names,
+                "propertyNames": { "enum": names },
+            })
+        })
+        .collect();
     serde_json::json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": "carsim.Event",
         "type": "object",
-        "properties": {
-            "kind": { "type": "string", "enum": ["countdown", "go", "gate_passed", "gate_revoked", "lap_started", "lap_completed", "shift", "wall_hit", "reset", "finished", "race_finished"] },
-            "car": { "type": "integer", "description": "car index" },
-            "time": { "type": "number", "description": "race time, s" },
-            "lap": { "type": "integer" },
-            "lap_time": { "type": "number", "description": "lap time, s" },
-            "splits": { "type": "array", "items": { "type": "number" }, "description": "sector splits, s" },
-            "impact_speed": { "type": "number", "description": "speed into the wall, m/s" },
-        },
+        "properties": properties,
         "required": ["kind"],
+        "additionalProperties": false,
+        "oneOf": one_of,
     })
     .to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One event of every kind, as the recorder writes them.
+    fn one_of_each() -> Vec<EventMessage> {
+        let results = RaceResults {
+            track: "oval".into(),
+            laps: 3,
+            seed: 1,
+            rubber_band: true,
+            rows: Vec::new(),
+            race_time: 190.0,
+            steps: 19_000,
+            state_digest: "0".into(),
+        };
+        vec![
+            EventMessage::Countdown { count: 3 },
+            EventMessage::Go,
+            EventMessage::GatePassed {
+                car: 1,
+                gate: 2,
+                time: 3.5,
+            },
+            EventMessage::GateRevoked { car: 1, gate: 2 },
+            EventMessage::LapStarted { car: 0, time: 1.2 },
+            EventMessage::LapCompleted {
+                car: 0,
+                lap: 1,
+                lap_time: 63.9,
+                splits: vec![20.0, 41.0],
+            },
+            EventMessage::Shift {
+                car: 2,
+                from: "2".into(),
+                to: "3".into(),
+                rpm: 6800.0,
+            },
+            EventMessage::WallHit {
+                car: 3,
+                impact_speed: 4.0,
+            },
+            EventMessage::Reset {
+                car: 3,
+                reason: "Stuck".into(),
+            },
+            EventMessage::Finished {
+                car: 0,
+                time: 190.0,
+                position: 1,
+            },
+            EventMessage::RaceFinished {
+                results: Box::new(results),
+            },
+            EventMessage::Stopped {
+                frames: 400,
+                time: 1.0,
+            },
+        ]
+    }
+
+    #[test]
+    fn the_event_schema_names_exactly_the_fields_of_each_kind() {
+        let schema: serde_json::Value = serde_json::from_str(&event_schema()).unwrap();
+        assert_eq!(schema["additionalProperties"], false);
+        let events = one_of_each();
+        assert_eq!(events.len(), EVENT_KINDS.len(), "a kind without a sample");
+        for event in events {
+            let value = serde_json::to_value(&event).unwrap();
+            let object = value.as_object().unwrap();
+            let kind = object["kind"].as_str().unwrap();
+            let rule = schema["oneOf"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["properties"]["kind"]["const"] == kind)
+                .unwrap_or_else(|| panic!("the schema has no kind {kind}"));
+            let mut written: Vec<&str> = object.keys().map(String::as_str).collect();
+            let mut declared: Vec<&str> = rule["required"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_str().unwrap())
+                .collect();
+            written.sort_unstable();
+            declared.sort_unstable();
+            assert_eq!(written, declared, "{kind}");
+            for (name, field) in object {
+                let ty = schema["properties"][name]["type"].as_str().unwrap();
+                let matches = match ty {
+                    "integer" => field.is_u64(),
+                    "number" => field.is_number(),
+                    "string" => field.is_string(),
+                    "array" => field.is_array(),
+                    "object" => field.is_object(),
+                    other => panic!("{other}"),
+                };
+                assert!(matches, "{kind}.{name} = {field} is not {ty}");
+            }
+        }
+    }
+
+    #[test]
+    fn gears_are_numbers_with_their_label_and_old_labels_still_read() {
+        let labels = [(-1, "R"), (0, "N"), (1, "1"), (6, "6"), (12, "12")];
+        for (number, label) in labels {
+            assert_eq!(label_of_gear_number(number), label);
+        }
+        let mut bytes = Vec::new();
+        let state = CarStateMessage {
+            step: 1,
+            time: 0.01,
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            heading: 0.0,
+            pitch: 0.0,
+            roll: 0.0,
+            speed: 0.0,
+            acceleration: 0.0,
+            rpm: 900.0,
+            gear: -1,
+            gear_label: Cow::Borrowed("R"),
+            throttle: 0.0,
+            brake: 0.0,
+            steer: 0.0,
+            wheel_angle: 0.0,
+            grounded: true,
+            lateral_slip: 0.0,
+            wheelspin: false,
+            lap: 0,
+            gate: 0,
+            distance: 0.0,
+            position: 1,
+            rubber_band: None,
+        };
+        state.write_json(&mut bytes);
+        let text = String::from_utf8(bytes).unwrap();
+        assert!(text.contains("\"gear\":-1,\"gear_label\":\"R\""), "{text}");
+        let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(value["gear"], -1);
+        // A recording from before the number: `gear` is the label, and no `gear_label`.
+        for (old, number) in [("\"R\"", -1), ("\"N\"", 0), ("\"4\"", 4)] {
+            let legacy = text.replace(
+                "\"gear\":-1,\"gear_label\":\"R\"",
+                &format!("\"gear\":{old}"),
+            );
+            let read = CarStateMessage::read(legacy.as_bytes()).unwrap();
+            assert_eq!(read.gear, number, "{legacy}");
+            assert_eq!(read.gear_label, label_of_gear_number(number));
+        }
+        let wrong = text.replace("\"gear\":-1,\"gear_label\":\"R\"", "\"gear\":\"X\"");
+        let error = CarStateMessage::read(wrong.as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("gear"), "{error}");
+    }
 }

@@ -8,11 +8,15 @@ use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
 use crate::error::TelemetryError;
+use crate::messages::{CarStateMessage, EventMessage};
 use crate::replay::Recording;
 
+/// The colour of the lap marks.
+const LAP_MARK: RGBColor = RGBColor(120, 120, 160);
+
 /// DejaVu Sans, bundled so plots have legible text on any machine.
-const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-const FONT_NAME: &str = "sans-serif";
+pub(crate) const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+pub(crate) const FONT_NAME: &str = "sans-serif";
 
 /// One time-series panel: caption, unit, y range, and its lines (points, colour, label).
 type Panel<'a> = (
@@ -47,32 +51,62 @@ fn speed_colour(t: f64) -> RGBColor {
     )
 }
 
-fn gear_number(gear: &str) -> f64 {
-    match gear {
-        "R" => -1.0,
-        "N" => 0.0,
-        g => g.parse().unwrap_or(0.0),
-    }
-}
-
 /// Draws car `car` of a recording to a PNG.
 ///
 /// # Errors
 /// A car the recording does not have, or a PNG that cannot be written (both name the file).
 pub fn plot(rec: &Recording, car: usize, out: &Path) -> Result<(), TelemetryError> {
-    // Drawn into a temporary PNG beside `out` and renamed over it, so a failure (a full disk)
-    // never leaves a torn or empty plot; the encoder picks the format by the extension.
+    save_atomically(out, |temporary| draw(rec, car, temporary, out))
+}
+
+/// Has `draw` draw into a temporary PNG beside `out`, then renames it over `out`, so a failure
+/// (a full disk) never leaves a torn or empty plot; the encoder picks the format by the
+/// extension, so the temporary name ends in `.png` too.
+pub(crate) fn save_atomically(
+    out: &Path,
+    draw: impl FnOnce(&Path) -> Result<(), TelemetryError>,
+) -> Result<(), TelemetryError> {
     let name = out
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let temporary = out.with_file_name(format!(".{name}.tmp-{}.png", std::process::id()));
-    let drawn = draw(rec, car, &temporary, out)
+    let drawn = draw(&temporary)
         .and_then(|()| std::fs::rename(&temporary, out).map_err(|x| err(out)(x.to_string())));
     if drawn.is_err() {
         let _ = std::fs::remove_file(&temporary);
     }
     drawn
+}
+
+/// When car `car` completed each lap: the lap number and the recorded time of the first state
+/// that counts it.
+fn lap_marks(states: &[CarStateMessage]) -> Vec<(u32, f64)> {
+    states
+        .windows(2)
+        .filter(|w| w[1].lap > w[0].lap)
+        .map(|w| (w[1].lap, w[1].time))
+        .collect()
+}
+
+/// The speed range the map's colours span, m/s: the lowest and highest speed driven on a lap
+/// (from the car's first lap start on), so that the standing start does not stretch the scale
+/// down to 0; all states if the car never began a lap.
+fn colour_scale(states: &[CarStateMessage], lap_start: Option<f64>) -> (f64, f64) {
+    let range = |from: f64| {
+        states
+            .iter()
+            .filter(|s| s.time >= from)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+                (a.min(s.speed), b.max(s.speed))
+            })
+    };
+    let on_laps = range(lap_start.unwrap_or(f64::NEG_INFINITY));
+    if on_laps.0 <= on_laps.1 {
+        on_laps
+    } else {
+        range(f64::NEG_INFINITY)
+    }
 }
 
 fn draw(rec: &Recording, car: usize, out: &Path, named: &Path) -> Result<(), TelemetryError> {
@@ -111,9 +145,14 @@ fn draw(rec: &Recording, car: usize, out: &Path, named: &Path) -> Result<(), Tel
         states.iter().map(|s| (s.time, f(s))).collect()
     };
 
+    let marks = lap_marks(states);
+    let lap_start = rec.events.iter().find_map(|ev| match ev {
+        EventMessage::LapStarted { car: c, time } if *c == car => Some(*time),
+        _ => None,
+    });
     let speed = series(&|s| s.speed * 3.6);
     let rpm = series(&|s| s.rpm);
-    let gear = series(&|s| gear_number(&s.gear));
+    let gear = series(&|s| f64::from(s.gear));
     let throttle = series(&|s| s.throttle * 100.0);
     let brake = series(&|s| s.brake * 100.0);
     let max_of = |v: &[(f64, f64)]| v.iter().map(|p| p.1).fold(0.0, f64::max);
@@ -177,6 +216,35 @@ fn draw(rec: &Recording, car: usize, out: &Path, named: &Path) -> Result<(), Tel
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(|x| e(x.to_string()))?;
+        // Laps: a line where each began (and the first where it began at the line), labelled
+        // in the top panel.
+        let starts = lap_start
+            .map(|t| (0, t))
+            .into_iter()
+            .chain(marks.iter().copied());
+        for (done, t) in starts {
+            chart
+                .draw_series(LineSeries::new(
+                    [(t, low), (t, high)],
+                    LAP_MARK.stroke_width(1),
+                ))
+                .map_err(|x| e(x.to_string()))?;
+            if caption == "Speed" {
+                let text = match done {
+                    0 => "lap 1".to_owned(),
+                    n if n >= rec.meta.laps => "finish".to_owned(),
+                    n => format!("lap {}", n + 1),
+                };
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        text,
+                        // Just right of the line, so the line does not cross the text.
+                        (t + 0.004 * t_max, high),
+                        (FONT_NAME, 14).into_font().color(&LAP_MARK),
+                    )))
+                    .map_err(|x| e(x.to_string()))?;
+            }
+        }
         let many = lines.len() > 1;
         for (points, colour, label) in lines {
             let drawn = chart
@@ -201,7 +269,7 @@ fn draw(rec: &Recording, car: usize, out: &Path, named: &Path) -> Result<(), Tel
                 .map_err(|x| e(x.to_string()))?;
         }
     }
-    draw_map(&right, &track, states, &e)?;
+    draw_map(&right, &track, states, colour_scale(states, lap_start), &e)?;
     root.present().map_err(|x| e(x.to_string()))?;
     Ok(())
 }
@@ -209,7 +277,8 @@ fn draw(rec: &Recording, car: usize, out: &Path, named: &Path) -> Result<(), Tel
 fn draw_map(
     area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
     track: &Track,
-    states: &[crate::messages::CarStateMessage],
+    states: &[CarStateMessage],
+    (vmin, vmax): (f64, f64),
     e: &dyn Fn(String) -> TelemetryError,
 ) -> Result<(), TelemetryError> {
     let xs = track.samples.iter().map(|s| s.position.x);
@@ -264,11 +333,6 @@ fn draw_map(
             ))
             .map_err(|x| e(x.to_string()))?;
     }
-    let (vmin, vmax) = states
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
-            (a.min(s.speed), b.max(s.speed))
-        });
     let span = (vmax - vmin).max(1e-6);
     chart
         .draw_series(states.windows(2).map(|w| {
@@ -286,15 +350,6 @@ fn draw_map(
             6,
             BLACK.filled(),
         )))
-        .map_err(|x| e(x.to_string()))?
-        .label("start / finish")
-        .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
-    chart
-        .configure_series_labels()
-        .label_font((FONT_NAME, 14))
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
         .map_err(|x| e(x.to_string()))?;
     // A colour bar for the speed scale, in its own strip below the map.
     let (bar_x0, bar_y, bar_w) = (70, 10, w as i32 - 140);
@@ -308,15 +363,63 @@ fn draw_map(
             .map_err(|x| e(x.to_string()))?;
     }
     let style = TextStyle::from((FONT_NAME, 15).into_font()).color(&BLACK);
+    // The key to the start marker sits in this strip too, never over the map.
+    legend
+        .draw(&Circle::new((bar_x0 + 6, bar_y + 50), 5, BLACK.filled()))
+        .map_err(|x| e(x.to_string()))?;
     let labels = [
         (format!("{:.0} km/h", (vmin * 3.6).max(0.0)), bar_x0),
-        ("speed".to_owned(), bar_x0 + bar_w / 2 - 20),
+        (
+            "speed (lowest to highest on a lap)".to_owned(),
+            bar_x0 + bar_w / 2 - 120,
+        ),
         (format!("{:.0} km/h", vmax * 3.6), bar_x0 + bar_w - 70),
+        ("start / finish".to_owned(), bar_x0 + 16),
     ];
-    for (text, x) in labels {
+    for (k, (text, x)) in labels.into_iter().enumerate() {
+        let y = if k == 3 { bar_y + 42 } else { bar_y + 22 };
         legend
-            .draw(&Text::new(text, (x, bar_y + 22), style.clone()))
+            .draw(&Text::new(text, (x, y), style.clone()))
             .map_err(|x| e(x.to_string()))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(time: f64, speed: f64, lap: u32) -> CarStateMessage {
+        let mut bytes = Vec::new();
+        let mut json: serde_json::Value = serde_json::from_str(
+            r#"{"step":0,"time":0,"x":0,"y":0,"z":0,"heading":0,"pitch":0,"roll":0,"speed":0,
+            "acceleration":0,"rpm":900,"gear":1,"gear_label":"1","throttle":0,"brake":0,
+            "steer":0,"wheel_angle":0,"grounded":true,"lateral_slip":0,"wheelspin":false,
+            "lap":0,"gate":0,"distance":0,"position":1,"rubber_band":null}"#,
+        )
+        .unwrap();
+        json["time"] = time.into();
+        json["speed"] = speed.into();
+        json["lap"] = lap.into();
+        serde_json::to_writer(&mut bytes, &json).unwrap();
+        CarStateMessage::read(&bytes).unwrap()
+    }
+
+    #[test]
+    fn the_colour_scale_spans_the_laps_not_the_standing_start() {
+        // From rest on the grid to 20 m/s at the line (lap 1 begins at 2 s), then 15..40 m/s.
+        let states = [
+            state(0.0, 0.0, 0),
+            state(1.0, 10.0, 0),
+            state(2.0, 20.0, 0),
+            state(3.0, 15.0, 0),
+            state(4.0, 40.0, 1),
+            state(5.0, 30.0, 1),
+        ];
+        assert_eq!(colour_scale(&states, Some(2.0)), (15.0, 40.0));
+        // A car that never reached the line: everything it drove.
+        assert_eq!(colour_scale(&states, None), (0.0, 40.0));
+        assert_eq!(colour_scale(&states, Some(9.0)), (0.0, 40.0));
+        assert_eq!(lap_marks(&states), vec![(1, 4.0)]);
+    }
 }

@@ -382,11 +382,8 @@ impl<'o, S: Sink> Parser<'o, S> {
                 return self.sink.raw_state(k, data);
             }
             Topic::State(k) => {
-                let state = match crate::json_read::state(data) {
-                    Some(state) => state,
-                    None => serde_json::from_slice(data)
-                        .map_err(|e| self.bad(format!("bad state message on {}: {e}", topic())))?,
-                };
+                let state = CarStateMessage::read(data)
+                    .map_err(|e| self.bad(format!("bad state message on {}: {e}", topic())))?;
                 if k == 0 {
                     self.steps_read += 1;
                 }

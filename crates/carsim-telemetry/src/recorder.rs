@@ -1,6 +1,7 @@
 //! Writing a race to MCAP: a state channel per car at every physics step, an events channel,
 //! the raw inputs of every car not driven by the AI, and the metadata and attachments needed to
-//! re-simulate it. Chunks are zstd-compressed.
+//! re-simulate it; beside them, Foxglove's well-known schemas for its 3D and Log panels (see
+//! [`crate::foxglove_out`]). Chunks are zstd-compressed.
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -12,7 +13,11 @@ use carsim_race::{Race, RaceResults};
 use carsim_world::CarId;
 use mcap::records::Metadata;
 
+use carsim_world::Pose3;
+use foxglove::schemas::{FrameTransform, Log, PosesInFrame, SceneUpdate};
+
 use crate::error::{TelemetryError, write_error};
+use crate::foxglove_out;
 use crate::mcap_out::{FileWriter, Sealed, compressor};
 use crate::messages::{self, CarStateMessage, EventMessage, InputMessage};
 use crate::meta::RecordingMeta;
@@ -41,6 +46,23 @@ enum Pending {
     State(CarStateMessage),
     Input(InputMessage),
     Event(EventMessage),
+    /// A car's Foxglove transform: the car and its position, heading, pitch and roll (the
+    /// worker makes the pose; a boxed one would be freed across threads, which is slow).
+    Transform(usize, [f64; 6]),
+    /// A message encoded already (the rare Foxglove ones: scene, log lines, driven lines).
+    Encoded(Vec<u8>),
+}
+
+/// The Foxglove channels of a recording, and what they need between steps.
+struct FoxgloveChannels {
+    transforms: u16,
+    log: u16,
+    lines: Vec<u16>,
+    /// Record a transform every this many steps.
+    every: u64,
+    /// Each car's poses on its lap so far, every `every` steps.
+    laps: Vec<Vec<foxglove::schemas::Pose>>,
+    names: Vec<String>,
 }
 
 /// A batch of messages, to become one chunk: its place in the file, and for each message its
@@ -96,6 +118,7 @@ pub struct Recorder<W: Write + Send + 'static> {
     states: Vec<u16>,
     inputs: Vec<Option<u16>>,
     events: u16,
+    foxglove: FoxgloveChannels,
     frame: u64,
     /// The log time of this frame's messages, ns.
     log_time: u64,
@@ -138,8 +161,8 @@ pub(crate) fn start_writer<W: Write>(
     Ok(writer)
 }
 
-/// Encodes a message's JSON onto the end of `out`.
-fn write_message(message: &Pending, out: &mut Vec<u8>) {
+/// Encodes a message (logged at `log_time`, ns) onto the end of `out`.
+fn write_message(message: &Pending, log_time: u64, out: &mut Vec<u8>) {
     // Plain structs of numbers and strings: writing JSON into a Vec cannot fail.
     let _ = match message {
         Pending::State(m) => {
@@ -151,6 +174,16 @@ fn write_message(message: &Pending, out: &mut Vec<u8>) {
             Ok(())
         }
         Pending::Event(m) => serde_json::to_writer(out, m),
+        Pending::Transform(car, [x, y, z, heading, pitch, roll]) => {
+            let pose =
+                Pose3::from_angles(nalgebra::Vector3::new(*x, *y, *z), *heading, *pitch, *roll);
+            foxglove_out::encode(&foxglove_out::transform(*car, &pose, log_time), out);
+            Ok(())
+        }
+        Pending::Encoded(bytes) => {
+            out.extend_from_slice(bytes);
+            Ok(())
+        }
     };
 }
 
@@ -218,6 +251,32 @@ impl<W: Write + Send + 'static> Recorder<W> {
         let events = writer
             .channel(event_schema, EVENTS_TOPIC, "json", &BTreeMap::new())
             .map_err(werr(path))?;
+        let mut protobuf = |(name, encoding, data): (String, String, Vec<u8>)| {
+            let schema = writer.schema(&name, &encoding, &data).map_err(werr(path))?;
+            Ok::<_, TelemetryError>((schema, encoding))
+        };
+        let scene_schema = protobuf(foxglove_out::schema_of::<SceneUpdate>())?;
+        let transform_schema = protobuf(foxglove_out::schema_of::<FrameTransform>())?;
+        let log_schema = protobuf(foxglove_out::schema_of::<Log>())?;
+        let line_schema = protobuf(foxglove_out::schema_of::<PosesInFrame>())?;
+        let none = BTreeMap::new();
+        let mut channel = |(schema, encoding): &(u16, String), topic: &str| {
+            writer
+                .channel(*schema, topic, encoding, &none)
+                .map_err(werr(path))
+        };
+        let scene = channel(&scene_schema, foxglove_out::SCENE_TOPIC)?;
+        let mut foxglove = FoxgloveChannels {
+            transforms: channel(&transform_schema, foxglove_out::TRANSFORMS_TOPIC)?,
+            log: channel(&log_schema, foxglove_out::LOG_TOPIC)?,
+            lines: (0..cars)
+                .map(|car| channel(&line_schema, &foxglove_out::line_topic(car)))
+                .collect::<Result<_, _>>()?,
+            every: ((1.0 / (foxglove_out::TRANSFORM_RATE_HZ * meta.dt)).round() as u64).max(1),
+            laps: vec![Vec::new(); cars],
+            names: race.entrants().iter().map(|e| e.name.clone()).collect(),
+        };
+        foxglove.laps.iter_mut().for_each(|lap| lap.reserve(4096));
         // The batches in flight: `BATCHES` of them, each with room for its messages.
         let capacity = (BATCH_FRAMES as usize + 1) * (2 * cars + 4);
         let (jobs, queue) = sync_channel::<Batch>(BATCHES);
@@ -261,7 +320,7 @@ impl<W: Write + Send + 'static> Recorder<W> {
                     // Read in place (a drain would move every 200-byte message once more).
                     for (channel, sequence, log_time, message) in &batch.messages {
                         sealed.chunk.message(*channel, *sequence, *log_time, |out| {
-                            write_message(message, out)
+                            write_message(message, *log_time, out)
                         });
                     }
                     batch.messages.clear();
@@ -301,7 +360,7 @@ impl<W: Write + Send + 'static> Recorder<W> {
             Ok((writer.finish().map_err(&fail)?, next))
         });
         let writer = writer.map_err(spawn_error)?;
-        Ok(Recorder {
+        let mut recorder = Recorder {
             jobs: Some(jobs),
             spare,
             workers,
@@ -320,7 +379,81 @@ impl<W: Write + Send + 'static> Recorder<W> {
             },
             batches: 0,
             sequence: 0,
-        })
+            foxglove,
+        };
+        let mut bytes = Vec::new();
+        foxglove_out::encode(&foxglove_out::scene(race), &mut bytes);
+        recorder.push(scene, Pending::Encoded(bytes));
+        Ok(recorder)
+    }
+
+    /// Records what the Foxglove channels show of this step: the cars' transforms (every
+    /// `every` steps, which also sample the driven lines) and the events as log lines.
+    fn record_foxglove(&mut self, race: &Race, moved: bool) {
+        if moved && (race.steps() - 1).is_multiple_of(self.foxglove.every) {
+            for (car, world_car) in race.world().cars().iter().enumerate() {
+                let pose = world_car.pose();
+                self.foxglove.laps[car].push(foxglove_out::pose(&pose));
+                let channel = self.foxglove.transforms;
+                let p = pose.position;
+                let at = [p.x, p.y, p.z, pose.heading, pose.pitch, pose.roll];
+                self.push(channel, Pending::Transform(car, at));
+            }
+        }
+        for event in race.events() {
+            let Some(event) = EventMessage::from_race(event) else {
+                continue;
+            };
+            self.push_log(&event);
+            match event {
+                EventMessage::LapStarted { car, .. } => {
+                    // The run from the grid to the line is not a lap.
+                    if let Some(lap) = self.foxglove.laps.get_mut(car) {
+                        let last = lap.pop();
+                        lap.clear();
+                        lap.extend(last);
+                    }
+                }
+                EventMessage::LapCompleted { car, .. } => self.push_line(car),
+                _ => {}
+            }
+        }
+    }
+
+    /// Records an event as a log line.
+    fn push_log(&mut self, event: &EventMessage) {
+        let mut bytes = Vec::new();
+        foxglove_out::encode(
+            &foxglove_out::log(event, &self.foxglove.names, self.log_time),
+            &mut bytes,
+        );
+        let channel = self.foxglove.log;
+        self.push(channel, Pending::Encoded(bytes));
+    }
+
+    /// Records car `car`'s driven line since its last lap began, and starts the next one
+    /// where this one ended.
+    fn push_line(&mut self, car: usize) {
+        let Some(lap) = self.foxglove.laps.get_mut(car) else {
+            return;
+        };
+        if lap.len() < 2 {
+            return;
+        }
+        let mut bytes = Vec::new();
+        foxglove_out::encode(&foxglove_out::line(lap, self.log_time), &mut bytes);
+        let last = lap.pop();
+        lap.clear();
+        lap.extend(last);
+        let channel = self.foxglove.lines[car];
+        self.push(channel, Pending::Encoded(bytes));
+    }
+
+    /// Records every car's line of its lap in progress (the race is over or stopped).
+    fn push_unfinished_lines(&mut self) {
+        for car in 0..self.foxglove.laps.len() {
+            self.push_line(car);
+        }
     }
 
     fn push(&mut self, channel: u16, message: Pending) {
@@ -383,7 +516,8 @@ impl<W: Write + Send + 'static> Recorder<W> {
         self.frame += 1;
         self.log_time = (self.frame as f64 * self.dt * 1e9).round() as u64;
         // The world moves only after GO: states are recorded for the steps that moved it.
-        if race.steps() > self.last_steps {
+        let moved = race.steps() > self.last_steps;
+        if moved {
             self.last_steps = race.steps();
             for car in 0..self.states.len() {
                 if let Some(channel) = self.inputs[car] {
@@ -410,6 +544,7 @@ impl<W: Write + Send + 'static> Recorder<W> {
         for event in race.events().iter().filter_map(EventMessage::from_race) {
             self.push(self.events, Pending::Event(event));
         }
+        self.record_foxglove(race, moved);
         if self.frame.is_multiple_of(BATCH_FRAMES) {
             self.flush()
         } else {
@@ -425,6 +560,8 @@ impl<W: Write + Send + 'static> Recorder<W> {
         let event = EventMessage::RaceFinished {
             results: Box::new(results.clone()),
         };
+        self.push_unfinished_lines();
+        self.push_log(&event);
         self.push(self.events, Pending::Event(event));
         self.flush()?;
         self.join()
@@ -440,6 +577,8 @@ impl<W: Write + Send + 'static> Recorder<W> {
             frames: self.frame,
             time: race.time(),
         };
+        self.push_unfinished_lines();
+        self.push_log(&event);
         self.push(self.events, Pending::Event(event));
         self.flush()?;
         self.join()

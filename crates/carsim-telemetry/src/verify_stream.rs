@@ -184,12 +184,9 @@ impl Streamed {
         if self.scratch == bytes {
             return None;
         }
-        let recorded = match crate::json_read::state(bytes) {
-            Some(state) => state,
-            None => match serde_json::from_slice::<CarStateMessage>(bytes) {
-                Ok(state) => state,
-                Err(e) => return Some(format!("its recorded state is not readable: {e}")),
-            },
+        let recorded = match CarStateMessage::read(bytes) {
+            Ok(state) => state,
+            Err(e) => return Some(format!("its recorded state is not readable: {e}")),
         };
         (recorded != *simulated).then(|| first_difference(&recorded, simulated))
     }

@@ -87,13 +87,25 @@ fn scripted() -> RaceConfig {
 fn a_recording_reads_back_exactly_with_a_schema_per_channel() {
     let (bytes, live, steps) = record(scripted());
     let rec = Recording::parse(&bytes, "test.mcap").unwrap();
-    // Every channel has a JSON Schema that is itself valid JSON describing an object.
+    // Every carsim channel has a JSON Schema that is itself valid JSON describing an object;
+    // Foxglove's channels (a scene, transforms, a log and a line per car) have protobuf ones.
+    let json: Vec<_> = rec
+        .channels
+        .iter()
+        .filter(|c| !c.0.starts_with("/scene") && c.0 != "/tf" && c.0 != "/log")
+        .filter(|c| !c.0.ends_with("/line"))
+        .collect();
     assert_eq!(
-        rec.channels.len(),
+        json.len(),
         3 + 1 + 1,
         "3 state channels, 1 inputs, 1 events"
     );
-    for (topic, name, encoding, schema) in &rec.channels {
+    assert_eq!(rec.channels.len(), 5 + 3 + 3);
+    for (topic, name, encoding, _) in rec.channels.iter().filter(|c| !json.contains(c)) {
+        assert_eq!(encoding, "protobuf", "{topic}");
+        assert!(name.starts_with("foxglove."), "{topic}: {name}");
+    }
+    for (topic, name, encoding, schema) in json {
         assert_eq!(encoding, "jsonschema", "{topic}");
         let schema: serde_json::Value =
             serde_json::from_str(schema).unwrap_or_else(|e| panic!("{topic}: {name}: {e}"));
@@ -126,13 +138,26 @@ fn a_recording_reads_back_exactly_with_a_schema_per_channel() {
         rec.events.last(),
         Some(EventMessage::RaceFinished { .. })
     ));
-    let bytes_per_car_minute = bytes.len() as f64 / (3.0 * steps as f64 * 0.01 / 60.0);
+    // Per car-minute of racing, without the scene, which is written once (the track's
+    // meshes for Foxglove: about 0.5 MB before compression for the oval).
+    let scene: usize = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.channel.topic == "/scene")
+        .map(|m| m.data.len())
+        .sum();
+    assert!(scene > 0);
+    let bytes_per_car_minute =
+        bytes.len().saturating_sub(scene) as f64 / (3.0 * steps as f64 * 0.01 / 60.0);
     eprintln!(
-        "{} bytes for {steps} steps × 3 cars: {:.0} kB per car-minute",
+        "{} bytes ({scene} of them the scene, uncompressed) for {steps} steps × 3 cars: \
+         {:.0} kB per car-minute besides the scene",
         bytes.len(),
         bytes_per_car_minute / 1000.0
     );
-    assert!(bytes_per_car_minute < 2e6);
+    // The states at every step (≈ 1.8 MB a car-minute at zstd's fastest level) and
+    // Foxglove's transforms at 30 Hz (≈ 6 % more).
+    assert!(bytes_per_car_minute < 2.2e6);
 }
 
 #[test]
@@ -479,15 +504,24 @@ fn the_mcap_crates_readers_accept_every_index_and_checksum() {
             .schema
             .as_ref()
             .expect("every channel has a schema");
-        assert_eq!(schema.encoding, "jsonschema");
-        assert_eq!(m.channel.message_encoding, "json");
+        if schema.name.starts_with("foxglove.") {
+            assert_eq!(schema.encoding, "protobuf");
+            assert_eq!(m.channel.message_encoding, "protobuf");
+        } else {
+            assert_eq!(schema.encoding, "jsonschema");
+            assert_eq!(m.channel.message_encoding, "json");
+        }
     }
     // The summary: statistics agree with what was read, per channel too.
     let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
     let stats = summary.stats.clone().expect("statistics");
     assert_eq!(stats.message_count, messages.len() as u64);
-    assert_eq!(stats.channel_count, 5);
-    assert_eq!(stats.schema_count, 3);
+    assert_eq!(
+        stats.channel_count,
+        5 + 3 + 3,
+        "carsim's, Foxglove's, a line per car"
+    );
+    assert_eq!(stats.schema_count, 3 + 4);
     assert_eq!(stats.attachment_count, 2);
     assert_eq!(stats.metadata_count, 1);
     assert_eq!(stats.chunk_count as usize, summary.chunk_indexes.len());
@@ -901,10 +935,11 @@ fn compression_bombs_are_refused_before_they_cost_memory() {
     const CHUNK: u8 = 0x06;
     let (bytes, _, _) = record(RaceConfig::default().with_laps(1).with_opponents(0));
     let records = mcap_records(&bytes);
-    // The largest chunk: one full of states (the first holds the set-up).
+    // The largest chunk full of states (the first holds the set-up and the scene).
     let (_, start, end) = *records
         .iter()
         .filter(|r| r.0 == CHUNK)
+        .skip(1)
         .max_by_key(|r| r.2 - r.1)
         .expect("a recording has chunks");
     let first_chunk = records.iter().find(|r| r.0 == CHUNK).unwrap().1;
