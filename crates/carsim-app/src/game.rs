@@ -270,6 +270,7 @@ impl Game {
                 .clone()
                 .filter(|_| self.settings.record_sessions),
             records: self.services.storage.records.clone(),
+            live: self.services.storage.live,
         };
         let session = Session::new(
             &self.setup,

@@ -93,6 +93,8 @@ pub struct PlayOptions {
     pub settings: Option<PathBuf>,
     /// Do not read or write a settings file.
     pub no_settings: bool,
+    /// Serve each session live on the Foxglove WebSocket protocol on 127.0.0.1 at this port.
+    pub live: Option<u16>,
     /// A benchmark: the autopilot drives the player for this many seconds of racing, without
     /// vsync, then the game ends.
     pub autodrive: Option<f64>,
@@ -113,6 +115,7 @@ impl Default for PlayOptions {
             recordings: None,
             settings: None,
             no_settings: false,
+            live: None,
             autodrive: None,
         }
     }
@@ -179,6 +182,7 @@ pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
             .records
             .clone()
             .or_else(|| data.as_ref().map(|d| d.join("records.json"))),
+        live: options.live,
     };
     let services = game::Services {
         tracks,

@@ -12,7 +12,7 @@ use carsim_core::{CarParams, Controls};
 use carsim_race::{
     PlayerDriver, Race, RaceConfig, RaceEvent, Role, TimingEvent, Trial, TrialResults,
 };
-use carsim_telemetry::{Recorder, RecordingMeta, TrialSetting};
+use carsim_telemetry::{LiveServer, Recorder, RecordingMeta, TrialSetting};
 use carsim_world::{CarId, CarInput, FixedStep, Pose3, Tick, TrackStatics, WorldEventKind};
 
 use crate::AppError;
@@ -69,6 +69,8 @@ pub struct Storage {
     pub recordings: Option<PathBuf>,
     /// The records file (trials).
     pub records: Option<PathBuf>,
+    /// Serve each session live on the Foxglove WebSocket protocol on 127.0.0.1 at this port.
+    pub live: Option<u16>,
 }
 
 /// A lap's pop-up.
@@ -122,6 +124,7 @@ pub struct Session {
     /// The chase camera's eased heading.
     camera_heading: f64,
     recorder: Option<(Recorder<BufWriter<File>>, PathBuf)>,
+    live: Option<LiveServer>,
     problems: Vec<String>,
     /// The player's inputs from GO (a trial's ghost).
     inputs: Vec<CarInput>,
@@ -192,6 +195,7 @@ impl Session {
             current: Vec::new(),
             camera_heading: 0.0,
             recorder: None,
+            live: None,
             problems: Vec::new(),
             inputs: Vec::new(),
             popups: Vec::new(),
@@ -204,6 +208,13 @@ impl Session {
         session.previous = session.current.clone();
         session.camera_heading = session.current.first().map_or(0.0, |p| p.heading);
         session.start_recording();
+        if let Some(port) = session.storage.live {
+            match LiveServer::start(session.race(), port) {
+                Ok(live) => session.live = Some(live),
+                // The error names the address and the reason.
+                Err(e) => session.problems.push(format!("not served live: {e}")),
+            }
+        }
         Ok(session)
     }
 
@@ -324,6 +335,12 @@ impl Session {
                 // The error names the file.
                 self.problems.push(format!("recording stopped: {e}"));
                 self.recorder = None;
+            }
+            if let Some(live) = &mut self.live {
+                live.publish(match &self.run {
+                    Run::Race(r) => r,
+                    Run::Trial(t) => t.race(),
+                });
             }
             let race = match &self.run {
                 Run::Race(r) => r,
@@ -455,6 +472,9 @@ impl Session {
     /// Ends the session: finishes the recording, keeps a trial's best lap and ghost.
     pub fn end(mut self) -> SessionReport {
         let race_results = self.race().results();
+        if let Some(live) = self.live.take() {
+            live.finish(&race_results);
+        }
         let mut recording = None;
         if let Some((recorder, path)) = self.recorder.take() {
             let closed = if self.finished {

@@ -47,6 +47,7 @@ fn frames_of_any_length_step_the_physics_as_a_headless_race_does() {
     let storage = Storage {
         recordings: Some(dir.clone()),
         records: None,
+        live: None,
     };
     let mut session = Session::new(&setup, choice(), Arc::clone(&params), storage, None).unwrap();
     let mut rng = Lcg(7);

@@ -273,6 +273,7 @@ fn trial_game(dir: &Path) -> Game {
     let storage = Storage {
         recordings: Some(dir.join("recordings")),
         records: Some(dir.join("records.json")),
+        live: None,
     };
     Game::new(services(storage), Settings::default())
 }
@@ -357,6 +358,7 @@ fn recordings_that_cannot_be_written_are_a_problem_in_the_report() {
     let storage = Storage {
         recordings: Some(blocker.join("recordings")),
         records: None,
+        live: None,
     };
     let mut game = Game::new(services(storage), Settings::default());
     start_race(&mut game);
@@ -370,4 +372,42 @@ fn recordings_that_cannot_be_written_are_a_problem_in_the_report() {
         report.problems
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_live_session_on_a_port_in_use_runs_unserved_and_says_why() {
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = taken.local_addr().unwrap().port();
+    let storage = Storage {
+        recordings: None,
+        records: None,
+        live: Some(port),
+    };
+    let mut game = Game::new(services(storage), Settings::default());
+    start_race(&mut game);
+    assert_eq!(game.state(), State::Countdown, "the race runs unserved");
+    idle(&mut game, 200);
+    game.shut_down();
+    let problems = &game.reports[0].problems;
+    assert!(
+        problems.iter().any(|p| p.starts_with("not served live: ")
+            && p.contains(&format!("127.0.0.1:{port}"))),
+        "{problems:?}"
+    );
+    // On a free port the same session is served, and nothing goes wrong.
+    drop(taken);
+    let storage = Storage {
+        recordings: None,
+        records: None,
+        live: Some(0),
+    };
+    let mut game = Game::new(services(storage), Settings::default());
+    start_race(&mut game);
+    idle(&mut game, 200);
+    game.shut_down();
+    assert!(
+        game.reports[0].problems.is_empty(),
+        "{:?}",
+        game.reports[0].problems
+    );
 }

@@ -73,6 +73,14 @@ pub struct SessionArgs {
     /// Print the results as CSV (one row per car in a race, per lap in a trial).
     #[arg(long)]
     pub csv: bool,
+    /// Serve the run live on the Foxglove WebSocket protocol on 127.0.0.1:PORT (8765 when no
+    /// port is given; 0 picks a free one), paced to real time (see --live-speed). Watch it in
+    /// Foxglove: Open connection → Foxglove WebSocket → ws://127.0.0.1:PORT.
+    #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8765")]
+    pub live: Option<u16>,
+    /// The pace of a --live run: 1 is real time, 4 four times as fast (0.1 to 1000).
+    #[arg(long, value_name = "FACTOR", default_value_t = 1.0, requires = "live")]
+    pub live_speed: f64,
 }
 
 /// Who drives the player's car.
@@ -148,6 +156,11 @@ enum Command {
         /// The settings file (default: carsim/settings.json in the user's data directory).
         #[arg(long, value_name = "PATH", conflicts_with = "no_settings")]
         settings: Option<PathBuf>,
+        /// Serve each race or trial live on the Foxglove WebSocket protocol on 127.0.0.1:PORT
+        /// (8765 when no port is given). Watch it in Foxglove: Open connection → Foxglove
+        /// WebSocket → ws://127.0.0.1:PORT.
+        #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8765")]
+        live: Option<u16>,
         /// Neither read nor write a settings file.
         #[arg(long)]
         no_settings: bool,
@@ -380,6 +393,7 @@ fn run(cli: Cli) -> Result<()> {
             records,
             settings,
             no_settings,
+            live,
             autodrive,
             report,
         }) => play_cmd::run(play_cmd::PlayArgs {
@@ -399,6 +413,7 @@ fn run(cli: Cli) -> Result<()> {
                 recordings,
                 settings,
                 no_settings,
+                live,
                 autodrive,
             },
             report,

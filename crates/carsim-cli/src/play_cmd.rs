@@ -15,6 +15,12 @@ pub struct PlayArgs {
 
 /// Plays until the window closes, then prints what was recorded and kept.
 pub fn run(args: PlayArgs) -> Result<()> {
+    if let Some(port) = args.options.live {
+        crate::status!(
+            "each race and trial is served live on ws://127.0.0.1:{port} while it runs: in \
+             Foxglove, Open connection → Foxglove WebSocket"
+        );
+    }
     let report = carsim_app::run(args.options)?;
     print_report(&report);
     if let Some(path) = &args.report {

@@ -4,13 +4,14 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 use carsim_core::CarParams;
 use carsim_race::{
     ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceResults, Trial, TrialResults,
 };
-use carsim_telemetry::{Recorder, RecordingMeta};
+use carsim_telemetry::{LiveServer, Recorder, RecordingMeta};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::car_report::load_params;
@@ -208,17 +209,74 @@ fn start_recording(
     }))
 }
 
-/// Steps a race to its end, recording each step if asked.
+/// A run served live (`--live`), paced to a multiple of real time.
+struct Live {
+    server: LiveServer,
+    speed: f64,
+    started: Instant,
+    frames: u64,
+}
+
+impl Live {
+    /// Starts serving `race` if the session asks for it, and says where.
+    fn start(session: &SessionArgs, race: &Race) -> Result<Option<Live>> {
+        let Some(port) = session.live else {
+            return Ok(None);
+        };
+        if !(0.1..=1000.0).contains(&session.live_speed) {
+            return Err(crate::status::Usage(format!(
+                "--live-speed {} is out of range (0.1 to 1000)",
+                carsim_core::Short(session.live_speed)
+            ))
+            .into());
+        }
+        let server = LiveServer::start(race, port)?;
+        crate::status!(
+            "live on ws://127.0.0.1:{} at {}× real time: in Foxglove, Open connection → \
+             Foxglove WebSocket",
+            server.port(),
+            carsim_core::Short(session.live_speed)
+        );
+        Ok(Some(Live {
+            server,
+            speed: session.live_speed,
+            started: Instant::now(),
+            frames: 0,
+        }))
+    }
+
+    /// Sends the step just taken, then waits until it is due.
+    fn step(live: &mut Option<Live>, race: &Race) {
+        let Some(live) = live.as_mut() else {
+            return;
+        };
+        live.server.publish(race);
+        live.frames += 1;
+        let due = live.frames as f64 * race.config().dt / live.speed;
+        let ahead = due - live.started.elapsed().as_secs_f64();
+        if ahead > 0.0 {
+            std::thread::sleep(Duration::from_secs_f64(ahead));
+        }
+    }
+
+    fn finish(live: Option<Live>, results: &RaceResults) {
+        if let Some(live) = live {
+            live.server.finish(results);
+        }
+    }
+}
+
+/// Steps a race to its end, recording and serving each step if asked.
 fn drive(
     race: &mut Race,
     recording: &mut Option<Recording>,
-    mut each: impl FnMut(&Race),
+    live: &mut Option<Live>,
 ) -> RaceResults {
     let bar = progress_bar(race.config().laps as f64 * race.world().track().length / 30.0);
     while race.phase() != Phase::Finished {
         race.step();
         Recording::record(recording, race);
-        each(race);
+        Live::step(live, race);
         bar.set_position(race.time().max(0.0) as u64);
     }
     bar.finish_and_clear();
@@ -259,9 +317,11 @@ pub fn race(
         &inputs,
         force,
     )?;
+    let mut live = Live::start(session, &race)?;
     let started = std::time::Instant::now();
-    let results = drive(&mut race, &mut recording, |_| {});
+    let results = drive(&mut race, &mut recording, &mut live);
     let wall = started.elapsed().as_secs_f64();
+    Live::finish(live, &results);
     if session.json {
         crate::json_out::print_object("race", &results)?;
     } else if session.csv {
@@ -432,13 +492,16 @@ pub fn trial(
         force,
     )?;
     let mut inputs = Vec::new();
+    let mut live = Live::start(session, trial.race())?;
     while !trial.finished() {
         trial.step();
         Recording::record(&mut recording, trial.race());
+        Live::step(&mut live, trial.race());
         if trial.race().steps() as usize > inputs.len() {
             inputs.push(trial.race().last_inputs()[trial.race().player().0]);
         }
     }
+    Live::finish(live, &trial.race().results());
     let results = trial.results();
     let kept = carsim_telemetry::keep_best_lap(
         &path,

@@ -30,6 +30,9 @@ pub enum TelemetryError {
     /// recording and the attachment.
     #[error("{0}")]
     Attachment(String),
+    /// A race could not be served live (the port is in use or not permitted).
+    #[error("{0}")]
+    Live(String),
     /// The file is not a readable carsim recording.
     #[error("{path}: {message}")]
     Read {

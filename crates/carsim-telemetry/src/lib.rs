@@ -17,6 +17,8 @@ mod error;
 mod foxglove_out;
 mod ghost;
 mod json_read;
+#[cfg(feature = "live")]
+mod live;
 mod mcap_out;
 mod messages;
 mod meta;
@@ -36,6 +38,8 @@ pub use foxglove_out::{
     LOG_TOPIC, SCENE_TOPIC, TRANSFORM_RATE_HZ, TRANSFORMS_TOPIC, WORLD_FRAME, car_frame, line_topic,
 };
 pub use ghost::{ghost_path, read_ghost, record_key, write_ghost};
+#[cfg(feature = "live")]
+pub use live::LiveServer;
 pub use messages::{
     CarStateMessage, EventMessage, InputMessage, event_schema, input_schema, state_schema,
 };

@@ -1,0 +1,207 @@
+//! A race served live on the Foxglove WebSocket protocol, as it runs: the same channels as a
+//! recording (every car's state at every step, the events, and Foxglove's scene, transforms
+//! and log), so Foxglove (Open connection → Foxglove WebSocket) shows it as it happens. The
+//! server is the `foxglove` crate's; it listens on 127.0.0.1 only.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use carsim_race::{Race, RaceResults};
+use carsim_world::CarId;
+use foxglove::schemas::{FrameTransform, Log, SceneUpdate};
+use foxglove::websocket::{ChannelView, Client, ServerListener};
+use foxglove::{Channel, Context, PartialMetadata, RawChannel, Schema, WebSocketServerHandle};
+
+use crate::error::TelemetryError;
+use crate::foxglove_out::{self, LOG_TOPIC, SCENE_TOPIC, TRANSFORM_RATE_HZ, TRANSFORMS_TOPIC};
+use crate::messages::{self, CarStateMessage, EventMessage};
+use crate::recorder::{EVENTS_TOPIC, state_topic};
+
+/// Notes when a client subscribes to the scene, which is then sent again: a viewer that
+/// connects mid-race still gets the track and the cars.
+struct SceneWanted(Arc<AtomicBool>);
+
+impl ServerListener for SceneWanted {
+    fn on_subscribe(&self, _client: Client, channel: ChannelView) {
+        if channel.topic() == SCENE_TOPIC {
+            self.0.store(true, Ordering::Relaxed);
+        }
+    }
+}
+
+/// A race's live server. Call [`LiveServer::publish`] after every step and
+/// [`LiveServer::finish`] at the end; dropping it stops the server too.
+pub struct LiveServer {
+    server: Option<WebSocketServerHandle>,
+    /// The channels' context: the server holds it weakly, so it lives here.
+    _context: Arc<Context>,
+    states: Vec<Arc<RawChannel>>,
+    events: Arc<RawChannel>,
+    scene: Channel<SceneUpdate>,
+    transforms: Channel<FrameTransform>,
+    log: Channel<Log>,
+    scene_message: SceneUpdate,
+    scene_wanted: Arc<AtomicBool>,
+    names: Vec<String>,
+    every: u64,
+    last_steps: u64,
+    frame: u64,
+    dt: f64,
+    /// The wall-clock time of the race's first frame, ns since the epoch: messages are stamped
+    /// from it, so a live view's clock reads like the real one.
+    epoch: u64,
+    scratch: Vec<u8>,
+}
+
+fn live_error(port: u16, message: impl std::fmt::Display) -> TelemetryError {
+    TelemetryError::Live(format!(
+        "cannot serve the race live on 127.0.0.1:{port}: {message}"
+    ))
+}
+
+impl LiveServer {
+    /// Starts serving `race` (before its first step) on 127.0.0.1:`port` (0: any free port,
+    /// see [`LiveServer::port`]).
+    ///
+    /// # Errors
+    /// [`TelemetryError::Live`] when the port cannot be bound (in use, not permitted).
+    pub fn start(race: &Race, port: u16) -> Result<Self, TelemetryError> {
+        let context = Context::new();
+        let json =
+            |name: &str, schema: String| Schema::new(name, "jsonschema", schema.into_bytes());
+        let raw = |topic: &str, schema: Schema| {
+            context
+                .channel_builder(topic)
+                .message_encoding("json")
+                .schema(schema)
+                .build_raw()
+                .map_err(|e| live_error(port, e))
+        };
+        let cars = race.world().cars().len();
+        let states = (0..cars)
+            .map(|car| {
+                raw(
+                    &state_topic(car),
+                    json("carsim.CarState", messages::state_schema()),
+                )
+            })
+            .collect::<Result<_, _>>()?;
+        let events = raw(EVENTS_TOPIC, json("carsim.Event", messages::event_schema()))?;
+        let scene_wanted = Arc::new(AtomicBool::new(true));
+        let server = context
+            .websocket_server()
+            .name(format!("carsim {}", env!("CARGO_PKG_VERSION")))
+            .bind("127.0.0.1", port)
+            .listener(Arc::new(SceneWanted(Arc::clone(&scene_wanted))))
+            .start_blocking()
+            .map_err(|e| live_error(port, e))?;
+        let epoch = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX));
+        let dt = race.config().dt;
+        Ok(LiveServer {
+            server: Some(server),
+            states,
+            events,
+            scene: context.channel_builder(SCENE_TOPIC).build(),
+            transforms: context.channel_builder(TRANSFORMS_TOPIC).build(),
+            log: context.channel_builder(LOG_TOPIC).build(),
+            scene_message: foxglove_out::scene(race),
+            scene_wanted,
+            names: race.entrants().iter().map(|e| e.name.clone()).collect(),
+            every: ((1.0 / (TRANSFORM_RATE_HZ * dt)).round() as u64).max(1),
+            last_steps: 0,
+            frame: 0,
+            dt,
+            epoch,
+            scratch: Vec::with_capacity(1024),
+            _context: context,
+        })
+    }
+
+    /// The port it listens on.
+    pub fn port(&self) -> u16 {
+        self.server.as_ref().map_or(0, WebSocketServerHandle::port)
+    }
+
+    /// Viewers connected now.
+    pub fn clients(&self) -> usize {
+        self.server
+            .as_ref()
+            .map_or(0, WebSocketServerHandle::client_count)
+    }
+
+    /// The log time of this frame, ns since the epoch.
+    fn now(&self) -> u64 {
+        self.epoch + (self.frame as f64 * self.dt * 1e9).round() as u64
+    }
+
+    /// Sends what the last step of `race` changed (call after every `race.step()`). Nothing is
+    /// encoded for a channel no viewer subscribes to.
+    pub fn publish(&mut self, race: &Race) {
+        self.frame += 1;
+        let now = self.now();
+        let at = PartialMetadata::with_log_time(now);
+        if self.scene_wanted.swap(false, Ordering::Relaxed) {
+            let mut scene = self.scene_message.clone();
+            for entity in &mut scene.entities {
+                entity.timestamp = Some(foxglove_out::timestamp(now));
+            }
+            self.scene.log_with_meta(&scene, at);
+        }
+        if race.steps() > self.last_steps {
+            self.last_steps = race.steps();
+            for (car, channel) in self.states.iter().enumerate() {
+                if channel.has_sinks() {
+                    self.scratch.clear();
+                    CarStateMessage::of(race, CarId(car)).write_json(&mut self.scratch);
+                    channel.log_with_meta(&self.scratch, at);
+                }
+            }
+            if (race.steps() - 1).is_multiple_of(self.every) && self.transforms.has_sinks() {
+                for (car, world_car) in race.world().cars().iter().enumerate() {
+                    let transform = foxglove_out::transform(car, &world_car.pose(), now);
+                    self.transforms.log_with_meta(&transform, at);
+                }
+            }
+        }
+        for event in race.events().iter().filter_map(EventMessage::from_race) {
+            self.event(&event, now);
+        }
+    }
+
+    fn event(&mut self, event: &EventMessage, now: u64) {
+        let at = PartialMetadata::with_log_time(now);
+        if self.events.has_sinks() {
+            self.scratch.clear();
+            // Plain structs of numbers and strings: writing JSON into a Vec cannot fail.
+            let _ = serde_json::to_writer(&mut self.scratch, event);
+            self.events.log_with_meta(&self.scratch, at);
+        }
+        self.log
+            .log_with_meta(&foxglove_out::log(event, &self.names, now), at);
+    }
+
+    /// Sends the results and stops the server (viewers are disconnected).
+    pub fn finish(mut self, results: &RaceResults) {
+        let event = EventMessage::RaceFinished {
+            results: Box::new(results.clone()),
+        };
+        let now = self.now();
+        self.event(&event, now);
+        self.stop();
+    }
+
+    fn stop(&mut self) {
+        if let Some(server) = self.server.take() {
+            server.stop().wait_blocking();
+        }
+    }
+}
+
+impl Drop for LiveServer {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
