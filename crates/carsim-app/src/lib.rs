@@ -95,6 +95,8 @@ pub struct PlayOptions {
     pub no_settings: bool,
     /// Serve each session live on the Foxglove WebSocket protocol on 127.0.0.1 at this port.
     pub live: Option<u16>,
+    /// Blur what moves on screen, as a camera's shutter does (on by default).
+    pub motion_blur: bool,
     /// A benchmark: the autopilot drives the player for this many seconds of racing, without
     /// vsync, then the game ends.
     pub autodrive: Option<f64>,
@@ -116,6 +118,7 @@ impl Default for PlayOptions {
             settings: None,
             no_settings: false,
             live: None,
+            motion_blur: true,
             autodrive: None,
         }
     }

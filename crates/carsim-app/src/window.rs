@@ -54,6 +54,9 @@ pub(crate) struct App {
     shift: (bool, bool),
     reset: bool,
     sessions_seen: usize,
+    /// What the last frame showed (a session and which, or the menu; the camera): when it
+    /// changes, the motion blur starts afresh instead of smearing the cut.
+    last_shot: Option<(usize, bool, carsim_render::CameraKind)>,
     racing_since: Option<Instant>,
     /// Frames drawn while racing, and over how long.
     pub(crate) racing_frames: u64,
@@ -91,6 +94,7 @@ impl App {
             shift: (false, false),
             reset: false,
             sessions_seen: 0,
+            last_shot: None,
             racing_since: None,
             racing_frames: 0,
             racing_time: Duration::ZERO,
@@ -352,11 +356,21 @@ impl App {
                     gfx.adapter.clone(),
                     &track.statics,
                 );
+                renderer.set_motion_blur(self.options.motion_blur);
                 gfx.renderer = Some((track.name.clone(), renderer));
             }
             let camera = self.game.settings.camera();
             let orbit = self.orbit;
+            let shot = (
+                self.game.reports.len(),
+                self.game.session().is_some(),
+                camera,
+            );
             if let Some((_, renderer)) = &gfx.renderer {
+                if self.last_shot != Some(shot) {
+                    renderer.forget_motion();
+                }
+                self.last_shot = Some(shot);
                 match self.game.session_mut() {
                     Some(session) => {
                         let (poses, heading) = session.drawn_poses(alpha, elapsed);

@@ -161,6 +161,9 @@ enum Command {
         /// WebSocket → ws://127.0.0.1:PORT.
         #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8765")]
         live: Option<u16>,
+        /// Draw without motion blur (it is on by default).
+        #[arg(long)]
+        no_motion_blur: bool,
         /// Neither read nor write a settings file.
         #[arg(long)]
         no_settings: bool,
@@ -291,17 +294,33 @@ carsim compare monday.mcap tuesday.mcap -o progress.png"
         )]
         out: PathBuf,
     },
-    /// Render a recorded run: its frames as PNGs, its soundtrack as a WAV, or both.
+    /// Render a recorded run: a video (MP4 or GIF), its frames as PNGs, its soundtrack as a
+    /// WAV, or any of them at once.
     #[command(
-        after_long_help = "Examples:\n  carsim render race.mcap --out frames --audio race.wav\n  ffmpeg -framerate 30 -i frames/frame-%05d.png -i race.wav -c:v libx264 -pix_fmt yuv420p race.mp4"
+        after_long_help = "Examples:\n  carsim render race.mcap --video race.mp4             \
+H.264, plays in a browser\n  carsim render race.mcap --gif start.gif --to 15 --size 640x360\n  \
+carsim render race.mcap --out frames --audio race.wav --from 60 --to 90"
     )]
-    #[command(group(clap::ArgGroup::new("output").required(true).multiple(true).args(["out", "audio"])))]
+    #[command(group(clap::ArgGroup::new("output").required(true).multiple(true).args(["out", "audio", "video", "gif"])))]
     Render {
         /// The MCAP recording.
         file: PathBuf,
-        /// The folder for the frames.
+        /// The folder for the frames (frame-NNNNN.png; earlier frames there are removed).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// A video: H.264 in MP4, encoded as the frames are drawn (nothing else to install).
+        #[arg(long, value_name = "MP4")]
+        video: Option<PathBuf>,
+        /// An animated GIF, for short clips (see --from and --to).
+        #[arg(long, value_name = "GIF")]
+        gif: Option<PathBuf>,
+        /// Begin at this race time, s (0 is GO, as on the plot's time axis; the soundtrack
+        /// stays whole).
+        #[arg(long, value_name = "S")]
+        from: Option<f64>,
+        /// End at this race time, s.
+        #[arg(long, value_name = "S")]
+        to: Option<f64>,
         /// The soundtrack: engines, tyres, crashes and the race theme (16-bit stereo WAV, 48 kHz).
         #[arg(long, value_name = "WAV")]
         audio: Option<PathBuf>,
@@ -314,6 +333,10 @@ carsim compare monday.mcap tuesday.mcap -o progress.png"
         /// The camera: chase (behind the player) or top (the whole track).
         #[arg(long, value_enum, default_value_t = CameraArg::Chase)]
         camera: CameraArg,
+        /// Draw without motion blur (it is on by default: each frame is blurred along the
+        /// motion since the one before, as a film camera's half-open shutter would).
+        #[arg(long)]
+        no_motion_blur: bool,
     },
     /// Write carsim's sounds: `--demo` renders the engine through the gears, a passing car,
     /// crashes, tyres and the race theme.
@@ -394,6 +417,7 @@ fn run(cli: Cli) -> Result<()> {
             settings,
             no_settings,
             live,
+            no_motion_blur,
             autodrive,
             report,
         }) => play_cmd::run(play_cmd::PlayArgs {
@@ -414,6 +438,7 @@ fn run(cli: Cli) -> Result<()> {
                 settings,
                 no_settings,
                 live,
+                motion_blur: !no_motion_blur,
                 autodrive,
             },
             report,
@@ -450,18 +475,27 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Render {
             file,
             out,
+            video,
+            gif,
+            from,
+            to,
             audio,
             fps,
             size,
             camera,
-        }) => render_cmd::run(
-            &file,
-            out.as_deref(),
-            audio.as_deref(),
+            no_motion_blur,
+        }) => render_cmd::run(&render_cmd::RenderArgs {
+            file: &file,
+            out: out.as_deref(),
+            video: video.as_deref(),
+            gif: gif.as_deref(),
+            range: (from, to),
+            audio: audio.as_deref(),
             fps,
-            snapshot::size(&size)?,
-            camera.into(),
-        ),
+            size: snapshot::size(&size)?,
+            camera: camera.into(),
+            motion_blur: !no_motion_blur,
+        }),
         Some(Command::Audio { demo }) => {
             let samples = carsim_audio::render_demo()?;
             carsim_audio::write_wav(&demo, &samples)?;

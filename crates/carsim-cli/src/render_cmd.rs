@@ -1,10 +1,10 @@
-//! `carsim render`: the frames of a recorded run as PNGs.
+//! `carsim render`: a recorded run as a video (MP4, GIF), PNG frames and a soundtrack.
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use carsim_core::CarParams;
-use carsim_render::{CameraKind, CarView, Hud, HudMode, Renderer};
+use carsim_render::{CameraKind, CarView, Hud, HudMode, Renderer, VideoFormat, VideoWriter};
 use carsim_telemetry::Recording;
 use carsim_telemetry::{CarStateMessage, EventMessage};
 use carsim_world::{Pose3, Track, TrackStatics};
@@ -93,15 +93,81 @@ fn remove_old_frames(out: &Path) -> Result<usize> {
     Ok(removed)
 }
 
-/// Renders a recording's frames to `out/frame-NNNNN.png` and its soundtrack to `audio`.
-pub fn run(
-    file: &Path,
-    out: Option<&Path>,
-    audio: Option<&Path>,
-    fps: f64,
-    size: (u32, u32),
-    camera: CameraKind,
-) -> Result<()> {
+/// What `carsim render` was asked for.
+pub struct RenderArgs<'a> {
+    /// The recording.
+    pub file: &'a Path,
+    /// The folder for PNG frames.
+    pub out: Option<&'a Path>,
+    /// An MP4 video.
+    pub video: Option<&'a Path>,
+    /// A GIF.
+    pub gif: Option<&'a Path>,
+    /// The race time range to draw, s from GO (`--from`, `--to`).
+    pub range: (Option<f64>, Option<f64>),
+    /// The soundtrack's WAV.
+    pub audio: Option<&'a Path>,
+    /// Frames per second of race time.
+    pub fps: f64,
+    /// Frame size.
+    pub size: (u32, u32),
+    /// The camera.
+    pub camera: CameraKind,
+    /// Blur motion between frames.
+    pub motion_blur: bool,
+}
+
+/// The race time range to draw, s: `--from`/`--to` within the recording's `length`.
+fn time_range((from, to): (Option<f64>, Option<f64>), length: f64) -> Result<(f64, f64)> {
+    let usage = |message: String| -> anyhow::Error { crate::status::Usage(message).into() };
+    let short = carsim_core::Short;
+    let from = from.unwrap_or(0.0);
+    let to = to.unwrap_or(length);
+    if !from.is_finite() || from < 0.0 {
+        return Err(usage(format!(
+            "--from {} must be 0 or more seconds",
+            short(from)
+        )));
+    }
+    if from >= length {
+        return Err(usage(format!(
+            "--from {} is past the end of the recording ({:.1} s)",
+            short(from),
+            length
+        )));
+    }
+    if !to.is_finite() || to <= from {
+        return Err(usage(format!(
+            "--to {} must come after --from {}",
+            short(to),
+            short(from)
+        )));
+    }
+    Ok((from, to.min(length)))
+}
+
+/// Checks that an output is named for its format.
+fn video_named(path: Option<&Path>, flag: &str, format: VideoFormat) -> Result<()> {
+    if let Some(path) = path
+        && VideoFormat::of(path) != Some(format)
+    {
+        let extension = if format == VideoFormat::Mp4 {
+            "mp4"
+        } else {
+            "gif"
+        };
+        return Err(crate::status::Usage(format!(
+            "{flag} {}: the name must end in .{extension}",
+            path.display()
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+/// Renders a recording's frames to PNGs, an MP4 and a GIF, and its soundtrack to a WAV.
+pub fn run(args: &RenderArgs<'_>) -> Result<()> {
+    let (file, fps, size) = (args.file, args.fps, args.size);
     if !(1.0..=240.0).contains(&fps) {
         return Err(crate::status::Usage(format!(
             "--fps {} is out of range (1 to 240)",
@@ -109,9 +175,18 @@ pub fn run(
         ))
         .into());
     }
+    video_named(args.video, "--video", VideoFormat::Mp4)?;
+    if args.video.is_some() && (size.0 % 2 == 1 || size.1 % 2 == 1) {
+        return Err(crate::status::Usage(format!(
+            "--size {}x{}: H.264 video needs an even width and height",
+            size.0, size.1
+        ))
+        .into());
+    }
+    video_named(args.gif, "--gif", VideoFormat::Gif)?;
     let rec = Recording::load(file)?;
     crate::status::warn_cut_off(file, &rec);
-    if let Some(wav) = audio {
+    if let Some(wav) = args.audio {
         let samples = crate::soundtrack::render(&rec)
             .with_context(|| format!("{}: cannot make its soundtrack", file.display()))?;
         carsim_audio::write_wav(wav, &samples)?;
@@ -122,41 +197,52 @@ pub fn run(
             wav.display()
         );
     }
-    let Some(out) = out else {
+    if args.out.is_none() && args.video.is_none() && args.gif.is_none() {
         return Ok(());
-    };
+    }
     let track = Track::from_toml_str(&rec.track_toml, &format!("{}:track.toml", file.display()))?;
     let params = CarParams::from_toml_str(&rec.car_toml, &format!("{}:car.toml", file.display()))?;
     let steps = rec.states.iter().map(Vec::len).min().unwrap_or(0);
     if steps == 0 {
         bail!("{}: the recording holds no car states", file.display());
     }
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let stale = remove_old_frames(out)?;
-    if stale > 0 {
-        crate::status!(
-            "removed {stale} frames of an earlier render from {}",
-            out.display()
-        );
+    let dt = rec.meta.dt;
+    let (from, to) = time_range(args.range, steps as f64 * dt)?;
+    let mut videos = Vec::new();
+    for path in [args.video, args.gif].into_iter().flatten() {
+        videos.push((VideoWriter::create(path, size.0, size.1, fps)?, path));
+    }
+    if let Some(out) = args.out {
+        std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+        let stale = remove_old_frames(out)?;
+        if stale > 0 {
+            crate::status!(
+                "removed {stale} frames of an earlier render from {}",
+                out.display()
+            );
+        }
     }
     let statics = TrackStatics::new(track);
     let renderer = Renderer::new(&statics)?;
-    let dt = rec.meta.dt;
-    let frames = ((steps as f64 * dt) * fps).floor() as usize;
+    renderer.set_motion_blur(args.motion_blur);
+    let frames = ((to - from) * fps).ceil().max(1.0) as usize;
     let bar = ProgressBar::new(frames as u64);
     bar.set_style(
         ProgressStyle::with_template("{spinner} frame {pos}/{len} [{bar:30}] {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    let step_at =
+        |frame: usize| (((from + frame as f64 / fps) / dt).round() as usize).min(steps - 1);
     // Wheel rotation follows the distance each car has rolled.
     let mut rolled = vec![0.0; rec.states.len()];
     let mut step_done = 0;
-    let mut camera_heading = rec.states[0][0].heading;
+    let mut camera_heading = rec.states[0][step_at(0)].heading;
     let lap_clock = LapClock::of(&rec.events, 0);
+    let started = std::time::Instant::now();
     for frame in 0..frames {
-        let step = (((frame as f64 / fps) / dt).round() as usize).min(steps - 1);
+        let step = step_at(frame);
         for (car, states) in rec.states.iter().enumerate() {
-            rolled[car] += states[step_done..=step]
+            rolled[car] += states[step_done.min(step)..=step]
                 .iter()
                 .map(|s| s.speed * dt)
                 .sum::<f64>();
@@ -202,21 +288,46 @@ pub fn run(
         let image = renderer.frame_of(
             statics.track(),
             &views,
-            camera,
+            args.camera,
             (pose(player), camera_heading),
             size.0,
             size.1,
             Some(&hud),
         )?;
-        let path = out.join(format!("frame-{frame:05}.png"));
-        crate::status::save_png(&image, &path, false)?;
+        if let Some(out) = args.out {
+            let path = out.join(format!("frame-{frame:05}.png"));
+            crate::status::save_png(&image, &path, false)?;
+        }
+        // The last consumer takes the frame itself; the others a copy.
+        let mut image = Some(image);
+        let count = videos.len();
+        for (k, (video, _)) in videos.iter_mut().enumerate() {
+            let frame = if k + 1 == count {
+                image.take()
+            } else {
+                image.clone()
+            };
+            if let Some(frame) = frame {
+                video.push(frame)?;
+            }
+        }
         bar.inc(1);
     }
     bar.finish_and_clear();
+    let mut written = Vec::new();
+    if let Some(out) = args.out {
+        written.push(format!("{frames} PNGs in {}", out.display()));
+    }
+    for (video, path) in videos {
+        video.finish()?;
+        written.push(path.display().to_string());
+    }
+    let seconds = started.elapsed().as_secs_f64();
     crate::status!(
-        "{frames} frames of {} at {fps} fps written to {}",
+        "{frames} frames of {} ({from:.1}–{to:.1} s at {fps} fps, {:.1} frames/s) written to {}",
         file.display(),
-        out.display()
+        frames as f64 / seconds.max(1e-9),
+        written.join(" and ")
     );
     Ok(())
 }

@@ -48,6 +48,32 @@ fn frame(c: &mut Criterion) {
             });
         }
     }
+    // With the motion blur on and the scene moving: every frame is 1.5 m on from the last
+    // (about 160 km/h at 30 frames a second), so each pixel averages its trail.
+    renderer.set_motion_blur(true);
+    let views = carsim_render::car_views(&world);
+    let start = world.car(CarId(0)).expect("a car").pose();
+    for (w, h) in [(640, 360), (1280, 720)] {
+        let mut k = 0u32;
+        group.bench_function(format!("chase_motion_blur_{w}x{h}"), |b| {
+            b.iter(|| {
+                k += 1;
+                let mut pose = start;
+                pose.position += pose.axes[0] * (1.5 * f64::from(k % 2));
+                renderer
+                    .frame_of(
+                        world.track(),
+                        &views,
+                        CameraKind::Chase,
+                        (pose, pose.heading),
+                        w,
+                        h,
+                        Some(&hud),
+                    )
+                    .expect("frame")
+            })
+        });
+    }
     group.finish();
 }
 

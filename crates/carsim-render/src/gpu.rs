@@ -1,5 +1,9 @@
-//! The wgpu side: a headless device (any adapter, the software Vulkan driver included), one
-//! pipeline, and a frame rendered into a texture and read back.
+//! The wgpu side: a headless device (any adapter, the software Vulkan driver included), the
+//! scene's pipelines and the motion blur's, and a frame rendered into a texture and read back.
+//!
+//! The scene pass writes each pixel's colour and its screen motion since the previous frame;
+//! with motion blur on, it draws into an offscreen texture and the blur pass averages that
+//! along each pixel's motion into the target. The HUD is drawn afterwards, never blurred.
 
 use image::RgbaImage;
 use wgpu::util::DeviceExt;
@@ -28,12 +32,27 @@ pub enum RenderError {
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Uniforms {
     view_proj: [[f32; 4]; 4],
+    previous_view_proj: [[f32; 4]; 4],
     eye: [f32; 4],
     light: [f32; 4],
     fog: [f32; 4],
+    screen: [f32; 4],
+}
+
+/// What the blur pass reads besides the scene: the frame's size, the shutter and the cap.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct BlurUniforms {
+    size: [f32; 2],
+    shutter: f32,
+    max_pixels: f32,
 }
 
 pub(crate) const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Screen motion per pixel, in texture coordinates.
+const MOTION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg16Float;
+/// The longest trail drawn, pixels: beyond it (a camera cut, a reset) motion is capped.
+const MAX_BLUR_PIXELS: f32 = 40.0;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// Toward the sun (not normalised; the shader normalises it).
@@ -53,6 +72,18 @@ pub(crate) struct Pipelines {
     shadow_pipeline: wgpu::RenderPipeline,
     uniforms: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
+    blur_pipeline: wgpu::RenderPipeline,
+    blur_layout: wgpu::BindGroupLayout,
+    blur_uniforms: wgpu::Buffer,
+    format: wgpu::TextureFormat,
+}
+
+/// The offscreen textures of the scene pass at one size: its colour (read by the blur pass)
+/// and its motion.
+pub(crate) struct SceneTargets {
+    size: (u32, u32),
+    colour: wgpu::TextureView,
+    motion: wgpu::TextureView,
 }
 
 /// The textures and buffer a headless frame of one size needs.
@@ -60,6 +91,7 @@ struct Targets {
     size: (u32, u32),
     colour: wgpu::Texture,
     colour_view: wgpu::TextureView,
+    scene: SceneTargets,
     readback: wgpu::Buffer,
     row: u32,
 }
@@ -73,6 +105,12 @@ pub(crate) struct Depth {
 /// What a frame draws: the camera, the buffers with their ranges, the shadows.
 pub(crate) struct Draw<'a> {
     pub(crate) camera: &'a Camera,
+    /// The camera's clip-from-world a frame before (its own for a still frame).
+    pub(crate) previous_view_proj: nalgebra::Matrix4<f64>,
+    /// The fraction of the frame interval that motion is blurred over (0: no blur).
+    pub(crate) shutter: f64,
+    /// The frame's size, pixels.
+    pub(crate) size: (u32, u32),
     pub(crate) buffers: &'a [(&'a wgpu::Buffer, std::ops::Range<u32>)],
     pub(crate) shadows: Option<(&'a wgpu::Buffer, u32)>,
 }
@@ -161,7 +199,9 @@ impl Pipelines {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3];
+        let attributes = wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3
+        ];
         // The scene is opaque; shadows are blended over it, tested against its depth but not
         // writing any, so the road under them still decides what is in front.
         let make_pipeline = |fragment: &str, blend: Option<wgpu::BlendState>, write_depth: bool| {
@@ -194,11 +234,29 @@ impl Pipelines {
                     module: &shader,
                     entry_point: Some(fragment),
                     compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
+                    targets: &[
+                        // Shadows darken the colour and leave the alpha (how far the ground
+                        // under them moved) as it is.
+                        Some(wgpu::ColorTargetState {
+                            format,
+                            blend,
+                            write_mask: if write_depth {
+                                wgpu::ColorWrites::ALL
+                            } else {
+                                wgpu::ColorWrites::COLOR
+                            },
+                        }),
+                        // Shadows leave the motion of the ground under them.
+                        Some(wgpu::ColorTargetState {
+                            format: MOTION_FORMAT,
+                            blend: None,
+                            write_mask: if write_depth {
+                                wgpu::ColorWrites::ALL
+                            } else {
+                                wgpu::ColorWrites::empty()
+                            },
+                        }),
+                    ],
                 }),
                 multiview_mask: None,
                 cache: None,
@@ -207,11 +265,104 @@ impl Pipelines {
         let pipeline = make_pipeline("fs_main", None, true);
         let shadow_pipeline =
             make_pipeline("fs_shadow", Some(wgpu::BlendState::ALPHA_BLENDING), false);
+        let (blur_pipeline, blur_layout, blur_uniforms) = blur_pipeline(device, format);
         Pipelines {
             pipeline,
             shadow_pipeline,
             uniforms,
             bind_group,
+            blur_pipeline,
+            blur_layout,
+            blur_uniforms,
+            format,
+        }
+    }
+
+    /// Blurs the scene pass's `scene` along its motion into `target` (`size` pixels).
+    pub(crate) fn blur(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &SceneTargets,
+        target: &wgpu::TextureView,
+        shutter: f64,
+    ) {
+        let uniforms = BlurUniforms {
+            size: [scene.size.0 as f32, scene.size.1 as f32],
+            shutter: shutter as f32,
+            max_pixels: MAX_BLUR_PIXELS,
+        };
+        queue.write_buffer(&self.blur_uniforms, 0, bytemuck::bytes_of(&uniforms));
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("blur"),
+            layout: &self.blur_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&scene.colour),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&scene.motion),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: self.blur_uniforms.as_entire_binding(),
+                },
+            ],
+        });
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("motion blur"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.blur_pipeline);
+        pass.set_bind_group(0, &bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+
+    /// Draws `draw` into `target`: through the offscreen `scene` and the blur pass when the
+    /// shutter is open, straight into it otherwise.
+    pub(crate) fn render(
+        &self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &SceneTargets,
+        target: &wgpu::TextureView,
+        depth: &wgpu::TextureView,
+        draw: &Draw<'_>,
+    ) {
+        if draw.shutter > 0.0 {
+            self.encode(
+                &gpu.queue,
+                encoder,
+                &scene.colour,
+                &scene.motion,
+                depth,
+                draw,
+            );
+            self.blur(
+                &gpu.device,
+                &gpu.queue,
+                encoder,
+                scene,
+                target,
+                draw.shutter,
+            );
+        } else {
+            self.encode(&gpu.queue, encoder, target, &scene.motion, depth, draw);
         }
     }
 
@@ -222,20 +373,25 @@ impl Pipelines {
         queue: &wgpu::Queue,
         encoder: &mut wgpu::CommandEncoder,
         colour: &wgpu::TextureView,
+        motion: &wgpu::TextureView,
         depth: &wgpu::TextureView,
         draw: &Draw<'_>,
     ) {
         let camera = draw.camera;
-        let m = camera.view_proj.cast::<f32>();
-        let mut view_proj = [[0.0f32; 4]; 4];
-        for (c, col) in view_proj.iter_mut().enumerate() {
-            for (r, v) in col.iter_mut().enumerate() {
-                *v = m[(r, c)];
+        let columns = |m: &nalgebra::Matrix4<f64>| {
+            let m = m.cast::<f32>();
+            let mut out = [[0.0f32; 4]; 4];
+            for (c, col) in out.iter_mut().enumerate() {
+                for (r, v) in col.iter_mut().enumerate() {
+                    *v = m[(r, c)];
+                }
             }
-        }
+            out
+        };
         let sky = colours::SKY;
         let uniforms = Uniforms {
-            view_proj,
+            view_proj: columns(&camera.view_proj),
+            previous_view_proj: columns(&draw.previous_view_proj),
             eye: [
                 camera.eye.x as f32,
                 camera.eye.y as f32,
@@ -244,24 +400,42 @@ impl Pipelines {
             ],
             light: [LIGHT[0], LIGHT[1], LIGHT[2], 0.0],
             fog: [sky[0], sky[1], sky[2], camera.fog as f32],
+            screen: [
+                draw.size.0 as f32,
+                draw.size.1 as f32,
+                draw.shutter as f32,
+                0.0,
+            ],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("scene"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: colour,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: sky[0] as f64,
-                        g: sky[1] as f64,
-                        b: sky[2] as f64,
-                        a: 1.0,
-                    }),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
+            color_attachments: &[
+                Some(wgpu::RenderPassColorAttachment {
+                    view: colour,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: sky[0] as f64,
+                            g: sky[1] as f64,
+                            b: sky[2] as f64,
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                }),
+                // The sky does not move with the camera's travel: no motion where nothing is.
+                Some(wgpu::RenderPassColorAttachment {
+                    view: motion,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                }),
+            ],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: depth,
                 depth_ops: Some(wgpu::Operations {
@@ -287,6 +461,134 @@ impl Pipelines {
             pass.set_vertex_buffer(0, buffer.slice(..));
             pass.draw(0..count, 0..1);
         }
+    }
+}
+
+/// The blur pass's pipeline drawing into `format`, its bind group layout and its uniforms.
+fn blur_pipeline(
+    device: &wgpu::Device,
+    format: wgpu::TextureFormat,
+) -> (wgpu::RenderPipeline, wgpu::BindGroupLayout, wgpu::Buffer) {
+    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("motion blur"),
+        source: wgpu::ShaderSource::Wgsl(include_str!("blur.wgsl").into()),
+    });
+    let texture = |binding| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    };
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("motion blur"),
+        entries: &[
+            texture(0),
+            texture(1),
+            wgpu::BindGroupLayoutEntry {
+                binding: 2,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+        ],
+    });
+    let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("motion blur"),
+        size: std::mem::size_of::<BlurUniforms>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("motion blur"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("motion blur"),
+        layout: Some(&pipeline_layout),
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs_blur"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some("fs_blur"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    (pipeline, layout, uniforms)
+}
+
+impl SceneTargets {
+    /// The scene pass's textures for frames of `size` in `format` (kept in `slot`, made anew
+    /// when the size changes).
+    pub(crate) fn view<'a>(
+        slot: &'a mut Option<SceneTargets>,
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        size: (u32, u32),
+    ) -> &'a SceneTargets {
+        if slot.as_ref().is_none_or(|t| t.size != size) {
+            *slot = Some(SceneTargets::new(device, format, size));
+        }
+        match slot {
+            Some(targets) => targets,
+            None => unreachable!("the slot was just filled"),
+        }
+    }
+
+    fn new(device: &wgpu::Device, format: wgpu::TextureFormat, size: (u32, u32)) -> Self {
+        let texture = |label, format| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d {
+                        width: size.0.max(1),
+                        height: size.1.max(1),
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                        | wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                })
+                .create_view(&Default::default())
+        };
+        SceneTargets {
+            size,
+            colour: texture("scene", format),
+            motion: texture("motion", MOTION_FORMAT),
+        }
+    }
+}
+
+impl Pipelines {
+    /// The colour format it draws into.
+    pub(crate) fn format(&self) -> wgpu::TextureFormat {
+        self.format
     }
 }
 
@@ -363,9 +665,10 @@ impl Headless {
         let depth_view = Depth::view(&mut depth, &gpu.device, (width, height));
         let (readback, row) = (&targets.readback, targets.row);
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        pipelines.encode(
-            &gpu.queue,
+        pipelines.render(
+            gpu,
             &mut encoder,
+            &targets.scene,
             &targets.colour_view,
             depth_view,
             draw,
@@ -444,6 +747,7 @@ fn targets(device: &wgpu::Device, width: u32, height: u32) -> Targets {
         size: (width, height),
         colour_view: colour.create_view(&Default::default()),
         colour,
+        scene: SceneTargets::new(device, COLOUR_FORMAT, (width, height)),
         readback,
         row,
     }

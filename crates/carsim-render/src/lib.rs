@@ -12,9 +12,12 @@
 #![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
 
 mod camera;
+mod car_model;
 mod gpu;
 mod hud;
 mod scene;
+#[cfg(feature = "video")]
+mod video;
 
 pub use camera::{
     Camera, CameraKind, bumper as bumper_camera, chase as chase_camera, top as top_camera,
@@ -23,6 +26,8 @@ pub use camera::{
 pub use gpu::{LIGHT, RenderError};
 pub use hud::{Hud, HudMode, draw as draw_hud};
 pub use scene::{CarView, colours};
+#[cfg(feature = "video")]
+pub use video::{VideoError, VideoFormat, VideoWriter};
 
 /// The colour format of headless frames.
 pub const FRAME_FORMAT: wgpu::TextureFormat = gpu::COLOUR_FORMAT;
@@ -31,11 +36,11 @@ use carsim_world::{CarId, TrackStatics, World};
 use image::RgbaImage;
 
 /// How long a car is drawn in the top view, in pixels, where its true size would be less.
-pub const TOP_VIEW_CAR_PIXELS: f64 = 10.0;
+pub const TOP_VIEW_CAR_PIXELS: f64 = 14.0;
 
 /// How many times its size a car `length` metres long is drawn by `camera` in an image
 /// `height` pixels high: 1 in the chase view; from above, enough to make it
-/// [`TOP_VIEW_CAR_PIXELS`] long, at most 8.
+/// [`TOP_VIEW_CAR_PIXELS`] long, at most 12.
 pub fn car_scale(
     camera: CameraKind,
     track: &carsim_world::Track,
@@ -47,7 +52,7 @@ pub fn car_scale(
         CameraKind::Chase | CameraKind::Bumper => 1.0,
         CameraKind::Top => {
             let pixels_per_metre = f64::from(height) / (2.0 * camera::top_extent(track, aspect));
-            (TOP_VIEW_CAR_PIXELS / (length * pixels_per_metre)).clamp(1.0, 8.0)
+            (TOP_VIEW_CAR_PIXELS / (length * pixels_per_metre)).clamp(1.0, 12.0)
         }
     }
 }
@@ -59,10 +64,31 @@ pub struct Renderer {
     pipelines: gpu::Pipelines,
     headless: gpu::Headless,
     depth: std::cell::RefCell<Option<gpu::Depth>>,
+    /// The window's offscreen scene textures (for the motion blur).
+    window_scene: std::cell::RefCell<Option<gpu::SceneTargets>>,
+    motion: std::cell::RefCell<Motion>,
     track: wgpu::Buffer,
     track_vertices: u32,
     skirts_start: u32,
 }
+
+/// The fraction of the frame interval the motion blur's virtual shutter is open: half, as a
+/// film camera's 180° shutter, which reads as motion without smearing the picture.
+pub const MOTION_BLUR_SHUTTER: f64 = 0.5;
+
+/// What the motion blur remembers of the last frame drawn: the camera's clip-from-world and
+/// each car's pose.
+#[derive(Default)]
+struct Motion {
+    shutter: f64,
+    previous: Option<(nalgebra::Matrix4<f64>, Vec<carsim_world::Pose3>)>,
+    /// Where the camera was.
+    eye: nalgebra::Vector3<f64>,
+}
+
+/// The most a car or the camera moves between two frames, m; more is a jump (a reset, a cut),
+/// drawn sharp.
+const MAX_MOTION: f64 = 10.0;
 
 /// What a frame shows: the cars, the camera, and the pose the camera follows with its eased
 /// heading (a chase camera lags the car's turns).
@@ -142,11 +168,28 @@ impl Renderer {
             pipelines,
             headless: gpu::Headless::new(),
             depth: std::cell::RefCell::new(None),
+            window_scene: std::cell::RefCell::new(None),
+            motion: std::cell::RefCell::new(Motion::default()),
             track,
             track_vertices: mesh.vertices.len() as u32,
             skirts_start: mesh.skirts_start,
             gpu,
         }
+    }
+
+    /// Turns the motion blur on (each frame blurred along the motion since the frame drawn
+    /// before it: the camera's and each car's) or off. Off by default; the first frame after
+    /// turning it on is sharp.
+    pub fn set_motion_blur(&self, on: bool) {
+        let mut motion = self.motion.borrow_mut();
+        motion.shutter = if on { MOTION_BLUR_SHUTTER } else { 0.0 };
+        motion.previous = None;
+    }
+
+    /// Forgets the last frame, so the next is sharp: call it at a cut (a jump in time, another
+    /// camera), where the motion since the last frame is not motion.
+    pub fn forget_motion(&self) {
+        self.motion.borrow_mut().previous = None;
     }
 
     /// The adapter in use.
@@ -214,8 +257,12 @@ impl Renderer {
         };
         let (car_buffer, shadow_buffer, cam, counts) = self.prepare(track, &view, width, height);
         let buffers = self.buffers(camera, &car_buffer, counts.0);
+        let (previous_view_proj, shutter) = self.remember(&cam, &view);
         let draw = gpu::Draw {
             camera: &cam,
+            previous_view_proj,
+            shutter,
+            size: (width, height),
             buffers: &buffers,
             shadows: Some((&shadow_buffer, counts.1)),
         };
@@ -241,15 +288,48 @@ impl Renderer {
     ) {
         let (car_buffer, shadow_buffer, cam, counts) = self.prepare(track, view, size.0, size.1);
         let buffers = self.buffers(view.camera, &car_buffer, counts.0);
+        let (previous_view_proj, shutter) = self.remember(&cam, view);
         let draw = gpu::Draw {
             camera: &cam,
+            previous_view_proj,
+            shutter,
+            size,
             buffers: &buffers,
             shadows: Some((&shadow_buffer, counts.1)),
         };
         let mut depth = self.depth.borrow_mut();
         let depth_view = gpu::Depth::view(&mut depth, &self.gpu.device, size);
+        let mut scene = self.window_scene.borrow_mut();
+        let scene =
+            gpu::SceneTargets::view(&mut scene, &self.gpu.device, self.pipelines.format(), size);
         self.pipelines
-            .encode(&self.gpu.queue, encoder, target, depth_view, &draw);
+            .render(&self.gpu, encoder, scene, target, depth_view, &draw);
+    }
+
+    /// The camera a frame before and the shutter for this frame; remembers this frame's
+    /// camera and cars for the next.
+    fn remember(&self, cam: &Camera, view: &View<'_>) -> (nalgebra::Matrix4<f64>, f64) {
+        let mut motion = self.motion.borrow_mut();
+        if motion.shutter <= 0.0 {
+            return (cam.view_proj, 0.0);
+        }
+        let jumped = (cam.eye - motion.eye).norm() > MAX_MOTION;
+        let previous = match &motion.previous {
+            Some((view_proj, _)) if !jumped => *view_proj,
+            _ => cam.view_proj,
+        };
+        motion.previous = Some((cam.view_proj, view.cars.iter().map(|c| c.pose).collect()));
+        motion.eye = cam.eye;
+        (previous, motion.shutter)
+    }
+
+    /// Each car's pose at the last frame, when the motion blur is on.
+    fn previous_poses(&self) -> Vec<carsim_world::Pose3> {
+        let motion = self.motion.borrow();
+        match &motion.previous {
+            Some((_, poses)) if motion.shutter > 0.0 => poses.clone(),
+            _ => Vec::new(),
+        }
     }
 
     /// The cars' and shadows' vertices uploaded, the camera, and their vertex counts.
@@ -273,10 +353,28 @@ impl Renderer {
             car_scale(view.camera, track, v.size[0], height, aspect)
         });
         let (mut cars, mut shadows) = (Vec::new(), Vec::new());
-        for car in view.cars {
+        let before = self.previous_poses();
+        for (k, car) in view.cars.iter().enumerate() {
             let car = car.scaled(marker);
-            scene::car_vertices(&car, &mut cars);
-            scene::shadow_vertices(&car, gpu::LIGHT, &mut shadows);
+            let (from, shadows_from) = (cars.len(), shadows.len());
+            if view.camera == CameraKind::Top && view.orbit.is_none() {
+                // From above, an arrow in its colour shows where a car is and where it heads.
+                // The player's on top where they overlap (on the grid).
+                let above = (view.cars.len() - k) as f64 * 0.1;
+                scene::arrow_vertices(&car, above, &mut cars);
+            } else {
+                scene::car_vertices(&car, &mut cars);
+                scene::shadow_vertices(&car, gpu::LIGHT, &mut shadows);
+            }
+            // A car's own motion: where the same points of it were a frame before.
+            let previous = car.previous.or_else(|| before.get(k).copied());
+            // A jump (a car reset onto the track) is not motion.
+            let previous =
+                previous.filter(|p| (p.position - car.pose.position).norm() < MAX_MOTION);
+            if let Some(previous) = previous {
+                scene::carry_back(&mut cars[from..], &car.pose, &previous);
+                scene::carry_back(&mut shadows[shadows_from..], &car.pose, &previous);
+            }
         }
         (
             self.gpu.upload(&cars),

@@ -1,11 +1,12 @@
 //! What is drawn: the track (road with markings, terrain, walls, the start line) built once,
-//! and low-poly cars (body, cabin, four wheels) posed from the simulation every frame.
+//! and the cars (the roadster of `car_model`) posed from the simulation every frame.
 
 use carsim_core::CarParams;
 use carsim_world::{Pose3, SurfaceKind, TrackStatics};
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
-/// A vertex: position, normal and colour (linear RGB), as the shader reads them.
+/// A vertex: position, normal, colour (linear RGB) and where it was a frame before (for the
+/// motion blur's velocities), as the shader reads them.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct Vertex {
@@ -15,6 +16,24 @@ pub struct Vertex {
     pub normal: [f32; 3],
     /// Linear RGB.
     pub colour: [f32; 3],
+    /// Position at the previous frame, m (the same for the static track).
+    pub previous: [f32; 3],
+}
+
+/// Sets where `vertices` (of a car now at `now`) were when the car was at `before`: the
+/// same points of the car, carried rigidly with it.
+pub fn carry_back(vertices: &mut [Vertex], now: &Pose3, before: &Pose3) {
+    let to_local = Matrix3::from_columns(&now.axes).transpose();
+    let from_local = Matrix3::from_columns(&before.axes);
+    let turn = from_local * to_local;
+    for v in vertices {
+        let p = Vector3::new(
+            f64::from(v.position[0]),
+            f64::from(v.position[1]),
+            f64::from(v.position[2]),
+        );
+        v.previous = f3(&(before.position + turn * (p - now.position)));
+    }
 }
 
 /// Colours of the scene, linear RGB.
@@ -73,6 +92,7 @@ fn triangle(
             position: f3(&p),
             normal,
             colour,
+            previous: f3(&p),
         });
     }
 }
@@ -256,6 +276,8 @@ pub struct CarView {
     pub track_width: f64,
     /// Wheel radius, m.
     pub wheel_radius: f64,
+    /// Its pose a frame before, for the motion blur (`None`: it did not move).
+    pub previous: Option<Pose3>,
 }
 
 impl CarView {
@@ -277,6 +299,15 @@ impl CarView {
             wheelbase: params.body.wheelbase,
             track_width: params.body.track_width,
             wheel_radius: params.tyres.wheel_radius,
+            previous: None,
+        }
+    }
+
+    /// The same car, with where it stood a frame before (its motion is blurred).
+    pub fn moved_from(self, previous: Pose3) -> CarView {
+        CarView {
+            previous: Some(previous),
+            ..self
         }
     }
 
@@ -292,115 +323,30 @@ impl CarView {
     }
 }
 
-/// An oriented box: centre and rotation in the car's frame (x forward, y left, z up).
-fn cuboid(
-    out: &mut Vec<Vertex>,
-    to_world: &dyn Fn(Vector3<f64>) -> Vector3<f64>,
-    centre: Vector3<f64>,
-    rot: Matrix3<f64>,
-    half: Vector3<f64>,
-    colour: [f32; 3],
-) {
-    let c = |sx: f64, sy: f64, sz: f64| {
-        to_world(centre + rot * Vector3::new(sx * half.x, sy * half.y, sz * half.z))
-    };
-    let faces = [
-        [
-            c(1., -1., -1.),
-            c(1., 1., -1.),
-            c(1., 1., 1.),
-            c(1., -1., 1.),
-        ],
-        [
-            c(-1., 1., -1.),
-            c(-1., -1., -1.),
-            c(-1., -1., 1.),
-            c(-1., 1., 1.),
-        ],
-        [
-            c(-1., 1., -1.),
-            c(-1., 1., 1.),
-            c(1., 1., 1.),
-            c(1., 1., -1.),
-        ],
-        [
-            c(-1., -1., -1.),
-            c(1., -1., -1.),
-            c(1., -1., 1.),
-            c(-1., -1., 1.),
-        ],
-        [
-            c(-1., -1., 1.),
-            c(1., -1., 1.),
-            c(1., 1., 1.),
-            c(-1., 1., 1.),
-        ],
-        [
-            c(-1., -1., -1.),
-            c(-1., 1., -1.),
-            c(1., 1., -1.),
-            c(1., -1., -1.),
-        ],
-    ];
-    for [a, b, cc, d] in faces {
-        quad(out, a, b, cc, d, colour);
-    }
+/// The triangles of a car: the roadster model, posed, its wheels steered and rolled.
+pub fn car_vertices(car: &CarView, out: &mut Vec<Vertex>) {
+    crate::car_model::roadster(car, out);
 }
 
-/// The triangles of a car.
-pub fn car_vertices(car: &CarView, out: &mut Vec<Vertex>) {
+/// A car seen from above: an arrow in its colour, pointing where it heads, on a white arrow a
+/// little larger (so it stands out on road and grass alike), both flat and lifted clear of the
+/// ground (`above` metres more: the arrow drawn highest covers the others).
+pub fn arrow_vertices(car: &CarView, above: f64, out: &mut Vec<Vertex>) {
     let [forward, left, up] = car.pose.axes;
-    let origin = car.pose.position;
-    let to_world = move |p: Vector3<f64>| origin + forward * p.x + left * p.y + up * p.z;
-    let [length, width, _height] = car.size;
-    let r = car.wheel_radius;
-    let id = Matrix3::identity();
-    // Body: a lower body a little narrower than the wheels, then a shorter cabin set back.
-    let body_half_width = 0.5 * width - 0.16;
-    cuboid(
-        out,
-        &to_world,
-        Vector3::new(0.0, 0.0, r + 0.1),
-        id,
-        Vector3::new(0.5 * length, body_half_width, 0.24),
-        car.colour,
-    );
-    let cabin_colour = [
-        car.colour[0] * 0.6,
-        car.colour[1] * 0.6,
-        car.colour[2] * 0.6,
-    ];
-    cuboid(
-        out,
-        &to_world,
-        Vector3::new(-0.12 * length, 0.0, r + 0.38 + 0.2),
-        id,
-        Vector3::new(0.22 * length, 0.42 * width, 0.2),
-        cabin_colour,
-    );
-    // Windscreen band: a dark slab on the cabin's front.
-    cuboid(
-        out,
-        &to_world,
-        Vector3::new(0.1 * length, 0.0, r + 0.55),
-        id,
-        Vector3::new(0.02, 0.4 * width, 0.14),
-        colours::GLASS,
-    );
-    for (fx, side) in [(0.5, 1.0), (0.5, -1.0), (-0.5, 1.0), (-0.5, -1.0)] {
-        let steer = if fx > 0.0 { car.wheel_angle } else { 0.0 };
-        let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), steer)
-            * Rotation3::from_axis_angle(&Vector3::y_axis(), car.wheel_spin);
-        // Wheels stand proud of the body so they read as wheels; boxes, so their spin shows.
-        let centre = Vector3::new(fx * car.wheelbase, side * (0.5 * width - 0.1), r);
-        cuboid(
-            out,
-            &to_world,
-            centre,
-            *rot.matrix(),
-            Vector3::new(0.75 * r, 0.13, 0.75 * r),
-            colours::TYRE,
+    let [length, width, _] = car.size;
+    let at = |x: f64, y: f64, z: f64| car.pose.position + forward * x + left * y + up * z;
+    let white = [0.9, 0.9, 0.9];
+    for (grow, lift, colour) in [(1.3, 1.0, white), (1.0, 1.1, car.colour)] {
+        let (l, w) = (0.5 * length * grow, 0.55 * width * grow);
+        let lift = lift * length / 4.32 + above;
+        let (tip, port, notch, starboard) = (
+            at(l, 0.0, lift),
+            at(-l, w, lift),
+            at(-0.45 * l, 0.0, lift),
+            at(-l, -w, lift),
         );
+        triangle(out, tip, port, notch, colour);
+        triangle(out, tip, notch, starboard, colour);
     }
 }
 
@@ -436,6 +382,7 @@ pub fn shadow_vertices(car: &CarView, light: [f32; 3], out: &mut Vec<Vertex>) {
         position: f3(&p),
         normal: f3(&up),
         colour: [alpha, 0.0, 0.0],
+        previous: f3(&p),
     };
     let mut tri = |a: Vertex, b: Vertex, c: Vertex| out.extend([a, b, c]);
     let (i, o) = (

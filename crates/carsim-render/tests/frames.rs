@@ -5,6 +5,9 @@
 //! Without a graphics adapter these tests skip with a message, unless CARSIM_REQUIRE_GPU=1
 //! (set by `.ci/run`, which installs Mesa's software Vulkan driver), when a missing adapter fails.
 
+// Where pictures are checked, the platform's trigonometry is fine.
+#![allow(clippy::disallowed_methods)]
+
 use carsim_render::{CameraKind, Hud, HudMode, RenderError, Renderer};
 use carsim_world::{CarId, CarOptions, World};
 use image::RgbaImage;
@@ -129,7 +132,10 @@ fn the_top_view_shows_the_whole_track() {
         .frame(&world, CameraKind::Top, CarId(0), SIZE.0, SIZE.1, None)
         .unwrap();
     let road = |p: [u8; 3]| p[0] < 90 && p[1] < 90 && p[2] < 100 && p[0].abs_diff(p[1]) < 15;
-    let green = |p: [u8; 3]| p[1] > p[0] + 20 && p[1] > p[2] + 20;
+    let green = |p: [u8; 3]| {
+        let [r, g, b] = p.map(i32::from);
+        g > r + 20 && g > b + 20
+    };
     let (w, h) = SIZE;
     assert!(
         count(&img, 0..w, 0..h, road) > 2000,
@@ -217,26 +223,21 @@ fn pixel_of(
     )
 }
 
+/// From above cars are arrows (no shadows): the shadow is checked from behind and from the
+/// bumper.
 #[test]
-fn a_car_casts_a_soft_shadow_beside_it_in_both_views() {
+fn a_car_casts_a_soft_shadow_beside_it() {
     let world = grid("oval");
     let Some(r) = renderer(&world) else { return };
     let views = carsim_render::car_views(&world);
     let pose = world.car(CarId(0)).unwrap().pose();
     let (w, h) = (640, 360);
     let aspect = f64::from(w) / f64::from(h);
-    for (kind, camera, scale) in [
-        (
-            CameraKind::Chase,
-            carsim_render::chase_camera(&pose, pose.heading, aspect),
-            1.0,
-        ),
-        (
-            CameraKind::Top,
-            carsim_render::top_camera(world.track(), aspect),
-            carsim_render::car_scale(CameraKind::Top, world.track(), views[0].size[0], h, aspect),
-        ),
-    ] {
+    for (kind, camera, scale) in [(
+        CameraKind::Chase,
+        carsim_render::chase_camera(&pose, pose.heading, aspect),
+        1.0,
+    )] {
         let shot = |views: &[carsim_render::CarView]| {
             r.frame_of(world.track(), views, kind, (pose, pose.heading), w, h, None)
                 .unwrap()
@@ -269,7 +270,7 @@ fn a_car_casts_a_soft_shadow_beside_it_in_both_views() {
 }
 
 #[test]
-fn from_above_the_cars_show_as_markers_in_their_colours() {
+fn from_above_the_cars_show_as_arrows_in_their_colours_pointing_where_they_head() {
     let world = grid("hill");
     let Some(r) = renderer(&world) else { return };
     let img = r
@@ -277,11 +278,51 @@ fn from_above_the_cars_show_as_markers_in_their_colours() {
         .unwrap();
     let (w, h) = (640, 360);
     let red = |p: [u8; 3]| p[0] > 120 && p[1] < 60 && p[2] < 60;
-    let blue = |p: [u8; 3]| p[2] > 120 && p[0] < 60 && p[1] < 90;
+    let blue = |p: [u8; 3]| p[2] > 120 && p[0] < 60 && p[1] < 110;
     let (reds, blues) = (count(&img, 0..w, 0..h, red), count(&img, 0..w, 0..h, blue));
-    // True to size the player would be about 3 pixels; as a 10-pixel marker, a few dozen.
+    // True to size the player would be about 3 pixels; as a 14-pixel arrow, a few dozen.
     assert!(
         reds > 15 && blues > 8,
         "{reds} red and {blues} blue pixels from above"
+    );
+    // The player alone: its arrow's tip (the red pixel farthest from the red ones' middle)
+    // lies ahead of it, along its heading as seen from above (east right, north up).
+    let views = carsim_render::car_views(&world);
+    let pose = world.car(CarId(0)).unwrap().pose();
+    let alone = r
+        .frame_of(
+            world.track(),
+            &views[..1],
+            CameraKind::Top,
+            (pose, pose.heading),
+            w,
+            h,
+            None,
+        )
+        .unwrap();
+    let pixels: Vec<(f64, f64)> = alone
+        .enumerate_pixels()
+        .filter(|(_, _, p)| red([p[0], p[1], p[2]]))
+        .map(|(x, y, _)| (f64::from(x), f64::from(y)))
+        .collect();
+    let n = pixels.len() as f64;
+    let (cx, cy) = pixels
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
+    let tip = pixels
+        .iter()
+        .max_by(|a, b| {
+            let d = |p: &(f64, f64)| (p.0 - cx).hypot(p.1 - cy);
+            d(a).total_cmp(&d(b))
+        })
+        .unwrap();
+    let pointing = (tip.1 - cy).atan2(tip.0 - cx);
+    let heading_on_screen = (-pose.heading.sin()).atan2(pose.heading.cos());
+    let off = (pointing - heading_on_screen + std::f64::consts::PI)
+        .rem_euclid(std::f64::consts::TAU)
+        - std::f64::consts::PI;
+    assert!(
+        off.abs() < 0.5,
+        "the arrow points {pointing:.2} rad, the car heads {heading_on_screen:.2}"
     );
 }

@@ -1,0 +1,208 @@
+//! `carsim render --video` and `--gif`: the files are read back with independent readers (the
+//! mp4 crate's demuxer, OpenH264's decoder, the image crate's GIF decoder) and the pictures
+//! compared with the PNG frames of the same render.
+
+mod common;
+
+use common::*;
+
+/// A 1-lap race on the oval, recorded into `d`.
+fn recorded(d: &std::path::Path) -> String {
+    let file = d.join("r.mcap");
+    let file_s = file.to_str().unwrap().to_owned();
+    ok(&carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "1",
+        "--track",
+        "oval",
+        "--record",
+        &file_s,
+    ]));
+    file_s
+}
+
+/// Renders, or reports a missing graphics adapter outside CI.
+fn render(args: &[&str]) -> Option<String> {
+    let out = carsim(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    if !out.status.success()
+        && err.contains("no graphics adapter")
+        && std::env::var("CARSIM_REQUIRE_GPU").as_deref() != Ok("1")
+    {
+        eprintln!("SKIPPED: no graphics adapter");
+        return None;
+    }
+    assert!(out.status.success(), "{err}");
+    Some(err)
+}
+
+/// Every frame of an MP4's video track, decoded to RGB.
+fn decode_mp4(path: &std::path::Path) -> (Vec<image::RgbImage>, Vec<(u64, u32, bool)>) {
+    let bytes = std::fs::read(path).unwrap();
+    let size = bytes.len() as u64;
+    let mut reader = mp4::Mp4Reader::read_header(std::io::Cursor::new(bytes), size).unwrap();
+    let (&id, track) = reader.tracks().iter().next().expect("a video track");
+    assert_eq!(track.media_type().unwrap(), mp4::MediaType::H264);
+    let (w, h) = (track.width() as u32, track.height() as u32);
+    // Parameter sets, then each sample's length-prefixed NAL units, as Annex B.
+    let mut header = Vec::new();
+    for set in [
+        track.sequence_parameter_set().unwrap(),
+        track.picture_parameter_set().unwrap(),
+    ] {
+        header.extend_from_slice(&[0, 0, 0, 1]);
+        header.extend_from_slice(set);
+    }
+    let count = reader.sample_count(id).unwrap();
+    let mut decoder = openh264::decoder::Decoder::new().unwrap();
+    decoder.decode(&header).unwrap();
+    let (mut frames, mut timing) = (Vec::new(), Vec::new());
+    for k in 1..=count {
+        let sample = reader.read_sample(id, k).unwrap().unwrap();
+        timing.push((sample.start_time, sample.duration, sample.is_sync));
+        let mut annex_b = Vec::new();
+        let mut rest = &sample.bytes[..];
+        while rest.len() > 4 {
+            let len = u32::from_be_bytes(rest[..4].try_into().unwrap()) as usize;
+            annex_b.extend_from_slice(&[0, 0, 0, 1]);
+            annex_b.extend_from_slice(&rest[4..4 + len]);
+            rest = &rest[4 + len..];
+        }
+        if let Some(yuv) = decoder.decode(&annex_b).unwrap() {
+            let mut rgb = vec![0; (w * h * 3) as usize];
+            yuv.write_rgb8(&mut rgb);
+            frames.push(image::RgbImage::from_raw(w, h, rgb).unwrap());
+        }
+    }
+    (frames, timing)
+}
+
+/// The mean absolute difference of two pictures, per channel, 0 to 255.
+fn difference(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
+    let total: u64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| u64::from(x.abs_diff(*y)))
+        .sum();
+    total as f64 / a.as_raw().len() as f64
+}
+
+#[test]
+fn a_video_holds_the_frames_of_its_time_range_and_plays_at_their_rate() {
+    let d = dir("video");
+    let file = recorded(&d);
+    let (video, frames) = (d.join("clip.mp4"), d.join("frames"));
+    let said = render(&[
+        "render",
+        &file,
+        "--video",
+        video.to_str().unwrap(),
+        "--out",
+        frames.to_str().unwrap(),
+        "--from",
+        "10",
+        "--to",
+        "14",
+        "--fps",
+        "10",
+        "--size",
+        "320x180",
+    ]);
+    let Some(said) = said else { return };
+    assert!(
+        said.contains("40 frames") && said.contains("10.0–14.0 s"),
+        "{said}"
+    );
+    let (decoded, timing) = decode_mp4(&video);
+    assert_eq!(decoded.len(), 40, "4 s at 10 frames a second");
+    assert_eq!(decoded[0].dimensions(), (320, 180));
+    // 90 kHz: 9000 ticks a frame, back to back, starting with a key frame.
+    for (k, (start, duration, _)) in timing.iter().enumerate() {
+        assert_eq!((*start, *duration), (9000 * k as u64, 9000), "frame {k}");
+    }
+    assert!(timing[0].2, "the first frame is a key frame");
+    // Each decoded frame is the PNG frame of the same moment, up to compression, and not
+    // its neighbours (the car moves).
+    let png = |k: usize| {
+        image::open(frames.join(format!("frame-{k:05}.png")))
+            .unwrap()
+            .to_rgb8()
+    };
+    for k in [0, 20, 39] {
+        let same = difference(&decoded[k], &png(k));
+        assert!(same < 6.0, "frame {k} differs from its PNG by {same:.1}");
+        let other = difference(&decoded[k], &png(if k == 39 { 0 } else { 39 }));
+        assert!(
+            other > 2.0 * same,
+            "frame {k}: {same:.1} against {other:.1}"
+        );
+    }
+    // Wrong names, odd sizes and ranges outside the recording are usage errors.
+    for (args, says) in [
+        (vec!["--video", "clip.mov"], "must end in .mp4"),
+        (vec!["--gif", "clip.mp4"], "must end in .gif"),
+        (
+            vec!["--video", "c.mp4", "--size", "321x180"],
+            "even width and height",
+        ),
+        (
+            vec!["--video", "c.mp4", "--from", "500"],
+            "past the end of the recording",
+        ),
+        (
+            vec!["--video", "c.mp4", "--from", "5", "--to", "4"],
+            "must come after --from 5",
+        ),
+    ] {
+        let mut all = vec!["render", file.as_str()];
+        all.extend(args);
+        let out = carsim(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{all:?}: {err}");
+        assert!(err.contains(says), "{all:?}: {err}");
+    }
+    assert!(!d.join("c.mp4").exists());
+}
+
+#[test]
+fn a_gif_loops_its_frames_at_their_rate() {
+    use image::AnimationDecoder;
+    let d = dir("gif");
+    let file = recorded(&d);
+    let gif = d.join("start.gif");
+    if render(&[
+        "render",
+        &file,
+        "--gif",
+        gif.to_str().unwrap(),
+        "--to",
+        "3",
+        "--fps",
+        "10",
+        "--size",
+        "160x90",
+    ])
+    .is_none()
+    {
+        return;
+    }
+    let decoder = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(
+        std::fs::File::open(&gif).unwrap(),
+    ))
+    .unwrap();
+    let frames = decoder.into_frames().collect_frames().unwrap();
+    assert_eq!(frames.len(), 30);
+    for frame in &frames {
+        assert_eq!(frame.buffer().dimensions(), (160, 90));
+        let (numer, denom) = frame.delay().numer_denom_ms();
+        assert_eq!(numer / denom, 100, "a tenth of a second each");
+    }
+    // Not one picture thirty times: the car drives off.
+    let first = frames[0].buffer();
+    let last = frames[29].buffer();
+    assert_ne!(first, last);
+}
