@@ -1,7 +1,7 @@
 // Motion blur: each pixel averages the scene along its own screen motion since the previous
 // frame (the camera's and its object's), scaled by the shutter (the fraction of the frame
 // interval the virtual shutter is open) and capped. A pixel that did not move is copied
-// exactly, so a still scene is unchanged.
+// exactly (and one that moved under a pixel), so a still scene is unchanged.
 struct Blur {
     size: vec2<f32>,
     shutter: f32,
@@ -25,15 +25,15 @@ fn fs_blur(@builtin(position) at: vec4<f32>) -> @location(0) vec4<f32> {
     let centre = textureLoad(scene, pixel, 0);
     var trail = textureLoad(motion, pixel, 0).xy * blur.size * blur.shutter;
     let length_px = length(trail);
-    if (length_px < 0.5) {
+    if (length_px < 1.0) {
         return centre;
     }
     if (length_px > blur.max_pixels) {
         trail = trail * (blur.max_pixels / length_px);
     }
-    // A sample every 4 pixels or so, at most 8: on a software renderer the texture reads are
+    // A sample every 5 pixels or so, at most 6: on a software renderer the texture reads are
     // most of the pass.
-    let samples = i32(clamp(ceil(min(length_px, blur.max_pixels) / 4.0), 2.0, 8.0));
+    let samples = i32(clamp(ceil(min(length_px, blur.max_pixels) / 5.0), 2.0, 6.0));
     let last = vec2<i32>(blur.size) - vec2<i32>(1, 1);
     // The pixel itself, then samples from half the trail behind to half ahead of it. The
     // scene's alpha holds how far each pixel moved (1 − trail / 64 px): a sample that moved

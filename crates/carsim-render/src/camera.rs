@@ -100,10 +100,17 @@ pub fn orbit(track: &Track, angle: f64, aspect: f64) -> Camera {
 /// The whole track from above, north up.
 pub fn top(track: &Track, aspect: f64) -> Camera {
     let (lo, hi) = track.bounds();
-    let centre = (lo + hi) * 0.5;
     let fovy = 50_f64.to_radians();
     let extent = top_extent(track, aspect);
     let height = extent / (0.5 * fovy).tan();
+    // The track's middle goes to the middle of the part of the frame the HUD leaves free.
+    let (left, top) = crate::hud::free_from_above(aspect);
+    let middle = (lo + hi) * 0.5;
+    let centre = Vector3::new(
+        middle.x - left * extent * aspect,
+        middle.y + top * extent,
+        middle.z,
+    );
     let eye = Vector3::new(centre.x, centre.y, hi.z + height);
     // Depth only has to span the track's heights, from a little above its highest point (cars
     // drawn large included) to just below the plain: with a near plane at 0.3 m a kilometre
@@ -122,10 +129,14 @@ pub fn top(track: &Track, aspect: f64) -> Camera {
     }
 }
 
-/// Half the height of the ground the top view shows, m (the whole track plus a margin).
+/// Half the height of the ground the top view shows, m: enough for the whole track and a
+/// margin to fit in the part of the frame the HUD leaves free, so the HUD never hides it.
 pub fn top_extent(track: &Track, aspect: f64) -> f64 {
     let (lo, hi) = track.bounds();
-    ((hi.x - lo.x) / aspect).max(hi.y - lo.y) * 0.5 + 40.0
+    let (left, top) = crate::hud::free_from_above(aspect);
+    let half_x = 0.5 * (hi.x - lo.x) + 40.0;
+    let half_y = 0.5 * (hi.y - lo.y) + 40.0;
+    (half_x / (aspect * (1.0 - left))).max(half_y / (1.0 - top))
 }
 
 impl CameraKind {

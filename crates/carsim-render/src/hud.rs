@@ -99,6 +99,14 @@ fn text(
     caret - x
 }
 
+/// The part of a frame of `aspect` (width / height) that the HUD leaves free over its whole
+/// height and width: right of the instrument panel and below the lap box, as fractions of the
+/// frame's width (`left`) and height (`top`). The panels are sized by the frame's height
+/// (see [`draw`]): the instruments end 0.51 heights from the left, the lap box 0.21 from the top.
+pub(crate) fn free_from_above(aspect: f64) -> (f64, f64) {
+    ((0.51 / aspect.max(0.1)).min(0.6), 0.21)
+}
+
 /// Draws the HUD onto a frame.
 pub fn draw(img: &mut RgbaImage, hud: &Hud) {
     let Ok(font) = FontRef::try_from_slice(FONT) else {

@@ -125,6 +125,120 @@ pub struct TrackMesh {
     pub skirts_start: u32,
 }
 
+/// Curvature beyond which a stretch of road is a corner and gets kerbs, 1/m (a 250 m radius).
+const KERB_CURVATURE: f64 = 1.0 / 250.0;
+/// Kerb red.
+const KERB_RED: [f32; 3] = [0.6, 0.03, 0.02];
+
+/// Kerbs along both edges of every corner: red and white blocks a sample long, 0.9 m wide, over
+/// the edge line, so the speed shows as they flick past.
+fn kerbs(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
+    let n = track.samples.len();
+    for i in 0..n {
+        let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
+        if a.curvature.abs().max(b.curvature.abs()) < KERB_CURVATURE {
+            continue;
+        }
+        let colour = if i % 2 == 0 {
+            KERB_RED
+        } else {
+            colours::MARKING
+        };
+        for side in [1.0, -1.0] {
+            let (oa, ob) = (side * 0.5 * a.width, side * 0.5 * b.width);
+            let (ia, ib) = (oa - side * 0.9, ob - side * 0.9);
+            quad(
+                out,
+                on_road(a, ia, 0.03),
+                on_road(b, ib, 0.03),
+                on_road(b, ob, 0.05),
+                on_road(a, oa, 0.05),
+                colour,
+            );
+        }
+    }
+}
+
+/// A gantry over the start line: a post behind each wall and a beam across the road, with a
+/// chequered band on the beam's faces.
+fn start_gantry(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
+    let line = &track.samples[0];
+    let forward = Vector3::new(line.direction.x, line.direction.y, 0.0);
+    let left = Vector3::new(line.left.x, line.left.y, 0.0);
+    let reach = 0.5 * line.width + carsim_world::WALL_THICKNESS + 0.4;
+    let base = line.position;
+    let (height, beam) = (6.0, 0.8);
+    let steel = [0.3, 0.3, 0.33];
+    let block = |out: &mut Vec<Vertex>, centre: Vector3<f64>, half: Vector3<f64>, colour| {
+        let c = |sx: f64, sy: f64, sz: f64| {
+            centre + forward * (sx * half.x) + left * (sy * half.y) + Vector3::z() * (sz * half.z)
+        };
+        for (p, q, r, s) in [
+            ((1., -1., -1.), (1., 1., -1.), (1., 1., 1.), (1., -1., 1.)),
+            (
+                (-1., -1., -1.),
+                (-1., 1., -1.),
+                (-1., 1., 1.),
+                (-1., -1., 1.),
+            ),
+            ((-1., 1., -1.), (1., 1., -1.), (1., 1., 1.), (-1., 1., 1.)),
+            (
+                (-1., -1., -1.),
+                (1., -1., -1.),
+                (1., -1., 1.),
+                (-1., -1., 1.),
+            ),
+            ((-1., -1., 1.), (1., -1., 1.), (1., 1., 1.), (-1., 1., 1.)),
+            (
+                (-1., -1., -1.),
+                (1., -1., -1.),
+                (1., 1., -1.),
+                (-1., 1., -1.),
+            ),
+        ] {
+            let v = |(x, y, z): (f64, f64, f64)| c(x, y, z);
+            quad(out, v(p), v(q), v(r), v(s), colour);
+        }
+    };
+    for side in [1.0, -1.0] {
+        let foot = base + left * (side * reach);
+        block(
+            out,
+            foot + Vector3::z() * (0.5 * height),
+            Vector3::new(0.2, 0.2, 0.5 * height + 1.0),
+            steel,
+        );
+    }
+    block(
+        out,
+        base + Vector3::z() * (height + 0.5 * beam),
+        Vector3::new(0.3, reach + 0.2, 0.5 * beam),
+        steel,
+    );
+    // The chequers on the beam's faces, toward and away from the cars.
+    let squares = (2.0 * reach / beam).round().max(2.0) as usize;
+    for face in [1.0, -1.0] {
+        for row in 0..2 {
+            for k in 0..squares {
+                let y0 = -reach + 2.0 * reach * k as f64 / squares as f64;
+                let y1 = -reach + 2.0 * reach * (k + 1) as f64 / squares as f64;
+                let (z0, z1) = (
+                    height + beam * row as f64 * 0.5,
+                    height + beam * (row + 1) as f64 * 0.5,
+                );
+                let colour = if (k + row) % 2 == 0 {
+                    colours::MARKING
+                } else {
+                    [0.01, 0.01, 0.01]
+                };
+                let at =
+                    |y: f64, z: f64| base + forward * (face * 0.31) + left * y + Vector3::z() * z;
+                quad(out, at(y0, z0), at(y1, z0), at(y1, z1), at(y0, z1), colour);
+            }
+        }
+    }
+}
+
 /// The static triangles of a track.
 pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
     let mut out = Vec::new();
@@ -225,6 +339,8 @@ pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
             quad(&mut out, p(l0, f0), p(l0, f1), p(l1, f1), p(l1, f0), colour);
         }
     }
+    kerbs(track, &mut out);
+    start_gantry(track, &mut out);
     let skirts_start = out.len() as u32;
     // Skirts from the terrain aprons down to the plain, 150 m out: hillsides, not cliffs.
     let apron = carsim_world::WALL_THICKNESS + track.terrain_width;

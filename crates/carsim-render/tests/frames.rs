@@ -138,15 +138,19 @@ fn the_top_view_shows_the_whole_track() {
     };
     let (w, h) = SIZE;
     assert!(
-        count(&img, 0..w, 0..h, road) > 2000,
+        count(&img, 0..w, 0..h, road) > 1000,
         "the road is not drawn from above"
     );
     assert!(
         count(&img, 0..w, 0..h, green) > (w * h / 2) as usize,
         "the ground is not drawn from above"
     );
-    // Both lobes of the figure eight: road on the left and on the right half.
-    assert!(count(&img, 0..w / 3, 0..h, road) > 300 && count(&img, 2 * w / 3..w, 0..h, road) > 300);
+    // Both lobes of the figure eight, side by side across the part of the frame right of the
+    // instruments (from 0.29 of the width at 16:9): road near each end of it.
+    assert!(
+        count(&img, w * 29 / 100..w * 45 / 100, 0..h, road) > 150
+            && count(&img, w * 85 / 100..w, 0..h, road) > 150
+    );
 }
 
 /// Mean difference below 10 of 255 and under 6 % of pixels off by more than 60: driver and
@@ -279,7 +283,16 @@ fn from_above_the_cars_show_as_arrows_in_their_colours_pointing_where_they_head(
     let (w, h) = (640, 360);
     let red = |p: [u8; 3]| p[0] > 120 && p[1] < 60 && p[2] < 60;
     let blue = |p: [u8; 3]| p[2] > 120 && p[0] < 60 && p[1] < 110;
-    let (reds, blues) = (count(&img, 0..w, 0..h, red), count(&img, 0..w, 0..h, blue));
+    // Around the grid only (the kerbs are red too).
+    let pose = world.car(CarId(0)).unwrap().pose();
+    let camera = carsim_render::top_camera(world.track(), f64::from(w) / f64::from(h));
+    let (x, y) = pixel_of(&camera, pose.position, w, h);
+    let near = |c: u32, n: u32| c.saturating_sub(30)..(c + 30).min(n);
+    let (xs, ys) = (near(x, w), near(y, h));
+    let (reds, blues) = (
+        count(&img, xs.clone(), ys.clone(), red),
+        count(&img, xs.clone(), ys.clone(), blue),
+    );
     // True to size the player would be about 3 pixels; as a 14-pixel arrow, a few dozen.
     assert!(
         reds > 15 && blues > 8,
@@ -288,7 +301,6 @@ fn from_above_the_cars_show_as_arrows_in_their_colours_pointing_where_they_head(
     // The player alone: its arrow's tip (the red pixel farthest from the red ones' middle)
     // lies ahead of it, along its heading as seen from above (east right, north up).
     let views = carsim_render::car_views(&world);
-    let pose = world.car(CarId(0)).unwrap().pose();
     let alone = r
         .frame_of(
             world.track(),
@@ -300,9 +312,21 @@ fn from_above_the_cars_show_as_arrows_in_their_colours_pointing_where_they_head(
             None,
         )
         .unwrap();
+    // The arrow's own red pixels: red, and not there without the car (the kerbs are red).
+    let empty = r
+        .frame_of(
+            world.track(),
+            &[],
+            CameraKind::Top,
+            (pose, pose.heading),
+            w,
+            h,
+            None,
+        )
+        .unwrap();
     let pixels: Vec<(f64, f64)> = alone
         .enumerate_pixels()
-        .filter(|(_, _, p)| red([p[0], p[1], p[2]]))
+        .filter(|(px, py, p)| red([p[0], p[1], p[2]]) && empty.get_pixel(*px, *py) != *p)
         .map(|(x, y, _)| (f64::from(x), f64::from(y)))
         .collect();
     let n = pixels.len() as f64;
@@ -325,4 +349,33 @@ fn from_above_the_cars_show_as_arrows_in_their_colours_pointing_where_they_head(
         off.abs() < 0.5,
         "the arrow points {pointing:.2} rad, the car heads {heading_on_screen:.2}"
     );
+}
+
+#[test]
+fn from_above_the_hud_never_hides_the_track() {
+    for name in ["oval", "hill", "figure8"] {
+        let world = grid(name);
+        let Some(r) = renderer(&world) else { return };
+        for (w, h) in [(640, 360), (480, 360), (1280, 720)] {
+            let shot = |hud: Option<&Hud>| {
+                r.frame(&world, CameraKind::Top, CarId(0), w, h, hud)
+                    .unwrap()
+            };
+            let (plain, with_hud) = (shot(None), shot(Some(&hud())));
+            // Road, kerbs, walls, lines and cars: everything that is not grass.
+            let grass = |p: &image::Rgba<u8>| {
+                let [r, g, b] = [p[0], p[1], p[2]].map(i32::from);
+                g > r + 20 && g > b + 20
+            };
+            let hidden = plain
+                .pixels()
+                .zip(with_hud.pixels())
+                .filter(|(a, b)| !grass(a) && a != b)
+                .count();
+            assert_eq!(
+                hidden, 0,
+                "{name} at {w}×{h}: the HUD covers {hidden} pixels of track"
+            );
+        }
+    }
 }
