@@ -159,6 +159,132 @@ fn kerbs(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
     }
 }
 
+/// A number in 0..1 from `k` and `salt`, the same every time (the scenery's jitter).
+fn jitter(k: usize, salt: u64) -> f64 {
+    let mut x = (k as u64 ^ salt.rotate_left(17)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    x ^= x >> 29;
+    x = x.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x ^= x >> 32;
+    (x >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Trees beyond the terrain aprons and marker posts behind the walls, along both sides, at the
+/// spacings the track file gives (not on bridges, whose sides drop away, nor by the gantry).
+fn scenery(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
+    let apron = carsim_world::WALL_THICKNESS + track.terrain_width;
+    // Where the road passes near itself (a figure eight's crossing, a hairpin), a tree beside
+    // one stretch could stand on another: those are left out.
+    let clear_of_roads = |p: &Vector3<f64>| {
+        track.samples.iter().all(|s| {
+            let d = Vector3::new(p.x - s.position.x, p.y - s.position.y, 0.0).norm();
+            d > 0.5 * s.width + apron + 2.0
+        })
+    };
+    place_along(track, track.scenery.trees, 1, &mut |edge, outward, key| {
+        let reach = apron + 3.0 + 6.0 * jitter(key, 2);
+        let foot = edge + outward * reach - Vector3::z() * carsim_world::TERRAIN_DROP;
+        if clear_of_roads(&foot) {
+            tree(out, foot, 0.8 + 0.5 * jitter(key, 3), key);
+        }
+    });
+    place_along(track, track.scenery.posts, 4, &mut |edge, outward, _| {
+        post(out, edge + outward * (carsim_world::WALL_THICKNESS + 0.6));
+    });
+}
+
+/// Calls `item` with the road edge, the outward direction and a key for each place on both
+/// sides about every `every` metres (jittered by `salt`).
+fn place_along(
+    track: &carsim_world::Track,
+    every: f64,
+    salt: u64,
+    item: &mut dyn FnMut(Vector3<f64>, Vector3<f64>, usize),
+) {
+    if every <= 0.0 {
+        return;
+    }
+    let n = track.samples.len();
+    let count = (track.length / every).floor() as usize;
+    for k in 0..count {
+        for (side_index, side) in [1.0, -1.0].into_iter().enumerate() {
+            let key = 2 * k + side_index;
+            let distance = (k as f64 + 0.8 * jitter(key, salt)) * every;
+            let sample = &track.samples[((distance / track.spacing()) as usize).min(n - 1)];
+            if sample.bridge || distance < 30.0 || distance > track.length - 15.0 {
+                continue;
+            }
+            let outward = Vector3::new(sample.left.x, sample.left.y, 0.0) * side;
+            item(sample.edge(side), outward, key);
+        }
+    }
+}
+
+/// A tree standing at `foot`, `scale` times the usual 6 m: a trunk and a six-sided canopy in
+/// two tiers, its green a little different from its neighbours'.
+fn tree(out: &mut Vec<Vertex>, foot: Vector3<f64>, scale: f64, key: usize) {
+    let trunk = [0.16, 0.09, 0.04];
+    let shade = 0.8 + 0.4 * jitter(key, 5);
+    let leaves = [
+        0.03 * shade as f32,
+        0.16 * shade as f32,
+        0.04 * shade as f32,
+    ];
+    let ring = |radius: f64, z: f64, turn: f64| -> [Vector3<f64>; 6] {
+        std::array::from_fn(|j| {
+            let a = turn + std::f64::consts::TAU * j as f64 / 6.0;
+            foot + Vector3::new(radius * a.cos(), radius * a.sin(), z)
+        })
+    };
+    let (base, top) = (
+        ring(0.18 * scale, -0.5, 0.0),
+        ring(0.14 * scale, 2.0 * scale, 0.0),
+    );
+    for j in 0..6 {
+        quad(
+            out,
+            base[j],
+            base[(j + 1) % 6],
+            top[(j + 1) % 6],
+            top[j],
+            trunk,
+        );
+    }
+    for (bottom_z, radius, height, turn) in [(1.4, 2.0, 3.2, 0.0), (3.2, 1.4, 2.8, 0.5)] {
+        let rim = ring(radius * scale, bottom_z * scale, turn);
+        let apex = foot + Vector3::new(0.0, 0.0, (bottom_z + height) * scale);
+        for j in 0..6 {
+            triangle(out, rim[j], rim[(j + 1) % 6], apex, leaves);
+        }
+    }
+}
+
+/// A white marker post with a red top, 1.2 m tall.
+fn post(out: &mut Vec<Vertex>, foot: Vector3<f64>) {
+    let corner = |x: f64, y: f64, z: f64| foot + Vector3::new(x, y, z);
+    let w = 0.08;
+    for (z0, z1, colour) in [(-0.3, 0.95, colours::MARKING), (0.95, 1.2, KERB_RED)] {
+        let ring = [
+            corner(-w, -w, 0.0),
+            corner(w, -w, 0.0),
+            corner(w, w, 0.0),
+            corner(-w, w, 0.0),
+        ];
+        for j in 0..4 {
+            let (a, b) = (ring[j], ring[(j + 1) % 4]);
+            quad(
+                out,
+                a + Vector3::z() * z0,
+                b + Vector3::z() * z0,
+                b + Vector3::z() * z1,
+                a + Vector3::z() * z1,
+                colour,
+            );
+        }
+        let lid: Vec<Vector3<f64>> = ring.iter().map(|p| p + Vector3::z() * z1).collect();
+        quad(out, lid[0], lid[1], lid[2], lid[3], colour);
+    }
+}
+
 /// A gantry over the start line: a post behind each wall and a beam across the road, with a
 /// chequered band on the beam's faces.
 fn start_gantry(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
@@ -341,6 +467,7 @@ pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
     }
     kerbs(track, &mut out);
     start_gantry(track, &mut out);
+    scenery(track, &mut out);
     let skirts_start = out.len() as u32;
     // Skirts from the terrain aprons down to the plain, 150 m out: hillsides, not cliffs.
     let apron = carsim_world::WALL_THICKNESS + track.terrain_width;

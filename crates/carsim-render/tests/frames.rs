@@ -379,3 +379,54 @@ fn from_above_the_hud_never_hides_the_track() {
         }
     }
 }
+
+#[test]
+fn trees_and_posts_stand_where_the_track_file_puts_them() {
+    let text = carsim_world::BUNDLED_TRACKS
+        .iter()
+        .find(|(n, _)| *n == "oval")
+        .unwrap()
+        .1;
+    let world_of = |text: &str| {
+        let mut world = World::new(carsim_world::Track::from_toml_str(text, "oval.toml").unwrap());
+        world
+            .add_car(
+                carsim_core::CarParams::boxster_s(),
+                0,
+                CarOptions::default(),
+            )
+            .unwrap();
+        world
+    };
+    let (with, without) = (
+        world_of(text),
+        world_of(&format!("{text}\n[scenery]\ntrees = 0\nposts = 0\n")),
+    );
+    let Some(r) = renderer(&with) else { return };
+    let Some(r_bare) = renderer(&without) else {
+        return;
+    };
+    let shot = |r: &Renderer, world: &World| {
+        r.frame(world, CameraKind::Chase, CarId(0), 640, 360, None)
+            .unwrap()
+    };
+    let (trees, bare) = (shot(&r, &with), shot(&r_bare, &without));
+    // Where the frames differ, the trees' greens stand against the sky (blue above all) and
+    // the grass behind them (lighter).
+    let green = |p: &image::Rgba<u8>| {
+        let [r, g, b] = [p[0], p[1], p[2]].map(i32::from);
+        g > r + 10 && g >= b
+    };
+    let changed: Vec<_> = trees
+        .pixels()
+        .zip(bare.pixels())
+        .filter(|(t, b)| t != b)
+        .collect();
+    let leaves = changed.iter().filter(|(t, _)| green(t)).count();
+    assert!(leaves > 300, "{leaves} pixels of trees");
+    assert!(
+        leaves * 10 > changed.len() * 6,
+        "{leaves} of {} changed pixels are green",
+        changed.len()
+    );
+}

@@ -64,7 +64,7 @@ pub use track::{
     BRIDGE_CLEARANCE, Gate, GridSlot, MAX_CONTROL_POINTS, MAX_LAP_LENGTH, MAX_SAMPLES,
     MAX_TRACK_FILE_BYTES, Sample, Track, TrackPoint, WALL_THICKNESS,
 };
-pub use track_file::{ControlPoint, TrackFile};
+pub use track_file::{ControlPoint, Scenery, TrackFile};
 pub use walls::{OrientedBox, Penetration, SweepHit, WallIndex, box_overlap};
 pub use world::{
     CarId, CarInput, CarOptions, ContactStats, ResetReason, World, WorldCar, WorldError,

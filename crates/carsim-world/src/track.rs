@@ -150,6 +150,8 @@ pub struct Track {
     pub grid: Vec<GridSlot>,
     /// Lowest and highest centreline elevation, m.
     pub elevation_range: (f64, f64),
+    /// What stands beside it (drawn only).
+    pub scenery: crate::Scenery,
     /// `curvature_max[j][i]`: the largest |curvature| of the 2^j samples from sample i on
     /// (round the lap), so the largest over any stretch takes two lookups instead of a loop
     /// over the stretch (the autopilot asks every step, over a braking distance).
@@ -181,6 +183,29 @@ fn curvature_table(samples: &[Sample]) -> Vec<Vec<f64>> {
         levels.push(next);
     }
     levels
+}
+
+/// The closest a track's trees or posts may stand to each other along it, m.
+const MIN_SCENERY_SPACING: f64 = 5.0;
+
+/// Checks a track's scenery: each spacing 0 (none) or from 5 m to 10 km.
+fn scenery(origin: &str, scenery: &crate::Scenery) -> Result<crate::Scenery, TrackError> {
+    for (what, spacing) in [
+        ("scenery.trees", scenery.trees),
+        ("scenery.posts", scenery.posts),
+    ] {
+        let spacing = finite(origin, what, spacing)?;
+        if spacing != 0.0 && !(MIN_SCENERY_SPACING..=10_000.0).contains(&spacing) {
+            return Err(invalid(
+                origin,
+                format!(
+                    "{what} is {}; a spacing is 0 (none) or from {MIN_SCENERY_SPACING} m to 10 km",
+                    Short(spacing)
+                ),
+            ));
+        }
+    }
+    Ok(*scenery)
 }
 
 fn finite(origin: &str, what: &str, value: f64) -> Result<f64, TrackError> {
@@ -546,6 +571,7 @@ impl Track {
             gates: Vec::new(),
             grid: Vec::new(),
             elevation_range: (low, high),
+            scenery: scenery(origin, &file.scenery)?,
             curvature_max: Vec::new(),
             spacing: length / count as f64,
         };

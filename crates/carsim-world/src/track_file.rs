@@ -37,8 +37,33 @@ pub struct TrackFile {
     /// Number of grid slots.
     #[serde(default = "default_grid_slots")]
     pub grid_slots: usize,
+    /// What stands beside the track (only drawn: nothing in it is solid).
+    #[serde(default)]
+    pub scenery: Scenery,
     /// The closed centreline, in driving order; the last point joins the first.
     pub points: Vec<ControlPoint>,
+}
+
+/// What stands beside a track, placed along it from these spacings (the same file always gives
+/// the same scenery). Nothing in it is solid: it stands beyond the walls.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenery {
+    /// A tree about every this many metres along each side, beyond the terrain apron; 0 for
+    /// none.
+    pub trees: f64,
+    /// A marker post every this many metres along each side, just behind the walls; 0 for
+    /// none.
+    pub posts: f64,
+}
+
+impl Default for Scenery {
+    fn default() -> Self {
+        Scenery {
+            trees: 24.0,
+            posts: 50.0,
+        }
+    }
 }
 
 /// One control point of the centreline.

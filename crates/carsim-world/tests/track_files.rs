@@ -324,3 +324,28 @@ fn curves_tighter_than_a_car_can_follow_are_refused() {
     // At 10.5 m on a 6 m road, and every bundled track: accepted.
     load(&paperclip("name = \"x\"\nwidth = 6.0\n", 10.5)).unwrap();
 }
+
+#[test]
+fn scenery_spacings_are_read_defaulted_and_checked() {
+    let good = square(200.0, [0.0; 4]);
+    let track = load(&format!("{HEADER}{good}")).unwrap();
+    assert_eq!(track.scenery, carsim_world::Scenery::default());
+    assert_eq!((track.scenery.trees, track.scenery.posts), (24.0, 50.0));
+    let bare = load(&format!(
+        "{HEADER}{good}\n[scenery]\ntrees = 0\nposts = 12.5\n"
+    ))
+    .unwrap();
+    assert_eq!((bare.scenery.trees, bare.scenery.posts), (0.0, 12.5));
+    for (scenery, says) in [
+        (
+            "trees = 1",
+            "scenery.trees is 1; a spacing is 0 (none) or from 5 m to 10 km",
+        ),
+        ("posts = -3", "scenery.posts is -3"),
+        ("trees = nan", "scenery.trees is NaN, not a finite number"),
+        ("bushes = 3", "unknown field `bushes`"),
+    ] {
+        let m = message(&format!("{HEADER}{good}\n[scenery]\n{scenery}\n"));
+        assert!(m.contains(says), "{scenery}: {m}");
+    }
+}
