@@ -37,6 +37,7 @@ struct Uniforms {
     light: [f32; 4],
     fog: [f32; 4],
     screen: [f32; 4],
+    inverse_view_proj: [[f32; 4]; 4],
 }
 
 /// What the blur pass reads besides the scene: the frame's size, the shutter and the cap.
@@ -70,6 +71,7 @@ pub(crate) struct Gpu {
 pub(crate) struct Pipelines {
     pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
+    sky_pipeline: wgpu::RenderPipeline,
     uniforms: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     blur_pipeline: wgpu::RenderPipeline,
@@ -111,6 +113,8 @@ pub(crate) struct Draw<'a> {
     pub(crate) shutter: f64,
     /// The frame's size, pixels.
     pub(crate) size: (u32, u32),
+    /// Whether the sky can be seen (not from above, where the plain covers everything).
+    pub(crate) sky: bool,
     pub(crate) buffers: &'a [(&'a wgpu::Buffer, std::ops::Range<u32>)],
     pub(crate) shadows: Option<(&'a wgpu::Buffer, u32)>,
 }
@@ -265,10 +269,51 @@ impl Pipelines {
         let pipeline = make_pipeline("fs_main", None, true);
         let shadow_pipeline =
             make_pipeline("fs_shadow", Some(wgpu::BlendState::ALPHA_BLENDING), false);
+        // The sky: drawn after the scene at the far plane, where nothing was drawn (the depth
+        // still as cleared), so only the pixels that show it are shaded.
+        let sky_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("sky"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_sky"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(false),
+                depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_sky"),
+                compilation_options: Default::default(),
+                targets: &[
+                    Some(wgpu::ColorTargetState {
+                        format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    }),
+                    Some(wgpu::ColorTargetState {
+                        format: MOTION_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    }),
+                ],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
         let (blur_pipeline, blur_layout, blur_uniforms) = blur_pipeline(device, format);
         Pipelines {
             pipeline,
             shadow_pipeline,
+            sky_pipeline,
             uniforms,
             bind_group,
             blur_pipeline,
@@ -406,6 +451,12 @@ impl Pipelines {
                 draw.shutter as f32,
                 0.0,
             ],
+            inverse_view_proj: columns(
+                &camera
+                    .view_proj
+                    .try_inverse()
+                    .unwrap_or_else(nalgebra::Matrix4::identity),
+            ),
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -448,13 +499,17 @@ impl Pipelines {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_pipeline(&self.pipeline);
         for (buffer, range) in draw.buffers {
             if !range.is_empty() {
                 pass.set_vertex_buffer(0, buffer.slice(..));
                 pass.draw(range.clone(), 0..1);
             }
+        }
+        if draw.sky {
+            pass.set_pipeline(&self.sky_pipeline);
+            pass.draw(0..3, 0..1);
         }
         if let Some((buffer, count)) = draw.shadows.filter(|s| s.1 > 0) {
             pass.set_pipeline(&self.shadow_pipeline);

@@ -263,6 +263,7 @@ impl Renderer {
             previous_view_proj,
             shutter,
             size: (width, height),
+            sky: camera != CameraKind::Top,
             buffers: &buffers,
             shadows: Some((&shadow_buffer, counts.1)),
         };
@@ -294,6 +295,7 @@ impl Renderer {
             previous_view_proj,
             shutter,
             size,
+            sky: view.camera != CameraKind::Top || view.orbit.is_some(),
             buffers: &buffers,
             shadows: Some((&shadow_buffer, counts.1)),
         };

@@ -9,6 +9,8 @@ struct Uniforms {
     fog: vec4<f32>, // rgb: fog colour, a: density per metre
     // xy: the frame's size in pixels; z: the motion blur's shutter (0: off).
     screen: vec4<f32>,
+    // World from clip: the sky's rays.
+    inverse_view_proj: mat4x4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> u: Uniforms;
@@ -70,6 +72,44 @@ fn fs_main(v: VertexOut) -> FragmentOut {
     out.motion = motion(v);
     let moved = length(out.motion * u.screen.xy) * u.screen.z;
     out.colour = vec4<f32>(colour, 1.0 - clamp(moved / TRAIL_SCALE, 0.0, 1.0));
+    return out;
+}
+
+// The sky: one triangle over the whole frame at the far plane, drawn where nothing else was,
+// its colour from the height of
+// each pixel's ray: the fog's colour at the horizon (so the distance fades into it), a deeper
+// blue toward the zenith, a little darker below the horizon. It does not move.
+struct SkyOut {
+    @builtin(position) clip: vec4<f32>,
+    // The ray toward this pixel's point on the far plane; those points lie on a plane, so
+    // they interpolate linearly, and a pixel only normalises.
+    @location(0) ray: vec3<f32>,
+};
+
+@vertex
+fn vs_sky(@builtin(vertex_index) k: u32) -> SkyOut {
+    let x = f32((k << 1u) & 2u);
+    let y = f32(k & 2u);
+    let ndc = vec2<f32>(2.0 * x - 1.0, 1.0 - 2.0 * y);
+    let far = u.inverse_view_proj * vec4<f32>(ndc, 1.0, 1.0);
+    var out: SkyOut;
+    out.clip = vec4<f32>(ndc, 1.0, 1.0);
+    out.ray = far.xyz / far.w - u.eye.xyz;
+    return out;
+}
+
+@fragment
+fn fs_sky(v: SkyOut) -> FragmentOut {
+    let ray = normalize(v.ray);
+    let up = clamp(ray.z, -1.0, 1.0);
+    let zenith = vec3<f32>(0.09, 0.24, 0.72);
+    var colour = mix(u.fog.rgb, zenith, pow(max(up, 0.0), 0.5));
+    if (up < 0.0) {
+        colour = u.fog.rgb * (1.0 + 0.5 * up);
+    }
+    var out: FragmentOut;
+    out.colour = vec4<f32>(colour, 1.0);
+    out.motion = vec2<f32>(0.0, 0.0);
     return out;
 }
 

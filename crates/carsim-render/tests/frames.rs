@@ -430,3 +430,29 @@ fn trees_and_posts_stand_where_the_track_file_puts_them() {
         changed.len()
     );
 }
+
+#[test]
+fn the_sky_deepens_from_the_horizon_to_the_zenith() {
+    let world = grid("oval");
+    let Some(r) = renderer(&world) else { return };
+    let img = r
+        .frame(&world, CameraKind::Chase, CarId(0), 640, 360, None)
+        .unwrap();
+    // Blue over red along the middle column: at the top, and lower down, still above the
+    // horizon (about 35 % down on the oval's straight).
+    let blueness = |y: u32| {
+        let p = img.get_pixel(320, y);
+        i32::from(p[2]) - i32::from(p[0])
+    };
+    let (top, low) = (blueness(2), blueness(90));
+    assert!(top > low + 10, "the top of the sky {top}, lower {low}");
+    // Toward the horizon it meets the fog's colour, so the distance fades into it.
+    let sky = carsim_render::colours::SKY.map(|c| (c.powf(1.0 / 2.2) * 255.0) as i32);
+    let near_horizon = img.get_pixel(320, 118);
+    for k in 0..3 {
+        assert!(
+            (i32::from(near_horizon[k]) - sky[k]).abs() < 25,
+            "{near_horizon:?} against the fog {sky:?}"
+        );
+    }
+}
