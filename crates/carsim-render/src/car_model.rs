@@ -72,6 +72,38 @@ fn quad(
     face(out, [a, c, d], colour, inside);
 }
 
+/// A box round `centre` with `half` its size along `axes`, each face lit from outside.
+pub(crate) fn solid_box(
+    out: &mut Vec<Vertex>,
+    centre: Vector3<f64>,
+    axes: [Vector3<f64>; 3],
+    half: Vector3<f64>,
+    colour: [f32; 3],
+) {
+    let corner = |s: [f64; 3]| {
+        centre + axes[0] * (s[0] * half.x) + axes[1] * (s[1] * half.y) + axes[2] * (s[2] * half.z)
+    };
+    // Each face: the axis it faces along, and its side.
+    for axis in 0..3 {
+        for side in [-1.0, 1.0] {
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            let at = |a: f64, b: f64| {
+                let mut s = [0.0; 3];
+                s[axis] = side;
+                s[u] = a;
+                s[v] = b;
+                corner(s)
+            };
+            quad(
+                out,
+                [at(-1.0, -1.0), at(1.0, -1.0), at(1.0, 1.0), at(-1.0, 1.0)],
+                colour,
+                &centre,
+            );
+        }
+    }
+}
+
 /// The body's cross-section at a station: eight points round it, from the floor's right edge
 /// up the right side, over the top and down the left (car frame: y left, z up).
 fn section(x: f64, half_width: f64, floor: f64, top: f64) -> [Vector3<f64>; 8] {
@@ -156,45 +188,21 @@ pub(crate) fn roadster(car: &CarView, out: &mut Vec<Vertex>) {
         let y = side * 0.36 * half_width;
         let x = (rear + 0.06) * half_length;
         let base = deck(rear + 0.06);
-        let box_at =
-            |centre_local: Vector3<f64>, half: Vector3<f64>, colour, out: &mut Vec<Vertex>| {
-                let c = |sx: f64, sy: f64, sz: f64| {
-                    world(centre_local + Vector3::new(sx * half.x, sy * half.y, sz * half.z))
-                };
-                let inside = world(centre_local);
-                for (a, b, cc, d) in [
-                    ((1., -1., -1.), (1., 1., -1.), (1., 1., 1.), (1., -1., 1.)),
-                    (
-                        (-1., -1., -1.),
-                        (-1., 1., -1.),
-                        (-1., 1., 1.),
-                        (-1., -1., 1.),
-                    ),
-                    ((-1., 1., -1.), (1., 1., -1.), (1., 1., 1.), (-1., 1., 1.)),
-                    (
-                        (-1., -1., -1.),
-                        (1., -1., -1.),
-                        (1., -1., 1.),
-                        (-1., -1., 1.),
-                    ),
-                    ((-1., -1., 1.), (1., -1., 1.), (1., 1., 1.), (-1., 1., 1.)),
-                ] {
-                    let p = |(x, y, z): (f64, f64, f64)| c(x, y, z);
-                    quad(out, [p(a), p(b), p(cc), p(d)], colour, &inside);
-                }
-            };
         // Seat back and headrest: the shapes that tell a roadster from above and behind.
-        box_at(
-            Vector3::new(x, y, base + 0.14 * k),
+        let axes = [forward, left, up];
+        solid_box(
+            out,
+            world(Vector3::new(x, y, base + 0.14 * k)),
+            axes,
             Vector3::new(0.05 * k, 0.2 * k, 0.16 * k),
             INTERIOR,
-            out,
         );
-        box_at(
-            Vector3::new(x - 0.02 * k, y, base + 0.34 * k),
+        solid_box(
+            out,
+            world(Vector3::new(x - 0.02 * k, y, base + 0.34 * k)),
+            axes,
             Vector3::new(0.05 * k, 0.1 * k, 0.065 * k),
             INTERIOR,
-            out,
         );
     }
     // The windscreen leans back from the front of the cockpit over its frame.

@@ -295,36 +295,9 @@ fn start_gantry(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
     let base = line.position;
     let (height, beam) = (6.0, 0.8);
     let steel = [0.3, 0.3, 0.33];
-    let block = |out: &mut Vec<Vertex>, centre: Vector3<f64>, half: Vector3<f64>, colour| {
-        let c = |sx: f64, sy: f64, sz: f64| {
-            centre + forward * (sx * half.x) + left * (sy * half.y) + Vector3::z() * (sz * half.z)
-        };
-        for (p, q, r, s) in [
-            ((1., -1., -1.), (1., 1., -1.), (1., 1., 1.), (1., -1., 1.)),
-            (
-                (-1., -1., -1.),
-                (-1., 1., -1.),
-                (-1., 1., 1.),
-                (-1., -1., 1.),
-            ),
-            ((-1., 1., -1.), (1., 1., -1.), (1., 1., 1.), (-1., 1., 1.)),
-            (
-                (-1., -1., -1.),
-                (1., -1., -1.),
-                (1., -1., 1.),
-                (-1., -1., 1.),
-            ),
-            ((-1., -1., 1.), (1., -1., 1.), (1., 1., 1.), (-1., 1., 1.)),
-            (
-                (-1., -1., -1.),
-                (1., -1., -1.),
-                (1., 1., -1.),
-                (-1., 1., -1.),
-            ),
-        ] {
-            let v = |(x, y, z): (f64, f64, f64)| c(x, y, z);
-            quad(out, v(p), v(q), v(r), v(s), colour);
-        }
+    let axes = [forward, left, Vector3::z()];
+    let block = |out: &mut Vec<Vertex>, centre, half, colour| {
+        crate::car_model::solid_box(out, centre, axes, half, colour);
     };
     for side in [1.0, -1.0] {
         let foot = base + left * (side * reach);

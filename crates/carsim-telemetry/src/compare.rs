@@ -8,8 +8,9 @@ use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
 use crate::error::TelemetryError;
+use crate::foxglove_out::lap_time as lap_time_text;
 use crate::messages::EventMessage;
-use crate::plot::{FONT, FONT_NAME, PLOT_SIZE, save_atomically};
+use crate::plot::{FONT, FONT_NAME, PLOT_SIZE, gear_tick, save_atomically, track_map};
 use crate::replay::Recording;
 
 /// A lap to compare: a recording, one of its cars, and one of that car's completed laps.
@@ -134,16 +135,6 @@ pub(crate) fn time_delta(reference: &[LapPoint], other: &[LapPoint]) -> Vec<(f64
         .collect()
 }
 
-fn lap_time_text(seconds: f64) -> String {
-    let millis = (seconds * 1000.0).round().max(0.0) as u64;
-    format!(
-        "{}:{:02}.{:03}",
-        millis / 60_000,
-        millis / 1000 % 60,
-        millis % 1000
-    )
-}
-
 /// Draws laps `a` and `b` to the PNG `out`: `b`'s delta is against `a`. Both laps must be on
 /// the same track.
 ///
@@ -258,17 +249,12 @@ fn draw(
             .map_err(|x| e(x.to_string()))?;
         let decimals = if unit == "s" { 2 } else { 0 };
         let number = |v: &f64| format!("{v:.decimals$}");
-        let gear = |v: &f64| match v.round() as i64 {
-            -1 => "R".to_owned(),
-            0 => "N".to_owned(),
-            g => g.to_string(),
-        };
         chart
             .configure_mesh()
             .x_desc("distance along the lap (m)")
             .y_desc(unit)
             .x_label_formatter(&|v: &f64| format!("{v:.0}"))
-            .y_label_formatter(if unit == "gear" { &gear } else { &number })
+            .y_label_formatter(if unit == "gear" { &gear_tick } else { &number })
             .y_labels(if unit == "gear" { 8 } else { 10 })
             .label_style((FONT_NAME, 14))
             .axis_desc_style((FONT_NAME, 15))
@@ -299,64 +285,9 @@ fn draw_lines_on_map(
     laps: [(&[LapPoint], RGBColor, &str); 2],
     e: &dyn Fn(String) -> TelemetryError,
 ) -> Result<(), TelemetryError> {
-    let (w, h) = area.dim_in_pixel();
+    let (_, h) = area.dim_in_pixel();
     let (map, key) = area.split_vertically(h - 80);
-    let (x0, x1, y0, y1) = track.samples.iter().fold(
-        (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        ),
-        |(a, b, c, d), s| {
-            (
-                a.min(s.position.x),
-                b.max(s.position.x),
-                c.min(s.position.y),
-                d.max(s.position.y),
-            )
-        },
-    );
-    let plot_w = (w as f64 - 110.0).max(10.0);
-    let plot_h = (h as f64 - 240.0).max(10.0);
-    let scale = ((x1 - x0 + 40.0) / plot_w).max((y1 - y0 + 40.0) / plot_h);
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let (hx, hy) = (0.5 * plot_w * scale, 0.5 * plot_h * scale);
-    let mut chart = ChartBuilder::on(&map)
-        .caption("Driven lines", (FONT_NAME, 20))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(56)
-        .build_cartesian_2d(cx - hx..cx + hx, cy - hy..cy + hy)
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("east (m)")
-        .y_desc("north (m)")
-        .x_label_formatter(&|v: &f64| format!("{v:.0}"))
-        .y_label_formatter(&|v: &f64| format!("{v:.0}"))
-        .label_style((FONT_NAME, 14))
-        .axis_desc_style((FONT_NAME, 15))
-        .light_line_style(RGBColor(240, 240, 240))
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    for side in [1.0, -1.0] {
-        let edge: Vec<(f64, f64)> = track
-            .samples
-            .iter()
-            .chain(track.samples.first())
-            .map(|s| {
-                let p = s.edge(side);
-                (p.x, p.y)
-            })
-            .collect();
-        chart
-            .draw_series(LineSeries::new(
-                edge,
-                RGBColor(170, 170, 170).stroke_width(1),
-            ))
-            .map_err(|x| e(x.to_string()))?;
-    }
+    let mut chart = track_map(&map, track, "Driven lines", 20, e)?;
     let style = TextStyle::from((FONT_NAME, 15).into_font()).color(&BLACK);
     for (k, (points, colour, name)) in laps.into_iter().enumerate() {
         chart

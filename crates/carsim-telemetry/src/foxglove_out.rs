@@ -293,7 +293,7 @@ pub(crate) fn line(poses: &[Pose], log_time: u64) -> PosesInFrame {
 }
 
 /// A lap time as `m:ss.mmm`.
-fn lap_time(seconds: f64) -> String {
+pub(crate) fn lap_time(seconds: f64) -> String {
     let millis = (seconds * 1000.0).round().max(0.0) as u64;
     format!(
         "{}:{:02}.{:03}",

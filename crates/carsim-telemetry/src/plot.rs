@@ -198,18 +198,13 @@ fn draw(rec: &Recording, car: usize, out: &Path, named: &Path) -> Result<(), Tel
             .y_label_area_size(64)
             .build_cartesian_2d(0.0..t_max, low..high)
             .map_err(|x| e(x.to_string()))?;
-        let gear_label = |v: &f64| match v.round() as i64 {
-            -1 => "R".to_owned(),
-            0 => "N".to_owned(),
-            g => g.to_string(),
-        };
         let number = |v: &f64| format!("{v:.0}");
         chart
             .configure_mesh()
             .x_desc("time (s)")
             .y_desc(unit)
             .x_label_formatter(&number)
-            .y_label_formatter(if is_gear { &gear_label } else { &number })
+            .y_label_formatter(if is_gear { &gear_tick } else { &number })
             .y_labels(if is_gear { 8 } else { 6 })
             .label_style((FONT_NAME, 15))
             .axis_desc_style((FONT_NAME, 16))
@@ -274,31 +269,40 @@ fn draw(rec: &Recording, car: usize, out: &Path, named: &Path) -> Result<(), Tel
     Ok(())
 }
 
-fn draw_map(
-    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+/// A chart of the ground's east and north, m, with equal scales (so the track keeps its shape)
+/// fitted to `track` in `area`, and the road drawn edge to edge in grey: the map that driven
+/// lines are drawn on.
+pub(crate) fn track_map<'a, 'b>(
+    area: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
     track: &Track,
-    states: &[CarStateMessage],
-    (vmin, vmax): (f64, f64),
+    caption: &str,
+    caption_size: u32,
     e: &dyn Fn(String) -> TelemetryError,
-) -> Result<(), TelemetryError> {
-    let xs = track.samples.iter().map(|s| s.position.x);
-    let ys = track.samples.iter().map(|s| s.position.y);
-    let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-        (a.min(x), b.max(x))
-    });
-    let (y0, y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-        (a.min(y), b.max(y))
-    });
+) -> Result<MapChart<'a, 'b>, TelemetryError> {
+    let (x0, x1, y0, y1) = track.samples.iter().fold(
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
+        |(a, b, c, d), s| {
+            (
+                a.min(s.position.x),
+                b.max(s.position.x),
+                c.min(s.position.y),
+                d.max(s.position.y),
+            )
+        },
+    );
     let (w, h) = area.dim_in_pixel();
-    let (area, legend) = area.split_vertically(h - 70);
     let plot_w = (w as f64 - 110.0).max(10.0);
-    let plot_h = (h as f64 - 230.0).max(10.0);
-    // Equal scales on both axes, so the track keeps its shape.
+    let plot_h = (h as f64 - 160.0).max(10.0);
     let scale = ((x1 - x0 + 40.0) / plot_w).max((y1 - y0 + 40.0) / plot_h);
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
     let (hx, hy) = (0.5 * plot_w * scale, 0.5 * plot_h * scale);
-    let mut chart = ChartBuilder::on(&area)
-        .caption("Driven line, coloured by speed", (FONT_NAME, 22))
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FONT_NAME, caption_size))
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(56)
@@ -315,7 +319,6 @@ fn draw_map(
         .light_line_style(RGBColor(240, 240, 240))
         .draw()
         .map_err(|x| e(x.to_string()))?;
-    // The road, edge to edge, in grey.
     for side in [1.0, -1.0] {
         let edge: Vec<(f64, f64)> = track
             .samples
@@ -333,6 +336,34 @@ fn draw_map(
             ))
             .map_err(|x| e(x.to_string()))?;
     }
+    Ok(chart)
+}
+
+/// A map chart: east and north in metres.
+pub(crate) type MapChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    plotters::coord::cartesian::Cartesian2d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+/// A recorded gear number's label on an axis: R, N or the number.
+pub(crate) fn gear_tick(v: &f64) -> String {
+    crate::messages::label_of_gear_number(v.round() as i8).into_owned()
+}
+
+fn draw_map(
+    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    track: &Track,
+    states: &[CarStateMessage],
+    (vmin, vmax): (f64, f64),
+    e: &dyn Fn(String) -> TelemetryError,
+) -> Result<(), TelemetryError> {
+    let (w, h) = area.dim_in_pixel();
+    let (area, legend) = area.split_vertically(h - 70);
+    let mut chart = track_map(&area, track, "Driven line, coloured by speed", 22, e)?;
     let span = (vmax - vmin).max(1e-6);
     chart
         .draw_series(states.windows(2).map(|w| {

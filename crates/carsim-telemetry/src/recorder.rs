@@ -387,9 +387,9 @@ impl<W: Write + Send + 'static> Recorder<W> {
         Ok(recorder)
     }
 
-    /// Records what the Foxglove channels show of this step: the cars' transforms (every
-    /// `every` steps, which also sample the driven lines) and the events as log lines.
-    fn record_foxglove(&mut self, race: &Race, moved: bool) {
+    /// Records the cars' Foxglove transforms (every `every` steps, which also sample the
+    /// driven lines).
+    fn record_transforms(&mut self, race: &Race, moved: bool) {
         if moved && (race.steps() - 1).is_multiple_of(self.foxglove.every) {
             for (car, world_car) in race.world().cars().iter().enumerate() {
                 let pose = world_car.pose();
@@ -400,23 +400,23 @@ impl<W: Write + Send + 'static> Recorder<W> {
                 self.push(channel, Pending::Transform(car, at));
             }
         }
-        for event in race.events() {
-            let Some(event) = EventMessage::from_race(event) else {
-                continue;
-            };
-            self.push_log(&event);
-            match event {
-                EventMessage::LapStarted { car, .. } => {
-                    // The run from the grid to the line is not a lap.
-                    if let Some(lap) = self.foxglove.laps.get_mut(car) {
-                        let last = lap.pop();
-                        lap.clear();
-                        lap.extend(last);
-                    }
+    }
+
+    /// Records what an event shows on the Foxglove channels: its log line, and at a lap's
+    /// start or end the driven line.
+    fn event_on_foxglove(&mut self, event: &EventMessage) {
+        self.push_log(event);
+        match *event {
+            EventMessage::LapStarted { car, .. } => {
+                // The run from the grid to the line is not a lap.
+                if let Some(lap) = self.foxglove.laps.get_mut(car) {
+                    let last = lap.pop();
+                    lap.clear();
+                    lap.extend(last);
                 }
-                EventMessage::LapCompleted { car, .. } => self.push_line(car),
-                _ => {}
             }
+            EventMessage::LapCompleted { car, .. } => self.push_line(car),
+            _ => {}
         }
     }
 
@@ -541,10 +541,11 @@ impl<W: Write + Send + 'static> Recorder<W> {
                 self.push(self.states[car], Pending::State(state));
             }
         }
+        self.record_transforms(race, moved);
         for event in race.events().iter().filter_map(EventMessage::from_race) {
+            self.event_on_foxglove(&event);
             self.push(self.events, Pending::Event(event));
         }
-        self.record_foxglove(race, moved);
         if self.frame.is_multiple_of(BATCH_FRAMES) {
             self.flush()
         } else {
