@@ -308,7 +308,8 @@ carsim render race.mcap --out frames --audio race.wav --from 60 --to 90"
         /// The folder for the frames (frame-NNNNN.png; earlier frames there are removed).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
-        /// A video: H.264 in MP4, encoded as the frames are drawn (nothing else to install).
+        /// A video: H.264 in MP4 with the soundtrack in AAC, encoded as the frames are drawn
+        /// (nothing else to install).
         #[arg(long, value_name = "MP4")]
         video: Option<PathBuf>,
         /// An animated GIF, for short clips (see --from and --to).
@@ -337,6 +338,9 @@ carsim render race.mcap --out frames --audio race.wav --from 60 --to 90"
         /// motion since the one before, as a film camera's half-open shutter would).
         #[arg(long)]
         no_motion_blur: bool,
+        /// A video without its soundtrack.
+        #[arg(long, requires = "video")]
+        no_sound: bool,
     },
     /// Write carsim's sounds: `--demo` renders the engine through the gears, a passing car,
     /// crashes, tyres and the race theme.
@@ -484,6 +488,7 @@ fn run(cli: Cli) -> Result<()> {
             size,
             camera,
             no_motion_blur,
+            no_sound,
         }) => render_cmd::run(&render_cmd::RenderArgs {
             file: &file,
             out: out.as_deref(),
@@ -495,6 +500,7 @@ fn run(cli: Cli) -> Result<()> {
             size: snapshot::size(&size)?,
             camera: camera.into(),
             motion_blur: !no_motion_blur,
+            video_sound: !no_sound,
         }),
         Some(Command::Audio { demo }) => {
             let samples = carsim_audio::render_demo()?;

@@ -4,7 +4,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use carsim_core::CarParams;
-use carsim_render::{CameraKind, CarView, Hud, HudMode, Renderer, VideoFormat, VideoWriter};
+use carsim_render::{
+    CameraKind, CarView, Hud, HudMode, Renderer, Soundtrack, VideoFormat, VideoWriter,
+};
 use carsim_telemetry::Recording;
 use carsim_telemetry::{CarStateMessage, EventMessage};
 use carsim_world::{Pose3, Track, TrackStatics};
@@ -115,6 +117,8 @@ pub struct RenderArgs<'a> {
     pub camera: CameraKind,
     /// Blur motion between frames.
     pub motion_blur: bool,
+    /// Give the MP4 its soundtrack.
+    pub video_sound: bool,
 }
 
 /// The race time range to draw, s: `--from`/`--to` within the recording's `length`.
@@ -186,13 +190,17 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
     video_named(args.gif, "--gif", VideoFormat::Gif)?;
     let rec = Recording::load(file)?;
     crate::status::warn_cut_off(file, &rec);
+    let sound = if args.audio.is_some() || (args.video.is_some() && args.video_sound) {
+        crate::soundtrack::render(&rec)
+            .with_context(|| format!("{}: cannot make its soundtrack", file.display()))?
+    } else {
+        Vec::new()
+    };
     if let Some(wav) = args.audio {
-        let samples = crate::soundtrack::render(&rec)
-            .with_context(|| format!("{}: cannot make its soundtrack", file.display()))?;
-        carsim_audio::write_wav(wav, &samples)?;
+        carsim_audio::write_wav(wav, &sound)?;
         crate::status!(
             "{:.1} s of sound of {} written to {}",
-            samples.len() as f64 / 2.0 / f64::from(carsim_audio::SAMPLE_RATE),
+            sound.len() as f64 / 2.0 / f64::from(carsim_audio::SAMPLE_RATE),
             file.display(),
             wav.display()
         );
@@ -209,7 +217,22 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
     let dt = rec.meta.dt;
     let (from, to) = time_range(args.range, steps as f64 * dt)?;
     let mut videos = Vec::new();
-    for path in [args.video, args.gif].into_iter().flatten() {
+    if let Some(path) = args.video {
+        let video = if args.video_sound {
+            // The soundtrack begins with the countdown; the video at `from` after GO.
+            let rate = f64::from(carsim_audio::SAMPLE_RATE);
+            let first = ((crate::soundtrack::go_time(&rec) + from) * rate).round() as usize;
+            let sound = Soundtrack {
+                samples: sound.get(2 * first..).unwrap_or_default().to_vec(),
+                sample_rate: carsim_audio::SAMPLE_RATE,
+            };
+            VideoWriter::with_soundtrack(path, size.0, size.1, fps, &sound)?
+        } else {
+            VideoWriter::create(path, size.0, size.1, fps)?
+        };
+        videos.push((video, path));
+    }
+    if let Some(path) = args.gif {
         videos.push((VideoWriter::create(path, size.0, size.1, fps)?, path));
     }
     if let Some(out) = args.out {

@@ -20,6 +20,13 @@ fn sound(s: &CarStateMessage) -> CarSound {
     }
 }
 
+/// When GO sounds in the recording's soundtrack, s from its start: after the countdown.
+pub fn go_time(rec: &Recording) -> f64 {
+    let dt = rec.meta.dt;
+    let countdown = rec.meta.config.as_ref().map_or(0.0, |c| c.countdown);
+    (countdown / dt).round() * dt
+}
+
 /// The recording's sound from its first countdown step to its end, interleaved stereo at
 /// 48 kHz.
 pub fn render(rec: &Recording) -> Result<Vec<f32>> {

@@ -44,8 +44,11 @@ fn decode_mp4(path: &std::path::Path) -> (Vec<image::RgbImage>, Vec<(u64, u32, b
     let bytes = std::fs::read(path).unwrap();
     let size = bytes.len() as u64;
     let mut reader = mp4::Mp4Reader::read_header(std::io::Cursor::new(bytes), size).unwrap();
-    let (&id, track) = reader.tracks().iter().next().expect("a video track");
-    assert_eq!(track.media_type().unwrap(), mp4::MediaType::H264);
+    let (&id, track) = reader
+        .tracks()
+        .iter()
+        .find(|(_, t)| t.media_type().ok() == Some(mp4::MediaType::H264))
+        .expect("a video track");
     let (w, h) = (track.width() as u32, track.height() as u32);
     // Parameter sets, then each sample's length-prefixed NAL units, as Annex B.
     let mut header = Vec::new();
@@ -78,6 +81,73 @@ fn decode_mp4(path: &std::path::Path) -> (Vec<image::RgbImage>, Vec<(u64, u32, b
         }
     }
     (frames, timing)
+}
+
+/// An MP4's sound track decoded by FDK AAC's decoder: interleaved stereo at 48 kHz, with
+/// the decoder's own delay taken off, and the track's duration in samples. `None` when the
+/// file has no sound track.
+fn decode_sound(path: &std::path::Path) -> Option<(Vec<i16>, u64)> {
+    let bytes = std::fs::read(path).unwrap();
+    let size = bytes.len() as u64;
+    let mut reader = mp4::Mp4Reader::read_header(std::io::Cursor::new(bytes), size).unwrap();
+    let (&id, track) = reader
+        .tracks()
+        .iter()
+        .find(|(_, t)| t.track_type().ok() == Some(mp4::TrackType::Audio))?;
+    assert_eq!(track.media_type().unwrap(), mp4::MediaType::AAC);
+    assert_eq!(track.timescale(), 48_000);
+    let duration = track.duration().as_secs_f64() * 48_000.0;
+    // The AudioSpecificConfig from what the track's header says (ISO 14496-3 1.6.2.1):
+    // 5 bits of object type, 4 of the rate's index, 4 of the channel layout.
+    let profile = track.audio_profile().unwrap() as u16;
+    let rate = track.sample_freq_index().unwrap() as u16;
+    let channels = track.channel_config().unwrap() as u16;
+    assert_eq!((profile, rate, channels), (2, 3, 2), "AAC-LC, 48 kHz, stereo");
+    let config = ((profile << 11) | (rate << 7) | (channels << 3)).to_be_bytes();
+    let mut decoder = fdk_aac::dec::Decoder::new(fdk_aac::dec::Transport::Raw);
+    decoder.config_raw(&config).unwrap();
+    let mut pcm = Vec::new();
+    let mut frame = vec![0i16; 8192];
+    for k in 1..=reader.sample_count(id).unwrap() {
+        let sample = reader.read_sample(id, k).unwrap().unwrap();
+        assert_eq!(sample.duration, 1024);
+        assert_eq!(decoder.fill(&sample.bytes).unwrap(), sample.bytes.len());
+        decoder.decode_frame(&mut frame).unwrap();
+        pcm.extend_from_slice(&frame[..decoder.decoded_frame_size()]);
+    }
+    let own_delay = 2 * decoder.stream_info().outputDelay as usize;
+    Some((pcm.split_off(own_delay), duration.round() as u64))
+}
+
+/// A 16-bit stereo WAV's samples (the data chunk of a canonical RIFF file).
+fn wav_samples(path: &std::path::Path) -> Vec<i16> {
+    let bytes = std::fs::read(path).unwrap();
+    let data = bytes.windows(4).position(|w| w == b"data").unwrap() + 8;
+    bytes[data..]
+        .chunks_exact(2)
+        .map(|b| i16::from_le_bytes([b[0], b[1]]))
+        .collect()
+}
+
+/// The correlation of `a` with `b` shifted by `lag` stereo samples, over `a`'s span.
+fn correlation(a: &[i16], b: &[i16], lag: isize) -> f64 {
+    let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+    for (k, &x) in a.iter().enumerate() {
+        let Some(&y) = b.get((k as isize + 2 * lag) as usize) else {
+            continue;
+        };
+        let (x, y) = (f64::from(x), f64::from(y));
+        ab += x * y;
+        aa += x * x;
+        bb += y * y;
+    }
+    ab / (aa * bb).sqrt().max(1.0)
+}
+
+/// The root mean square of samples.
+fn rms(samples: &[i16]) -> f64 {
+    let sum: f64 = samples.iter().map(|&s| f64::from(s) * f64::from(s)).sum();
+    (sum / samples.len() as f64).sqrt()
 }
 
 /// The mean absolute difference of two pictures, per channel, 0 to 255.
@@ -205,4 +275,58 @@ fn a_gif_loops_its_frames_at_their_rate() {
     let first = frames[0].buffer();
     let last = frames[29].buffer();
     assert_ne!(first, last);
+}
+
+#[test]
+fn a_video_carries_the_soundtrack_in_time_with_its_frames() {
+    let d = dir("video-sound");
+    let file = recorded(&d);
+    let (video, wav, mute) = (d.join("s.mp4"), d.join("s.wav"), d.join("mute.mp4"));
+    let range = ["--from", "10", "--to", "14", "--fps", "10", "--size", "160x90"];
+    let mut args = vec![
+        "render",
+        &file,
+        "--video",
+        video.to_str().unwrap(),
+        "--audio",
+        wav.to_str().unwrap(),
+    ];
+    args.extend(range);
+    if render(&args).is_none() {
+        return;
+    }
+    let (sound, duration) = decode_sound(&video).expect("a sound track");
+    // 4 s of sound in whole AAC frames of 1024 samples: 188 of them.
+    assert_eq!(duration, 188 * 1024);
+    // The WAV begins with the countdown, so the video's first frame (10 s after GO) is
+    // `countdown` + 10 s into it.
+    let rec = carsim_telemetry::Recording::load(std::path::Path::new(&file)).unwrap();
+    let countdown = rec.meta.config.as_ref().unwrap().countdown;
+    let whole = wav_samples(&wav);
+    let first = 2 * ((countdown + 10.0) * 48_000.0).round() as usize;
+    let expected = &whole[first..first + 2 * 4 * 48_000];
+    // The encoder's first 2048 samples hold no sound yet; from there on, the track is the
+    // soundtrack of the same moments, up to compression.
+    let heard = &sound[2 * 2048..];
+    let wanted = &expected[2 * 2048..2 * 2048 + heard.len()];
+    assert!(heard.len() > 2 * 3 * 48_000, "{} samples", heard.len());
+    let in_time = correlation(heard, wanted, 0);
+    assert!(in_time > 0.95, "correlation {in_time:.3}");
+    // Not merely similar sound: shifted by a millisecond either way it matches less.
+    for lag in [-48, 48, -480, 480] {
+        let shifted = correlation(heard, wanted, lag);
+        assert!(shifted < in_time - 0.01, "at lag {lag}: {shifted:.3} against {in_time:.3}");
+    }
+    let (loud, reference) = (rms(heard), rms(wanted));
+    assert!(reference > 300.0, "the soundtrack is not silent: RMS {reference:.0}");
+    let db = 20.0 * (loud / reference).log10();
+    assert!(db.abs() < 0.5, "the level differs by {db:.2} dB");
+    // `--no-sound` leaves the track out; it means nothing without a video.
+    let mut args = vec!["render", &file, "--video", mute.to_str().unwrap(), "--no-sound"];
+    args.extend(range);
+    render(&args);
+    assert!(decode_sound(&mute).is_none());
+    assert_eq!(decode_mp4(&mute).0.len(), 40);
+    let out = carsim(&["render", &file, "--gif", "g.gif", "--no-sound"]);
+    assert_eq!(out.status.code(), Some(2));
 }

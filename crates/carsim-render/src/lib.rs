@@ -18,6 +18,8 @@ mod hud;
 mod scene;
 #[cfg(feature = "video")]
 mod video;
+#[cfg(feature = "video")]
+mod video_sound;
 
 pub use camera::{
     Camera, CameraKind, bumper as bumper_camera, chase as chase_camera, top as top_camera,
@@ -27,7 +29,7 @@ pub use gpu::{LIGHT, RenderError};
 pub use hud::{Hud, HudMode, draw as draw_hud};
 pub use scene::{CarView, colours};
 #[cfg(feature = "video")]
-pub use video::{VideoError, VideoFormat, VideoWriter};
+pub use video::{Soundtrack, VideoError, VideoFormat, VideoWriter};
 
 /// The colour format of headless frames.
 pub const FRAME_FORMAT: wgpu::TextureFormat = gpu::COLOUR_FORMAT;

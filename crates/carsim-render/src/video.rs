@@ -1,5 +1,6 @@
 //! Frames into a video file as they are drawn: H.264 in MP4 (Cisco's OpenH264, built from
-//! source by cargo, and the `mp4` crate's muxer), which browsers play, or an animated GIF
+//! source by cargo, and the `mp4` crate's muxer), with a soundtrack in AAC if given (see
+//! [`Soundtrack`]), which browsers play, or an animated GIF
 //! (the `image` crate's encoder) for short clips. Frames are encoded on a thread of their
 //! own while the next one is drawn, and nothing piles up on disk; the file is written under a
 //! temporary name and renamed into place once complete, so a failed or interrupted encode
@@ -12,6 +13,9 @@ use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
 use image::RgbaImage;
+
+use crate::video_sound::AacTrack;
+pub use crate::video_sound::Soundtrack;
 
 /// Why a video could not be made; each names the file.
 #[derive(Debug, thiserror::Error)]
@@ -86,6 +90,32 @@ impl VideoWriter {
     /// colour needs even ones) or sizes a GIF cannot hold; [`VideoError::Io`] when the file
     /// cannot be created.
     pub fn create(path: &Path, width: u32, height: u32, fps: f64) -> Result<Self, VideoError> {
+        Self::open(path, width, height, fps, None)
+    }
+
+    /// Starts an MP4 video, as [`VideoWriter::create`] does, that carries `sound` as its
+    /// soundtrack (AAC, stereo).
+    ///
+    /// # Errors
+    /// As [`VideoWriter::create`], and [`VideoError::Unsupported`] for a GIF (which holds no
+    /// sound) or a sample rate other than 48 or 44.1 kHz.
+    pub fn with_soundtrack(
+        path: &Path,
+        width: u32,
+        height: u32,
+        fps: f64,
+        sound: &Soundtrack,
+    ) -> Result<Self, VideoError> {
+        Self::open(path, width, height, fps, Some(sound))
+    }
+
+    fn open(
+        path: &Path,
+        width: u32,
+        height: u32,
+        fps: f64,
+        sound: Option<&Soundtrack>,
+    ) -> Result<Self, VideoError> {
         let name = path.display().to_string();
         let unsupported = |message: String| VideoError::Unsupported {
             path: name.clone(),
@@ -98,6 +128,13 @@ impl VideoWriter {
                 "H.264 needs an even width and height, not {width}×{height}"
             )));
         }
+        let sound = match sound {
+            Some(_) if format == VideoFormat::Gif => {
+                return Err(unsupported("a GIF holds no sound".to_owned()));
+            }
+            Some(sound) => Some(AacTrack::new(sound).map_err(unsupported)?),
+            None => None,
+        };
         if width > u32::from(u16::MAX) || height > u32::from(u16::MAX) {
             return Err(unsupported(format!(
                 "{width}×{height} is too large for a video"
@@ -116,7 +153,7 @@ impl VideoWriter {
         let spawned = std::thread::Builder::new()
             .name("carsim-video".to_owned())
             .spawn(move || match format {
-                VideoFormat::Mp4 => encode_mp4(file, queue, (width, height), fps, &name),
+                VideoFormat::Mp4 => encode_mp4(file, queue, (width, height), fps, sound, &name),
                 VideoFormat::Gif => encode_gif(file, queue, fps, &name),
             });
         let encoder = match spawned {
@@ -219,6 +256,7 @@ fn encode_mp4(
     frames: Receiver<RgbaImage>,
     (width, height): (u32, u32),
     fps: f64,
+    mut sound: Option<AacTrack>,
     name: &str,
 ) -> Result<(), VideoError> {
     use openh264::OpenH264API;
@@ -288,7 +326,11 @@ fn encode_mp4(
                     "the first frame came without its parameter sets".to_owned(),
                 ));
             };
-            muxer = Some(start_mp4(file, width, height, sps, pps).map_err(|e| mp4_error(name, e))?);
+            let sound_track = sound.as_ref().map(AacTrack::track);
+            muxer = Some(
+                start_mp4(file, (width, height), sps, pps, sound_track)
+                    .map_err(|e| mp4_error(name, e))?,
+            );
         }
         if sample.is_empty() {
             continue; // a skipped frame: the previous one stays on screen longer
@@ -309,6 +351,10 @@ fn encode_mp4(
                     },
                 )
                 .map_err(|e| mp4_error(name, e))?;
+            // The sound that goes with the frame, interleaved with it in the file.
+            if let Some(sound) = sound.as_mut() {
+                sound.write_until(muxer, SOUND_TRACK, frame_count as f64 / fps, name)?;
+            }
         }
     }
     let Some(mut muxer) = muxer else {
@@ -324,7 +370,7 @@ fn encode_mp4(
         })
 }
 
-fn mp4_error(name: &str, error: mp4::Error) -> VideoError {
+pub(crate) fn mp4_error(name: &str, error: mp4::Error) -> VideoError {
     match error {
         mp4::Error::IoError(error) => VideoError::Io {
             path: name.to_owned(),
@@ -337,12 +383,15 @@ fn mp4_error(name: &str, error: mp4::Error) -> VideoError {
     }
 }
 
+/// The MP4's track of the sound, after the video's (track ids count from 1).
+const SOUND_TRACK: u32 = 2;
+
 fn start_mp4<W: Write + Seek>(
     out: W,
-    width: u32,
-    height: u32,
+    (width, height): (u32, u32),
     sps: Vec<u8>,
     pps: Vec<u8>,
+    sound: Option<mp4::TrackConfig>,
 ) -> mp4::Result<mp4::Mp4Writer<W>> {
     let brand = |b: &[u8; 4]| mp4::FourCC { value: *b };
     let mut writer = mp4::Mp4Writer::write_start(
@@ -371,6 +420,9 @@ fn start_mp4<W: Write + Seek>(
             pic_param_set: pps,
         }),
     })?;
+    if let Some(sound) = sound {
+        writer.add_track(&sound)?;
+    }
     Ok(writer)
 }
 
