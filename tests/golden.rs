@@ -89,7 +89,7 @@ fn the_default_race_gives_the_golden_digest() {
 }
 
 /// The golden race: a scripted player and one AI opponent, 10 s on the oval at 50 Hz (small
-/// enough to commit: about 0.3 MB).
+/// enough to commit: about 0.7 MB, most of it the Foxglove scene).
 fn golden_race() -> (Race, RaceConfig, String) {
     let (track, text) = carsim::world::load_track("oval").unwrap();
     let script = ControlsScript::parse(

@@ -102,7 +102,11 @@ fn decode_sound(path: &std::path::Path) -> Option<(Vec<i16>, u64)> {
     let profile = track.audio_profile().unwrap() as u16;
     let rate = track.sample_freq_index().unwrap() as u16;
     let channels = track.channel_config().unwrap() as u16;
-    assert_eq!((profile, rate, channels), (2, 3, 2), "AAC-LC, 48 kHz, stereo");
+    assert_eq!(
+        (profile, rate, channels),
+        (2, 3, 2),
+        "AAC-LC, 48 kHz, stereo"
+    );
     let config = ((profile << 11) | (rate << 7) | (channels << 3)).to_be_bytes();
     let mut decoder = fdk_aac::dec::Decoder::new(fdk_aac::dec::Transport::Raw);
     decoder.config_raw(&config).unwrap();
@@ -282,7 +286,9 @@ fn a_video_carries_the_soundtrack_in_time_with_its_frames() {
     let d = dir("video-sound");
     let file = recorded(&d);
     let (video, wav, mute) = (d.join("s.mp4"), d.join("s.wav"), d.join("mute.mp4"));
-    let range = ["--from", "10", "--to", "14", "--fps", "10", "--size", "160x90"];
+    let range = [
+        "--from", "10", "--to", "14", "--fps", "10", "--size", "160x90",
+    ];
     let mut args = vec![
         "render",
         &file,
@@ -315,14 +321,26 @@ fn a_video_carries_the_soundtrack_in_time_with_its_frames() {
     // Not merely similar sound: shifted by a millisecond either way it matches less.
     for lag in [-48, 48, -480, 480] {
         let shifted = correlation(heard, wanted, lag);
-        assert!(shifted < in_time - 0.01, "at lag {lag}: {shifted:.3} against {in_time:.3}");
+        assert!(
+            shifted < in_time - 0.01,
+            "at lag {lag}: {shifted:.3} against {in_time:.3}"
+        );
     }
     let (loud, reference) = (rms(heard), rms(wanted));
-    assert!(reference > 300.0, "the soundtrack is not silent: RMS {reference:.0}");
+    assert!(
+        reference > 300.0,
+        "the soundtrack is not silent: RMS {reference:.0}"
+    );
     let db = 20.0 * (loud / reference).log10();
     assert!(db.abs() < 0.5, "the level differs by {db:.2} dB");
     // `--no-sound` leaves the track out; it means nothing without a video.
-    let mut args = vec!["render", &file, "--video", mute.to_str().unwrap(), "--no-sound"];
+    let mut args = vec![
+        "render",
+        &file,
+        "--video",
+        mute.to_str().unwrap(),
+        "--no-sound",
+    ];
     args.extend(range);
     render(&args);
     assert!(decode_sound(&mute).is_none());

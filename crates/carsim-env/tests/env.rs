@@ -11,13 +11,13 @@ fn oval() -> EnvConfig {
 }
 
 /// A driver from the observation alone: back to the centreline, a speed the curvature ahead
-/// allows (v² κ ≤ 6 m/s²).
+/// allows (v² κ ≤ 5 m/s², a margin for braking late).
 fn driver(obs: &[f32; OBS_LEN]) -> [f32; 3] {
     let (speed, lateral, heading, curvature) = (obs[0], obs[3], obs[4], obs[6]);
     let steer = -0.2 * lateral - 2.0 * heading + 6.0 * curvature;
     let sharpest = obs[5..9].iter().fold(0.0f32, |m, c| m.max(c.abs()));
     let target = if sharpest > 1e-4 {
-        (6.0 / sharpest).sqrt()
+        (5.0 / sharpest).sqrt()
     } else {
         80.0
     };

@@ -14,11 +14,11 @@ from carsim.gym import RaceEnv, VectorRaceEnv
 
 
 def driver(obs):
-    """Back to the centreline at a speed the curvature ahead allows (v^2 k <= 6 m/s^2)."""
+    """Back to the centreline at a speed the curvature ahead allows (v^2 k <= 5 m/s^2, a margin for braking late)."""
     speed, lateral, heading, curvature = obs[0], obs[3], obs[4], obs[6]
     steer = -0.2 * lateral - 2.0 * heading + 6.0 * curvature
     sharpest = np.abs(obs[5:9]).max()
-    target = math.sqrt(6.0 / sharpest) if sharpest > 1e-4 else 80.0
+    target = math.sqrt(5.0 / sharpest) if sharpest > 1e-4 else 80.0
     throttle, brake = (1.0, 0.0) if speed < target else (0.0, 0.5)
     return np.array([np.clip(steer, -1, 1), throttle, brake], dtype=np.float32)
 

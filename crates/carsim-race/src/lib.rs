@@ -57,7 +57,10 @@ mod trial;
 ///   overlap by a plan-view test (stacked cars had no horizontal push), are pushed apart by at
 ///   most 5 cm a step and never into a wall, and a reset car passes through the others until
 ///   it overlaps none.
-pub const PHYSICS_VERSION: u32 = 5;
+/// * 6: the centreline through a track's points is a Hermite spline whose tangents keep
+///   straights straight and arcs round (it was a Catmull-Rom spline, which swung the oval's road
+///   0.66 m out before each turn); every track's road moved by up to 0.3 m.
+pub const PHYSICS_VERSION: u32 = 6;
 
 pub use ai::{AiDriver, AiState};
 pub use config::{

@@ -1,5 +1,14 @@
-//! A closed centripetal Catmull-Rom spline through the control points, resampled at a uniform
-//! spacing. Centripetal parametrisation never forms cusps or loops between control points.
+//! A closed spline through the control points, resampled at a uniform spacing: a cubic
+//! Hermite curve per pair of points whose tangents keep straights straight and arcs round.
+//!
+//! A Catmull-Rom spline tilts the tangent where a straight meets a curve, so the road swung
+//! 0.66 m out before the oval's turns and cut 0.5 m inside them (a visible seam). Here each
+//! point's tangent is that of a circle through it and its two neighbours on one side or the
+//! other, weighted (as Akima's spline weights its slopes) toward the side whose curvature does
+//! not change: at the end of a straight the straight's own direction, on an arc the arc's
+//! tangent. The oval now stays within 2 cm of its straights and 90 m circles; on the hill and
+//! the figure eight the road turns less in all than it did (9.27 against 9.35 and 8.60
+//! against 8.61 rad a lap, fewer wiggles) and its tightest bend is wider.
 
 use nalgebra::Vector3;
 
@@ -17,37 +26,87 @@ pub(crate) struct DensePoint {
     pub bridge: bool,
 }
 
-fn knot(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
-    (b - a).norm().sqrt().max(1e-9)
+/// `v` scaled to length 1, or `fallback` where it has none.
+fn unit_or(v: Vector3<f64>, fallback: Vector3<f64>) -> Vector3<f64> {
+    let length = v.norm();
+    if length > 1e-12 { v / length } else { fallback }
 }
 
-/// The Barry–Goldman pyramid of a centripetal Catmull-Rom segment between p1 and p2.
-fn catmull_rom(p: [&Vector3<f64>; 4], u: f64) -> Vector3<f64> {
-    let t0 = 0.0;
-    let t1 = t0 + knot(p[0], p[1]);
-    let t2 = t1 + knot(p[1], p[2]);
-    let t3 = t2 + knot(p[2], p[3]);
-    let t = t1 + u * (t2 - t1);
-    let lerp = |a: &Vector3<f64>, b: &Vector3<f64>, ta: f64, tb: f64| {
-        a * ((tb - t) / (tb - ta)) + b * ((t - ta) / (tb - ta))
-    };
-    let a1 = lerp(p[0], p[1], t0, t1);
-    let a2 = lerp(p[1], p[2], t1, t2);
-    let a3 = lerp(p[2], p[3], t2, t3);
-    let b1 = lerp(&a1, &a2, t0, t2);
-    let b2 = lerp(&a2, &a3, t1, t3);
-    lerp(&b1, &b2, t1, t2)
+/// The unit tangent of the closed curve at each control point (`chords[i]` is the unit
+/// direction from point `i` to the next, `lengths[i]` its length).
+fn tangents(chords: &[Vector3<f64>], lengths: &[f64]) -> Vec<Vector3<f64>> {
+    let n = chords.len();
+    let at = |k: isize| (k.rem_euclid(n as isize)) as usize;
+    // The discrete curvature at point j: the turn between its chords over their mean length.
+    let curvature: Vec<f64> = (0..n as isize)
+        .map(|j| {
+            let (before, after) = (at(j - 1), at(j));
+            (chords[after] - chords[before]).norm() / (0.5 * (lengths[before] + lengths[after]))
+        })
+        .collect();
+    (0..n as isize)
+        .map(|i| {
+            let (d2, d1, d0, e1) = (
+                chords[at(i - 2)],
+                chords[at(i - 1)],
+                chords[at(i)],
+                chords[at(i + 1)],
+            );
+            // On a circle through p, q and r, the tangent at q halves the turn of the chords,
+            // and the tangents at p and r are its mirror images in them.
+            let middle = unit_or(d2 + d1, d1);
+            let from_behind = 2.0 * middle.dot(&d1) * d1 - middle;
+            let middle = unit_or(d0 + e1, d0);
+            let from_ahead = 2.0 * middle.dot(&d0) * d0 - middle;
+            // The tangent of the circle through this point's two neighbours.
+            let centred = unit_or(d1 + d0, d0);
+            // Trust a side's circle as far as the curvature before it stays the same; where
+            // both sides' change (an S-bend), lean on the centred circle instead.
+            let behind_changes = (curvature[at(i - 2)] - curvature[at(i - 1)]).abs();
+            let ahead_changes = (curvature[at(i + 2)] - curvature[at(i + 1)]).abs();
+            let both_change = 3.0 * behind_changes.min(ahead_changes);
+            let total = behind_changes + ahead_changes + both_change;
+            let blend = if total > 1e-12 {
+                (from_behind * ahead_changes + from_ahead * behind_changes + centred * both_change)
+                    / total
+            } else {
+                0.5 * (from_behind + from_ahead)
+            };
+            unit_or(blend, d0)
+        })
+        .collect()
+}
+
+/// The cubic Hermite segment from `a` to `b` with unit tangents `ta` and `tb`, scaled by the
+/// chord's `length`, at `u` in 0..1.
+fn hermite(
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    ta: &Vector3<f64>,
+    tb: &Vector3<f64>,
+    length: f64,
+    u: f64,
+) -> Vector3<f64> {
+    let (u2, u3) = (u * u, u * u * u);
+    a * (2.0 * u3 - 3.0 * u2 + 1.0)
+        + ta * (length * (u3 - 2.0 * u2 + u))
+        + b * (3.0 * u2 - 2.0 * u3)
+        + tb * (length * (u3 - u2))
 }
 
 /// The dense closed polyline (the last point is not repeated).
 pub(crate) fn dense_polyline(points: &[ControlPoint], default_width: f64) -> Vec<DensePoint> {
     let n = points.len();
     let pos: Vec<Vector3<f64>> = points.iter().map(|p| Vector3::new(p.x, p.y, p.z)).collect();
+    let lengths: Vec<f64> = (0..n).map(|i| (pos[(i + 1) % n] - pos[i]).norm()).collect();
+    let chords: Vec<Vector3<f64>> = (0..n)
+        .map(|i| unit_or(pos[(i + 1) % n] - pos[i], Vector3::x()))
+        .collect();
+    let tangent = tangents(&chords, &lengths);
     let mut out = Vec::with_capacity(n * SUBDIVISIONS);
     for i in 0..n {
-        let idx = |k: isize| (i as isize + k).rem_euclid(n as isize) as usize;
-        let quad = [&pos[idx(-1)], &pos[idx(0)], &pos[idx(1)], &pos[idx(2)]];
-        let (a, b) = (&points[idx(0)], &points[idx(1)]);
+        let next = (i + 1) % n;
+        let (a, b) = (&points[i], &points[next]);
         let wa = a.width.unwrap_or(default_width);
         let wb = b.width.unwrap_or(default_width);
         for k in 0..SUBDIVISIONS {
@@ -55,7 +114,14 @@ pub(crate) fn dense_polyline(points: &[ControlPoint], default_width: f64) -> Vec
             // Smoothstep for width and bank, so they change without kinks at control points.
             let s = u * u * (3.0 - 2.0 * u);
             out.push(DensePoint {
-                position: catmull_rom(quad, u),
+                position: hermite(
+                    &pos[i],
+                    &pos[next],
+                    &tangent[i],
+                    &tangent[next],
+                    lengths[i],
+                    u,
+                ),
                 width: wa + (wb - wa) * s,
                 bank: a.bank + (b.bank - a.bank) * s,
                 bridge: if u < 0.5 { a.bridge } else { b.bridge },

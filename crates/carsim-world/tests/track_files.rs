@@ -286,6 +286,46 @@ fn every_bundled_track_meets_its_brief() {
     }
 }
 
+#[test]
+fn the_ovals_straights_stay_straight_and_its_turns_round() {
+    // The file's points lie on two 400 m straights (y = ±90 m, |x| ≤ 200 m) joined by
+    // semicircles of 90 m about (±200, 0): the road must follow that shape, with no swing
+    // where a straight meets a turn (the seam a Catmull-Rom spline made: 0.66 m out).
+    let oval = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let off_shape = |p: nalgebra::Vector2<f64>| {
+        if p.x.abs() <= 200.0 {
+            (p.y.abs() - 90.0).abs()
+        } else {
+            (p - nalgebra::Vector2::new(200.0 * p.x.signum(), 0.0)).norm() - 90.0
+        }
+    };
+    let worst = oval
+        .samples
+        .iter()
+        .map(|s| off_shape(s.position.xy()).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 0.03,
+        "the centreline strays {worst:.3} m from the oval"
+    );
+    let length = 2.0 * 400.0 + 2.0 * std::f64::consts::PI * 90.0;
+    assert!((oval.length - length).abs() < 0.1, "{} m", oval.length);
+    // Straight on the straights, 1/90 m round the turns, and nowhere tighter.
+    for s in &oval.samples {
+        let (x, k) = (s.position.x.abs(), s.curvature.abs());
+        if x < 190.0 {
+            assert!(k < 1e-4, "curvature {k} at x = {:.1}", s.position.x);
+        } else if x > 210.0 {
+            assert!(
+                (k - 1.0 / 90.0).abs() < 0.001,
+                "curvature {k} at x = {:.1}",
+                s.position.x
+            );
+        }
+        assert!(k < 1.0 / 85.0, "curvature {k} at x = {:.1}", s.position.x);
+    }
+}
+
 /// Two 120 m straights joined by semicircles of `radius` m through points 30° apart.
 fn paperclip(header: &str, radius: f64) -> String {
     let mut text = header.to_owned();
