@@ -13,6 +13,7 @@
 
 mod camera;
 mod car_model;
+mod culling;
 mod gpu;
 mod hud;
 mod scene;
@@ -72,6 +73,7 @@ pub struct Renderer {
     track: wgpu::Buffer,
     track_vertices: u32,
     skirts_start: u32,
+    cells: Vec<culling::Cell>,
 }
 
 /// The fraction of the frame interval the motion blur's virtual shutter is open: half, as a
@@ -175,6 +177,7 @@ impl Renderer {
             track,
             track_vertices: mesh.vertices.len() as u32,
             skirts_start: mesh.skirts_start,
+            cells: mesh.cells,
             gpu,
         }
     }
@@ -258,7 +261,7 @@ impl Renderer {
             orbit: None,
         };
         let (car_buffer, shadow_buffer, cam, counts) = self.prepare(track, &view, width, height);
-        let buffers = self.buffers(camera, &car_buffer, counts.0);
+        let buffers = self.buffers(camera, &cam, &car_buffer, counts.0);
         let (previous_view_proj, shutter) = self.remember(&cam, &view);
         let draw = gpu::Draw {
             camera: &cam,
@@ -290,7 +293,7 @@ impl Renderer {
         view: &View<'_>,
     ) {
         let (car_buffer, shadow_buffer, cam, counts) = self.prepare(track, view, size.0, size.1);
-        let buffers = self.buffers(view.camera, &car_buffer, counts.0);
+        let buffers = self.buffers(view.camera, &cam, &car_buffer, counts.0);
         let (previous_view_proj, shutter) = self.remember(&cam, view);
         let draw = gpu::Draw {
             camera: &cam,
@@ -388,18 +391,24 @@ impl Renderer {
         )
     }
 
-    /// The track (without the hillside skirts from above) and the cars.
+    /// The track's cells in view of `cam` (from above, all but the hillside skirts) and the
+    /// cars.
     fn buffers<'a>(
         &'a self,
         camera: CameraKind,
+        cam: &Camera,
         cars: &'a wgpu::Buffer,
         car_vertices: u32,
-    ) -> [(&'a wgpu::Buffer, std::ops::Range<u32>); 2] {
+    ) -> Vec<(&'a wgpu::Buffer, std::ops::Range<u32>)> {
         // Seen from above, the hillside skirts cannot be told from the plain: leave them out.
-        let track_end = match camera {
-            CameraKind::Top => self.skirts_start,
-            _ => self.track_vertices,
+        let mut buffers: Vec<_> = match camera {
+            CameraKind::Top => vec![(&self.track, 0..self.skirts_start)],
+            _ => culling::visible(&self.cells, &cam.view_proj)
+                .into_iter()
+                .map(|r| (&self.track, r))
+                .collect(),
         };
-        [(&self.track, 0..track_end), (cars, 0..car_vertices)]
+        buffers.push((cars, 0..car_vertices));
+        buffers
     }
 }

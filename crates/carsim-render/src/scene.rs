@@ -123,6 +123,8 @@ pub struct TrackMesh {
     /// overlapping each other inside every curve: the top view, in which they cannot be told
     /// from the plain, leaves them out, and that halved its frame time.
     pub skirts_start: u32,
+    /// The vertices in cells of the ground, for drawing only those in view.
+    pub(crate) cells: Vec<crate::culling::Cell>,
 }
 
 /// Curvature beyond which a stretch of road is a corner and gets kerbs, 1/m (a 250 m radius).
@@ -358,8 +360,10 @@ pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
     let z = lo.z - 0.6;
     let (x0, x1, y0, y1) = (lo.x - 3000.0, hi.x + 3000.0, lo.y - 3000.0, hi.y + 3000.0);
     let plain = colours::TERRAIN;
+    // Drawn after the track's cells, which cover it: behind them, it costs no shading there.
+    let mut plain_quad = Vec::new();
     quad(
-        &mut out,
+        &mut plain_quad,
         Vector3::new(x0, y0, z),
         Vector3::new(x1, y0, z),
         Vector3::new(x1, y1, z),
@@ -441,7 +445,7 @@ pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
     kerbs(track, &mut out);
     start_gantry(track, &mut out);
     scenery(track, &mut out);
-    let skirts_start = out.len() as u32;
+    let track_end = out.len();
     // Skirts from the terrain aprons down to the plain, 150 m out: hillsides, not cliffs.
     let apron = carsim_world::WALL_THICKNESS + track.terrain_width;
     for i in 0..n {
@@ -467,9 +471,22 @@ pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
             }
         }
     }
+    // In cells, each drawn only when in view; then the plain, always; then the skirts, so
+    // that the top view can still leave them out.
+    let mut skirts = out.split_off(track_end);
+    let mut cells = crate::culling::into_cells(&mut out, 0);
+    cells.extend(crate::culling::into_cells(
+        &mut plain_quad,
+        out.len() as u32,
+    ));
+    out.append(&mut plain_quad);
+    let skirts_start = out.len() as u32;
+    cells.extend(crate::culling::into_cells(&mut skirts, skirts_start));
+    out.append(&mut skirts);
     TrackMesh {
         vertices: out,
         skirts_start,
+        cells,
     }
 }
 
