@@ -103,10 +103,12 @@ fn quaternion(q: &UnitQuaternion<f64>) -> Quaternion {
     }
 }
 
-/// The rotation whose columns are `axes` (forward, left, up).
+/// The rotation whose columns are `axes` (forward, left, up), which a pose keeps orthonormal.
+/// (`Rotation3::from_matrix` would re-orthonormalise them iteratively: it took a quarter of a
+/// recording's time.)
 fn rotation(axes: &[nalgebra::Vector3<f64>; 3]) -> UnitQuaternion<f64> {
     let m = Matrix3::from_columns(axes);
-    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&m))
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m))
 }
 
 fn pose_at(position: nalgebra::Vector3<f64>, orientation: UnitQuaternion<f64>) -> Pose {
