@@ -91,6 +91,24 @@ pub(crate) fn state_mismatch(step: u64, car: usize, name: &str, detail: &str) ->
     }
 }
 
+/// The verdict when car `car`'s recorded states end after `recorded` steps, before the
+/// re-simulation does.
+pub(crate) fn ends_early(car: usize, recorded: u64) -> Verdict {
+    Verdict::Mismatch {
+        step: recorded + 1,
+        detail: format!("car {car}: the recording ends at step {recorded}"),
+    }
+}
+
+/// The verdict when the recording holds states up to step `most`, past the `steps` the
+/// re-simulated race ran.
+pub(crate) fn goes_on(steps: u64, most: u64) -> Option<Verdict> {
+    (most > steps).then(|| Verdict::Mismatch {
+        step: steps,
+        detail: format!("the recording goes on to step {most}"),
+    })
+}
+
 /// What a source says before a step.
 pub(crate) enum Stop {
     /// Go on.
@@ -120,12 +138,7 @@ pub(crate) trait Source {
     fn stop(&mut self, frames: u64, steps: u64) -> Result<Stop, TelemetryError>;
     /// After the last of `steps` steps (`cut`: at the cut of a cut-off recording): a
     /// difference in what remains.
-    fn finish(
-        &mut self,
-        steps: u64,
-        cut: bool,
-        names: &[String],
-    ) -> Result<Option<Verdict>, TelemetryError>;
+    fn finish(&mut self, steps: u64, cut: bool) -> Result<Option<Verdict>, TelemetryError>;
 }
 
 /// A recording in memory.
@@ -157,10 +170,7 @@ impl Source for InMemory<'_> {
         self.compared[car] += 1;
         let step = k as u64 + 1;
         Ok(match self.rec.states[car].get(k) {
-            None => Some(Verdict::Mismatch {
-                step,
-                detail: format!("car {car}: the recording ends at step {k}"),
-            }),
+            None => Some(ends_early(car, k as u64)),
             Some(recorded) if *recorded != simulated => Some(state_mismatch(
                 step,
                 car,
@@ -187,17 +197,9 @@ impl Source for InMemory<'_> {
         })
     }
 
-    fn finish(
-        &mut self,
-        steps: u64,
-        cut: bool,
-        _names: &[String],
-    ) -> Result<Option<Verdict>, TelemetryError> {
+    fn finish(&mut self, steps: u64, cut: bool) -> Result<Option<Verdict>, TelemetryError> {
         let most = self.rec.states.iter().map(Vec::len).max().unwrap_or(0) as u64;
-        Ok((!cut && most > steps).then(|| Verdict::Mismatch {
-            step: steps,
-            detail: format!("the recording goes on to step {most}"),
-        }))
+        Ok(goes_on(steps, most).filter(|_| !cut))
     }
 }
 
@@ -220,20 +222,20 @@ pub fn verify(rec: &Recording) -> Result<Verdict, TelemetryError> {
         EventMessage::Stopped { frames, .. } => Some(*frames),
         _ => None,
     });
-    let source = InMemory {
+    let mut source = InMemory {
         rec,
         event: 0,
         stop_at,
         compared: vec![0; rec.states.len()],
     };
-    check(&head, race_config(rec), source, "recording")
+    check(&head, race_config(rec), &mut source, "recording")
 }
 
 /// The comparison itself, whatever the source.
 pub(crate) fn check(
     head: &Head,
     config: Option<RaceConfig>,
-    mut source: impl Source,
+    source: &mut impl Source,
     origin: &str,
 ) -> Result<Verdict, TelemetryError> {
     if head.meta.physics_version != PHYSICS_VERSION {
@@ -357,7 +359,7 @@ pub(crate) fn check(
             return Ok(v);
         }
     }
-    if let Some(verdict) = source.finish(race.steps(), cut, &names)? {
+    if let Some(verdict) = source.finish(race.steps(), cut)? {
         return Ok(verdict);
     }
     Ok(Verdict::Verified {
@@ -366,36 +368,4 @@ pub(crate) fn check(
         laps,
         finished: finished && !cut,
     })
-}
-
-impl<S: Source + ?Sized> Source for &mut S {
-    fn input(&mut self, car: usize, step: u64) -> Result<Option<CarInput>, TelemetryError> {
-        (**self).input(car, step)
-    }
-
-    fn state(
-        &mut self,
-        car: usize,
-        name: &str,
-        simulated: CarStateMessage,
-    ) -> Result<Option<Verdict>, TelemetryError> {
-        (**self).state(car, name, simulated)
-    }
-
-    fn next_event(&mut self) -> Result<Option<EventMessage>, TelemetryError> {
-        (**self).next_event()
-    }
-
-    fn stop(&mut self, frames: u64, steps: u64) -> Result<Stop, TelemetryError> {
-        (**self).stop(frames, steps)
-    }
-
-    fn finish(
-        &mut self,
-        steps: u64,
-        cut: bool,
-        names: &[String],
-    ) -> Result<Option<Verdict>, TelemetryError> {
-        (**self).finish(steps, cut, names)
-    }
 }

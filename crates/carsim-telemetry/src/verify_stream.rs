@@ -16,7 +16,9 @@ use carsim_world::CarInput;
 use crate::error::{TelemetryError, read_error};
 use crate::messages::{CarStateMessage, EventMessage};
 use crate::reader::{Head, Item, Parser, Sink, scan};
-use crate::verify::{Source, Stop, Verdict, check, first_difference, state_mismatch};
+use crate::verify::{
+    Source, Stop, Verdict, check, ends_early, first_difference, goes_on, state_mismatch,
+};
 
 /// Messages are sent in batches of this many (a few steps of a race).
 const BATCH_ITEMS: usize = 256;
@@ -232,10 +234,7 @@ impl Source for Streamed {
             *count += 1;
         }
         let Some(raw) = recorded else {
-            return Ok(Some(Verdict::Mismatch {
-                step: k + 1,
-                detail: format!("car {car}: the recording ends at step {k}"),
-            }));
+            return Ok(Some(ends_early(car, k)));
         };
         let bytes = raw.bytes.get(raw.range).unwrap_or_default();
         Ok(self
@@ -275,12 +274,7 @@ impl Source for Streamed {
         Ok(if stopped { Stop::Stopped } else { Stop::No })
     }
 
-    fn finish(
-        &mut self,
-        steps: u64,
-        cut: bool,
-        _names: &[String],
-    ) -> Result<Option<Verdict>, TelemetryError> {
+    fn finish(&mut self, steps: u64, cut: bool) -> Result<Option<Verdict>, TelemetryError> {
         if cut {
             return Ok(None);
         }
@@ -290,10 +284,7 @@ impl Source for Streamed {
             }
         }
         let most = self.received.iter().copied().max().unwrap_or(0);
-        Ok((most > steps).then(|| Verdict::Mismatch {
-            step: steps,
-            detail: format!("the recording goes on to step {most}"),
-        }))
+        Ok(goes_on(steps, most))
     }
 }
 
