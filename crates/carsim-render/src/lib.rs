@@ -403,7 +403,7 @@ impl Renderer {
         // Seen from above, the hillside skirts cannot be told from the plain: leave them out.
         let mut buffers: Vec<_> = match camera {
             CameraKind::Top => vec![(&self.track, 0..self.skirts_start)],
-            _ => culling::visible(&self.cells, &cam.view_proj)
+            _ => culling::visible(&self.cells, &cam.view_proj, &cam.eye)
                 .into_iter()
                 .map(|r| (&self.track, r))
                 .collect(),
