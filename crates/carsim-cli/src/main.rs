@@ -5,6 +5,7 @@
 
 mod bench;
 mod car_report;
+mod interrupt;
 mod json_out;
 mod play_cmd;
 mod race_cmd;

@@ -15,6 +15,7 @@ use carsim_telemetry::{LiveServer, Recorder, RecordingMeta};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::car_report::load_params;
+use crate::interrupt::Interrupted;
 use crate::status::Usage;
 use crate::{PlayerKind, SessionArgs};
 
@@ -130,12 +131,25 @@ impl Recording {
 
     /// Writes the end of the recording and moves it into place.
     fn finish(self, results: &RaceResults) -> Result<PathBuf> {
+        self.close(|recorder| recorder.finish(results))
+    }
+
+    /// Closes the recording of a session stopped before its end and moves it into place.
+    fn stop(self, race: &Race) -> Result<PathBuf> {
+        self.close(|recorder| recorder.stop(race))
+    }
+
+    fn close(
+        self,
+        end: impl FnOnce(
+            Recorder<BufWriter<File>>,
+        ) -> Result<BufWriter<File>, carsim_telemetry::TelemetryError>,
+    ) -> Result<PathBuf> {
         let (recorder, pending) = match self {
             Recording::Writing { recorder, pending } => (recorder, pending),
             Recording::Failed(e) => return Err(e),
         };
-        let written = recorder
-            .finish(results)
+        let written = end(*recorder)
             .map_err(anyhow::Error::from)
             .and_then(|mut file| {
                 std::io::Write::flush(&mut file).with_context(|| {
@@ -153,13 +167,38 @@ impl Recording {
 }
 
 /// Ends a recording after the results are printed: a failure is reported then, and the
-/// results are not lost.
-fn finish_recording(recording: Option<Recording>, results: &RaceResults) -> Result<()> {
+/// results are not lost. A session stopped by Ctrl-C (`race` is where it stopped) is recorded
+/// up to there, and then ends with [`Interrupted`].
+fn finish_recording(
+    recording: Option<Recording>,
+    results: &RaceResults,
+    race: &Race,
+) -> Result<()> {
+    let interrupted = crate::interrupt::requested();
     if let Some(r) = recording {
-        let path = r
-            .finish(results)
-            .context("the results above stand, but the recording could not be saved")?;
-        crate::status!("recorded to {}", path.display());
+        let closed = if interrupted {
+            r.stop(race)
+        } else {
+            r.finish(results)
+        };
+        let path =
+            closed.context("the results above stand, but the recording could not be saved")?;
+        if interrupted {
+            crate::status!("recorded up to {:.1} s to {}", race.time(), path.display());
+        } else {
+            crate::status!("recorded to {}", path.display());
+        }
+    }
+    if interrupted {
+        let when = if race.time() > 0.0 {
+            format!("at {:.1} s of racing", race.time())
+        } else {
+            "during the countdown".to_owned()
+        };
+        return Err(Interrupted(format!(
+            "interrupted by Ctrl-C {when}: the results above are those so far"
+        ))
+        .into());
     }
     Ok(())
 }
@@ -273,7 +312,7 @@ fn drive(
     live: &mut Option<Live>,
 ) -> RaceResults {
     let bar = progress_bar(race.config().laps as f64 * race.world().track().length / 30.0);
-    while race.phase() != Phase::Finished {
+    while race.phase() != Phase::Finished && !crate::interrupt::requested() {
         race.step();
         Recording::record(recording, race);
         Live::step(live, race);
@@ -318,6 +357,7 @@ pub fn race(
         force,
     )?;
     let mut live = Live::start(session, &race)?;
+    crate::interrupt::catch();
     let started = std::time::Instant::now();
     let results = drive(&mut race, &mut recording, &mut live);
     let wall = started.elapsed().as_secs_f64();
@@ -329,7 +369,7 @@ pub fn race(
     } else {
         print_race(&results, wall);
     }
-    finish_recording(recording, &results)
+    finish_recording(recording, &results, &race)
 }
 
 /// The results as CSV: one row per car, times in seconds, one column per lap.
@@ -422,12 +462,12 @@ fn print_race(r: &RaceResults, wall: f64) {
     println!(
         "total: from GO to the finish, so it includes the run from the grid to the line before lap 1"
     );
+    let factor = r.race_time / wall.max(1e-9);
+    // A paced (`--live`) run goes at about real time: a whole number would say 0× or 1×.
+    let digits = if factor < 10.0 { 1 } else { 0 };
     println!(
-        "{:.1} s of racing simulated in {:.3} s ({:.0}× real time); state digest {}",
-        r.race_time,
-        wall,
-        r.race_time / wall.max(1e-9),
-        r.state_digest
+        "{:.1} s of racing simulated in {:.3} s ({factor:.digits$}× real time); state digest {}",
+        r.race_time, wall, r.state_digest
     );
 }
 
@@ -493,7 +533,9 @@ pub fn trial(
     )?;
     let mut inputs = Vec::new();
     let mut live = Live::start(session, trial.race())?;
-    while !trial.finished() {
+    crate::interrupt::catch();
+    // Stopped by Ctrl-C, the laps completed so far still count.
+    while !trial.finished() && !crate::interrupt::requested() {
         trial.step();
         Recording::record(&mut recording, trial.race());
         Live::step(&mut live, trial.race());
@@ -529,14 +571,14 @@ pub fn trial(
                 ghost: &kept.ghost_file,
             };
             print_trial(session.json, session.csv, &results, Some(outcome), &path)?;
-            finish_recording(recording, &race_results)
+            finish_recording(recording, &race_results, trial.race())
         }
         Err(e) => {
             // The lap times first: a records file that cannot be written loses nothing else.
             print_trial(session.json, session.csv, &results, None, &path)?;
             // Both can fail on a full disk: the recording's error is told first, then the
             // record's ends the run.
-            if let Err(lost) = finish_recording(recording, &race_results) {
+            if let Err(lost) = finish_recording(recording, &race_results, trial.race()) {
                 eprintln!("error: {}", crate::status::one_line(&lost));
             }
             Err(anyhow::Error::from(e)

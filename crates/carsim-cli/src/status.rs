@@ -131,6 +131,10 @@ pub fn report(error: &anyhow::Error) -> ExitCode {
     if broken_pipe {
         return ExitCode::SUCCESS;
     }
+    if let Some(stopped) = error.downcast_ref::<crate::interrupt::Interrupted>() {
+        eprintln!("{stopped}");
+        return ExitCode::from(130);
+    }
     eprintln!("error: {}", one_line(error));
     if error.downcast_ref::<Usage>().is_some() {
         ExitCode::from(2)

@@ -1,6 +1,9 @@
 //! `carsim render --video` and `--gif`: the files are read back with independent readers (the
 //! mp4 crate's demuxer, OpenH264's decoder, the image crate's GIF decoder) and the pictures
-//! compared with the PNG frames of the same render.
+//! compared with the PNG frames of the same render; the sound is decoded by FDK AAC's decoder
+//! and compared with the WAV of the same render.
+// A test's decibels need no cross-platform bits.
+#![allow(clippy::disallowed_methods)]
 
 mod common;
 
