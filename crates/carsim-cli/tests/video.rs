@@ -42,16 +42,27 @@ fn render(args: &[&str]) -> Option<String> {
     Some(err)
 }
 
-/// Every frame of an MP4's video track, decoded to RGB.
-fn decode_mp4(path: &std::path::Path) -> (Vec<image::RgbImage>, Vec<(u64, u32, bool)>) {
+type Mp4 = mp4::Mp4Reader<std::io::Cursor<Vec<u8>>>;
+
+/// An MP4 file's demuxer and the id of its first track of `kind`, if it has one.
+fn open_mp4(path: &std::path::Path, kind: mp4::TrackType) -> (Mp4, Option<u32>) {
     let bytes = std::fs::read(path).unwrap();
     let size = bytes.len() as u64;
-    let mut reader = mp4::Mp4Reader::read_header(std::io::Cursor::new(bytes), size).unwrap();
-    let (&id, track) = reader
+    let reader = mp4::Mp4Reader::read_header(std::io::Cursor::new(bytes), size).unwrap();
+    let id = reader
         .tracks()
         .iter()
-        .find(|(_, t)| t.media_type().ok() == Some(mp4::MediaType::H264))
-        .expect("a video track");
+        .find(|(_, t)| t.track_type().ok() == Some(kind))
+        .map(|(&id, _)| id);
+    (reader, id)
+}
+
+/// Every frame of an MP4's video track, decoded to RGB.
+fn decode_mp4(path: &std::path::Path) -> (Vec<image::RgbImage>, Vec<(u64, u32, bool)>) {
+    let (mut reader, id) = open_mp4(path, mp4::TrackType::Video);
+    let id = id.expect("a video track");
+    let track = &reader.tracks()[&id];
+    assert_eq!(track.media_type().unwrap(), mp4::MediaType::H264);
     let (w, h) = (track.width() as u32, track.height() as u32);
     // Parameter sets, then each sample's length-prefixed NAL units, as Annex B.
     let mut header = Vec::new();
@@ -90,13 +101,9 @@ fn decode_mp4(path: &std::path::Path) -> (Vec<image::RgbImage>, Vec<(u64, u32, b
 /// the decoder's own delay taken off, and the track's duration in samples. `None` when the
 /// file has no sound track.
 fn decode_sound(path: &std::path::Path) -> Option<(Vec<i16>, u64)> {
-    let bytes = std::fs::read(path).unwrap();
-    let size = bytes.len() as u64;
-    let mut reader = mp4::Mp4Reader::read_header(std::io::Cursor::new(bytes), size).unwrap();
-    let (&id, track) = reader
-        .tracks()
-        .iter()
-        .find(|(_, t)| t.track_type().ok() == Some(mp4::TrackType::Audio))?;
+    let (mut reader, id) = open_mp4(path, mp4::TrackType::Audio);
+    let id = id?;
+    let track = &reader.tracks()[&id];
     assert_eq!(track.media_type().unwrap(), mp4::MediaType::AAC);
     assert_eq!(track.timescale(), 48_000);
     let duration = track.duration().as_secs_f64() * 48_000.0;
