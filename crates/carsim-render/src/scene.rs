@@ -357,7 +357,15 @@ pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
     let track = statics.track();
     // A wide plain under everything, so the world fades into the fog instead of ending.
     let (lo, hi) = track.bounds();
-    let z = lo.z - 0.6;
+    // Below the lowest ground, not the lowest centreline: a banked road's low edge and the
+    // terrain beside it lie lower, and the plain covered them (the oval's outer aprons).
+    let lowest = statics
+        .ground()
+        .meshes()
+        .iter()
+        .flat_map(|m| m.vertices.iter().map(|v| v.z))
+        .fold(lo.z, f64::min);
+    let z = lowest - 0.6;
     let (x0, x1, y0, y1) = (lo.x - 3000.0, hi.x + 3000.0, lo.y - 3000.0, hi.y + 3000.0);
     let plain = colours::TERRAIN;
     // Drawn after the track's cells, which cover it: behind them, it costs no shading there.

@@ -186,9 +186,11 @@ fn a_terrain_apron_that_would_lie_over_the_road_is_refused() {
         .find(|(n, _)| *n == "oval")
         .unwrap()
         .1;
-    // The audit's oval: aprons of 300 m fold across the infield of its 90 m turns, over the
-    // straights (every car started on the terrain, 0.79 m above the road).
-    let m = message(&format!("terrain_width = 300\n{oval}"));
+    // The audit's oval, whose turns were banked with their insides up: aprons of 300 m fold
+    // across the infield of its 90 m turns, over the straights (every car started on the
+    // terrain, 0.79 m above the road).
+    let off_camber = oval.replace("bank = -6.0", "bank = 6.0");
+    let m = message(&format!("terrain_width = 300\n{off_camber}"));
     assert!(
         m.contains("the terrain apron lies over the road") && m.contains("0.79 m above it"),
         "{m}"
@@ -324,6 +326,30 @@ fn the_ovals_straights_stay_straight_and_its_turns_round() {
         }
         assert!(k < 1.0 / 85.0, "curvature {k} at x = {:.1}", s.position.x);
     }
+}
+
+#[test]
+fn the_ovals_turns_are_banked_into_the_turn() {
+    // Driven counter-clockwise, the oval turns left: its outside, the right edge, is the
+    // higher one, so that the bank helps the tyres round (an off-camber oval pushed cars out).
+    let oval = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let n = oval.samples.len();
+    let mut banked = 0;
+    for (k, s) in oval.samples.iter().enumerate() {
+        let next = &oval.samples[(k + 1) % n];
+        let turn = s.direction.perp(&next.direction); // > 0: turning left
+        if s.bank.abs() > 1f64.to_radians() {
+            banked += 1;
+            assert!(turn > 0.0, "banked at {k} on a straight");
+            assert!(
+                s.edge(-1.0).z > s.edge(1.0).z,
+                "at {k} the outside is not the higher edge: {:?}",
+                (s.edge(-1.0).z, s.edge(1.0).z)
+            );
+        }
+    }
+    // Most of both turns (2 × 283 m of the 1365 m lap).
+    assert!(banked * 10 > n * 3, "{banked} of {n} samples banked");
 }
 
 /// Two 120 m straights joined by semicircles of `radius` m through points 30° apart.
