@@ -1,5 +1,7 @@
 //! `carsim snapshot`, run as a user would.
 
+mod common;
+
 use std::process::Command;
 
 #[test]
@@ -45,25 +47,13 @@ fn the_frames_of_a_recording_are_rendered() {
     let dir = std::env::temp_dir().join(format!("carsim-render-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("r.mcap");
+    let file = std::path::PathBuf::from(common::recorded_oval_race(&dir));
     let carsim = |args: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_carsim"))
             .args(args)
             .output()
             .unwrap()
     };
-    let rec = carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "1",
-        "--track",
-        "oval",
-        "--record",
-        file.to_str().unwrap(),
-    ]);
-    assert!(rec.status.success());
     let frames = dir.join("frames");
     let run = carsim(&[
         "render",

@@ -9,24 +9,6 @@ mod common;
 
 use common::*;
 
-/// A 1-lap race on the oval, recorded into `d`.
-fn recorded(d: &std::path::Path) -> String {
-    let file = d.join("r.mcap");
-    let file_s = file.to_str().unwrap().to_owned();
-    ok(&carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "1",
-        "--track",
-        "oval",
-        "--record",
-        &file_s,
-    ]));
-    file_s
-}
-
 /// Renders, or reports a missing graphics adapter outside CI.
 fn render(args: &[&str]) -> Option<String> {
     let out = carsim(args);
@@ -178,7 +160,7 @@ fn difference(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
 #[test]
 fn a_video_holds_the_frames_of_its_time_range_and_plays_at_their_rate() {
     let d = dir("video");
-    let file = recorded(&d);
+    let file = recorded_oval_race(&d);
     let (video, frames) = (d.join("clip.mp4"), d.join("frames"));
     let said = render(&[
         "render",
@@ -256,7 +238,7 @@ fn a_video_holds_the_frames_of_its_time_range_and_plays_at_their_rate() {
 fn a_gif_loops_its_frames_at_their_rate() {
     use image::AnimationDecoder;
     let d = dir("gif");
-    let file = recorded(&d);
+    let file = recorded_oval_race(&d);
     let gif = d.join("start.gif");
     if render(&[
         "render",
@@ -294,7 +276,7 @@ fn a_gif_loops_its_frames_at_their_rate() {
 #[test]
 fn a_video_carries_the_soundtrack_in_time_with_its_frames() {
     let d = dir("video-sound");
-    let file = recorded(&d);
+    let file = recorded_oval_race(&d);
     let (video, wav, mute) = (d.join("s.mp4"), d.join("s.wav"), d.join("mute.mp4"));
     let range = [
         "--from", "10", "--to", "14", "--fps", "10", "--size", "160x90",

@@ -54,10 +54,11 @@ fn tangents(chords: &[Vector3<f64>], lengths: &[f64]) -> Vec<Vector3<f64>> {
             );
             // On a circle through p, q and r, the tangent at q halves the turn of the chords,
             // and the tangents at p and r are its mirror images in them.
-            let middle = unit_or(d2 + d1, d1);
-            let from_behind = 2.0 * middle.dot(&d1) * d1 - middle;
-            let middle = unit_or(d0 + e1, d0);
-            let from_ahead = 2.0 * middle.dot(&d0) * d0 - middle;
+            let mirrored = |middle: Vector3<f64>, chord: Vector3<f64>| {
+                2.0 * middle.dot(&chord) * chord - middle
+            };
+            let from_behind = mirrored(unit_or(d2 + d1, d1), d1);
+            let from_ahead = mirrored(unit_or(d0 + e1, d0), d0);
             // The tangent of the circle through this point's two neighbours.
             let centred = unit_or(d1 + d0, d0);
             // Trust a side's circle as far as the curvature before it stays the same; where

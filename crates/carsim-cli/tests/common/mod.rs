@@ -12,6 +12,24 @@ pub fn carsim(args: &[&str]) -> Output {
         .expect("the carsim binary runs")
 }
 
+/// A 1-lap race on the oval against one opponent, recorded into `d`; the file's path.
+pub fn recorded_oval_race(d: &std::path::Path) -> String {
+    let file = d.join("r.mcap");
+    let file_s = file.to_str().unwrap().to_owned();
+    ok(&carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "1",
+        "--track",
+        "oval",
+        "--record",
+        &file_s,
+    ]));
+    file_s
+}
+
 /// The standard output of a run that must have succeeded.
 pub fn ok(out: &Output) -> String {
     assert!(
