@@ -54,7 +54,19 @@ impl Xvfb {
             .expect("Xvfb says its display");
         let display = format!(":{}", line.trim());
         assert!(line.trim().parse::<u32>().is_ok(), "Xvfb said {line:?}");
-        Xvfb { child, display }
+        let x = Xvfb { child, display };
+        // Xvfb names its display when it is ready, but once in CI the game still found no X
+        // server there: wait until a client has connected.
+        let ready = Instant::now();
+        while !x.run("xdotool", &["getdisplaygeometry"]).status.success() {
+            assert!(
+                ready.elapsed() < Duration::from_secs(10),
+                "no X client could connect to Xvfb on {}",
+                x.display
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        x
     }
 
     fn run(&self, program: &str, args: &[&str]) -> std::process::Output {
