@@ -39,7 +39,7 @@
 //! The examples in `examples/` are whole programs: `game_loop` (keyboard-like controls through
 //! the fixed-step clock, drawn interpolated), `agent_loop` (an agent that rewinds from a
 //! snapshot) and `embed` (the core alone).
-#![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
 #[cfg(feature = "audio")]
 pub use carsim_audio as audio;

@@ -1,6 +1,7 @@
 //! A physics step allocates nothing: the world reuses its event buffer, the race its own and
 //! its standings, and the timers have room for their laps. Measured with a counting allocator
 //! (per thread, so other tests cannot disturb the count).
+#![allow(unsafe_code)] // a global allocator, and a signal sent to a child, need it
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -41,29 +42,72 @@ fn allocations() -> u64 {
     ALLOCATIONS.with(Cell::get)
 }
 
+/// What the counted steps did, so each test can check that the part of the step it claims to
+/// cover actually ran.
+#[derive(Debug, Default)]
+struct Counted {
+    /// Allocations in the steps that completed no lap.
+    allocations: u64,
+    /// Steps counted.
+    steps: usize,
+    /// Wall hits seen (in any step).
+    wall_hits: usize,
+    /// Gear shifts seen.
+    shifts: usize,
+    /// Gates passed.
+    gates: usize,
+}
+
 /// Steps `race` `steps` times and counts the allocations of the steps that completed no lap
 /// (a completed lap hands out its splits, once a minute or so), and how many steps those were.
-fn count(race: &mut Race, steps: usize) -> (u64, usize) {
-    let (mut total, mut counted) = (0, 0);
+fn count(race: &mut Race, steps: usize) -> Counted {
+    let mut counted = Counted::default();
     for _ in 0..steps {
         let before = allocations();
         race.step();
         let used = allocations() - before;
-        let lap_done = race.events().iter().any(|e| {
-            matches!(
-                e,
+        let mut lap_done = false;
+        for event in race.events() {
+            match event {
                 RaceEvent::Timing {
                     event: carsim::race::TimingEvent::LapCompleted(_),
                     ..
-                } | RaceEvent::RaceOver
-            )
-        });
+                }
+                | RaceEvent::RaceOver => lap_done = true,
+                RaceEvent::Timing {
+                    event: carsim::race::TimingEvent::GatePassed { .. },
+                    ..
+                } => counted.gates += 1,
+                RaceEvent::World(e) => match e.kind {
+                    carsim::world::WorldEventKind::WallHit { .. } => counted.wall_hits += 1,
+                    carsim::world::WorldEventKind::Shift(_) => counted.shifts += 1,
+                    _ => {}
+                },
+                _ => {}
+            }
+        }
         if !lap_done {
-            total += used;
-            counted += 1;
+            counted.allocations += used;
+            counted.steps += 1;
         }
     }
-    (total, counted)
+    counted
+}
+
+#[test]
+fn the_counting_allocator_counts_allocations_on_this_thread() {
+    // The positive control: without it, an allocator that counted nothing (or counted on
+    // another thread) would make the tests below pass whatever the step does.
+    let before = allocations();
+    let grown: Vec<u64> = std::hint::black_box((0..100).collect());
+    let mut text = String::new();
+    text.push_str(std::hint::black_box("more than nothing"));
+    assert!(
+        allocations() >= before + 2,
+        "{} allocations counted for a Vec and a String",
+        allocations() - before
+    );
+    assert_eq!(grown.len() + text.len(), 117);
 }
 
 #[test]
@@ -72,9 +116,11 @@ fn race_steps_allocate_nothing() {
     // the step runs: shifts, gates, wall sweeps near the edges, the AI, the standings.
     let track = carsim::world::bundled_track("hill").unwrap().unwrap();
     let mut race = Race::new(track, CarParams::boxster_s(), RaceConfig::default()).unwrap();
-    let (allocated, steps) = count(&mut race, 9_300);
-    assert!(steps > 9_000);
-    assert_eq!(allocated, 0, "{allocated} allocations in {steps} steps");
+    let counted = count(&mut race, 9_300);
+    assert!(counted.steps > 9_000, "{counted:?}");
+    assert!(counted.shifts >= 8, "the gearboxes shifted: {counted:?}");
+    assert!(counted.gates >= 8, "the cars passed gates: {counted:?}");
+    assert_eq!(counted.allocations, 0, "{counted:?}");
 }
 
 #[test]
@@ -96,10 +142,10 @@ fn an_externally_driven_car_against_the_walls_allocates_nothing() {
         },
     )
     .unwrap();
-    let (allocated, steps) = count(&mut race, 3_000);
-    let hits = race.world().cars()[0].contact_stats();
-    assert_eq!(
-        allocated, 0,
-        "{allocated} allocations in {steps} steps ({hits:?})"
+    let counted = count(&mut race, 3_000);
+    assert!(
+        counted.wall_hits >= 1,
+        "the car must reach the wall for this test to mean anything: {counted:?}"
     );
+    assert_eq!(counted.allocations, 0, "{counted:?}");
 }

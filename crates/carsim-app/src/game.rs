@@ -279,6 +279,15 @@ impl Game {
             storage,
             ghost,
         )?;
+        // With port 0 the system picked a free port: say which, or no viewer can find it.
+        if self.services.storage.live == Some(0)
+            && let Some(port) = session.live_port()
+        {
+            self.message = Some(format!(
+                "served live on ws://127.0.0.1:{port} (Foxglove: Open connection → Foxglove \
+                 WebSocket)"
+            ));
+        }
         self.session = Some(session);
         self.paused = false;
         self.selected = 0;
@@ -433,7 +442,10 @@ impl Game {
                 let n = self.services.tracks.len().max(1);
                 self.track = (self.track as i64 + i64::from(by)).rem_euclid(n as i64) as usize;
             }
-            Item::Laps => self.setup.laps = step(self.setup.laps, 1, 20),
+            Item::Laps => {
+                let (low, high) = carsim_race::LAPS_RANGE;
+                self.setup.laps = step(self.setup.laps, low, high);
+            }
             Item::Opponents => {
                 self.setup.opponents = step(self.setup.opponents as u32, 0, 7) as usize
             }

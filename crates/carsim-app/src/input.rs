@@ -14,13 +14,12 @@
 //!
 //! A gamepad: right trigger throttle, left trigger brake, left stick steering (5 % dead
 //! zone), Start pause, Back restart, Y camera, X back on the road, the shoulder buttons shift,
-//! the pad or the stick and A/B in menus. Keys are all or nothing and go through the core's
+//! the D-pad and A/B in menus. Keys are all or nothing and go through the core's
 //! weighting (pedals and steering ramp, as the seed's driver does); a gamepad's pedals are
 //! analogue and go straight through (see `carsim_core::InputShaper`), its steering still
 //! follows the stick at the speed-dependent rate.
 
 use carsim_core::Controls;
-use gilrs::{Axis, Button};
 use winit::keyboard::KeyCode;
 
 /// What a held key does while driving.
@@ -89,6 +88,69 @@ pub fn key(code: KeyCode) -> (Option<Hold>, Option<Command>) {
     }
 }
 
+/// A gamepad's button, by its place on the pad (the Linux kernel's gamepad names:
+/// `Documentation/input/gamepad.rst`). On an Xbox pad South is A, East B, West X and North Y;
+/// on a PlayStation pad South is cross, East circle, West square and North triangle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Button {
+    /// The lower face button (Xbox A, PlayStation cross).
+    South,
+    /// The right face button (Xbox B, PlayStation circle).
+    East,
+    /// The upper face button (Xbox Y, PlayStation triangle).
+    North,
+    /// The left face button (Xbox X, PlayStation square).
+    West,
+    /// The left shoulder button (LB, L1).
+    LeftTrigger,
+    /// The left lower trigger (LT, L2) pressed as a button.
+    LeftTrigger2,
+    /// The right shoulder button (RB, R1).
+    RightTrigger,
+    /// The right lower trigger (RT, R2) pressed as a button.
+    RightTrigger2,
+    /// Back, View, Share, Create, −.
+    Select,
+    /// Start, Menu, Options, +.
+    Start,
+    /// The logo button (Xbox, PS, Home).
+    Mode,
+    /// The left stick pressed in.
+    LeftThumb,
+    /// The right stick pressed in.
+    RightThumb,
+    /// The D-pad's up.
+    DPadUp,
+    /// The D-pad's down.
+    DPadDown,
+    /// The D-pad's left.
+    DPadLeft,
+    /// The D-pad's right.
+    DPadRight,
+}
+
+/// A gamepad's analogue axis. Sticks and the D-pad read −1..1 with up and right positive,
+/// triggers 0..1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Axis {
+    /// The left stick, left (−1) to right (1).
+    LeftStickX,
+    /// The left stick, down (−1) to up (1).
+    LeftStickY,
+    /// The right stick, left (−1) to right (1).
+    RightStickX,
+    /// The right stick, down (−1) to up (1).
+    RightStickY,
+    /// The left lower trigger (LT, L2), released (0) to pulled (1).
+    LeftZ,
+    /// The right lower trigger (RT, R2), released (0) to pulled (1).
+    RightZ,
+    /// The D-pad, left (−1) to right (1).
+    DPadX,
+    /// The D-pad, down (−1) to up (1).
+    DPadY,
+}
+
 /// What a gamepad button does when pressed.
 pub fn button(b: Button) -> Option<Command> {
     Some(match b {
@@ -104,7 +166,12 @@ pub fn button(b: Button) -> Option<Command> {
         Button::DPadRight => Command::Right,
         Button::South => Command::Select,
         Button::East => Command::Back,
-        _ => return None,
+        // The lower triggers are pedals (their axes), not commands.
+        Button::LeftTrigger2
+        | Button::RightTrigger2
+        | Button::Mode
+        | Button::LeftThumb
+        | Button::RightThumb => return None,
     })
 }
 
@@ -162,20 +229,23 @@ pub struct Pad {
 }
 
 impl Pad {
-    /// Reads an axis change (gilrs reports triggers as buttons with a value too; see
-    /// [`Pad::trigger`]).
+    /// Reads an axis change, normalised (−1..1 for a stick, 0..1 for a trigger; see
+    /// [`crate::pad::decode`]). A NaN reads as the axis at rest.
     pub fn axis(&mut self, axis: Axis, value: f64) {
+        let value = if value.is_nan() { 0.0 } else { value };
         match axis {
             Axis::LeftStickX => self.stick_x = value.clamp(-1.0, 1.0),
-            // Some pads report their triggers as axes.
+            // The analogue triggers are axes (ABS_Z and ABS_RZ on Linux).
             Axis::RightZ => self.right_trigger = value.clamp(0.0, 1.0),
             Axis::LeftZ => self.left_trigger = value.clamp(0.0, 1.0),
             _ => {}
         }
     }
 
-    /// Reads a trigger's value.
+    /// Reads a trigger's value given as its button's (0 released .. 1 pulled). A NaN reads as
+    /// released.
     pub fn trigger(&mut self, b: Button, value: f64) {
+        let value = if value.is_nan() { 0.0 } else { value };
         match b {
             Button::RightTrigger2 => self.right_trigger = value.clamp(0.0, 1.0),
             Button::LeftTrigger2 => self.left_trigger = value.clamp(0.0, 1.0),

@@ -9,16 +9,17 @@
 //!
 //! * [`game`]: the state machine (menus, countdown, racing, pause, results), no window needed;
 //! * [`input`]: keys and gamepad buttons to controls and commands;
+//! * [`pad`]: the gamepads, read from the Linux kernel's evdev devices (the `evdev` crate;
+//!   [`pad::decode`] is what their bytes and bits mean, without I/O);
 //! * `session`: a race or trial being played (stepping, recording, records and ghosts);
-//! * `window`: winit, wgpu (carsim-render draws into the surface), egui, gilrs, the sound.
-#![deny(missing_docs)]
+//! * `window`: winit, wgpu (carsim-render draws into the surface), egui, the pads, the sound.
 // Off the physics step path (the drawing's easing and the menus): the platform's functions are
 // fine here.
 #![allow(clippy::disallowed_methods)]
 
 pub mod game;
 pub mod input;
-mod pad;
+pub mod pad;
 mod session;
 mod settings;
 mod sound;
@@ -149,8 +150,8 @@ pub struct PlayReport {
 /// [`AppError::NoDisplay`] without a display, [`AppError::Render`] without a graphics
 /// adapter, and a track or race that cannot be set up.
 pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
-    let event_loop =
-        winit::event_loop::EventLoop::new().map_err(|e| AppError::NoDisplay(e.to_string()))?;
+    let event_loop = winit::event_loop::EventLoop::new()
+        .map_err(|e| AppError::NoDisplay(without_source_location(&e.to_string())))?;
     let data = dirs::data_dir().map(|d| d.join("carsim"));
     let settings_path = if options.no_settings {
         None
@@ -219,4 +220,52 @@ pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
         sessions: std::mem::take(&mut app.game.reports),
         notices: app.printed.clone(),
     })
+}
+
+/// A windowing error in a user's words: winit prefixes its OS errors with the place in its own
+/// source that raised them ("os error at /…/registry/…/x11/mod.rs:793: …"), which tells a
+/// player nothing.
+fn without_source_location(message: &str) -> String {
+    let Some(rest) = message.strip_prefix("os error at ") else {
+        return message.to_owned();
+    };
+    // The location ends with ":LINE: "; the file name itself may hold colons.
+    let bytes = rest.as_bytes();
+    let mut at = 0;
+    while let Some(colon) = rest[at..].find(':').map(|i| at + i) {
+        let digits = bytes[colon + 1..]
+            .iter()
+            .take_while(|b| b.is_ascii_digit())
+            .count();
+        let after = colon + 1 + digits;
+        if digits > 0 && rest[after..].starts_with(": ") {
+            return rest[after + 2..].to_owned();
+        }
+        at = colon + 1;
+    }
+    message.to_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::without_source_location;
+
+    #[test]
+    fn windowing_errors_lose_the_source_location_of_the_library() {
+        assert_eq!(
+            without_source_location(
+                "os error at /root/.cargo/registry/src/index.crates.io-1949cf8c6b5b557f/winit-0.30.13/src/platform_impl/linux/x11/mod.rs:793: neither WAYLAND_DISPLAY nor DISPLAY is set"
+            ),
+            "neither WAYLAND_DISPLAY nor DISPLAY is set"
+        );
+        assert_eq!(
+            without_source_location("C:\\x:12: failed"),
+            "C:\\x:12: failed",
+            "only winit's own prefix is cut"
+        );
+        assert_eq!(
+            without_source_location("the event loop can't be recreated"),
+            "the event loop can't be recreated"
+        );
+    }
 }

@@ -1,107 +1,75 @@
-//! Gamepads through gilrs: hot-plugged, read each frame, and rumbling on wall hits (scaled by
-//! the speed into the wall) where the pad has force feedback.
+//! Gamepads: on Linux read straight from the kernel's evdev device nodes (`/dev/input/event*`,
+//! through the `evdev` crate: no udev, no system libraries), hot-plugged, read each frame, and
+//! rumbling on wall hits (scaled by the speed into the wall) where the pad has force feedback.
+//! Elsewhere there are none, and the keyboard drives.
+//!
+//! [`decode`] is what the bytes and bits of a device mean, without any I/O.
 
-use gilrs::ff::{BaseEffect, BaseEffectType, EffectBuilder, Replay, Ticks};
-use gilrs::{EventType, Gilrs};
+pub mod decode;
+#[cfg(target_os = "linux")]
+mod linux;
+#[cfg(target_os = "linux")]
+use linux as backend;
 
 use crate::input::{Command, Pad};
 
 /// The gamepads.
 pub struct Pads {
-    gilrs: Option<Gilrs>,
-    /// The rumble playing: gilrs stops an effect when its last handle drops.
-    rumbling: Option<gilrs::ff::Effect>,
+    backend: backend::Backend,
     /// The analogue state of the last pad moved.
     pub state: Pad,
 }
 
 impl Pads {
-    /// Opens the gamepad system; `notice` hears what is found or missing.
+    /// Opens the gamepads there are; `notice` hears what is found or missing (each pad by name,
+    /// a permission problem, or that this system has no gamepad support).
     pub fn open(mut notice: impl FnMut(String)) -> Pads {
-        let gilrs = match Gilrs::new() {
-            Ok(g) => Some(g),
-            Err(gilrs::Error::NotImplemented(g)) => {
-                notice("no gamepad support on this system: keyboard only".to_owned());
-                Some(g)
-            }
-            Err(e) => {
-                notice(format!("no gamepads ({e}): keyboard only"));
-                None
-            }
-        };
-        if let Some(g) = &gilrs {
-            for (_, pad) in g.gamepads() {
-                notice(format!("gamepad: {}", pad.name()));
-            }
-        }
-        Pads {
-            gilrs,
-            rumbling: None,
-            state: Pad::default(),
-        }
+        let mut state = Pad::default();
+        let backend = backend::Backend::open(&mut notice, &mut state);
+        Pads { backend, state }
     }
 
-    /// Reads the events since the last frame; returns the commands of pressed buttons.
+    /// Reads the events since the last frame (and, about once a second, looks for pads plugged
+    /// in or pulled out); pressed buttons' commands go to `commands`, `notice` hears pads
+    /// connected and disconnected.
     pub fn poll(&mut self, mut notice: impl FnMut(String), commands: &mut Vec<Command>) {
-        let Some(gilrs) = &mut self.gilrs else {
-            return;
-        };
-        while let Some(event) = gilrs.next_event() {
-            match event.event {
-                EventType::Connected => {
-                    let name = gilrs.gamepad(event.id).name().to_owned();
-                    notice(format!("gamepad connected: {name}"));
-                }
-                EventType::Disconnected => {
-                    notice("gamepad disconnected".to_owned());
-                    self.state = Pad::default();
-                }
-                EventType::ButtonPressed(b, _) => {
-                    if let Some(c) = crate::input::button(b) {
-                        commands.push(c);
-                    }
-                }
-                EventType::ButtonChanged(b, value, _) => self.state.trigger(b, f64::from(value)),
-                EventType::AxisChanged(axis, value, _) => self.state.axis(axis, f64::from(value)),
-                _ => {}
-            }
-        }
+        self.backend.poll(&mut notice, &mut self.state, commands);
     }
 
     /// A rumble for a wall hit at `impact_speed` m/s: stronger and longer the harder the hit,
     /// on every pad that can.
     pub fn rumble(&mut self, impact_speed: f64) {
-        let Some(gilrs) = &mut self.gilrs else {
-            return;
-        };
         let Some(crate::input::Rumble { strength, ms }) = crate::input::rumble_for(impact_speed)
         else {
             return;
         };
-        let mut builder = EffectBuilder::new();
-        builder.add_effect(BaseEffect {
-            kind: BaseEffectType::Strong {
-                magnitude: (strength * f64::from(u16::MAX)) as u16,
-            },
-            scheduling: Replay {
-                play_for: Ticks::from_ms(ms),
-                ..Default::default()
-            },
-            envelope: Default::default(),
-        });
-        let mut any = false;
-        let ids: Vec<_> = gilrs
-            .gamepads()
-            .filter(|(_, p)| p.is_ff_supported())
-            .map(|(id, _)| id)
-            .collect();
-        for id in ids {
-            builder.add_gamepad(&gilrs.gamepad(id));
-            any = true;
+        let magnitude = (strength * f64::from(u16::MAX)) as u16;
+        self.backend
+            .rumble(magnitude, u16::try_from(ms).unwrap_or(u16::MAX));
+    }
+}
+
+/// Where there is no evdev: no gamepads.
+#[cfg(not(target_os = "linux"))]
+mod backend {
+    use crate::input::{Command, Pad};
+
+    pub(super) struct Backend;
+
+    impl Backend {
+        pub(super) fn open(notice: &mut impl FnMut(String), _state: &mut Pad) -> Backend {
+            notice("no gamepad support on this system: keyboard only".to_owned());
+            Backend
         }
-        if any && let Ok(effect) = builder.finish(gilrs) {
-            let _ = effect.play();
-            self.rumbling = Some(effect);
+
+        pub(super) fn poll(
+            &mut self,
+            _notice: &mut impl FnMut(String),
+            _state: &mut Pad,
+            _commands: &mut Vec<Command>,
+        ) {
         }
+
+        pub(super) fn rumble(&mut self, _magnitude: u16, _ms: u16) {}
     }
 }

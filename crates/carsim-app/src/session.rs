@@ -22,8 +22,8 @@ use crate::AppError;
 pub const MAX_STEPS_PER_FRAME: u32 = 25;
 /// How long a lap pop-up shows, s.
 const POPUP_SECONDS: f64 = 3.5;
-/// A time trial runs until the player stops it: as many laps as the format allows.
-const TRIAL_LAPS: u32 = 1000;
+/// A time trial runs until the player stops it: as many laps as a race may have.
+const TRIAL_LAPS: u32 = carsim_race::LAPS_RANGE.1;
 
 /// Which mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -218,6 +218,11 @@ impl Session {
         Ok(session)
     }
 
+    /// The port the session is served live on, if it is.
+    pub fn live_port(&self) -> Option<u16> {
+        self.live.as_ref().map(LiveServer::port)
+    }
+
     fn start_recording(&mut self) {
         let Some(dir) = self.storage.recordings.clone() else {
             return;
@@ -231,7 +236,7 @@ impl Session {
             .map_or(0, |d| d.as_secs());
         let name = format!(
             "play-{mode}-{}-{stamp}-{}.mcap",
-            carsim_race::slug(&self.track.statics.track().name),
+            carsim_files::slug(&self.track.statics.track().name),
             std::process::id()
         );
         let path = dir.join(name);

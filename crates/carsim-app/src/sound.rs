@@ -98,7 +98,8 @@ impl Sound {
 }
 
 /// Runs `f` with the process's standard error sent to /dev/null: ALSA prints a dozen lines
-/// about a missing sound card before cpal reports it as an error, which carsim says in one.
+/// about a missing sound card before it reports it as an error, which carsim says in one.
+#[allow(unsafe_code)] // the descriptor calls, which the standard library does not wrap
 fn quietly<T>(f: impl FnOnce() -> T) -> T {
     #[cfg(target_os = "linux")]
     {

@@ -107,14 +107,16 @@ fn set_up_items_change_with_left_and_right_within_their_ranges() {
     choose(&mut game, Item::Race);
     game.command(Command::Down); // laps
     assert_eq!(game.selected(), Some(Item::Laps));
-    for _ in 0..30 {
+    // The menu's range is the race's, the same as the CLI's and Python's.
+    let (fewest, most) = carsim_race::LAPS_RANGE;
+    for _ in 0..most + 10 {
         game.command(Command::Right);
     }
-    assert_eq!(game.setup.laps, 20);
-    for _ in 0..30 {
+    assert_eq!(game.setup.laps, most);
+    for _ in 0..most + 10 {
         game.command(Command::Left);
     }
-    assert_eq!(game.setup.laps, 1);
+    assert_eq!(game.setup.laps, fewest);
     game.command(Command::Down); // opponents
     for _ in 0..9 {
         game.command(Command::Right);

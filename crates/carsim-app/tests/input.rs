@@ -1,10 +1,9 @@
 //! Every key and gamepad binding to raw controls and commands, and how keys and pads combine.
 
 use carsim_app::input::{
-    Command, DEAD_ZONE, Hold, Keyboard, Pad, Rumble, button, combine, key, rumble_for,
+    Axis, Button, Command, DEAD_ZONE, Hold, Keyboard, Pad, Rumble, button, combine, key, rumble_for,
 };
 use carsim_core::Controls;
-use gilrs::{Axis, Button};
 use winit::keyboard::KeyCode;
 
 #[test]

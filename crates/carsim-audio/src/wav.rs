@@ -45,5 +45,6 @@ pub fn write_wav(path: &Path, samples: &[f32]) -> Result<(), AudioError> {
         samples16.flush().map_err(fail)?;
         writer.finalize().map_err(fail)?;
     }
-    carsim_race::write_atomically(path, bytes.get_ref()).map_err(|e| fail(hound::Error::IoError(e)))
+    carsim_files::write_atomically(path, bytes.get_ref())
+        .map_err(|e| fail(hound::Error::IoError(e)))
 }

@@ -12,7 +12,7 @@ pub fn load_params(path: Option<&Path>) -> Result<CarParams> {
     let Some(path) = path else {
         return Ok(CarParams::boxster_s());
     };
-    let bytes = carsim_race::read_bounded(path, carsim_core::MAX_PARAMS_TEXT_BYTES as u64)
+    let bytes = carsim_files::read_bounded(path, carsim_core::MAX_PARAMS_TEXT_BYTES as u64)
         .with_context(|| format!("cannot read car file {}", path.display()))?;
     let text = String::from_utf8(bytes)
         .with_context(|| format!("car file {}: not UTF-8 text", path.display()))?;

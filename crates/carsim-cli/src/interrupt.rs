@@ -1,6 +1,9 @@
 //! Ctrl-C during a headless session (a race served live runs for minutes): the first stops
 //! the session where it is, so its results so far are printed and its recording is closed
 //! there and kept, instead of a temporary file left behind; a second ends the program at once.
+// Signal dispositions, the user id and the environment at start-up are libc calls (or
+// unsafe std ones) with no safe wrapper; each block says why it is sound.
+#![allow(unsafe_code)]
 
 use std::sync::atomic::{AtomicBool, Ordering};
 

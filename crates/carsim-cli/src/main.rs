@@ -7,6 +7,7 @@ mod bench;
 mod car_report;
 mod interrupt;
 mod json_out;
+mod outputs;
 mod play_cmd;
 mod race_cmd;
 mod record_path;
@@ -17,10 +18,11 @@ mod soundtrack;
 mod status;
 mod tracks;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Result;
+use carsim_files::Kind;
 use clap::{Args, Parser, Subcommand};
 
 /// carsim: a 3D driving simulator with real car physics. With no command it runs a 3-lap race
@@ -40,6 +42,12 @@ const EXIT_CODES: &str = "Exit codes: 0 success; 1 failure (a file that cannot b
 written, a recording that does not verify); 2 usage (an unknown flag, a value out of range, \
 contradicting flags); 3 replay --verify of a recording from another physics version.";
 
+/// The laps a race may have: the race crate's range, the same for the CLI, the game and Python.
+fn laps_parser() -> clap::builder::RangedI64ValueParser<u32> {
+    let (low, high) = carsim_race::LAPS_RANGE;
+    clap::value_parser!(u32).range(i64::from(low)..=i64::from(high))
+}
+
 /// Options shared by `race` and `trial`.
 #[derive(Debug, Clone, Args)]
 pub struct SessionArgs {
@@ -50,7 +58,7 @@ pub struct SessionArgs {
     #[arg(long, value_name = "FILE")]
     pub car: Option<PathBuf>,
     /// Laps to drive.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=100))]
+    #[arg(long, default_value_t = 3, value_parser = laps_parser())]
     pub laps: u32,
     /// Seed of all randomness: the same seed and inputs give the same run to the last bit.
     #[arg(long, default_value_t = 1)]
@@ -131,7 +139,7 @@ enum Command {
         #[arg(long, value_enum)]
         mode: Option<ModeArg>,
         /// Laps of a race.
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=20))]
+        #[arg(long, default_value_t = 3, value_parser = laps_parser())]
         laps: u32,
         /// AI opponents of a race, 0 to 7.
         #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(0..=7))]
@@ -168,12 +176,12 @@ enum Command {
         /// Neither read nor write a settings file.
         #[arg(long)]
         no_settings: bool,
-        /// Benchmark: the autopilot drives for this many seconds of racing without vsync, then
-        /// the game ends.
-        #[arg(long, value_name = "SECONDS", hide = true)]
+        /// Benchmark and demo: the autopilot drives the player's car for this many seconds of
+        /// racing, without vsync, then the game ends (use with --mode).
+        #[arg(long, value_name = "SECONDS")]
         autodrive: Option<f64>,
-        /// Write what the game did (sessions, frame rate) as JSON.
-        #[arg(long, value_name = "FILE", hide = true)]
+        /// Write what the game did (sessions, laps, frame rate) as JSON to FILE when it ends.
+        #[arg(long, value_name = "FILE")]
         report: Option<PathBuf>,
     },
     /// Run a race headless against AI ghost racers and print the results.
@@ -190,11 +198,11 @@ enum Command {
         #[arg(long)]
         no_rubber_band: bool,
         /// Record every physics step to an MCAP file (default: a new file in carsim/recordings/
-        /// in the user's data directory). It never replaces an input of the command, nor a
-        /// file that is not a carsim recording unless --force.
+        /// in the user's data directory). It never replaces an input of the command nor a file
+        /// that is not a carsim recording, and an existing recording only with --force.
         #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "")]
         record: Option<String>,
-        /// Let --record FILE replace an existing file that is not a carsim recording.
+        /// Let --record FILE replace an existing carsim recording.
         #[arg(long, requires = "record")]
         force: bool,
     },
@@ -212,11 +220,11 @@ enum Command {
         #[arg(long)]
         ghost: bool,
         /// Record every physics step to an MCAP file (default: a new file in carsim/recordings/
-        /// in the user's data directory). It never replaces an input of the command, nor a
-        /// file that is not a carsim recording unless --force.
+        /// in the user's data directory). It never replaces an input of the command nor a file
+        /// that is not a carsim recording, and an existing recording only with --force.
         #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "")]
         record: Option<String>,
-        /// Let --record FILE replace an existing file that is not a carsim recording.
+        /// Let --record FILE replace an existing carsim recording.
         #[arg(long, requires = "record")]
         force: bool,
     },
@@ -235,7 +243,9 @@ enum Command {
         json: bool,
     },
     /// Plot speed, rpm, gear, pedals and the driven line of a recorded car to a PNG.
-    #[command(after_long_help = "Example:\n  carsim plot race.mcap --car 1 -o yellow.png")]
+    #[command(
+        after_long_help = "Example:\n  carsim plot race.mcap --car 1 -o blue.png    car 1 is the first AI car, Blue"
+    )]
     Plot {
         /// The MCAP recording.
         file: PathBuf,
@@ -250,6 +260,10 @@ enum Command {
             default_value = "plot.png"
         )]
         out: PathBuf,
+        /// Replace the output if it exists and is of its kind (a file of another kind, a
+        /// device or a folder is never replaced).
+        #[arg(long)]
+        force: bool,
     },
     /// Compare two laps: speed, pedals, gear and the running time delta against the distance
     /// along the lap, and both driven lines on the map, in one PNG.
@@ -260,10 +274,10 @@ Examples:\n  carsim compare race.mcap:0:2 race.mcap:1:2 -o duel.png\n  \
 carsim compare monday.mcap tuesday.mcap -o progress.png"
     )]
     Compare {
-        /// The reference lap: FILE[:CAR[:LAP]].
+        /// The reference lap: FILE, FILE:CAR or FILE:CAR:LAP.
         #[arg(value_name = "A")]
         a: String,
-        /// The lap compared with it: FILE[:CAR[:LAP]].
+        /// The lap compared with it: FILE, FILE:CAR or FILE:CAR:LAP.
         #[arg(value_name = "B")]
         b: String,
         /// The PNG to write.
@@ -274,6 +288,10 @@ carsim compare monday.mcap tuesday.mcap -o progress.png"
             default_value = "compare.png"
         )]
         out: PathBuf,
+        /// Replace the output if it exists and is of its kind (a file of another kind, a
+        /// device or a folder is never replaced).
+        #[arg(long)]
+        force: bool,
     },
     /// Render one frame of the start grid (headless wgpu; any GPU or the software Vulkan driver).
     Snapshot {
@@ -294,6 +312,10 @@ carsim compare monday.mcap tuesday.mcap -o progress.png"
             default_value = "shot.png"
         )]
         out: PathBuf,
+        /// Replace the output if it exists and is of its kind (a file of another kind, a
+        /// device or a folder is never replaced).
+        #[arg(long)]
+        force: bool,
     },
     /// Render a recorded run: a video (MP4 or GIF), its frames as PNGs, its soundtrack as a
     /// WAV, or any of them at once.
@@ -342,6 +364,10 @@ carsim render race.mcap --out frames --audio race.wav --from 60 --to 90"
         /// A video without its soundtrack.
         #[arg(long, requires = "video")]
         no_sound: bool,
+        /// Replace each output (video, GIF, WAV) if it exists and is of its kind (a file of another kind, a
+        /// device or a folder is never replaced).
+        #[arg(long)]
+        force: bool,
     },
     /// Write carsim's sounds: `--demo` renders the engine through the gears, a passing car,
     /// crashes, tyres and the race theme.
@@ -349,6 +375,10 @@ carsim render race.mcap --out frames --audio race.wav --from 60 --to 90"
         /// Render the demo to this WAV file.
         #[arg(long, value_name = "WAV")]
         demo: PathBuf,
+        /// Replace the output if it exists and is of its kind (a file of another kind, a
+        /// device or a folder is never replaced).
+        #[arg(long)]
+        force: bool,
     },
     /// List the bundled tracks with their length and elevation range.
     Tracks {
@@ -435,7 +465,7 @@ fn run(cli: Cli) -> Result<()> {
                 laps,
                 opponents: usize::from(opponents),
                 rubber_band: !no_rubber_band,
-                size: snapshot::size(&size)?,
+                size: snapshot::window_size(&size)?,
                 fullscreen,
                 record: !no_record,
                 records,
@@ -469,14 +499,35 @@ fn run(cli: Cli) -> Result<()> {
             force,
         }) => race_cmd::trial(&session, records, ghost, &record, force),
         Some(Command::Replay { file, verify, json }) => replay_cmd::replay(&file, verify, json),
-        Some(Command::Plot { file, car, out }) => replay_cmd::plot(&file, car, &out),
-        Some(Command::Compare { a, b, out }) => replay_cmd::compare(&a, &b, &out),
+        Some(Command::Plot {
+            file,
+            car,
+            out,
+            force,
+        }) => {
+            outputs::CommandOutputs::new(&[&file], force).claim("-o", &out, Kind::Png)?;
+            replay_cmd::plot(&file, car, &out)
+        }
+        Some(Command::Compare { a, b, out, force }) => {
+            let files = [replay_cmd::lap_file(&a), replay_cmd::lap_file(&b)];
+            let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+            outputs::CommandOutputs::new(&inputs, force).claim("-o", &out, Kind::Png)?;
+            replay_cmd::compare(&a, &b, &out)
+        }
         Some(Command::Snapshot {
             track,
             camera,
             size,
             out,
-        }) => snapshot::run(&track, camera.into(), &size, &out),
+            force,
+        }) => {
+            outputs::CommandOutputs::new(&[Path::new(&track)], force).claim(
+                "-o",
+                &out,
+                Kind::Png,
+            )?;
+            snapshot::run(&track, camera.into(), &size, &out)
+        }
         Some(Command::Render {
             file,
             out,
@@ -490,6 +541,7 @@ fn run(cli: Cli) -> Result<()> {
             camera,
             no_motion_blur,
             no_sound,
+            force,
         }) => render_cmd::run(&render_cmd::RenderArgs {
             file: &file,
             out: out.as_deref(),
@@ -502,8 +554,10 @@ fn run(cli: Cli) -> Result<()> {
             camera: camera.into(),
             motion_blur: !no_motion_blur,
             video_sound: !no_sound,
+            force,
         }),
-        Some(Command::Audio { demo }) => {
+        Some(Command::Audio { demo, force }) => {
+            outputs::CommandOutputs::new(&[], force).claim("--demo", &demo, Kind::Wav)?;
             let samples = carsim_audio::render_demo()?;
             carsim_audio::write_wav(&demo, &samples)?;
             status!(

@@ -15,11 +15,17 @@ pub struct PlayArgs {
 
 /// Plays until the window closes, then prints what was recorded and kept.
 pub fn run(args: PlayArgs) -> Result<()> {
-    if let Some(port) = args.options.live {
-        crate::status!(
+    match args.options.live {
+        // Each session picks its own free port, and the game names it as the session starts.
+        Some(0) => crate::status!(
+            "each race and trial is served live on a free port, named when it starts: in \
+             Foxglove, Open connection → Foxglove WebSocket"
+        ),
+        Some(port) => crate::status!(
             "each race and trial is served live on ws://127.0.0.1:{port} while it runs: in \
              Foxglove, Open connection → Foxglove WebSocket"
-        );
+        ),
+        None => {}
     }
     let report = carsim_app::run(args.options)?;
     print_report(&report);
@@ -58,6 +64,6 @@ fn print_report(report: &PlayReport) {
 
 fn write_report(path: &Path, report: &PlayReport) -> Result<()> {
     let text = serde_json::to_string_pretty(report).context("the play report")?;
-    carsim_race::write_atomically(path, text.as_bytes())
+    carsim_files::write_atomically(path, text.as_bytes())
         .with_context(|| format!("{}: cannot write the play report", path.display()))
 }

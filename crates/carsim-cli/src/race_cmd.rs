@@ -30,7 +30,7 @@ fn player(session: &SessionArgs) -> Result<PlayerDriver> {
             let Some(path) = &session.script else {
                 return Err(Usage("--player script needs --script FILE".into()).into());
             };
-            let bytes = carsim_race::read_bounded(path, carsim_race::MAX_SCRIPT_BYTES as u64)
+            let bytes = carsim_files::read_bounded(path, carsim_race::MAX_SCRIPT_BYTES as u64)
                 .with_context(|| format!("cannot read controls script {}", path.display()))?;
             let text = String::from_utf8(bytes)
                 .with_context(|| format!("controls script {}: not UTF-8 text", path.display()))?;
@@ -86,10 +86,13 @@ fn progress_bar(length: f64) -> ProgressBar {
 }
 
 fn time(t: Option<f64>) -> String {
-    t.map_or_else(
-        || "—".to_owned(),
-        |t| format!("{}:{:06.3}", (t / 60.0).floor() as u64, t % 60.0),
-    )
+    match t {
+        None => "—".to_owned(),
+        // No race runs longer than a race's time limit allows; a stranger figure (from an
+        // edited records file) is shown short rather than as hundreds of digits.
+        Some(t) if !(0.0..1e6).contains(&t) => format!("{} s", carsim_core::Short(t)),
+        Some(t) => format!("{}:{:06.3}", (t / 60.0).floor() as u64, t % 60.0),
+    }
 }
 
 fn data_dir() -> Result<PathBuf> {
@@ -101,7 +104,7 @@ fn data_dir() -> Result<PathBuf> {
 
 /// Where `--record` without a path writes.
 fn default_recording(mode: &str, track: &str, seed: u64) -> Result<PathBuf> {
-    let slug = carsim_race::slug(track);
+    let slug = carsim_files::slug(track);
     Ok(data_dir()?
         .join("recordings")
         .join(format!("{mode}-{slug}-seed{seed}.mcap")))
@@ -218,10 +221,14 @@ fn start_recording(
 ) -> Result<Option<Recording>> {
     let Some(path) = record else { return Ok(None) };
     let path = if path.is_empty() {
-        crate::record_path::unused(default_recording(mode, track_name, session.seed)?)
+        carsim_files::next_free(&default_recording(mode, track_name, session.seed)?)
     } else {
         let path = PathBuf::from(path);
-        crate::record_path::check_explicit(&path, inputs, force)?;
+        crate::outputs::CommandOutputs::new(inputs, force).claim_suggesting(
+            "--record",
+            &path,
+            carsim_files::Kind::Recording,
+        )?;
         path
     };
     let (pending, file) = crate::record_path::Pending::create(path)?;
@@ -426,12 +433,19 @@ fn session_inputs(session: &SessionArgs) -> Vec<PathBuf> {
 }
 
 fn print_race(r: &RaceResults, wall: f64) {
+    // Rubber-banding paces opponents, so without any it is neither on nor off.
+    let pacing = if r.rows.len() < 2 {
+        "no opponents"
+    } else if r.rubber_band {
+        "rubber-banding on"
+    } else {
+        "rubber-banding off"
+    };
     println!(
-        "{}: {}, seed {}, rubber-banding {}",
+        "{}: {}, seed {}, {pacing}",
         crate::status::shown(&r.track),
         crate::status::count(r.laps, "lap", "laps"),
         r.seed,
-        if r.rubber_band { "on" } else { "off" }
     );
     println!(
         "{:>3}  {:<8} {:>11} {:>10} {:>9}  laps",
@@ -478,6 +492,55 @@ fn records_path(explicit: Option<PathBuf>) -> Result<PathBuf> {
     }
 }
 
+/// A records file named with `--records` is read and replaced whole, so it must be a carsim
+/// records file or nothing yet: a device, FIFO or folder, or a file of
+/// another kind, is refused before anything touches it (no lock beside it, no read, no rename).
+fn check_records_path(path: &Path) -> Result<()> {
+    let usage = |why: String| -> anyhow::Error {
+        crate::status::Usage(format!("--records {}: {why}", path.display())).into()
+    };
+    // Nothing there yet: the trial makes it (and its folder).
+    if let Ok(meta) = std::fs::metadata(path) {
+        if let Some(what) = carsim_files::non_regular(&meta) {
+            return Err(usage(format!(
+                "that is {what}, not a records file; records are kept in a regular file"
+            )));
+        }
+        // A regular file: opening it cannot block. Its format is named near the start.
+        let mut head = Vec::new();
+        if let Ok(file) = std::fs::File::open(path) {
+            use std::io::Read;
+            let _ = file.take(256).read_to_end(&mut head);
+        }
+        if !carsim_files::Kind::Records.recognises(&head) {
+            return Err(usage(
+                "the file is not a carsim records file, and is left as it is; \
+                     name a new file or an existing records file"
+                    .to_owned(),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Why a ghost file does not belong to this trial's track and car (`key`, from their files), if
+/// it does not: it was driven on other files, or the set-up it carries cannot be read.
+fn ghost_mismatch(ghost: &Path, key: &str) -> Option<String> {
+    let rec = match carsim_telemetry::Recording::load(ghost) {
+        Ok(rec) => rec,
+        Err(e) => return Some(format!("its set-up cannot be read ({e})")),
+    };
+    let origin = format!("{}:car.toml", ghost.display());
+    let params = match CarParams::from_toml_str(&rec.car_toml, &origin) {
+        Ok(params) => params,
+        Err(e) => return Some(format!("the car it carries cannot be read ({e})")),
+    };
+    let theirs = carsim_telemetry::record_key(&rec.track_toml, &params);
+    (theirs != key).then(|| {
+        format!("it was driven on another version of the track or car (key {theirs}, this trial's {key})")
+    })
+}
+
 /// Runs a time trial, updates the records and keeps the best lap as a ghost.
 pub fn trial(
     session: &SessionArgs,
@@ -489,6 +552,9 @@ pub fn trial(
     check_dt(session.dt)?;
     let (track, track_text) = crate::tracks::load_with_text(&session.track)?;
     let params = load_params(session.car.as_deref())?;
+    if let Some(explicit) = &records {
+        check_records_path(explicit)?;
+    }
     let path = records_path(records)?;
     let key = carsim_telemetry::record_key(&track_text, &params);
     let ghost_file = carsim_telemetry::ghost_path(&path, &track.name, &params.name, &key);
@@ -501,7 +567,14 @@ pub fn trial(
                 ghost_file.display()
             );
         }
-        Some(Arc::from(carsim_telemetry::read_ghost(&ghost_file)?.1))
+        let inputs = carsim_telemetry::read_ghost(&ghost_file)?.1;
+        if let Some(why) = ghost_mismatch(&ghost_file, &key) {
+            eprintln!(
+                "warning: {}: {why}; the ghost may leave the road",
+                ghost_file.display()
+            );
+        }
+        Some(Arc::from(inputs))
     } else {
         None
     };

@@ -1,93 +1,10 @@
-//! Where `--record` writes, safely: never over an input of the same command (its track, car,
-//! script, records file or ghost), never over a file that is not a carsim recording unless
-//! `--force`, never over an earlier recording under a default name; and through a temporary
-//! file renamed into place at the end, so a failed or interrupted recording leaves the old
-//! file (if any) untouched and no stray temporary behind.
+//! A recording written safely: into a temporary file beside its final path, renamed into place
+//! at the end, so a failed or interrupted recording leaves the old file (if any) untouched and
+//! no stray temporary behind. Which paths may be recorded to is `crate::outputs`'s rule.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-
-use crate::status::Usage;
-
-/// The first bytes of every MCAP file.
-const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
-
-/// `path` made absolute and free of `..` and links where it exists (its folder where it
-/// does not), so two spellings of one file compare equal.
-fn identity(path: &Path) -> Option<PathBuf> {
-    if let Ok(p) = path.canonicalize() {
-        return Some(p);
-    }
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.canonicalize().ok()?,
-        _ => std::env::current_dir().ok()?,
-    };
-    Some(dir.join(path.file_name()?))
-}
-
-fn is_recording(path: &Path) -> bool {
-    use std::io::Read;
-    let mut head = [0u8; 8];
-    std::fs::File::open(path)
-        .and_then(|mut f| f.read_exact(&mut head))
-        .is_ok_and(|()| head == MCAP_MAGIC)
-}
-
-/// Checks an explicit `--record FILE` against the command's `inputs`.
-///
-/// # Errors
-/// [`Usage`] for an input of the command, or for a file that is not a carsim recording
-/// without `force`.
-pub fn check_explicit(path: &Path, inputs: &[&Path], force: bool) -> Result<()> {
-    let target = identity(path);
-    for input in inputs {
-        if target.is_some() && identity(input) == target {
-            return Err(Usage(format!(
-                "--record {}: that is an input of this command ({}); choose another file",
-                path.display(),
-                input.display()
-            ))
-            .into());
-        }
-    }
-    if path.is_dir() {
-        return Err(Usage(format!("--record {}: that is a folder", path.display())).into());
-    }
-    // A device or a FIFO: the recording goes through a temporary file renamed over its path,
-    // which must never replace such a node.
-    if path.exists() && !path.is_file() {
-        return Err(Usage(format!(
-            "--record {}: not a regular file; recordings are written to files",
-            path.display()
-        ))
-        .into());
-    }
-    if path.exists() && !force && !is_recording(path) {
-        return Err(Usage(format!(
-            "--record {}: the file exists and is not a carsim recording; \
-             add --force to replace it",
-            path.display()
-        ))
-        .into());
-    }
-    Ok(())
-}
-
-/// A default name that replaces nothing: `name.mcap`, else `name-2.mcap`, `name-3.mcap`…
-pub fn unused(path: PathBuf) -> PathBuf {
-    if !path.exists() {
-        return path;
-    }
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    (2u32..)
-        .map(|n| path.with_file_name(format!("{stem}-{n}.mcap")))
-        .find(|p| !p.exists())
-        .unwrap_or(path)
-}
 
 /// A recording being written to a temporary file beside its final path.
 pub struct Pending {
@@ -107,7 +24,7 @@ impl Pending {
             std::fs::create_dir_all(dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
         }
-        let temporary = carsim_race::temporary_beside(&path);
+        let temporary = carsim_files::temporary_beside(&path);
         let file = std::fs::File::create(&temporary)
             .with_context(|| format!("cannot create the recording {}", path.display()))?;
         Ok((Pending { path, temporary }, file))

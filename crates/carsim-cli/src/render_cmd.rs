@@ -4,9 +4,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use carsim_core::CarParams;
-use carsim_render::{
-    CameraKind, CarView, Hud, HudMode, Renderer, Soundtrack, VideoFormat, VideoWriter,
-};
+use carsim_files::Kind;
+use carsim_render::{CameraKind, CarView, Hud, HudMode, Renderer, Soundtrack, VideoWriter};
 use carsim_telemetry::Recording;
 use carsim_telemetry::{CarStateMessage, EventMessage};
 use carsim_world::{Pose3, Track, TrackStatics};
@@ -119,6 +118,8 @@ pub struct RenderArgs<'a> {
     pub motion_blur: bool,
     /// Give the MP4 its soundtrack.
     pub video_sound: bool,
+    /// Replace outputs of their own kind that exist.
+    pub force: bool,
 }
 
 /// The race time range to draw, s: `--from`/`--to` within the recording's `length`.
@@ -150,25 +151,6 @@ fn time_range((from, to): (Option<f64>, Option<f64>), length: f64) -> Result<(f6
     Ok((from, to.min(length)))
 }
 
-/// Checks that an output is named for its format.
-fn video_named(path: Option<&Path>, flag: &str, format: VideoFormat) -> Result<()> {
-    if let Some(path) = path
-        && VideoFormat::of(path) != Some(format)
-    {
-        let extension = if format == VideoFormat::Mp4 {
-            "mp4"
-        } else {
-            "gif"
-        };
-        return Err(crate::status::Usage(format!(
-            "{flag} {}: the name must end in .{extension}",
-            path.display()
-        ))
-        .into());
-    }
-    Ok(())
-}
-
 /// Renders a recording's frames to PNGs, an MP4 and a GIF, and its soundtrack to a WAV.
 pub fn run(args: &RenderArgs<'_>) -> Result<()> {
     let (file, fps, size) = (args.file, args.fps, args.size);
@@ -179,7 +161,29 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
         ))
         .into());
     }
-    video_named(args.video, "--video", VideoFormat::Mp4)?;
+    // Every output is claimed before anything is drawn: none may be the recording, another
+    // output, a file of another kind or a device (and --force replaces one of its own kind).
+    let mut outputs = crate::outputs::CommandOutputs::new(&[file], args.force);
+    if let Some(path) = args.video {
+        outputs.claim("--video", path, Kind::Mp4)?;
+    }
+    if let Some(path) = args.gif {
+        outputs.claim("--gif", path, Kind::Gif)?;
+    }
+    if let Some(path) = args.audio {
+        outputs.claim("--audio", path, Kind::Wav)?;
+    }
+    if let Some(dir) = args.out {
+        crate::outputs::check_folder("--out", dir)?;
+    }
+    let (most_w, most_h) = carsim_render::MAX_VIDEO_SIZE;
+    if (args.video.is_some() || args.gif.is_some()) && (size.0 > most_w || size.1 > most_h) {
+        return Err(crate::status::Usage(format!(
+            "--size {}x{}: a video is at most {most_w}x{most_h}",
+            size.0, size.1
+        ))
+        .into());
+    }
     if args.video.is_some() && (size.0 % 2 == 1 || size.1 % 2 == 1) {
         return Err(crate::status::Usage(format!(
             "--size {}x{}: H.264 video needs an even width and height",
@@ -187,7 +191,6 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
         ))
         .into());
     }
-    video_named(args.gif, "--gif", VideoFormat::Gif)?;
     let rec = Recording::load(file)?;
     crate::status::warn_cut_off(file, &rec);
     let sound = if args.audio.is_some() || (args.video.is_some() && args.video_sound) {

@@ -214,6 +214,11 @@ fn lap_spec(spec: &str) -> (PathBuf, usize, Option<u32>) {
     }
 }
 
+/// The recording a `compare` lap names.
+pub fn lap_file(spec: &str) -> PathBuf {
+    lap_spec(spec).0
+}
+
 /// Loads one side of a comparison: the recording, its car, and its lap (the fastest if none
 /// was asked for).
 fn compare_side(spec: &str) -> Result<(PathBuf, Recording, usize, u32)> {

@@ -21,6 +21,20 @@ pub fn size(text: &str) -> Result<(u32, u32)> {
     }
 }
 
+/// A window size: as [`size`], and at most 4K UHD (3840x2160): a larger window is more than
+/// any screen shows, and drawing it would take the game seconds a frame.
+pub fn window_size(text: &str) -> Result<(u32, u32)> {
+    let (w, h) = size(text)?;
+    let (most_w, most_h) = carsim_render::MAX_VIDEO_SIZE;
+    if w > most_w || h > most_h {
+        return Err(crate::status::Usage(format!(
+            "--size {w}x{h}: a window is at most {most_w}x{most_h}"
+        ))
+        .into());
+    }
+    Ok((w, h))
+}
+
 /// Renders the start grid of a race (the player and three opponents) with the HUD.
 pub fn run(track: &str, camera: CameraKind, size_text: &str, out: &Path) -> Result<()> {
     let (width, height) = size(size_text)?;

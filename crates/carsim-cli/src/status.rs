@@ -10,6 +10,9 @@
 //! | 3 | `replay --verify`: recorded by another physics version, so not re-simulated here |
 //!
 //! A closed pipe (`carsim race --json | head -1`) ends the program quietly.
+// Signal dispositions, the user id and the environment at start-up are libc calls (or
+// unsafe std ones) with no safe wrapper; each block says why it is sound.
+#![allow(unsafe_code)]
 
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -78,10 +81,10 @@ pub fn save_png(
         )
         .with_context(|| format!("cannot encode {}", path.display()))?;
     if sync {
-        return carsim_race::write_atomically(path, &bytes)
+        return carsim_files::write_atomically(path, &bytes)
             .with_context(|| format!("cannot write {}", path.display()));
     }
-    let temporary = carsim_race::temporary_beside(path);
+    let temporary = carsim_files::temporary_beside(path);
     let written =
         std::fs::write(&temporary, &bytes).and_then(|()| std::fs::rename(&temporary, path));
     if let Err(e) = written {

@@ -133,6 +133,7 @@ fn status_lines_go_to_stderr_and_quiet_silences_them() {
         "1",
         "--record",
         rec,
+        "--force",
         "--quiet",
     ]);
     assert!(ok(&quiet).contains("Player"));
@@ -345,14 +346,26 @@ fn a_recording_never_replaces_an_input_or_a_foreign_file() {
     ]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert_eq!(std::fs::read(&records).unwrap(), kept);
-    // A file that is not a recording: refused, then replaced with --force.
+    // A file that is not a recording: refused, and not replaced even with --force.
     let notes = dir.join("notes.mcap");
     std::fs::write(&notes, "my notes").unwrap();
     let n = notes.to_str().unwrap();
-    let out = carsim(&["race", "--laps", "1", "--opponents", "0", "--record", n]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("--force"), "{}", stderr(&out));
-    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "my notes");
+    for force in [&[][..], &["--force"]] {
+        let mut args = vec!["race", "--laps", "1", "--opponents", "0", "--record", n];
+        args.extend_from_slice(force);
+        let out = carsim(&args);
+        assert_eq!(out.status.code(), Some(2), "{force:?}");
+        assert!(
+            stderr(&out).contains("is not a carsim recording"),
+            "{}",
+            stderr(&out)
+        );
+        assert_eq!(std::fs::read_to_string(&notes).unwrap(), "my notes");
+    }
+    // A recording replaces a recording only with --force; without, the message names a free
+    // name beside it.
+    let recording = dir.join("kept.mcap");
+    let k = recording.to_str().unwrap();
     ok(&carsim(&[
         "race",
         "--laps",
@@ -360,22 +373,42 @@ fn a_recording_never_replaces_an_input_or_a_foreign_file() {
         "--opponents",
         "0",
         "--record",
-        n,
+        k,
+        "-q",
+    ]));
+    let first = std::fs::read(&recording).unwrap();
+    let out = carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "0",
+        "--seed",
+        "2",
+        "--record",
+        k,
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("add --force") && stderr(&out).contains("kept-2.mcap"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read(&recording).unwrap(), first);
+    ok(&carsim(&[
+        "race",
+        "--laps",
+        "1",
+        "--opponents",
+        "0",
+        "--seed",
+        "2",
+        "--record",
+        k,
         "--force",
         "-q",
     ]));
-    assert!(std::fs::read(&notes).unwrap().starts_with(b"\x89MCAP0\r\n"));
-    // A recording may replace a recording.
-    ok(&carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "0",
-        "--record",
-        n,
-        "-q",
-    ]));
+    assert_ne!(std::fs::read(&recording).unwrap(), first);
     // Not a regular file.
     let out = carsim(&[
         "race",

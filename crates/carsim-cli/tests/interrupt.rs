@@ -1,5 +1,6 @@
 //! Ctrl-C during a session served live (which runs in real time): the session stops there,
 //! prints its results so far, keeps its recording up to there and exits with 130.
+#![allow(unsafe_code)] // sending a signal to the child needs libc
 #![cfg(unix)]
 
 mod common;

@@ -84,12 +84,30 @@ fn a_time_trial_keeps_its_record_in_the_records_file() {
         "the same run does not beat itself"
     );
     assert_eq!(second["previous_record"], first["best_lap"]["time"]);
-    // A corrupt records file is reported and kept aside, and the trial still runs.
+    // A file named with --records that is not a records file is refused and left as it is.
     std::fs::write(records, "garbage").unwrap();
     let out = carsim(&args);
-    assert!(out.status.success());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a carsim records file"));
+    assert_eq!(std::fs::read_to_string(records).unwrap(), "garbage");
+    assert!(!dir.join("records.json.corrupt-1").exists());
+    // In carsim's own data folder a corrupt records file is reported and kept aside, and the
+    // trial still runs.
+    let data = dir.join("data");
+    std::fs::create_dir_all(data.join("carsim")).unwrap();
+    std::fs::write(data.join("carsim/records.json"), "garbage").unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(["trial", "--laps", "1", "--track", "oval"])
+        .env("XDG_DATA_HOME", &data)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("kept it as"));
-    assert!(dir.join("records.json.corrupt-1").exists());
+    assert!(data.join("carsim/records.json.corrupt-1").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
 

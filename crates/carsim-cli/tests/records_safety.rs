@@ -274,6 +274,12 @@ fn sessions_killed_at_any_moment_lose_nothing_that_was_saved() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Whether a missing tmpfs must fail the test instead of skipping it (CI runs as root, where
+/// the mount always works).
+fn mount_required() -> bool {
+    std::env::var("CARSIM_REQUIRE_MOUNT").as_deref() == Ok("1")
+}
+
 /// Runs `carsim trial` with its records file (and a recording if `record`) on a fresh tmpfs
 /// of `size` bytes, mounted in a private mount namespace (so no root is needed where user
 /// namespaces are allowed); afterwards the tmpfs's files are copied to `out`. Returns (exit
@@ -287,10 +293,13 @@ fn trial_on_a_small_disk(
     let mount = dir.join("mnt");
     std::fs::create_dir_all(&mount).unwrap();
     std::fs::create_dir_all(out).unwrap();
+    // Exit 97: no tmpfs could be mounted (a reason to skip); 98: the harness itself failed
+    // after the mount (never a reason to skip).
     let script = r#"mount -t tmpfs -o size="$SIZE" tmpfs "$MNT" || exit 97
 "$BIN" trial --laps 1 --track oval --records "$MNT/records.json" $RECORD >"$LOG.out" 2>"$LOG.err"
-echo $? >"$LOG.code"
-cp -a "$MNT/." "$OUT/"
+echo $? >"$LOG.code" || exit 98
+cp -a "$MNT/." "$OUT/" || exit 98
+exit 0
 "#;
     let log = dir.join(format!("log-{size}-{record}"));
     let recording = if record {
@@ -317,9 +326,24 @@ cp -a "$MNT/." "$OUT/"
         c.args(["-rm", "sh", "-c", script]);
         c
     };
-    let status = command.envs(env).status().ok()?;
-    if !status.success() {
-        return None;
+    let status = match command.envs(env).status() {
+        Ok(status) => status,
+        Err(e) => {
+            assert!(!mount_required(), "CARSIM_REQUIRE_MOUNT=1 but unshare: {e}");
+            return None;
+        }
+    };
+    match status.code() {
+        Some(0) => {}
+        Some(98) => panic!("{size} B: the harness failed after mounting the tmpfs"),
+        _ => {
+            // unshare refused (no user namespaces) or the mount was refused.
+            assert!(
+                !mount_required(),
+                "CARSIM_REQUIRE_MOUNT=1 but no tmpfs could be mounted ({status})"
+            );
+            return None;
+        }
     }
     let read = |ext: &str| std::fs::read_to_string(format!("{}.{ext}", log.display())).unwrap();
     Some((

@@ -44,7 +44,13 @@ fn a_recorded_race_verifies_plots_and_a_broken_one_is_refused() {
     );
     let said = String::from_utf8_lossy(&out.stdout);
     assert!(said.contains("verified up to the cut"), "{said}");
-    ok(&carsim(&["plot", cut_s, "-o", png.to_str().unwrap()]));
+    ok(&carsim(&[
+        "plot",
+        cut_s,
+        "-o",
+        png.to_str().unwrap(),
+        "--force",
+    ]));
     // One cut before its first chunk holds nothing to read: refused, with the file named.
     std::fs::write(&cut, &bytes[..200]).unwrap();
     let out = carsim(&["replay", cut_s, "--verify"]);
@@ -161,15 +167,87 @@ fn two_laps_compare_in_one_png_and_a_lap_not_driven_is_named() {
     assert!(count([210, 40, 30]) > 2000, "the red lap is missing");
     assert!(count([30, 80, 210]) > 2000, "the blue lap is missing");
     // A lap that was not driven, and a car that was not there, are named with what there is.
-    let out = carsim(&["compare", file_s, &format!("{file_s}:1:3"), "-o", png_s]);
+    let out = carsim(&[
+        "compare",
+        file_s,
+        &format!("{file_s}:1:3"),
+        "-o",
+        png_s,
+        "--force",
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
         err.contains("car 1 completed laps 1 to 2") && err.contains("there is no lap 3"),
         "{err}"
     );
-    let out = carsim(&["compare", file_s, &format!("{file_s}:5"), "-o", png_s]);
+    let out = carsim(&[
+        "compare",
+        file_s,
+        &format!("{file_s}:5"),
+        "-o",
+        png_s,
+        "--force",
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("has cars 0 to 1"), "{err}");
+}
+
+#[test]
+fn a_ghost_of_another_track_is_raced_with_a_warning() {
+    let d = dir("ghost-mismatch");
+    let records = d.join("records.json");
+    let records_s = records.to_str().unwrap();
+    let ghost_of = |track: &str| -> String {
+        let json: serde_json::Value = serde_json::from_str(&ok(&carsim(&[
+            "trial",
+            "--json",
+            "--laps",
+            "1",
+            "--track",
+            track,
+            "--records",
+            records_s,
+        ])))
+        .unwrap();
+        json["ghost_file"].as_str().unwrap().to_owned()
+    };
+    let oval = ghost_of("oval");
+    let figure8 = ghost_of("figure8");
+    // The oval's own ghost is raced without a word.
+    let out = carsim(&[
+        "trial",
+        "--laps",
+        "1",
+        "--track",
+        "oval",
+        "--records",
+        records_s,
+        "--ghost",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+    // The figure eight's ghost put in its place: raced, with a warning naming the file.
+    std::fs::copy(&figure8, &oval).unwrap();
+    let out = carsim(&[
+        "trial",
+        "--laps",
+        "1",
+        "--track",
+        "oval",
+        "--records",
+        records_s,
+        "--ghost",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning: ") && err.contains("another version of the track or car"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
 }

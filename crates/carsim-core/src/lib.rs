@@ -20,9 +20,7 @@
 //! assert!(state.speed * 3.6 > 80.0, "5 s of full throttle reach {:.0} km/h", state.speed * 3.6);
 //! println!("{:.1} km/h in gear {} at {:.0} rpm", state.speed * 3.6, state.gear, state.rpm);
 //! ```
-
-#![deny(missing_docs)]
-#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
+#![forbid(unsafe_code)]
 
 mod car;
 mod dyno;

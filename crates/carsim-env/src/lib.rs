@@ -28,8 +28,7 @@
 //! assert!(step.obs[0] > first[0], "full throttle: faster");
 //! # Ok::<(), carsim_env::EnvError>(())
 //! ```
-#![deny(missing_docs)]
-#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
+#![forbid(unsafe_code)]
 
 mod config;
 mod env;
@@ -40,4 +39,4 @@ mod vector;
 pub use config::{EnvConfig, EnvError, EnvMode, Reward, Shaping};
 pub use env::{Env, Step, StepInfo};
 pub use observe::{OBS_FIELDS, OBS_LEN, obs_bounds};
-pub use vector::VecEnv;
+pub use vector::{MAX_ENVS, VecEnv};

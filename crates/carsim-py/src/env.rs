@@ -20,7 +20,7 @@ fn env_config(
     laps: u32,
     opponents: usize,
     rubber_band: bool,
-    frame_skip: u32,
+    frame_skip: i64,
     max_time: Option<f64>,
     shaping: &str,
     ray_range: f64,
@@ -53,7 +53,23 @@ fn env_config(
     config.laps = laps;
     config.opponents = opponents;
     config.rubber_band = rubber_band;
-    config.frame_skip = frame_skip;
+    // Checked here so the message names the keyword a Python user passed.
+    config.frame_skip = u32::try_from(frame_skip)
+        .ok()
+        .filter(|k| (1..=1000).contains(k))
+        .ok_or_else(|| {
+            value_error(format!(
+                "frame_skip must be a whole number of physics steps from 1 to 1000, not {frame_skip}"
+            ))
+        })?;
+    if let Some(limit) = max_time
+        && !(limit.is_finite() && limit > 0.0 && limit <= 1e6)
+    {
+        return Err(value_error(format!(
+            "max_time must be a number of seconds above 0 and at most 1000000, not {}",
+            carsim_core::Short(limit)
+        )));
+    }
     config.max_time = max_time;
     config.ray_range = ray_range;
     config.params = Arc::new(crate::track::car(car)?);
@@ -113,7 +129,7 @@ impl Env {
         laps: u32,
         opponents: usize,
         rubber_band: bool,
-        frame_skip: u32,
+        frame_skip: i64,
         max_time: Option<f64>,
         shaping: &str,
         ray_range: f64,
@@ -159,6 +175,7 @@ impl Env {
         bool,
         Bound<'py, PyDict>,
     )> {
+        check_action(&action, "action")?;
         let step = self.env.step(action);
         Ok((
             PyArray1::from_slice(py, &step.obs),
@@ -265,13 +282,13 @@ impl VecEnv {
         ray_range = 100.0, reward = None, car = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        num_envs: usize,
+        num_envs: i64,
         track: Option<&Bound<'_, PyAny>>,
         mode: &str,
         laps: u32,
         opponents: usize,
         rubber_band: bool,
-        frame_skip: u32,
+        frame_skip: i64,
         max_time: Option<f64>,
         shaping: &str,
         ray_range: f64,
@@ -291,6 +308,16 @@ impl VecEnv {
             reward,
             car,
         )?;
+        let num_envs = usize::try_from(num_envs)
+            .ok()
+            .filter(|n| (1..=carsim_env::MAX_ENVS).contains(n))
+            .ok_or_else(|| {
+                value_error(format!(
+                    "num_envs must be from 1 to {} (each environment is a whole race), not \
+                     {num_envs}",
+                    carsim_env::MAX_ENVS
+                ))
+            })?;
         Ok(VecEnv {
             envs: carsim_env::VecEnv::new(&config, num_envs).map_err(env_error)?,
         })
@@ -334,7 +361,17 @@ impl VecEnv {
         Bound<'py, PyDict>,
     )> {
         let n = self.envs.len();
+        let shape = actions.as_array().shape().to_vec();
+        if shape != [n, 3] {
+            return Err(value_error(format!(
+                "actions must have the shape ({n}, 3), one [steer, throttle, brake] per \
+                 environment, not {shape:?}"
+            )));
+        }
         let actions: Vec<f32> = actions.as_array().iter().copied().collect();
+        for (k, action) in actions.chunks_exact(3).enumerate() {
+            check_action(action, &format!("actions[{k}]"))?;
+        }
         let mut obs = vec![0.0f32; n * OBS_LEN];
         let (mut rewards, mut terminated, mut truncated) =
             (vec![0.0f64; n], vec![false; n], vec![false; n]);
@@ -372,4 +409,21 @@ impl VecEnv {
             infos,
         ))
     }
+}
+
+/// An action `[steer, throttle, brake]` within its ranges (steer −1..1, pedals 0..1), as the
+/// CSV script parser requires too; a `ValueError` names the field otherwise.
+fn check_action(action: &[f32], name: &str) -> PyResult<()> {
+    for (k, (field, low)) in [("steer", -1.0f32), ("throttle", 0.0), ("brake", 0.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let value = action.get(k).copied().unwrap_or(f32::NAN);
+        if !(value.is_finite() && (low..=1.0).contains(&value)) {
+            return Err(value_error(format!(
+                "{name}[{k}] ({field}) must be a number from {low} to 1, not {value}"
+            )));
+        }
+    }
+    Ok(())
 }

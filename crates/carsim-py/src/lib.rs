@@ -2,7 +2,6 @@
 //! environments for Python. The package `carsim` (in `python/`) wraps it: `carsim.gym` holds
 //! the Gymnasium environments, `carsim.distributed` the Ray sweeps. All logic is the Rust
 //! crates'; this crate only converts.
-#![deny(missing_docs)]
 
 mod convert;
 mod env;

@@ -61,7 +61,53 @@ fn config(
 
 struct ActiveRecording {
     recorder: Recorder<BufWriter<File>>,
+    /// Where the recording goes when it is closed.
     path: PathBuf,
+    /// Where it is written meanwhile (a crash leaves it there, readable up to the cut).
+    temporary: PathBuf,
+    /// Replace an existing recording at `path`.
+    force: bool,
+    /// Holds `path` against other races of this process while recording.
+    _claim: Claim,
+}
+
+/// The recordings being written by this process, so that two races never record to one file.
+static RECORDING_TO: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// A path held in [`RECORDING_TO`] until dropped.
+struct Claim(PathBuf);
+
+impl Claim {
+    fn take(path: &std::path::Path) -> PyResult<Claim> {
+        let id = carsim_files::identity(path).unwrap_or_else(|| path.to_owned());
+        let mut held = RECORDING_TO.lock().unwrap_or_else(PoisonError::into_inner);
+        if held.contains(&id) {
+            return Err(carsim_error(format!(
+                "record={}: another carsim.Race of this program is recording to that file",
+                path.display()
+            )));
+        }
+        held.push(id.clone());
+        Ok(Claim(id))
+    }
+}
+
+impl Drop for Claim {
+    fn drop(&mut self) {
+        let mut held = RECORDING_TO.lock().unwrap_or_else(PoisonError::into_inner);
+        held.retain(|p| *p != self.0);
+    }
+}
+
+/// The files a race reads, which its recording may not replace: its track and car files.
+fn inputs_of(track: Option<&Bound<'_, PyAny>>, car: Option<&Bound<'_, PyAny>>) -> Vec<PathBuf> {
+    [track, car]
+        .into_iter()
+        .flatten()
+        .filter_map(|arg| arg.extract::<String>().ok())
+        .map(PathBuf::from)
+        .filter(|p| p.is_file())
+        .collect()
 }
 
 fn recording(slot: &mut Mutex<Option<ActiveRecording>>) -> Option<&mut ActiveRecording> {
@@ -80,14 +126,25 @@ pub(crate) struct Race {
     recording: Mutex<Option<ActiveRecording>>,
 }
 
+impl Drop for Race {
+    /// A race dropped while recording (never closed, or collected early) puts what it recorded
+    /// in place, as `close()` would, instead of leaving only a temporary file.
+    fn drop(&mut self) {
+        let _ = self.close();
+    }
+}
+
 /// A saved moment of a race, to go back to with `Race.restore`.
 #[pyclass(module = "carsim", frozen)]
 pub(crate) struct Snapshot {
     snapshot: carsim_race::RaceSnapshot,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn open_recording(
     path: &str,
+    force: bool,
+    inputs: &[PathBuf],
     mode: &str,
     track_name: &str,
     track_text: &str,
@@ -96,7 +153,22 @@ fn open_recording(
     race: &carsim_race::Race,
 ) -> PyResult<ActiveRecording> {
     let path = PathBuf::from(path);
-    let file = File::create(&path).map_err(|e| {
+    // The CLI's rule: never an input, never a file of another kind or a device, an existing
+    // recording only with force=True.
+    carsim_files::Outputs::new(
+        inputs.iter().map(PathBuf::as_path),
+        force,
+        carsim_files::Forcing::Keyword,
+    )
+    .claim("record=", &path, carsim_files::Kind::Recording)
+    .map_err(carsim_error)?;
+    let claim = Claim::take(&path)?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| carsim_error(format!("cannot create {}: {e}", dir.display())))?;
+    }
+    let temporary = carsim_files::temporary_beside(&path);
+    let file = File::create(&temporary).map_err(|e| {
         carsim_error(format!(
             "cannot create the recording {}: {e}",
             path.display()
@@ -113,7 +185,32 @@ fn open_recording(
         race,
     )
     .map_err(carsim_error)?;
-    Ok(ActiveRecording { recorder, path })
+    Ok(ActiveRecording {
+        recorder,
+        path,
+        temporary,
+        force,
+        _claim: claim,
+    })
+}
+
+/// Moves a finished recording from `temporary` into place at `path`: over an existing one only
+/// when `force` (a recording that appeared meanwhile is not replaced; this one then stays
+/// beside it, under its temporary name).
+fn commit(temporary: &std::path::Path, path: &std::path::Path, force: bool) -> PyResult<()> {
+    let placed = if force {
+        std::fs::rename(temporary, path)
+    } else {
+        // A hard link fails where the name exists, so nothing is replaced by accident.
+        std::fs::hard_link(temporary, path).and_then(|()| std::fs::remove_file(temporary))
+    };
+    placed.map_err(|e| {
+        carsim_error(format!(
+            "cannot put the recording in place as {} ({e}); it is kept as {}",
+            path.display(),
+            temporary.display()
+        ))
+    })
 }
 
 #[pymethods]
@@ -126,7 +223,7 @@ impl Race {
     #[new]
     #[pyo3(signature = (track = None, *, laps = 3, opponents = 3, seed = 1, rubber_band = true,
         mode = "race", player = "external", skill = 0.8, countdown = None, car = None,
-        record = None))]
+        record = None, force = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         track: Option<&Bound<'_, PyAny>>,
@@ -140,6 +237,7 @@ impl Race {
         countdown: Option<f64>,
         car: Option<&Bound<'_, PyAny>>,
         record: Option<&str>,
+        force: bool,
     ) -> PyResult<Self> {
         let (statics, name, text) = match track {
             Some(t) => resolve(t)?,
@@ -158,8 +256,13 @@ impl Race {
         )?;
         let race = carsim_race::Race::new(statics, Arc::new(params.clone()), config.clone())
             .map_err(race_error)?;
+        let inputs = inputs_of(track, car);
         let recording = record
-            .map(|path| open_recording(path, mode, &name, &text, &params, &config, &race))
+            .map(|path| {
+                open_recording(
+                    path, force, &inputs, mode, &name, &text, &params, &config, &race,
+                )
+            })
             .transpose()?;
         Ok(Race {
             race,
@@ -178,6 +281,18 @@ impl Race {
         brake: f64,
         analog: bool,
     ) -> PyResult<()> {
+        for (field, value, low) in [
+            ("steer", steer, -1.0),
+            ("throttle", throttle, 0.0),
+            ("brake", brake, 0.0),
+        ] {
+            if !(value.is_finite() && (low..=1.0).contains(&value)) {
+                return Err(value_error(format!(
+                    "{field} must be a number from {low} to 1, not {}",
+                    carsim_core::Short(value)
+                )));
+            }
+        }
         let player = self.race.player();
         let controls = Controls {
             steer,
@@ -352,6 +467,8 @@ impl Race {
                 r.path.display()
             ))
         })?;
+        drop(out);
+        commit(&r.temporary, &r.path, r.force)?;
         Ok(Some(r.path.display().to_string()))
     }
 
@@ -370,7 +487,7 @@ impl Race {
 /// the results; `record` a path to record it to MCAP. Same arguments as `Race`.
 #[pyfunction]
 #[pyo3(signature = (track = None, *, laps = 3, opponents = 3, seed = 1, rubber_band = true,
-    skill = 0.8, car = None, record = None))]
+    skill = 0.8, car = None, record = None, force = false))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_race(
     py: Python<'_>,
@@ -382,6 +499,7 @@ pub(crate) fn run_race(
     skill: f64,
     car: Option<&Bound<'_, PyAny>>,
     record: Option<&str>,
+    force: bool,
 ) -> PyResult<Py<PyAny>> {
     let mut race = Race::new(
         track,
@@ -395,6 +513,7 @@ pub(crate) fn run_race(
         None,
         car,
         record,
+        force,
     )?;
     finish(py, &mut race)
 }
@@ -402,7 +521,8 @@ pub(crate) fn run_race(
 /// Runs a time trial headless (the autopilot drives) and returns the results.
 #[pyfunction]
 #[pyo3(signature = (track = None, *, laps = 3, seed = 1, skill = 0.8, car = None,
-    record = None))]
+    record = None, force = false))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn run_trial(
     py: Python<'_>,
     track: Option<&Bound<'_, PyAny>>,
@@ -411,6 +531,7 @@ pub(crate) fn run_trial(
     skill: f64,
     car: Option<&Bound<'_, PyAny>>,
     record: Option<&str>,
+    force: bool,
 ) -> PyResult<Py<PyAny>> {
     let mut race = Race::new(
         track,
@@ -424,6 +545,7 @@ pub(crate) fn run_trial(
         None,
         car,
         record,
+        force,
     )?;
     finish(py, &mut race)
 }

@@ -3,7 +3,10 @@ stepped from Python, snapshots, recordings and their verification, errors."""
 
 import math
 import os
+import stat
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 import carsim
@@ -137,5 +140,79 @@ def test_bad_input_is_an_error_naming_it(tmp_path):
         carsim.Race("oval", laps=0)
     with pytest.raises(ValueError, match="player"):
         carsim.Race("oval", player="ghost")
-    with pytest.raises(carsim.CarsimError, match="recording"):
-        carsim.Race("oval", record=str(tmp_path / "no" / "such" / "dir.mcap"))
+    # As in the CLI, a recording's missing folder is made.
+    nested = tmp_path / "no" / "such" / "dir.mcap"
+    with carsim.Race("oval", laps=1, opponents=0, record=str(nested)) as race:
+        race.step(10)
+    assert nested.read_bytes().startswith(b"\x89MCAP0\r\n")
+
+
+def test_a_recording_replaces_no_input_no_other_kind_and_no_recording_without_force(tmp_path):
+    """The CLI's rule for outputs, in Python: an input, a file of another kind, a device or a
+    FIFO is never replaced; an existing recording only with force=True; two races of one
+    program never record to one file."""
+    track = tmp_path / "t.toml"
+    track.write_text((Path(__file__).parents[3] / "assets" / "tracks" / "oval.toml").read_text())
+    before = track.read_bytes()
+    with pytest.raises(carsim.CarsimError, match="t.toml"):
+        carsim.run_race(str(track), laps=1, opponents=0, record=str(track))
+    assert track.read_bytes() == before
+    notes = tmp_path / "notes.mcap"
+    notes.write_text("my notes")
+    for force in (False, True):
+        with pytest.raises(carsim.CarsimError, match="not a carsim recording"):
+            carsim.run_race("oval", laps=1, opponents=0, record=str(notes), force=force)
+    assert notes.read_text() == "my notes"
+    fifo = tmp_path / "pipe.mcap"
+    os.mkfifo(fifo)
+    with pytest.raises(carsim.CarsimError, match="FIFO"):
+        carsim.run_race("oval", laps=1, opponents=0, record=str(fifo))
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+    path = tmp_path / "race.mcap"
+    carsim.run_race("oval", laps=1, opponents=0, record=str(path))
+    first = path.read_bytes()
+    with pytest.raises(carsim.CarsimError, match="force=True"):
+        carsim.run_race("oval", laps=1, opponents=0, seed=2, record=str(path))
+    assert path.read_bytes() == first
+    carsim.run_race("oval", laps=1, opponents=0, seed=2, record=str(path), force=True)
+    assert path.read_bytes() != first
+    shared = tmp_path / "shared.mcap"
+    with carsim.Race("oval", laps=1, opponents=0, record=str(shared)):
+        with pytest.raises(carsim.CarsimError, match="another carsim.Race"):
+            carsim.Race("oval", laps=1, opponents=0, record=str(shared))
+
+
+def test_controls_and_actions_out_of_range_are_refused_naming_the_field():
+    race = carsim.Race("oval", opponents=0)
+    for kwargs, field in [({"steer": math.nan}, "steer"), ({"throttle": math.inf}, "throttle"),
+                          ({"brake": -5.0}, "brake"), ({"steer": 1.5}, "steer")]:
+        with pytest.raises(ValueError, match=field):
+            race.set_controls(**kwargs)
+    env = carsim.Env("oval")
+    env.reset(1)
+    with pytest.raises(ValueError, match="steer"):
+        env.step([math.nan] * 3)
+    vec = carsim.VecEnv(4, "oval")
+    vec.reset(1)
+    with pytest.raises(ValueError, match=r"\(4, 3\)"):
+        vec.step(np.zeros((3, 4), dtype=np.float32))
+    with pytest.raises(ValueError, match="throttle"):
+        vec.step(np.array([[0, 2, 0]] * 4, dtype=np.float32))
+
+
+def test_sizes_and_settings_out_of_range_say_so_in_python_words():
+    for n in (0, -1, 10**6, 10**12, 2**63):
+        with pytest.raises((ValueError, OverflowError), match="num_envs|int"):
+            carsim.VecEnv(n, "oval")
+    with pytest.raises(ValueError, match="max_time") as e:
+        carsim.Env("oval", max_time=1e300)
+    assert "time_limit" not in str(e.value)
+    with pytest.raises(ValueError, match="frame_skip"):
+        carsim.Env("oval", frame_skip=-1)
+
+
+def test_a_snapshot_of_a_race_with_another_car_is_refused():
+    heavy = carsim.Race("oval", opponents=0, car={"body.mass": 1500})
+    light = carsim.Race("oval", opponents=0)
+    with pytest.raises(carsim.CarsimError, match="car parameters"):
+        light.restore(heavy.snapshot())

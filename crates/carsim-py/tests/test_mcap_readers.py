@@ -86,9 +86,10 @@ def node_modules():
     where = os.environ.get("CARSIM_NODE_MODULES")
     found = where and Path(where, "@mcap", "core").is_dir() and shutil.which("node")
     if not found:
-        # On CI this is a failure: the reader Foxglove uses must have been run.
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"node and @mcap/core are needed (CARSIM_NODE_MODULES={where!r})")
+        # Where CI installed them (CARSIM_REQUIRE_NODE=1) this is a failure: the reader
+        # Foxglove uses must have been run.
+        if os.environ.get("CARSIM_REQUIRE_NODE") == "1":
+            pytest.fail(f"CARSIM_REQUIRE_NODE=1 but node or @mcap/core is missing (CARSIM_NODE_MODULES={where!r})")
         pytest.skip("node or @mcap/core is not installed (test.sh installs them)")
     return where
 

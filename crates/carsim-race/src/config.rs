@@ -10,8 +10,9 @@ use crate::script::ControlsScript;
 
 /// Physics steps a race accepts, s.
 pub const DT_RANGE: (f64, f64) = (0.001, 0.05);
-/// Laps a race accepts.
-pub const LAPS_RANGE: (u32, u32) = (1, 1000);
+/// Laps a race accepts, wherever it is set up (the CLI, the game's menu, Python). A time trial
+/// runs until the driver stops it, or for at most this many laps.
+pub const LAPS_RANGE: (u32, u32) = (1, 100);
 /// The most AI opponents.
 pub const MAX_OPPONENTS: usize = 7;
 /// Autopilot skills accepted.

@@ -26,13 +26,11 @@
 //! assert_eq!(race.steps(), 200);
 //! # Ok::<(), carsim_race::RaceError>(())
 //! ```
-#![deny(missing_docs)]
-#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
+#![forbid(unsafe_code)]
 
 mod ai;
 mod config;
 mod digest;
-mod files;
 mod personality;
 mod race;
 mod records;
@@ -67,7 +65,6 @@ pub use config::{
     DT_RANGE, FinishGrace, LAPS_RANGE, MAX_COUNTDOWN, MAX_OPPONENTS, PlayerDriver, RaceConfig,
     RaceError, RecordedConfig, RecordedDriver, SKILL_RANGE,
 };
-pub use files::{read_bounded, slug, temporary_beside, write_atomically};
 pub use personality::{Personality, opponents};
 pub use race::{Entrant, Phase, Race, RaceEvent, RaceResults, RaceSnapshot, ResultRow, Role};
 pub use records::{Loaded, RECORDS_LOCK_WAIT, Record, Records, RecordsError, RecordsLock};

@@ -178,6 +178,8 @@ struct RaceState {
 pub struct RaceSnapshot {
     world: WorldState,
     race: RaceState,
+    /// The car parameters' digest of the race it was taken from.
+    car: u64,
 }
 
 /// A race in progress.
@@ -190,6 +192,15 @@ pub struct Race {
     events: Vec<RaceEvent>,
     /// Each car's standing key, rebuilt each step (kept to reuse its memory).
     keys: Vec<standings::Key>,
+    /// A digest of the car parameters, so a snapshot of a race with another car is refused.
+    car: u64,
+}
+
+/// A digest of car parameters: their text, hashed.
+fn car_digest(params: &CarParams) -> u64 {
+    let mut hash = carsim_core::Fnv1a64::new();
+    hash.bytes(params.to_toml_string().as_bytes());
+    hash.finish()
 }
 
 impl Race {
@@ -291,6 +302,7 @@ impl Race {
             keys: Vec::with_capacity(n),
             state,
             events: Vec::with_capacity(64),
+            car: car_digest(&params),
         };
         race.rank();
         Ok(race)
@@ -620,6 +632,7 @@ impl Race {
         RaceSnapshot {
             world: self.world.snapshot(),
             race: self.state.clone(),
+            car: self.car,
         }
     }
 
@@ -627,8 +640,13 @@ impl Race {
     ///
     /// # Errors
     /// [`RaceError::OtherRace`] when the snapshot has another number of cars or comes from
-    /// another track.
+    /// another track or another car.
     pub fn restore(&mut self, snapshot: &RaceSnapshot) -> Result<(), RaceError> {
+        if snapshot.car != self.car {
+            return Err(RaceError::OtherRace(
+                "a race with other car parameters".to_owned(),
+            ));
+        }
         let n = self.entrants.len();
         if snapshot.race.drivers.len() != n || snapshot.world.cars().len() != n {
             return Err(RaceError::OtherRace(format!(

@@ -40,14 +40,64 @@ pub enum RecordsError {
         /// How long we waited, s.
         waited_s: f64,
     },
+    /// The path is a device, FIFO, socket or folder: nothing is read, locked or written there.
+    #[error("{path}: that is {what}, not a records file; records are kept in a regular file")]
+    NotRegular {
+        /// The path.
+        path: PathBuf,
+        /// What it is ("a device"…).
+        what: &'static str,
+    },
+}
+
+/// What a path holds when it is not a regular file (`None` for a regular file or nothing).
+fn refuse_non_regular(path: &Path) -> Result<(), RecordsError> {
+    match std::fs::metadata(path) {
+        Ok(meta) => match carsim_files::non_regular(&meta) {
+            Some(what) => Err(RecordsError::NotRegular {
+                path: path.to_owned(),
+                what,
+            }),
+            None => Ok(()),
+        },
+        Err(_) => Ok(()),
+    }
 }
 
 /// An exclusive hold on a records file between sessions: an advisory lock on `NAME.lock`
-/// beside it, released when dropped. Load, change and save under it, so sessions that end
-/// at the same time merge their records instead of each writing over the others'.
+/// beside it, released (and the lock file removed) when dropped. Load, change and save under
+/// it, so sessions that end at the same time merge their records instead of each writing over
+/// the others'.
 #[derive(Debug)]
 pub struct RecordsLock {
-    _file: std::fs::File,
+    file: std::fs::File,
+    path: PathBuf,
+}
+
+impl Drop for RecordsLock {
+    fn drop(&mut self) {
+        // Removed while still held, so a session waiting on this file finds, once it gets the
+        // lock, that its file is no longer the lock file and takes the new one instead.
+        let _ = std::fs::remove_file(&self.path);
+        let _ = self.file.unlock();
+    }
+}
+
+/// Whether `file` is still the file at `path` (not removed or replaced since it was opened).
+fn still_at(file: &std::fs::File, path: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (file.metadata(), std::fs::metadata(path)) {
+            (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = file;
+        path.exists()
+    }
 }
 
 /// The default wait for [`Records::lock`].
@@ -98,6 +148,12 @@ pub struct Loaded {
     pub warning: Option<String>,
 }
 
+/// A lap time a race can give: positive, and within the longest race time limit (1e6 s); a
+/// file that says otherwise was edited, and is kept aside rather than shown as 309 digits.
+fn plausible_lap(time: f64) -> bool {
+    time.is_finite() && time > 0.0 && time <= 1e6
+}
+
 fn io<'a>(
     path: &'a Path,
     action: &'static str,
@@ -116,6 +172,7 @@ impl Records {
     /// A file that cannot be read (other than a missing one), or a corrupt one that cannot be
     /// moved aside.
     pub fn load(path: &Path) -> Result<Loaded, RecordsError> {
+        refuse_non_regular(path)?;
         let meta = match std::fs::metadata(path) {
             Ok(m) => m,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -132,14 +189,13 @@ impl Records {
                 meta.len()
             ))
         } else {
-            let bytes = std::fs::read(path).map_err(io(path, "cannot read the records file"))?;
+            let bytes = carsim_files::read_bounded(path, MAX_RECORDS_BYTES)
+                .map_err(io(path, "cannot read the records file"))?;
             match serde_json::from_slice::<Records>(&bytes) {
                 Ok(r)
                     if r.format == FORMAT
                         && r.version == VERSION
-                        && r.records
-                            .iter()
-                            .all(|x| x.best_lap.is_finite() && x.best_lap > 0.0) =>
+                        && r.records.iter().all(|x| plausible_lap(x.best_lap)) =>
                 {
                     return Ok(Loaded {
                         records: r,
@@ -213,7 +269,7 @@ impl Records {
         lap_time: f64,
         splits: &[f64],
     ) -> bool {
-        if !(lap_time.is_finite() && lap_time > 0.0) {
+        if !plausible_lap(lap_time) {
             return false;
         }
         let record = Record {
@@ -246,6 +302,7 @@ impl Records {
     /// [`RecordsError::Io`] when the lock file cannot be opened, [`RecordsError::Busy`]
     /// when the wait runs out.
     pub fn lock(path: &Path, wait: std::time::Duration) -> Result<RecordsLock, RecordsError> {
+        refuse_non_regular(path)?;
         let mut name = path.file_name().unwrap_or_default().to_owned();
         name.push(".lock");
         let lock_path = path.with_file_name(name);
@@ -256,20 +313,28 @@ impl Records {
                 error,
             })?;
         }
-        let file = std::fs::OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&lock_path)
-            .map_err(|error| RecordsError::Io {
-                path: lock_path.clone(),
-                action: "cannot open the lock file",
-                error,
-            })?;
         let started = std::time::Instant::now();
         loop {
+            let file = std::fs::OpenOptions::new()
+                .create(true)
+                .truncate(false)
+                .write(true)
+                .open(&lock_path)
+                .map_err(|error| RecordsError::Io {
+                    path: lock_path.clone(),
+                    action: "cannot open the lock file",
+                    error,
+                })?;
             match file.try_lock() {
-                Ok(()) => return Ok(RecordsLock { _file: file }),
+                // The holder before us removes the lock file as it lets go: if ours is no longer
+                // the one at the path, open the new one and queue again.
+                Ok(()) if still_at(&file, &lock_path) => {
+                    return Ok(RecordsLock {
+                        file,
+                        path: lock_path,
+                    });
+                }
+                Ok(()) => {}
                 Err(std::fs::TryLockError::WouldBlock) if started.elapsed() < wait => {
                     std::thread::sleep(std::time::Duration::from_millis(20));
                 }
@@ -311,11 +376,11 @@ impl Records {
         // Serialising plain structs of strings and numbers cannot fail.
         let text = serde_json::to_vec_pretty(self).unwrap_or_default();
         let Some(bytes) = crash_after else {
-            return crate::files::write_atomically(path, &text)
+            return carsim_files::write_atomically(path, &text)
                 .map_err(io(path, "cannot save the records"));
         };
         // A crash half way: the temporary file is left as a killed process leaves it.
-        let tmp = crate::files::temporary_beside(path);
+        let tmp = carsim_files::temporary_beside(path);
         if let Some(dir) = tmp.parent() {
             std::fs::create_dir_all(dir).map_err(io(dir, "cannot create the records directory"))?;
         }

@@ -97,3 +97,57 @@ fn records_are_kept_per_content_not_per_name() {
     assert_eq!(old_file.best("T", "C", "").unwrap().best_lap, 60.0);
     assert!(old_file.other_version("T", "C", "k").is_some());
 }
+
+#[test]
+fn a_records_file_with_an_impossible_lap_time_is_kept_aside() {
+    let d = dir("impossible-lap");
+    let path = d.join("records.json");
+    let text = r#"{"format": "carsim-records", "version": 1, "records": [{"track": "Oval", "car": "C", "key": "k", "best_lap": 1e308, "splits": []}]}"#;
+    std::fs::write(&path, text).unwrap();
+    let loaded = Records::load(&path).unwrap();
+    let warning = loaded.warning.expect("reported");
+    assert!(warning.contains("impossible lap time"), "{warning}");
+    assert!(loaded.records.records().is_empty());
+    assert_eq!(
+        std::fs::read_to_string(d.join("records.json.corrupt-1")).unwrap(),
+        text
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_device_or_a_folder_is_refused_as_a_records_file_and_left_alone() {
+    let d = dir("not-regular");
+    let folder = d.join("records.json");
+    std::fs::create_dir_all(&folder).unwrap();
+    for result in [
+        Records::load(&folder).map(|_| ()),
+        Records::lock(&folder, std::time::Duration::from_millis(10)).map(|_| ()),
+    ] {
+        let error = result.expect_err("a folder is no records file");
+        assert!(error.to_string().contains("a folder"), "{error}");
+    }
+    assert!(folder.is_dir());
+    assert!(!d.join("records.json.lock").exists());
+    assert!(!d.join("records.json.corrupt-1").exists());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn the_lock_file_goes_when_the_lock_is_released_and_a_waiter_still_waits() {
+    let d = dir("lock-file");
+    let path = d.join("records.json");
+    let lock = d.join("records.json.lock");
+    let held = Records::lock(&path, std::time::Duration::from_secs(1)).unwrap();
+    assert!(lock.exists());
+    // A second session waits while the first holds it.
+    let busy = Records::lock(&path, std::time::Duration::from_millis(50));
+    assert!(matches!(busy, Err(carsim_race::RecordsError::Busy { .. })));
+    drop(held);
+    assert!(!lock.exists(), "removed on release");
+    let again = Records::lock(&path, std::time::Duration::from_secs(1)).unwrap();
+    assert!(lock.exists());
+    drop(again);
+    assert!(!lock.exists());
+    std::fs::remove_dir_all(&d).ok();
+}

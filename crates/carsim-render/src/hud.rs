@@ -5,7 +5,7 @@
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
 use image::RgbaImage;
 
-const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+const FONT: &[u8] = carsim_assets::FONT_DEJAVU_SANS;
 
 /// What the top corner shows.
 #[derive(Debug, Clone, PartialEq)]

@@ -5,11 +5,9 @@
 //! simulation with wheels that spin and steer, chase and top-down cameras, and the HUD. It runs
 //! on any adapter, Mesa's software Vulkan driver (lavapipe) included, and reads frames back as
 //! images; a window can reuse it later.
-
+#![forbid(unsafe_code)]
 // Off the physics step path: the platform's floating-point functions are fine here.
 #![allow(clippy::disallowed_methods)]
-#![deny(missing_docs)]
-#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
 
 mod camera;
 mod car_model;
@@ -30,7 +28,7 @@ pub use gpu::{LIGHT, RenderError};
 pub use hud::{Hud, HudMode, draw as draw_hud};
 pub use scene::{CarView, colours};
 #[cfg(feature = "video")]
-pub use video::{Soundtrack, VideoError, VideoFormat, VideoWriter};
+pub use video::{MAX_VIDEO_SIZE, Soundtrack, VideoError, VideoFormat, VideoWriter};
 
 /// The colour format of headless frames.
 pub const FRAME_FORMAT: wgpu::TextureFormat = gpu::COLOUR_FORMAT;

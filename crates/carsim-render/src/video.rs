@@ -17,6 +17,10 @@ use image::RgbaImage;
 use crate::video_sound::AacTrack;
 pub use crate::video_sound::Soundtrack;
 
+/// The largest video frame the H.264 encoder takes (its level 5.1 limit, 4K UHD): checked before
+/// any frame is drawn.
+pub const MAX_VIDEO_SIZE: (u32, u32) = (3840, 2160);
+
 /// Why a video could not be made; each names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum VideoError {
@@ -135,9 +139,10 @@ impl VideoWriter {
             Some(sound) => Some(AacTrack::new(sound).map_err(unsupported)?),
             None => None,
         };
-        if width > u32::from(u16::MAX) || height > u32::from(u16::MAX) {
+        if width > MAX_VIDEO_SIZE.0 || height > MAX_VIDEO_SIZE.1 {
             return Err(unsupported(format!(
-                "{width}×{height} is too large for a video"
+                "{width}×{height} is too large for a video (at most {}×{})",
+                MAX_VIDEO_SIZE.0, MAX_VIDEO_SIZE.1
             )));
         }
         let file_name = path

@@ -29,7 +29,7 @@ pub fn record_key(track_text: &str, params: &carsim_core::CarParams) -> String {
 /// Where the ghost of a track and car (of the content `key`, [`record_key`]) lives, beside
 /// the records file.
 pub fn ghost_path(records_file: &Path, track: &str, car: &str, key: &str) -> PathBuf {
-    use carsim_race::slug;
+    use carsim_files::slug;
     let dir = records_file.parent().unwrap_or(Path::new("."));
     dir.join("ghosts")
         .join(format!("{}--{}--{key}.mcap", slug(track), slug(car)))
@@ -89,7 +89,7 @@ fn write_ghost_file(
     w.chunk(&chunk).map_err(werr(&origin))?;
     let bytes = w.finish().map_err(werr(&origin))?;
     // Written and synced in full before it replaces the old ghost; never left half-written.
-    carsim_race::write_atomically(path, &bytes).map_err(werr(&origin))
+    carsim_files::write_atomically(path, &bytes).map_err(werr(&origin))
 }
 
 /// Reads a ghost: its metadata and the player's inputs.

@@ -8,8 +8,6 @@
 
 // Off the physics step path: the platform's floating-point functions are fine here.
 #![allow(clippy::disallowed_methods)]
-#![deny(missing_docs)]
-#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
 
 #[cfg(feature = "plot")]
 mod compare;

@@ -15,7 +15,7 @@ use crate::replay::Recording;
 const LAP_MARK: RGBColor = RGBColor(120, 120, 160);
 
 /// DejaVu Sans, bundled so plots have legible text on any machine.
-pub(crate) const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+pub(crate) const FONT: &[u8] = carsim_assets::FONT_DEJAVU_SANS;
 pub(crate) const FONT_NAME: &str = "sans-serif";
 
 /// One time-series panel: caption, unit, y range, and its lines (points, colour, label).

@@ -93,6 +93,7 @@ fn worker_count() -> usize {
 /// Lowers the calling thread's priority to the least (nice 19). The race thread is the
 /// recording's critical path: under fair scheduling, two busy workers on two cores took a third
 /// of its core away and the race ran that much slower; at nice 19 they get what it leaves.
+#[allow(unsafe_code)] // one libc call, which the standard library does not wrap
 fn yield_to_the_race() {
     #[cfg(target_os = "linux")]
     // SAFETY: setpriority only changes the scheduling weight of the calling thread (on Linux,

@@ -1,3 +1,7 @@
+//! Prints the figures of each bundled track: length, samples, height range, steepest grade,
+//! tightest radius, and the size of its mesh and walls.
+//! Run with `cargo run -p carsim-world --example track_stats`.
+
 fn main() {
     for name in carsim_world::bundled_names() {
         let t = match carsim_world::bundled_track(name).unwrap() {

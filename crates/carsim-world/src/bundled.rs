@@ -7,14 +7,7 @@ use crate::track::Track;
 pub const DEFAULT_TRACK: &str = "hill";
 
 /// (name, file text) of every bundled track.
-pub const BUNDLED_TRACKS: [(&str, &str); 3] = [
-    ("oval", include_str!("../../../assets/tracks/oval.toml")),
-    ("hill", include_str!("../../../assets/tracks/hill.toml")),
-    (
-        "figure8",
-        include_str!("../../../assets/tracks/figure8.toml"),
-    ),
-];
+pub const BUNDLED_TRACKS: [(&str, &str); 3] = carsim_assets::TRACKS;
 
 /// Loads a bundled track by name.
 pub fn bundled_track(name: &str) -> Option<Result<Track, TrackError>> {

@@ -26,8 +26,7 @@
 //! assert!(speed > 12.0, "3 s of full throttle: {speed:.1} m/s");
 //! # Ok::<(), carsim_world::WorldError>(())
 //! ```
-#![deny(missing_docs)]
-#![warn(clippy::missing_errors_doc, clippy::missing_panics_doc)]
+#![forbid(unsafe_code)]
 
 mod autopilot;
 mod bundled;

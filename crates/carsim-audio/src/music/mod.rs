@@ -9,10 +9,7 @@ pub use score::{
 };
 
 /// The bundled scores: (name, file text).
-pub const BUNDLED_SCORES: [(&str, &str); 2] = [
-    ("menu", include_str!("../../../../assets/music/menu.toml")),
-    ("race", include_str!("../../../../assets/music/race.toml")),
-];
+pub const BUNDLED_SCORES: [(&str, &str); 2] = carsim_assets::SCORES;
 
 /// The music of a mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -1,34 +1,26 @@
-//! Playing the mixer on the sound card, through rodio and cpal. The device pulls samples in
-//! blocks of 1024 frames (21 ms) from the shared mixer, which the game updates between them;
-//! without a device (a server, CI) [`Speaker::open`] says why and the game goes on silently.
+//! Playing the mixer on the system's sound output through rodio and cpal (macOS, Windows):
+//! the device pulls samples in blocks of 1024 frames from the shared mixer.
 
 use std::num::NonZero;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use super::{BLOCK, PlaybackStats};
 use crate::dsp::SAMPLE_RATE;
 use crate::error::AudioError;
 use crate::mixer::Mixer;
 
-/// Frames rendered at a time for the device.
-const BLOCK: usize = 1024;
-
 /// The mixer playing on the default output device.
-pub struct Speaker {
+pub(super) struct Output {
     _sink: rodio::MixerDeviceSink,
-    device: String,
-}
-
-impl std::fmt::Debug for Speaker {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Speaker")
-            .field("device", &self.device)
-            .finish()
-    }
+    given: Arc<AtomicU64>,
 }
 
 struct Feed {
     mixer: Arc<Mutex<Mixer>>,
+    given: Arc<AtomicU64>,
     block: Vec<f32>,
     at: usize,
 }
@@ -43,6 +35,8 @@ impl Iterator for Feed {
                 // A game thread that panicked while holding the mixer: play silence.
                 Err(_) => self.block.fill(0.0),
             }
+            self.given
+                .fetch_add((self.block.len() / 2) as u64, Ordering::Release);
             self.at = 0;
         }
         let sample = self.block[self.at];
@@ -69,29 +63,41 @@ impl rodio::Source for Feed {
     }
 }
 
-impl Speaker {
-    /// Opens the default output device and starts playing `mixer` on it.
-    ///
-    /// # Errors
-    /// [`AudioError::NoDevice`] when there is no usable device (no sound card, no sound
-    /// server); the caller carries on without sound.
-    pub fn open(mixer: Arc<Mutex<Mixer>>) -> Result<Speaker, AudioError> {
+impl Output {
+    pub(super) fn start(mixer: Arc<Mutex<Mixer>>, device: &str) -> Result<Output, AudioError> {
+        if device != "default" {
+            return Err(AudioError::NoDevice(format!(
+                "{device}: only the default output can be chosen on this system"
+            )));
+        }
         let mut sink = rodio::DeviceSinkBuilder::open_default_sink()
             .map_err(|e| AudioError::NoDevice(e.to_string()))?;
         sink.log_on_drop(false);
+        let given = Arc::new(AtomicU64::new(0));
         sink.mixer().add(Feed {
             mixer,
+            given: Arc::clone(&given),
             block: vec![0.0; 2 * BLOCK],
             at: 2 * BLOCK,
         });
-        Ok(Speaker {
-            _sink: sink,
-            device: "the default output".to_owned(),
-        })
+        Ok(Output { _sink: sink, given })
     }
 
-    /// The device playing.
-    pub fn device(&self) -> &str {
-        &self.device
+    pub(super) fn stats(&self) -> PlaybackStats {
+        // The system's device pulls what it plays, so what was given was taken.
+        let frames = self.given.load(Ordering::Acquire);
+        PlaybackStats {
+            frames_given: frames,
+            frames_taken: frames,
+            underruns: 0,
+        }
+    }
+
+    pub(super) fn failure(&self) -> Option<String> {
+        None
+    }
+
+    pub(super) fn stop(self) -> PlaybackStats {
+        self.stats()
     }
 }

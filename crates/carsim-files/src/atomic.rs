@@ -1,5 +1,5 @@
-//! Writing files whole or not at all, and naming them: shared by the records, ghosts and
-//! recordings.
+//! Writing files whole or not at all: through a temporary file beside the target, synced, then
+//! renamed over it. Used for records, ghosts, recordings, settings, pictures and sound.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -45,58 +45,9 @@ pub fn write_atomically_with(
     Ok(())
 }
 
-/// Reads a whole regular file of at most `max` bytes, reading no more than that: a device
-/// (`/dev/zero`), a FIFO or a folder is refused at once, and a file that grows past `max`
-/// while being read is refused without being read whole.
-///
-/// # Errors
-/// The system's error, or `InvalidInput` ("not a regular file", "larger than N bytes").
-pub fn read_bounded(path: &Path, max: u64) -> std::io::Result<Vec<u8>> {
-    use std::io::Read;
-    // Opening a FIFO for reading would block until a writer comes: look first.
-    let meta = std::fs::metadata(path)?;
-    if !meta.is_file() {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "not a regular file",
-        ));
-    }
-    if meta.len() > max {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            format!("the file is {} bytes; at most {max} are read", meta.len()),
-        ));
-    }
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    std::fs::File::open(path)?
-        .take(max + 1)
-        .read_to_end(&mut bytes)?;
-    if bytes.len() as u64 > max {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            format!("the file is larger than {max} bytes"),
-        ));
-    }
-    Ok(bytes)
-}
-
 /// The temporary file a write of `path` goes through: `NAME.tmp-PID` beside it.
 pub fn temporary_beside(path: &Path) -> PathBuf {
     let mut name = path.file_name().unwrap_or_default().to_owned();
     name.push(format!(".tmp-{}", std::process::id()));
     path.with_file_name(name)
-}
-
-/// A name as a file-name part: ASCII letters and digits kept (lower-cased), anything else a
-/// hyphen ("Hill Circuit" → "hill-circuit").
-pub fn slug(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() {
-                c.to_ascii_lowercase()
-            } else {
-                '-'
-            }
-        })
-        .collect()
 }

@@ -1,0 +1,340 @@
+//! One rule for every path: each command that writes a file is pointed at each kind of path a
+//! user might give by mistake, and must refuse it, leave it exactly as it was, and not hang.
+//!
+//! The paths: a device node (made with mknod in a private folder, the same device as
+//! /dev/null), a FIFO, a folder, the command's own input, and a file of another kind. A path
+//! whose folder is missing is not a mistake: the folder is made. Device nodes need root (CI runs as root); elsewhere that part says
+//! SKIPPED, unless `CARSIM_REQUIRE_MKNOD=1` makes it a failure.
+
+mod common;
+
+use std::os::unix::fs::FileTypeExt;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::recorded_oval_race;
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("carsim-paths-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// What a path is, to compare before and after: its type and, for a file, its bytes.
+#[derive(Debug, PartialEq)]
+enum Seen {
+    Missing,
+    File(Vec<u8>),
+    Folder(Vec<String>),
+    Fifo,
+    Device(u64),
+    Other,
+}
+
+fn seen(path: &Path) -> Seen {
+    let Ok(meta) = std::fs::symlink_metadata(path) else {
+        return Seen::Missing;
+    };
+    let kind = meta.file_type();
+    if kind.is_file() {
+        Seen::File(std::fs::read(path).unwrap_or_default())
+    } else if kind.is_dir() {
+        let mut names: Vec<String> = std::fs::read_dir(path)
+            .map(|d| {
+                d.flatten()
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .collect()
+            })
+            .unwrap_or_default();
+        names.sort();
+        Seen::Folder(names)
+    } else if kind.is_fifo() {
+        Seen::Fifo
+    } else if kind.is_char_device() || kind.is_block_device() {
+        use std::os::unix::fs::MetadataExt;
+        Seen::Device(meta.rdev())
+    } else {
+        Seen::Other
+    }
+}
+
+/// Runs carsim with `args`, killing it after 60 s (a hang is a failure); (exit code, stderr).
+fn run(args: &[String]) -> (Option<i32>, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("carsim starts");
+    let started = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            let mut stderr = String::new();
+            if let Some(mut pipe) = child.stderr.take() {
+                use std::io::Read;
+                let _ = pipe.read_to_string(&mut stderr);
+            }
+            return (status.code(), stderr);
+        }
+        if started.elapsed() > Duration::from_secs(60) {
+            let _ = child.kill();
+            panic!("carsim {args:?} hung for 60 s");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn make_fifo(path: &Path) -> bool {
+    Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// A private device node with /dev/null's numbers (1, 3), or false where mknod is refused.
+fn make_device(path: &Path) -> bool {
+    Command::new("mknod")
+        .arg(path)
+        .args(["c", "1", "3"])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// A command that writes one output: its arguments with `OUT` where the output goes.
+struct Writer {
+    name: &'static str,
+    /// The arguments; "OUT" is replaced by the path under test, "REC" by a recording.
+    args: &'static [&'static str],
+    /// The output's extension, for the paths named after it.
+    extension: &'static str,
+    /// An input of the command with the output's extension, as "own input" (where the command
+    /// has one).
+    own_input: Option<&'static str>,
+}
+
+const WRITERS: &[Writer] = &[
+    Writer {
+        name: "race --record",
+        args: &["race", "--laps", "1", "--opponents", "0", "--record", "OUT"],
+        extension: "mcap",
+        own_input: None,
+    },
+    Writer {
+        name: "trial --record",
+        args: &[
+            "trial",
+            "--laps",
+            "1",
+            "--track",
+            "oval",
+            "--records",
+            "RECORDS",
+            "--record",
+            "OUT",
+        ],
+        extension: "mcap",
+        own_input: None,
+    },
+    Writer {
+        name: "trial --records",
+        args: &[
+            "trial",
+            "--laps",
+            "1",
+            "--track",
+            "oval",
+            "--records",
+            "OUT",
+        ],
+        extension: "json",
+        own_input: None,
+    },
+    Writer {
+        name: "render --audio",
+        args: &["render", "REC", "--audio", "OUT"],
+        extension: "wav",
+        own_input: Some("REC"),
+    },
+    Writer {
+        name: "render --video",
+        args: &["render", "REC", "--video", "OUT"],
+        extension: "mp4",
+        own_input: Some("REC"),
+    },
+    Writer {
+        name: "render --gif",
+        args: &["render", "REC", "--gif", "OUT"],
+        extension: "gif",
+        own_input: Some("REC"),
+    },
+    Writer {
+        name: "audio --demo",
+        args: &["audio", "--demo", "OUT"],
+        extension: "wav",
+        own_input: None,
+    },
+    Writer {
+        name: "snapshot -o",
+        args: &["snapshot", "--size", "64x36", "-o", "OUT"],
+        extension: "png",
+        own_input: None,
+    },
+    Writer {
+        name: "plot -o",
+        args: &["plot", "REC", "-o", "OUT"],
+        extension: "png",
+        own_input: Some("REC"),
+    },
+    Writer {
+        name: "compare -o",
+        args: &["compare", "REC", "REC", "-o", "OUT"],
+        extension: "png",
+        own_input: Some("REC"),
+    },
+];
+
+fn required(what: &str) -> bool {
+    std::env::var(format!("CARSIM_REQUIRE_{what}")).as_deref() == Ok("1")
+}
+
+#[test]
+fn no_output_replaces_a_device_a_fifo_a_folder_an_input_or_a_file_of_another_kind() {
+    let base = dir("outputs");
+    let recording = PathBuf::from(recorded_oval_race(&base));
+    let mut devices_tested = false;
+    let mut refused = 0;
+    for writer in WRITERS {
+        let d = base.join(writer.name.replace([' ', '-'], "_"));
+        std::fs::create_dir_all(&d).unwrap();
+        let ext = writer.extension;
+        // (what it is, the path) of every case.
+        let mut cases: Vec<(&str, PathBuf)> = Vec::new();
+        let fifo = d.join(format!("fifo.{ext}"));
+        assert!(make_fifo(&fifo), "mkfifo works here");
+        cases.push(("a FIFO", fifo));
+        let device = d.join(format!("device.{ext}"));
+        if make_device(&device) {
+            devices_tested = true;
+            cases.push(("a device node", device));
+        }
+        let folder = d.join(format!("folder.{ext}"));
+        std::fs::create_dir_all(&folder).unwrap();
+        std::fs::write(folder.join("inside.txt"), "kept").unwrap();
+        cases.push(("a folder", folder));
+        let other = d.join(format!("notes.{ext}"));
+        std::fs::write(&other, "a file of another kind, written by hand").unwrap();
+        cases.push(("a file of another kind", other));
+        if writer.own_input.is_some() {
+            cases.push(("the command's own input", recording.clone()));
+        }
+        let records = d.join("records.json");
+        for (what, path) in &cases {
+            let before = seen(path);
+            let args: Vec<String> = writer
+                .args
+                .iter()
+                .map(|a| match *a {
+                    "OUT" => path.display().to_string(),
+                    "REC" => recording.display().to_string(),
+                    "RECORDS" => records.display().to_string(),
+                    other => (*other).to_owned(),
+                })
+                .collect();
+            let (code, stderr) = run(&args);
+            assert_ne!(
+                code,
+                Some(0),
+                "{} over {what} ({}) succeeded",
+                writer.name,
+                path.display()
+            );
+            assert!(
+                stderr.contains(&path.display().to_string())
+                    || stderr.contains(path.file_name().unwrap().to_str().unwrap()),
+                "{} over {what}: the message names the path: {stderr}",
+                writer.name
+            );
+            assert_eq!(
+                seen(path),
+                before,
+                "{} over {what} ({}) changed it: {stderr}",
+                writer.name,
+                path.display()
+            );
+            refused += 1;
+        }
+        // No lock file or temporary left beside what was refused.
+        let leftovers: Vec<String> = std::fs::read_dir(&d)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".lock") || n.contains(".tmp-") || n.contains(".corrupt"))
+            .collect();
+        assert!(leftovers.is_empty(), "{}: left {leftovers:?}", writer.name);
+    }
+    assert!(refused >= 40, "only {refused} cases ran");
+    if !devices_tested {
+        assert!(
+            !required("MKNOD"),
+            "CARSIM_REQUIRE_MKNOD=1 but mknod was refused"
+        );
+        eprintln!("SKIPPED the device-node cases: mknod is refused here (not root)");
+    }
+    assert!(
+        matches!(seen(&recording), Seen::File(_)),
+        "the recording is kept"
+    );
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn two_outputs_of_one_command_may_not_share_a_file() {
+    let base = dir("twice");
+    let recording = recorded_oval_race(&base);
+    let out = base.join("x.wav");
+    let (code, stderr) = run(&[
+        "render".to_owned(),
+        recording,
+        "--audio".to_owned(),
+        out.display().to_string(),
+        "--video".to_owned(),
+        out.display().to_string(),
+    ]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(!out.exists(), "{stderr}");
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn an_output_of_its_own_kind_is_replaced_only_with_force() {
+    let base = dir("own-kind");
+    let wav = base.join("demo.wav");
+    let wav_s = wav.display().to_string();
+    let (code, stderr) = run(&["audio".into(), "--demo".into(), wav_s.clone()]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let first = std::fs::read(&wav).unwrap();
+    std::fs::write(&wav, [&first[..44], &[1, 2, 3, 4]].concat()).unwrap();
+    let edited = std::fs::read(&wav).unwrap();
+    let (code, stderr) = run(&["audio".into(), "--demo".into(), wav_s.clone()]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("add --force"), "{stderr}");
+    assert_eq!(std::fs::read(&wav).unwrap(), edited);
+    let (code, stderr) = run(&["audio".into(), "--demo".into(), wav_s, "--force".into()]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(std::fs::read(&wav).unwrap(), first);
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn an_output_in_a_missing_folder_makes_the_folder() {
+    let base = dir("missing-folder");
+    let wav = base.join("new/folder/demo.wav");
+    let (code, stderr) = run(&["audio".into(), "--demo".into(), wav.display().to_string()]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(std::fs::read(&wav).unwrap().starts_with(b"RIFF"));
+    let _ = std::fs::remove_dir_all(&base);
+}
