@@ -50,7 +50,7 @@ impl Settings {
     }
 
     /// Reads the settings; a missing file gives the defaults, a bad one the defaults and a
-    /// warning. Only a regular file of at most [`MAX_SETTINGS_BYTES`] is read: a FIFO or a
+    /// warning. Only a regular file of at most 64 KiB (`MAX_SETTINGS_BYTES`) is read: a FIFO or a
     /// device is refused without being opened.
     pub fn load(path: &Path) -> (Settings, Option<String>) {
         let warn = |why: String| {
