@@ -62,3 +62,9 @@ pub mod prelude {
         CarId, CarInput, FixedStep, Pose3, Tick, Track, TrackStatics, World, WorldState,
     };
 }
+
+// The Rust snippets of the embedding guide are compiled and run as doctests, so the guide
+// cannot drift from the API.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/embedding.md")]
+struct EmbeddingGuide;
