@@ -506,13 +506,7 @@ fn check_records_path(path: &Path) -> Result<()> {
                 "that is {what}, not a records file; records are kept in a regular file"
             )));
         }
-        // A regular file: opening it cannot block. Its format is named near the start.
-        let mut head = Vec::new();
-        if let Ok(file) = std::fs::File::open(path) {
-            use std::io::Read;
-            let _ = file.take(256).read_to_end(&mut head);
-        }
-        if !carsim_files::Kind::Records.recognises(&head) {
+        if !carsim_files::Kind::Records.holds(path) {
             return Err(usage(
                 "the file is not a carsim records file, and is left as it is; \
                      name a new file or an existing records file"
@@ -521,24 +515,6 @@ fn check_records_path(path: &Path) -> Result<()> {
         }
     }
     Ok(())
-}
-
-/// Why a ghost file does not belong to this trial's track and car (`key`, from their files), if
-/// it does not: it was driven on other files, or the set-up it carries cannot be read.
-fn ghost_mismatch(ghost: &Path, key: &str) -> Option<String> {
-    let rec = match carsim_telemetry::Recording::load(ghost) {
-        Ok(rec) => rec,
-        Err(e) => return Some(format!("its set-up cannot be read ({e})")),
-    };
-    let origin = format!("{}:car.toml", ghost.display());
-    let params = match CarParams::from_toml_str(&rec.car_toml, &origin) {
-        Ok(params) => params,
-        Err(e) => return Some(format!("the car it carries cannot be read ({e})")),
-    };
-    let theirs = carsim_telemetry::record_key(&rec.track_toml, &params);
-    (theirs != key).then(|| {
-        format!("it was driven on another version of the track or car (key {theirs}, this trial's {key})")
-    })
 }
 
 /// Runs a time trial, updates the records and keeps the best lap as a ghost.
@@ -567,8 +543,8 @@ pub fn trial(
                 ghost_file.display()
             );
         }
-        let inputs = carsim_telemetry::read_ghost(&ghost_file)?.1;
-        if let Some(why) = ghost_mismatch(&ghost_file, &key) {
+        let (inputs, mismatch) = carsim_telemetry::read_ghost_for(&ghost_file, &key)?;
+        if let Some(why) = mismatch {
             eprintln!(
                 "warning: {}: {why}; the ghost may leave the road",
                 ghost_file.display()

@@ -74,6 +74,12 @@ impl Kind {
             Kind::Settings => json_with_format(head, "carsim-settings"),
         }
     }
+
+    /// Whether the regular file at `path` is of this kind, by its first bytes (false for what
+    /// cannot be read). Only call it on a regular file: opening a FIFO would wait for a writer.
+    pub fn holds(self, path: &Path) -> bool {
+        self.recognises(&head(path))
+    }
 }
 
 /// A JSON object whose `"format"` field (within the first bytes) names `format`.
@@ -203,12 +209,13 @@ pub fn identity(path: &Path) -> Option<PathBuf> {
     }
 }
 
-/// The first bytes of a regular file (at most 64), or nothing where it cannot be read.
+/// The first bytes of a regular file (at most 256, enough for a JSON file's `format`), or
+/// nothing where it cannot be read.
 fn head(path: &Path) -> Vec<u8> {
     use std::io::Read;
-    let mut bytes = Vec::with_capacity(64);
+    let mut bytes = Vec::with_capacity(256);
     if let Ok(file) = std::fs::File::open(path) {
-        let _ = file.take(64).read_to_end(&mut bytes);
+        let _ = file.take(256).read_to_end(&mut bytes);
     }
     bytes
 }
@@ -315,7 +322,7 @@ impl Outputs {
                     what,
                 });
             }
-            if !kind.recognises(&head(path)) {
+            if !kind.holds(path) {
                 return Err(OutputError::OtherKind {
                     flag: flag.to_owned(),
                     path: fail_path,

@@ -103,6 +103,36 @@ pub fn read_ghost(path: &Path) -> Result<(RecordingMeta, Vec<CarInput>), Telemet
     Ok((rec.meta, inputs))
 }
 
+/// Reads the ghost of a trial whose track and car files have the content `key`
+/// ([`record_key`]): the player's inputs, and why the ghost does not belong to them, if it does
+/// not (it was driven on another version of the files, or the set-up it carries is unreadable).
+/// The file is read once.
+///
+/// # Errors
+/// As [`read_ghost`].
+pub fn read_ghost_for(
+    path: &Path,
+    key: &str,
+) -> Result<(Vec<CarInput>, Option<String>), TelemetryError> {
+    let rec = Recording::load(path)?;
+    let origin = format!("{}:car.toml", path.display());
+    let mismatch = match carsim_core::CarParams::from_toml_str(&rec.car_toml, &origin) {
+        Err(e) => Some(format!("the car it carries cannot be read ({e})")),
+        Ok(params) => {
+            let theirs = record_key(&rec.track_toml, &params);
+            (theirs != key).then(|| {
+                format!(
+                    "it was driven on another version of the track or car (key {theirs}, this \
+                     trial's {key})"
+                )
+            })
+        }
+    };
+    let inputs = rec.inputs.into_iter().next().flatten().unwrap_or_default();
+    check_inputs(path, &inputs)?;
+    Ok((inputs, mismatch))
+}
+
 /// A ghost drives a car: its inputs must be controls a driver could give, as a script's are
 /// (NaN included: it is neither in range nor writable as a JSON number).
 fn check_inputs(path: &Path, inputs: &[CarInput]) -> Result<(), TelemetryError> {

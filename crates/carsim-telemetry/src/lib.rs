@@ -35,7 +35,7 @@ pub use error::TelemetryError;
 pub use foxglove_out::{
     LOG_TOPIC, SCENE_TOPIC, TRANSFORM_RATE_HZ, TRANSFORMS_TOPIC, WORLD_FRAME, car_frame, line_topic,
 };
-pub use ghost::{ghost_path, read_ghost, record_key, write_ghost};
+pub use ghost::{ghost_path, read_ghost, read_ghost_for, record_key, write_ghost};
 #[cfg(feature = "live")]
 pub use live::LiveServer;
 pub use messages::{
