@@ -405,6 +405,15 @@ fn a_live_session_on_a_port_in_use_runs_unserved_and_says_why() {
     };
     let mut game = Game::new(services(storage), Settings::default());
     start_race(&mut game);
+    // The port the system picked is named, and a viewer finds the race there.
+    let picked = game.session().and_then(|s| s.live_port()).unwrap();
+    assert_ne!(picked, 0);
+    let message = game.message.clone().unwrap_or_default();
+    assert!(
+        message.contains(&format!("ws://127.0.0.1:{picked} ")),
+        "{message}"
+    );
+    std::net::TcpStream::connect(("127.0.0.1", picked)).unwrap();
     idle(&mut game, 200);
     game.shut_down();
     assert!(

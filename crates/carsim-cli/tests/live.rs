@@ -22,14 +22,19 @@ fn digest(stdout: &str) -> String {
         .to_owned()
 }
 
-#[test]
-fn a_live_race_is_watched_by_a_client_that_leaves_without_harming_it() {
-    let args = ["race", "--track", "oval", "--laps", "1", "--opponents", "1"];
-    let alone = ok(&carsim(&args));
-    let started = Instant::now();
+/// Starts `carsim` with `args` and `--live 0`, and returns it with the port it names.
+fn serve(
+    args: &[&str],
+    speed: &str,
+) -> (
+    std::process::Child,
+    BufReader<std::process::ChildStderr>,
+    u16,
+    String,
+) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_carsim"))
         .args(args)
-        .args(["--live", "0", "--live-speed", "20"])
+        .args(["--live", "0", "--live-speed", speed])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -43,21 +48,47 @@ fn a_live_race_is_watched_by_a_client_that_leaves_without_harming_it() {
             break rest.split_whitespace().next().unwrap().parse().unwrap();
         }
     };
-    assert!(
-        line.contains("20× real time") && line.contains("Foxglove"),
-        "{line}"
-    );
+    assert_ne!(port, 0, "the port picked is named: {line}");
+    (child, stderr, port, line)
+}
+
+/// Connects offering `subprotocols` and returns the socket and the subprotocol answered.
+fn connect(
+    port: u16,
+    subprotocols: &str,
+) -> Result<
+    (
+        tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<std::net::TcpStream>>,
+        String,
+    ),
+    tungstenite::Error,
+> {
     let mut request = format!("ws://127.0.0.1:{port}")
         .into_client_request()
         .unwrap();
     request
         .headers_mut()
-        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
-    let (mut socket, response) = tungstenite::connect(request).unwrap();
-    assert_eq!(
-        response.headers()["Sec-WebSocket-Protocol"],
-        "foxglove.sdk.v1"
+        .insert("Sec-WebSocket-Protocol", subprotocols.parse().unwrap());
+    let (socket, response) = tungstenite::connect(request)?;
+    let answered = response.headers()["Sec-WebSocket-Protocol"]
+        .to_str()
+        .unwrap()
+        .to_owned();
+    Ok((socket, answered))
+}
+
+#[test]
+fn a_live_race_is_watched_by_a_client_that_leaves_without_harming_it() {
+    let args = ["race", "--track", "oval", "--laps", "1", "--opponents", "1"];
+    let alone = ok(&carsim(&args));
+    let started = Instant::now();
+    let (child, _stderr, port, line) = serve(&args, "20");
+    assert!(
+        line.contains("20× real time") && line.contains("Foxglove"),
+        "{line}"
     );
+    let (mut socket, answered) = connect(port, "foxglove.sdk.v1").unwrap();
+    assert_eq!(answered, "foxglove.sdk.v1");
 
     // The server introduces itself and advertises its channels.
     let mut channels: HashMap<String, (u64, String)> = HashMap::new();
@@ -156,4 +187,33 @@ fn a_port_in_use_is_named() {
     let out = carsim(&["race", "--laps", "1", "--live", "0", "--live-speed", "0"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--live-speed 0 is out of range"));
+}
+
+#[test]
+fn clients_offering_the_protocols_first_name_are_served_too() {
+    // Older Foxglove apps and Lichtblick offer `foxglove.websocket.v1`, the same protocol.
+    let args = ["race", "--track", "oval", "--laps", "1", "--opponents", "1"];
+    let (mut child, _stderr, port, _) = serve(&args, "1");
+    let (mut socket, answered) = connect(port, "foxglove.websocket.v1").unwrap();
+    assert_eq!(answered, "foxglove.websocket.v1");
+    let mut ops = Vec::new();
+    while ops.len() < 2 {
+        if let Message::Text(text) = socket.read().unwrap() {
+            let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+            ops.push(json["op"].as_str().unwrap().to_owned());
+        }
+    }
+    assert_eq!(ops, ["serverInfo", "advertise"]);
+    // Offering both names gets today's; offering neither is refused.
+    let (_both, answered) = connect(port, "foxglove.websocket.v1, foxglove.sdk.v1").unwrap();
+    assert_eq!(answered, "foxglove.sdk.v1");
+    match connect(port, "chat") {
+        Err(tungstenite::Error::Http(response)) => assert_eq!(response.status(), 400),
+        other => panic!(
+            "a client offering no Foxglove subprotocol: {:?}",
+            other.map(|o| o.1)
+        ),
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
 }

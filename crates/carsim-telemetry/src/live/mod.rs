@@ -1,7 +1,10 @@
 //! A race served live on the Foxglove WebSocket protocol, as it runs: the same channels as a
 //! recording (every car's state at every step, the events, and Foxglove's scene, transforms
 //! and log), so Foxglove (Open connection → Foxglove WebSocket) shows it as it happens. The
-//! server is the `foxglove` crate's; it listens on 127.0.0.1 only.
+//! server is the `foxglove` crate's; it listens on 127.0.0.1 only, behind a front that also
+//! lets in clients offering the protocol's first name (see `front`).
+
+mod front;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -13,6 +16,7 @@ use foxglove::schemas::{FrameTransform, Log, SceneUpdate};
 use foxglove::websocket::{ChannelView, Client, ServerListener};
 use foxglove::{Channel, Context, PartialMetadata, RawChannel, Schema, WebSocketServerHandle};
 
+use self::front::Front;
 use crate::error::TelemetryError;
 use crate::foxglove_out::{self, LOG_TOPIC, SCENE_TOPIC, TRANSFORM_RATE_HZ, TRANSFORMS_TOPIC};
 use crate::messages::{self, CarStateMessage, EventMessage};
@@ -33,6 +37,8 @@ impl ServerListener for SceneWanted {
 /// A race's live server. Call [`LiveServer::publish`] after every step and
 /// [`LiveServer::finish`] at the end; dropping it stops the server too.
 pub struct LiveServer {
+    /// Where viewers connect; it passes them on to `server`.
+    front: Option<Front>,
     server: Option<WebSocketServerHandle>,
     /// The channels' context: the server holds it weakly, so it lives here.
     _context: Arc<Context>,
@@ -92,15 +98,24 @@ impl LiveServer {
         let server = context
             .websocket_server()
             .name(format!("carsim {}", env!("CARGO_PKG_VERSION")))
-            .bind("127.0.0.1", port)
+            .bind("127.0.0.1", 0)
             .listener(Arc::new(SceneWanted(Arc::clone(&scene_wanted))))
             .start_blocking()
             .map_err(|e| live_error(port, e))?;
+        let inner = std::net::SocketAddr::from(([127, 0, 0, 1], server.port()));
+        let front = match Front::start(port, inner).map_err(|e| live_error(port, e)) {
+            Ok(front) => front,
+            Err(e) => {
+                server.stop().wait_blocking();
+                return Err(e);
+            }
+        };
         let epoch = SystemTime::now()
             .duration_since(UNIX_EPOCH)
             .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX));
         let dt = race.config().dt;
         Ok(LiveServer {
+            front: Some(front),
             server: Some(server),
             states,
             events,
@@ -122,7 +137,7 @@ impl LiveServer {
 
     /// The port it listens on.
     pub fn port(&self) -> u16 {
-        self.server.as_ref().map_or(0, WebSocketServerHandle::port)
+        self.front.as_ref().map_or(0, Front::port)
     }
 
     /// Viewers connected now.
@@ -194,6 +209,8 @@ impl LiveServer {
     }
 
     fn stop(&mut self) {
+        // The front first, so no viewer arrives as the server goes.
+        self.front = None;
         if let Some(server) = self.server.take() {
             server.stop().wait_blocking();
         }
