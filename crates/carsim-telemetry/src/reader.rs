@@ -18,9 +18,10 @@ use crate::replay::MAX_CARS;
 
 /// A chunk may claim to expand to at most this many times its compressed size (LZ4 cannot
 /// exceed ~255×; zstd can, on a car standing still for minutes), and never past this many
-/// bytes: a hostile header must not decide how much memory is allocated.
+/// bytes (carsim's chunks are about 1 MiB; 64 cars' would be 13 MiB): a hostile header must
+/// not decide how much memory is allocated.
 const MAX_EXPANSION: u64 = 4096;
-const MAX_CHUNK_BYTES: u64 = 1 << 30;
+const MAX_CHUNK_BYTES: u64 = 32 << 20;
 /// The most message bytes a recording may expand to in all: 16 GiB, about 100 hours of a
 /// 4-car race. A crafted file of copies of one well-compressed chunk stops here.
 pub(crate) const MAX_MESSAGE_BYTES: u64 = 16 << 30;
@@ -273,14 +274,20 @@ impl<'o, S: Sink> Parser<'o, S> {
         header: &mcap::records::ChunkHeader,
         data: &[u8],
     ) -> Result<(), TelemetryError> {
-        let limit = (data.len() as u64)
-            .saturating_mul(MAX_EXPANSION)
-            .min(MAX_CHUNK_BYTES);
+        let limit = (data.len() as u64).saturating_mul(MAX_EXPANSION);
         if header.uncompressed_size > limit.max(data.len() as u64) {
             return Err(self.bad(format!(
                 "corrupt chunk: {} compressed bytes claim to expand to {} bytes",
                 data.len(),
                 header.uncompressed_size
+            )));
+        }
+        if header.uncompressed_size > MAX_CHUNK_BYTES {
+            return Err(self.bad(format!(
+                "a chunk expands to {} MiB; carsim reads chunks of up to {} MiB (it writes about \
+                 1 MiB each)",
+                header.uncompressed_size >> 20,
+                MAX_CHUNK_BYTES >> 20
             )));
         }
         self.expanded = self.expanded.saturating_add(header.uncompressed_size);

@@ -3,10 +3,14 @@
 //! re-simulates the race and compares. Recorded states stay the bytes recorded: the simulated
 //! state is encoded the same way and the bytes compared (decoding the recorded JSON instead
 //! took three quarters of a verification's time). Only the messages not yet compared are held
-//! (a few batches), so the memory does not grow with the recording's length.
+//! (a few batches), so the memory does not grow with the recording's length. A file whose
+//! messages are far out of step order (one car's states long before another's) would make the
+//! not-yet-compared messages pile up: past [`MAX_HELD_BYTES`] it is refused instead.
 
+use std::cell::Cell;
 use std::collections::VecDeque;
 use std::path::Path;
+use std::rc::Rc;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 
@@ -24,6 +28,14 @@ use crate::verify::{
 const BATCH_ITEMS: usize = 256;
 /// Batches in flight between the threads: the memory a verification holds.
 const BATCHES_IN_FLIGHT: usize = 8;
+/// A batch is also sent once its states take this many bytes, so a batch stays small even
+/// when its messages are large.
+const BATCH_BYTES: usize = 1 << 20;
+/// The most bytes of received, not yet compared states held at once. carsim writes every
+/// step's messages together, so its own recordings hold a few batches (well under 1 MiB).
+pub(crate) const MAX_HELD_BYTES: usize = 32 << 20;
+/// The most received, not yet used inputs and events held at once (about 100 bytes each).
+pub(crate) const MAX_HELD_ITEMS: usize = 1 << 18;
 
 /// What the reading thread sends.
 enum Message {
@@ -34,7 +46,7 @@ enum Message {
     Items {
         items: Vec<Item>,
         states: Vec<(usize, std::ops::Range<usize>)>,
-        bytes: Arc<Vec<u8>>,
+        bytes: Vec<u8>,
     },
     /// The end of the file, with what was lost if it was cut off.
     End(Option<String>),
@@ -62,10 +74,7 @@ impl Forward {
         let message = Message::Items {
             items: std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH_ITEMS)),
             states: std::mem::replace(&mut self.states, Vec::with_capacity(BATCH_ITEMS)),
-            bytes: Arc::new(std::mem::replace(
-                &mut self.bytes,
-                Vec::with_capacity(BATCH_ITEMS * 512),
-            )),
+            bytes: std::mem::replace(&mut self.bytes, Vec::with_capacity(BATCH_ITEMS * 512)),
         };
         self.out.send(message).map_err(|_| hung_up())
     }
@@ -94,7 +103,7 @@ impl Sink for Forward {
         let start = self.bytes.len();
         self.bytes.extend_from_slice(bytes);
         self.states.push((car, start..self.bytes.len()));
-        if self.states.len() >= BATCH_ITEMS {
+        if self.states.len() >= BATCH_ITEMS || self.bytes.len() >= BATCH_BYTES {
             self.send()?;
         }
         Ok(())
@@ -105,9 +114,21 @@ impl Sink for Forward {
     }
 }
 
+/// A batch's state bytes, counted in [`Streamed::held`] until its last state is compared.
+struct Pinned {
+    bytes: Vec<u8>,
+    held: Rc<Cell<usize>>,
+}
+
+impl Drop for Pinned {
+    fn drop(&mut self) {
+        self.held.set(self.held.get() - self.bytes.len());
+    }
+}
+
 /// A recorded state's bytes, in its batch.
 struct RawState {
-    bytes: Arc<Vec<u8>>,
+    batch: Rc<Pinned>,
     range: std::ops::Range<usize>,
 }
 
@@ -125,9 +146,42 @@ struct Streamed {
     received: Vec<u64>,
     compared: Vec<u64>,
     scratch: Vec<u8>,
+    /// Bytes of the batches whose states are not all compared yet.
+    held: Rc<Cell<usize>>,
 }
 
 impl Streamed {
+    fn new(from: Receiver<Message>, origin: String, cars: usize) -> Self {
+        Streamed {
+            from,
+            origin,
+            ended: false,
+            cut_off: None,
+            states: (0..cars).map(|_| VecDeque::new()).collect(),
+            inputs: (0..cars).map(|_| (VecDeque::new(), 0)).collect(),
+            events: VecDeque::new(),
+            received: vec![0; cars],
+            compared: vec![0; cars],
+            scratch: Vec::with_capacity(1024),
+            held: Rc::new(Cell::new(0)),
+        }
+    }
+
+    /// Refuses a file whose messages pile up waiting (see the module documentation).
+    fn check_held(&self) -> Result<(), TelemetryError> {
+        let items = self.events.len() + self.inputs.iter().map(|q| q.0.len()).sum::<usize>();
+        if self.held.get() > MAX_HELD_BYTES || items > MAX_HELD_ITEMS {
+            return Err(read_error(
+                &self.origin,
+                format!(
+                    "more than {} MiB of its messages come before the ones the verification                      needs next: they are not in the order of the race's steps (carsim writes                      each step's messages together), so it cannot be verified in bounded memory",
+                    MAX_HELD_BYTES >> 20
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Takes the next batch; false at the end of the file.
     fn pull(&mut self) -> Result<bool, TelemetryError> {
         if self.ended {
@@ -145,10 +199,15 @@ impl Streamed {
                 states,
                 bytes,
             } => {
+                self.held.set(self.held.get() + bytes.len());
+                let batch = Rc::new(Pinned {
+                    bytes,
+                    held: Rc::clone(&self.held),
+                });
                 for (car, range) in states {
                     if let Some(queue) = self.states.get_mut(car) {
                         queue.push_back(RawState {
-                            bytes: Arc::clone(&bytes),
+                            batch: Rc::clone(&batch),
                             range,
                         });
                         self.received[car] += 1;
@@ -166,6 +225,9 @@ impl Streamed {
                         Item::State(..) => {}
                     }
                 }
+                // Only this batch's states still queued keep it.
+                drop(batch);
+                self.check_held()?;
             }
             Message::End(cut_off) => {
                 self.ended = true;
@@ -236,7 +298,7 @@ impl Source for Streamed {
         let Some(raw) = recorded else {
             return Ok(Some(ends_early(car, k)));
         };
-        let bytes = raw.bytes.get(raw.range).unwrap_or_default();
+        let bytes = raw.batch.bytes.get(raw.range).unwrap_or_default();
         Ok(self
             .difference(bytes, &simulated)
             .map(|detail| state_mismatch(k + 1, car, name, &detail)))
@@ -278,10 +340,15 @@ impl Source for Streamed {
         if cut {
             return Ok(None);
         }
+        // Only how far the recording goes matters now: nothing more is kept.
         while self.pull()? {
             for queue in &mut self.states {
                 queue.clear();
             }
+            for (queue, _) in &mut self.inputs {
+                queue.clear();
+            }
+            self.events.clear();
         }
         let most = self.received.iter().copied().max().unwrap_or(0);
         Ok(goes_on(steps, most))
@@ -341,22 +408,57 @@ pub fn verify_file(path: &Path) -> Result<(Verdict, Option<String>), TelemetryEr
         let none = Some(Arc::from([]));
         RaceConfig::from_recorded(c, none.clone(), none)
     });
-    let mut source = Streamed {
-        from,
-        origin: origin.clone(),
-        ended: false,
-        cut_off: None,
-        states: (0..head.cars).map(|_| VecDeque::new()).collect(),
-        inputs: (0..head.cars).map(|_| (VecDeque::new(), 0)).collect(),
-        events: VecDeque::new(),
-        received: vec![0; head.cars],
-        compared: vec![0; head.cars],
-        scratch: Vec::with_capacity(1024),
-    };
+    let mut source = Streamed::new(from, origin.clone(), head.cars);
     let verdict = check(&head, config, &mut source, &origin);
     let cut_off = source.cut_off.take();
     // Dropping the receiver ends the reading thread at its next batch.
     drop(source);
     let _ = reading.join();
     Ok((verdict?, cut_off))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reading side that sends `batches` batches of 1 MiB of car 1's states, then the end.
+    fn car_1_states_only(batches: usize) -> Streamed {
+        let (out, from) = sync_channel(BATCHES_IN_FLIGHT);
+        std::thread::spawn(move || {
+            for _ in 0..batches {
+                let states = (0..BATCH_ITEMS)
+                    .map(|k| (1, k * 4096..(k + 1) * 4096))
+                    .collect();
+                let items = Message::Items {
+                    items: Vec::new(),
+                    states,
+                    bytes: vec![b' '; BATCH_ITEMS * 4096],
+                };
+                if out.send(items).is_err() {
+                    return;
+                }
+            }
+            let _ = out.send(Message::End(None));
+        });
+        Streamed::new(from, "crafted.mcap".into(), 2)
+    }
+
+    #[test]
+    fn messages_piling_up_out_of_step_order_are_refused_past_the_bound() {
+        // Waiting for an event that never comes, every state is held: 20 MiB are within the
+        // bound and the file simply ends; 40 MiB are not.
+        let mut within = car_1_states_only(20);
+        assert!(matches!(within.next_event(), Ok(None)));
+        assert_eq!(within.held.get(), 20 << 20, "all of them held");
+        let mut beyond = car_1_states_only(40);
+        let error = beyond.next_event().unwrap_err().to_string();
+        assert!(
+            error.starts_with("crafted.mcap") && error.contains("not in the order"),
+            "{error}"
+        );
+        assert!(beyond.held.get() <= MAX_HELD_BYTES + BATCH_ITEMS * 4096);
+        // Compared states free their batch.
+        within.states[1].clear();
+        assert_eq!(within.held.get(), 0);
+    }
 }

@@ -1050,3 +1050,65 @@ fn an_empty_or_cut_file_is_called_truncated_not_foreign() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_recording_written_out_of_step_order_still_verifies_within_the_memory_bound() {
+    // Rewritten with the mcap crate's writer, car 0's states last: verifying its first step
+    // holds every other message (about 2 MB here) until car 0's arrive at the end.
+    let (bytes, _, steps) = record(scripted());
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let mut writer = mcap::WriteOptions::new()
+        .create(Cursor::new(Vec::new()))
+        .unwrap();
+    for index in &summary.metadata_indexes {
+        writer
+            .write_metadata(&mcap::read::metadata(&bytes, index).unwrap())
+            .unwrap();
+    }
+    for index in &summary.attachment_indexes {
+        writer
+            .attach(&mcap::read::attachment(&bytes, index).unwrap())
+            .unwrap();
+    }
+    // Every channel declared first, as carsim does, so the readers know all the cars.
+    for channel in summary.channels.values() {
+        let schema_id = match &channel.schema {
+            Some(schema) => writer
+                .add_schema_with_id(schema.id, &schema.name, &schema.encoding, &schema.data)
+                .unwrap(),
+            None => 0,
+        };
+        writer
+            .add_channel_with_id(
+                channel.id,
+                schema_id,
+                &channel.topic,
+                &channel.message_encoding,
+                &channel.metadata,
+            )
+            .unwrap();
+    }
+    let messages: Vec<_> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .collect();
+    let last = |m: &mcap::Message| m.channel.topic == "/car/0/state";
+    for message in messages.iter().filter(|m| !last(m)) {
+        writer.write(message).unwrap();
+    }
+    let car_0_states = messages.iter().filter(|m| last(m)).count() as u64;
+    assert_eq!(car_0_states, steps, "car 0's states were moved");
+    for message in messages.iter().filter(|m| last(m)) {
+        writer.write(message).unwrap();
+    }
+    writer.finish().unwrap();
+    let reordered = writer.into_inner().into_inner();
+    let path = std::env::temp_dir().join(format!("carsim-reordered-{}.mcap", std::process::id()));
+    std::fs::write(&path, &reordered).unwrap();
+    let verdict = verify_file(&path);
+    let _ = std::fs::remove_file(&path);
+    match verdict.unwrap() {
+        (Verdict::Verified { steps: s, .. }, None) => assert_eq!(s, steps),
+        other => panic!("{other:?}"),
+    }
+}
