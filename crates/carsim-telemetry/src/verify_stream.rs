@@ -174,7 +174,9 @@ impl Streamed {
             return Err(read_error(
                 &self.origin,
                 format!(
-                    "more than {} MiB of its messages come before the ones the verification                      needs next: they are not in the order of the race's steps (carsim writes                      each step's messages together), so it cannot be verified in bounded memory",
+                    "more than {} MiB of its messages come before the ones the verification \
+                     needs next: they are not in the order of the race's steps (carsim writes \
+                     each step's messages together), so it cannot be verified in bounded memory",
                     MAX_HELD_BYTES >> 20
                 ),
             ));
@@ -453,7 +455,9 @@ mod tests {
         let mut beyond = car_1_states_only(40);
         let error = beyond.next_event().unwrap_err().to_string();
         assert!(
-            error.starts_with("crafted.mcap") && error.contains("not in the order"),
+            error.starts_with("crafted.mcap")
+                && error.contains("not in the order")
+                && !error.contains("  "),
             "{error}"
         );
         assert!(beyond.held.get() <= MAX_HELD_BYTES + BATCH_ITEMS * 4096);
