@@ -29,6 +29,7 @@ mod error;
 mod fnv;
 pub mod forces;
 mod gearbox;
+mod grade;
 mod input;
 pub mod math;
 mod ode;
@@ -45,6 +46,7 @@ pub use gearbox::{
     Gear, Shift, ShiftInputs, Transmission, automatic_choice, manual_down, manual_up, shift_bounds,
     shift_reference_value,
 };
+pub use grade::GradeLimits;
 pub use input::{Controls, InputShaper};
 pub use ode::{Ode, rk4_step};
 pub use params::{

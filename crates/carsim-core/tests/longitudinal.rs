@@ -354,3 +354,60 @@ fn traction_limits_the_drive_force_and_flags_wheelspin() {
     fourth.step(0.01, &Controls::full_throttle(), &Ground::flat());
     assert!(!fourth.state().wheelspin);
 }
+
+#[test]
+fn the_grade_limits_are_the_hand_derived_ones_and_the_model_obeys_them() {
+    let params = CarParams::boxster_s();
+    let limits = params.grade_limits(1.0);
+    // By hand, Boxster S on dry asphalt: h/l = 0.46/2.43 = 0.18930, so the rear tyres push at
+    // most μ_s·w_r/(1 − μ_s·h/l) = 0.54/0.81070 = 0.66610 of the weight (times cos θ);
+    // tan θ = 0.66610 − μ_r = 0.65110, θ = 33.07°. The engine at idle in 1st gives
+    // 220 N·m·3.82·3.44/0.3186 = 9074 N, 0.664 of the weight: 40.7°, so grip decides.
+    assert!(
+        (limits.climb.to_degrees() - 33.07).abs() < 0.01,
+        "{}",
+        limits.climb.to_degrees()
+    );
+    // Downhill the brakes (9 m/s², 0.917 g) could hold 67°; the tyres, tan θ = 1 + μ_r: 45.43°.
+    assert!(
+        (limits.descent.to_degrees() - 45.43).abs() < 0.01,
+        "{}",
+        limits.descent.to_degrees()
+    );
+    // On snow (friction 0.3): tan θ = 0.3·0.54/(1 − 0.3·0.18930) − 0.015 = 0.15677, 8.91°.
+    assert!((params.grade_limits(0.3).climb.to_degrees() - 8.91).abs() < 0.01);
+
+    // The model agrees: from rest at full throttle for 6 s, a grade just under the limit is
+    // climbed and one just over it is not (the throttle's rise lets the car roll back first).
+    let climbed = |theta: f64| {
+        let mut car = Car::new(CarParams::boxster_s()).unwrap();
+        run(
+            &mut car,
+            6.0,
+            0.01,
+            &Controls::full_throttle(),
+            &Ground::sloped(theta),
+        );
+        car.state().position.x
+    };
+    let under = climbed(0.95 * limits.climb);
+    let over = climbed(1.03 * limits.climb);
+    assert!(under > 1.0, "under the limit it climbs: {under} m");
+    assert!(over <= 0.0, "over the limit it does not: {over} m");
+
+    // Facing downhill with the brake held (manual gearbox, so it stays in 1st): held still
+    // under the limit, sliding over it.
+    let slid = |theta: f64| {
+        let mut car = car_at(0.0, 1, -1.0, true);
+        run(
+            &mut car,
+            5.0,
+            0.01,
+            &Controls::full_brake(),
+            &Ground::sloped(-theta),
+        );
+        car.state().position.x
+    };
+    assert_eq!(slid(0.97 * limits.descent), 0.0);
+    assert!(slid(1.03 * limits.descent) > 1.0);
+}

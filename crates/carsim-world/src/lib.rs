@@ -35,6 +35,7 @@ mod colliders;
 mod convert;
 mod error;
 mod gates;
+mod grades;
 mod grid;
 mod ground;
 mod mesh;
@@ -52,6 +53,7 @@ pub use bundled::{BUNDLED_TRACKS, DEFAULT_TRACK, bundled_names, bundled_track, l
 pub use clock::{FixedStep, StepError, Tick};
 pub use error::TrackError;
 pub use gates::{GATE_HEIGHT, GATE_MARGIN, GateChange, GateProgress, gate_crossing};
+pub use grades::{Steepest, SteepestGrades};
 pub use ground::{GroundHit, GroundIndex, HitSource, TriangleRef};
 pub use mesh::{
     BOUNDARY_CLEARANCE, BOUNDARY_HEIGHT, CHUNK_SAMPLES, Mesh, SurfaceKind, TERRAIN_DROP,

@@ -461,6 +461,7 @@ impl Track {
         }
         let track = Track::sample(file, origin)?;
         track.check_curves(origin)?;
+        track.check_grades(origin)?;
         track.check_no_crossing(origin)?;
         track.check_terrain_below_road(origin)?;
         Ok(track)

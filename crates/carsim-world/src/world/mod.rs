@@ -67,6 +67,9 @@ pub enum WorldError {
     /// The car's parameters are impossible.
     #[error(transparent)]
     Params(#[from] ParamsError),
+    /// The car cannot climb, or hold still on, the track's steepest grade.
+    #[error("{0}")]
+    TooSteep(String),
     /// A snapshot taken on another track (or another build of this one).
     #[error("the snapshot was taken on another track")]
     OtherTrack,
@@ -215,7 +218,9 @@ impl World {
     /// Adds a car on grid slot `slot` (modulo the grid size).
     ///
     /// # Errors
-    /// The parameters are validated: [`WorldError::Params`] names an impossible value.
+    /// The parameters are validated: [`WorldError::Params`] names an impossible value, and
+    /// [`WorldError::TooSteep`] a car that cannot climb (from rest) or hold still on the
+    /// track's steepest grade.
     pub fn add_car(
         &mut self,
         params: impl Into<Arc<CarParams>>,
@@ -238,8 +243,13 @@ impl World {
         heading: f64,
         options: CarOptions,
     ) -> Result<CarId, WorldError> {
-        let car = Car::shared(params.into())?.with_transmission(options.transmission);
+        let params: Arc<CarParams> = params.into();
+        // Checked parameters first: the grade limits are worked out from them.
+        let car = Car::shared(Arc::clone(&params))?.with_transmission(options.transmission);
         let track = self.statics.track();
+        track
+            .check_drivable_by(&params)
+            .map_err(WorldError::TooSteep)?;
         let track_point = track.project(&position, None);
         let mut world_car = WorldCar {
             car,
