@@ -150,8 +150,6 @@ pub struct PlayReport {
 /// [`AppError::NoDisplay`] without a display, [`AppError::Render`] without a graphics
 /// adapter, and a track or race that cannot be set up.
 pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
-    let event_loop = winit::event_loop::EventLoop::new()
-        .map_err(|e| AppError::NoDisplay(without_source_location(&e.to_string())))?;
     let data = dirs::data_dir().map(|d| d.join("carsim"));
     let settings_path = if options.no_settings {
         None
@@ -165,6 +163,9 @@ pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
     if let Some(w) = warning {
         eprintln!("carsim play: {w}");
     }
+    // After the settings, so that what is wrong with the files given is said in any case.
+    let event_loop = winit::event_loop::EventLoop::new()
+        .map_err(|e| AppError::NoDisplay(without_source_location(&e.to_string())))?;
     let mut tracks: Vec<String> = carsim_world::bundled_names().map(str::to_owned).collect();
     let first = options
         .track

@@ -3,8 +3,13 @@
 //!
 //! The paths: a device node (made with mknod in a private folder, the same device as
 //! /dev/null), a FIFO, a folder, the command's own input, and a file of another kind. A path
-//! whose folder is missing is not a mistake: the folder is made. Device nodes need root (CI runs as root); elsewhere that part says
-//! SKIPPED, unless `CARSIM_REQUIRE_MKNOD=1` makes it a failure.
+//! whose folder is missing is not a mistake: the folder is made. A read-only folder (a
+//! read-only tmpfs in a private mount namespace) is refused in the system's words. `carsim
+//! play` reads only a regular settings file and changes none that is not one.
+//!
+//! Device nodes need root (CI runs as root); elsewhere that part says SKIPPED, unless
+//! `CARSIM_REQUIRE_MKNOD=1` makes it a failure, and the same for mounts with
+//! `CARSIM_REQUIRE_MOUNT=1`.
 
 mod common;
 
@@ -62,8 +67,23 @@ fn seen(path: &Path) -> Seen {
 
 /// Runs carsim with `args`, killing it after 60 s (a hang is a failure); (exit code, stderr).
 fn run(args: &[String]) -> (Option<i32>, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_carsim"))
+    run_in(Command::new(env!("CARGO_BIN_EXE_carsim")).args(args), args)
+}
+
+/// `carsim play` with no display: it reads its files, then stops for want of a window.
+fn play_without_display(args: &[String]) -> (Option<i32>, String) {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_carsim"));
+    command
+        .arg("play")
         .args(args)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET");
+    run_in(&mut command, args)
+}
+
+fn run_in(command: &mut Command, args: &[String]) -> (Option<i32>, String) {
+    let mut child = command
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -288,6 +308,154 @@ fn no_output_replaces_a_device_a_fifo_a_folder_an_input_or_a_file_of_another_kin
         matches!(seen(&recording), Seen::File(_)),
         "the recording is kept"
     );
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn play_reads_only_a_regular_settings_file_and_changes_no_other() {
+    let d = dir("play-settings");
+    let mut cases: Vec<(&str, PathBuf)> = Vec::new();
+    let fifo = d.join("fifo.json");
+    assert!(make_fifo(&fifo), "mkfifo works here");
+    cases.push(("a FIFO", fifo));
+    // A device like /dev/zero (1, 5): read, it would never end.
+    let zero = d.join("zero.json");
+    let made = Command::new("mknod")
+        .arg(&zero)
+        .args(["c", "1", "5"])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if made {
+        cases.push(("a device node", zero));
+    } else {
+        assert!(
+            !required("MKNOD"),
+            "CARSIM_REQUIRE_MKNOD=1 but mknod was refused"
+        );
+        eprintln!("SKIPPED the device-node case: mknod is refused here (not root)");
+    }
+    let folder = d.join("folder.json");
+    std::fs::create_dir_all(&folder).unwrap();
+    cases.push(("a folder", folder));
+    let notes = d.join("notes.json");
+    std::fs::write(&notes, "[\"not settings\"]").unwrap();
+    cases.push(("a file of another kind", notes));
+    for (what, path) in &cases {
+        let before = seen(path);
+        let (code, stderr) =
+            play_without_display(&["--settings".into(), path.display().to_string()]);
+        // The settings are read (and refused) before the display is looked for.
+        assert_eq!(code, Some(1), "{what}: {stderr}");
+        assert!(
+            stderr.contains(&format!("carsim play: {}", path.display()))
+                && stderr.contains("using the defaults"),
+            "{what}: {stderr}"
+        );
+        assert!(stderr.contains("needs a display"), "{what}: {stderr}");
+        assert_eq!(seen(path), before, "{what} changed");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Runs carsim with `args` (where "RO" is replaced by a folder) with a read-only tmpfs mounted
+/// on that folder in a private mount namespace. Returns (exit code, stderr), or `None` where
+/// no tmpfs can be mounted here.
+fn in_a_read_only_folder(base: &Path, args: &[&str]) -> Option<(i32, String)> {
+    let mount = base.join("ro");
+    std::fs::create_dir_all(&mount).unwrap();
+    let log = base.join("log");
+    // Exit 97: the mount was refused (a reason to skip).
+    let script = r#"mount -t tmpfs -o ro tmpfs "$MNT" || exit 97
+"$@" >/dev/null 2>"$LOG.err"
+echo $? >"$LOG.code"
+"#;
+    let args: Vec<String> = args
+        .iter()
+        .map(|a| a.replace("RO", &mount.display().to_string()))
+        .collect();
+    let root = Command::new("id").arg("-u").output().ok()?.stdout == b"0\n";
+    let status = Command::new("unshare")
+        .arg(if root { "-m" } else { "-rm" })
+        .args(["sh", "-c", script, "sh", env!("CARGO_BIN_EXE_carsim")])
+        .args(&args)
+        .env("MNT", &mount)
+        .env("LOG", &log)
+        .status();
+    if !status.as_ref().is_ok_and(|s| s.success()) {
+        assert!(
+            !required("MOUNT"),
+            "CARSIM_REQUIRE_MOUNT=1 but no read-only tmpfs could be mounted ({status:?})"
+        );
+        return None;
+    }
+    let read = |ext: &str| std::fs::read_to_string(format!("{}.{ext}", log.display())).unwrap();
+    Some((read("code").trim().parse().unwrap(), read("err")))
+}
+
+#[test]
+fn an_output_in_a_read_only_folder_is_refused_in_the_systems_words() {
+    let base = dir("read-only");
+    let recording = recorded_oval_race(&base);
+    let cases: [(&str, Vec<&str>); 7] = [
+        (
+            "race --record",
+            vec![
+                "race",
+                "--laps",
+                "1",
+                "--opponents",
+                "0",
+                "--record",
+                "RO/x.mcap",
+            ],
+        ),
+        (
+            "a missing folder inside",
+            vec!["race", "--laps", "1", "--record", "RO/new/x.mcap"],
+        ),
+        (
+            "trial --records",
+            vec![
+                "trial",
+                "--laps",
+                "1",
+                "--track",
+                "oval",
+                "--records",
+                "RO/r.json",
+            ],
+        ),
+        ("audio --demo", vec!["audio", "--demo", "RO/x.wav"]),
+        (
+            "snapshot -o",
+            vec!["snapshot", "--size", "64x36", "-o", "RO/x.png"],
+        ),
+        (
+            "render --audio",
+            vec!["render", &recording, "--audio", "RO/x.wav"],
+        ),
+        ("plot -o", vec!["plot", &recording, "-o", "RO/x.png"]),
+    ];
+    for (what, args) in cases {
+        let Some((code, stderr)) = in_a_read_only_folder(&base, &args) else {
+            eprintln!("SKIPPED the read-only folder cases: no tmpfs can be mounted here");
+            return;
+        };
+        assert_eq!(code, 1, "{what}: {stderr}");
+        assert!(
+            stderr.contains("/ro/"),
+            "{what}: the path is named: {stderr}"
+        );
+        assert!(
+            stderr.contains("Read-only file system"),
+            "{what}: in the system's words: {stderr}"
+        );
+        assert!(
+            !stderr.contains("Error(") && !stderr.contains("Os {"),
+            "{what}: {stderr}"
+        );
+    }
     let _ = std::fs::remove_dir_all(&base);
 }
 

@@ -216,3 +216,104 @@ def test_a_snapshot_of_a_race_with_another_car_is_refused():
     light = carsim.Race("oval", opponents=0)
     with pytest.raises(carsim.CarsimError, match="car parameters"):
         light.restore(heavy.snapshot())
+
+
+def _hostile_paths(tmp_path, ext, device_numbers):
+    """(what, path) for a FIFO, a private device node (where mknod is allowed), a folder."""
+    cases = []
+    fifo = tmp_path / f"fifo.{ext}"
+    os.mkfifo(fifo)
+    cases.append(("a FIFO", fifo))
+    device = tmp_path / f"device.{ext}"
+    try:
+        os.mknod(device, 0o600 | stat.S_IFCHR, os.makedev(*device_numbers))
+        cases.append(("a device node", device))
+    except PermissionError:
+        assert os.environ.get("CARSIM_REQUIRE_MKNOD") != "1", "mknod refused"
+    folder = tmp_path / f"folder.{ext}"
+    folder.mkdir()
+    (folder / "inside.txt").write_text("kept")
+    cases.append(("a folder", folder))
+    return cases
+
+
+def _seen(path):
+    st = os.lstat(path)
+    if stat.S_ISREG(st.st_mode):
+        return ("file", path.read_bytes())
+    if stat.S_ISDIR(st.st_mode):
+        return ("folder", sorted(os.listdir(path)))
+    return (stat.S_IFMT(st.st_mode), st.st_rdev)
+
+
+class _Hang(Exception):
+    pass
+
+
+def _within(seconds, call):
+    """Runs call(), failing if it has not returned in `seconds` (a read of a FIFO hangs)."""
+    import signal
+
+    def alarm(*_):
+        raise _Hang()
+
+    old = signal.signal(signal.SIGALRM, alarm)
+    signal.alarm(seconds)
+    try:
+        return call()
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def test_every_entry_point_reads_only_regular_files(tmp_path):
+    """Each Python entry point that reads a file, pointed at a FIFO, a /dev/zero-like device
+    and a folder: an error naming the path, at once, and the path unchanged."""
+    readers = [
+        ("Track", lambda p: carsim.Track(p)),
+        ("Race(track)", lambda p: carsim.Race(p)),
+        ("Race(car=)", lambda p: carsim.Race("oval", car=p)),
+        ("run_trial(track)", lambda p: carsim.run_trial(p, laps=1)),
+        ("Env(track)", lambda p: carsim.Env(p)),
+        ("VecEnv(track)", lambda p: carsim.VecEnv(2, p)),
+        ("verify", lambda p: carsim.verify(p)),
+        ("summary", lambda p: carsim.summary(p)),
+    ]
+    cases = _hostile_paths(tmp_path, "toml", (1, 5))
+    for name, read in readers:
+        for what, path in cases:
+            before = _seen(path)
+            with pytest.raises((carsim.CarsimError, ValueError)) as refused:
+                _within(20, lambda: read(str(path)))
+            assert path.name in str(refused.value), (name, what, refused.value)
+            assert _seen(path) == before, (name, what)
+
+
+def test_every_entry_point_that_records_replaces_nothing_it_should_not(tmp_path):
+    """record= of Race, run_race and run_trial against a FIFO, a device node like /dev/null,
+    a folder, a file of another kind and the call's own track file."""
+    track = tmp_path / "own.toml"
+    track.write_text((Path(__file__).parents[3] / "assets" / "tracks" / "oval.toml").read_text())
+    notes = tmp_path / "notes.mcap"
+    notes.write_text("my notes")
+    cases = _hostile_paths(tmp_path, "mcap", (1, 3))
+    cases += [("a file of another kind", notes), ("its own track", track)]
+    writers = [
+        ("Race", lambda p, f: carsim.Race(str(track), laps=1, opponents=0, record=p, force=f)),
+        (
+            "run_race",
+            lambda p, f: carsim.run_race(str(track), laps=1, opponents=0, record=p, force=f),
+        ),
+        ("run_trial", lambda p, f: carsim.run_trial(str(track), laps=1, record=p, force=f)),
+    ]
+    for name, write in writers:
+        for what, path in cases:
+            before = _seen(path)
+            # force=True replaces only a recording, none of these.
+            for force in (False, True):
+                with pytest.raises(carsim.CarsimError) as refused:
+                    _within(60, lambda: write(str(path), force))
+                assert path.name in str(refused.value), (name, what, force, refused.value)
+            assert _seen(path) == before, (name, what)
+    leftovers = [n for n in os.listdir(tmp_path) if ".tmp-" in n or n.endswith(".lock")]
+    assert not leftovers, leftovers

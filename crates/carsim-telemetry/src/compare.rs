@@ -151,7 +151,7 @@ fn draw(
     out: &Path,
     named: &Path,
 ) -> Result<(), TelemetryError> {
-    let e = |message: String| crate::error::write_error(&named.display().to_string(), message);
+    let e = |message: String| crate::error::plot_error(named, message);
     if a.recording.track_toml != b.recording.track_toml {
         return Err(e(format!(
             "{} is on {} and {} on {}: laps compare only on one track",

@@ -1,5 +1,7 @@
 //! Errors of recordings.
 
+use std::path::Path;
+
 use thiserror::Error;
 
 /// Why a recording could not be written or read.
@@ -17,6 +19,15 @@ pub enum TelemetryError {
     /// Writing a trial's ghost lap failed.
     #[error("{path}: cannot write the ghost lap: {error}")]
     WriteGhost {
+        /// The file.
+        path: String,
+        /// What went wrong (in the message, and the error's `source()`).
+        #[source]
+        error: std::io::Error,
+    },
+    /// Drawing or writing a plot (`plot`, `compare`) failed.
+    #[error("{path}: cannot write the plot: {error}")]
+    WritePlot {
         /// The file.
         path: String,
         /// What went wrong (in the message, and the error's `source()`).
@@ -48,6 +59,17 @@ pub(crate) fn write_error(path: &str, message: impl Into<String>) -> TelemetryEr
     TelemetryError::Write {
         path: path.to_owned(),
         error: std::io::Error::other(message.into()),
+    }
+}
+
+/// A plot that could not be drawn or written, for the file `path`.
+pub(crate) fn plot_error(
+    path: &Path,
+    error: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+) -> TelemetryError {
+    TelemetryError::WritePlot {
+        path: path.display().to_string(),
+        error: std::io::Error::other(error),
     }
 }
 

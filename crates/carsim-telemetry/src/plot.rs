@@ -31,7 +31,7 @@ type Panel<'a> = (
 pub const PLOT_SIZE: (u32, u32) = (1600, 1000);
 
 fn err(path: &Path) -> impl Fn(String) -> TelemetryError + '_ {
-    move |message| crate::error::write_error(&path.display().to_string(), message)
+    move |message| crate::error::plot_error(path, message)
 }
 
 /// A colour from blue (slow) through green to red (fast) for `t` in 0..1.
@@ -71,8 +71,12 @@ pub(crate) fn save_atomically(
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let temporary = out.with_file_name(format!(".{name}.tmp-{}.png", std::process::id()));
-    let drawn = draw(&temporary)
-        .and_then(|()| std::fs::rename(&temporary, out).map_err(|x| err(out)(x.to_string())));
+    // Made first, so a folder that cannot be written (read-only, full) is named in the
+    // system's words, not the drawing library's.
+    std::fs::File::create(&temporary).map_err(|x| crate::error::plot_error(out, x))?;
+    let drawn = draw(&temporary).and_then(|()| {
+        std::fs::rename(&temporary, out).map_err(|x| crate::error::plot_error(out, x))
+    });
     if drawn.is_err() {
         let _ = std::fs::remove_file(&temporary);
     }
