@@ -174,12 +174,13 @@ impl App {
             wgpu::PresentMode::AutoVsync
         };
         let size = window.inner_size();
+        let most = device.limits().max_texture_dimension_2d;
         let config = wgpu::SurfaceConfiguration {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
             format,
             color_space: wgpu::SurfaceColorSpace::Auto,
-            width: size.width.max(1),
-            height: size.height.max(1),
+            width: size.width.clamp(1, most),
+            height: size.height.clamp(1, most),
             present_mode,
             desired_maximum_frame_latency: 2,
             alpha_mode: caps
@@ -531,8 +532,11 @@ impl ApplicationHandler for App {
                     && size.width > 0
                     && size.height > 0
                 {
-                    gfx.config.width = size.width;
-                    gfx.config.height = size.height;
+                    // A window larger than the device draws (a wall of screens) is drawn at
+                    // the device's largest size and stretched, rather than refused.
+                    let most = gfx.device.limits().max_texture_dimension_2d;
+                    gfx.config.width = size.width.min(most);
+                    gfx.config.height = size.height.min(most);
                     gfx.surface.configure(&gfx.device, &gfx.config);
                 }
             }

@@ -26,6 +26,21 @@ pub enum RenderError {
     /// The scene asked for cannot be drawn (a car that does not exist).
     #[error("cannot draw the scene: {0}")]
     Scene(String),
+    /// A frame larger than the graphics device draws, or empty.
+    #[error(
+        "cannot draw a frame of {width}×{height} pixels on {adapter}: it draws {most}×{most} at \
+         most"
+    )]
+    Size {
+        /// The frame asked for, pixels.
+        width: u32,
+        /// The frame asked for, pixels.
+        height: u32,
+        /// The device's largest texture side, pixels.
+        most: u32,
+        /// The adapter's name.
+        adapter: String,
+    },
 }
 
 #[repr(C)]

@@ -236,10 +236,16 @@ impl Renderer {
         )
     }
 
+    /// The largest side of a frame the graphics device draws, pixels (its largest texture).
+    pub fn max_frame_side(&self) -> u32 {
+        self.gpu.device.limits().max_texture_dimension_2d
+    }
+
     /// One frame of cars given as views (a replay): the chase camera follows `chase.0` from the
     /// direction `chase.1` (eased by the caller, so the camera lags the car's turns).
     ///
     /// # Errors
+    /// [`RenderError::Size`] for a frame larger than the device draws (or empty);
     /// [`RenderError::Device`] when the device fails.
     #[allow(clippy::too_many_arguments)]
     pub fn frame_of(
@@ -252,6 +258,15 @@ impl Renderer {
         height: u32,
         hud: Option<&Hud>,
     ) -> Result<RgbaImage, RenderError> {
+        let most = self.max_frame_side();
+        if width == 0 || height == 0 || width > most || height > most {
+            return Err(RenderError::Size {
+                width,
+                height,
+                most,
+                adapter: self.adapter().to_owned(),
+            });
+        }
         let view = View {
             cars: views,
             camera,

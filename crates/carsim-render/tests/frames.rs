@@ -456,3 +456,25 @@ fn the_sky_deepens_from_the_horizon_to_the_zenith() {
         );
     }
 }
+
+#[test]
+fn a_frame_larger_than_the_device_draws_is_refused_before_any_work() {
+    let world = grid("oval");
+    let Some(r) = renderer(&world) else { return };
+    let most = r.max_frame_side();
+    assert!(most >= 2048, "{most}");
+    for (w, h) in [(most + 1, 16), (16, most + 1), (0, 16)] {
+        match r.frame(&world, CameraKind::Chase, CarId(0), w, h, None) {
+            Err(RenderError::Size { width, height, .. }) => assert_eq!((width, height), (w, h)),
+            other => panic!("{w}×{h}: {:?}", other.map(|i| i.dimensions())),
+        }
+    }
+    let m = r
+        .frame(&world, CameraKind::Chase, CarId(0), most + 1, 16, None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        m.contains(&format!("it draws {most}×{most} at most")),
+        "{m}"
+    );
+}
