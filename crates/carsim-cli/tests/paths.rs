@@ -11,6 +11,8 @@
 //! `CARSIM_REQUIRE_MKNOD=1` makes it a failure, and the same for mounts with
 //! `CARSIM_REQUIRE_MOUNT=1`.
 
+#![allow(unsafe_code)] // waiting for a child with its resource usage needs libc
+
 mod common;
 
 use std::os::unix::fs::FileTypeExt;
@@ -82,6 +84,12 @@ fn play_without_display(args: &[String]) -> (Option<i32>, String) {
     run_in(&mut command, args)
 }
 
+/// The most memory a refused command may take (resident, at its peak): a read of /dev/zero
+/// until memory runs out, or frames drawn for an encoder that will refuse them, go far past it.
+const MAX_RESIDENT_BYTES: i64 = 768 << 20;
+
+/// Runs `command`, killing it after 60 s (a hang is a failure) and failing if its peak
+/// resident memory passes [`MAX_RESIDENT_BYTES`]; (exit code, stderr).
 fn run_in(command: &mut Command, args: &[String]) -> (Option<i32>, String) {
     let mut child = command
         .stdin(Stdio::null())
@@ -89,15 +97,33 @@ fn run_in(command: &mut Command, args: &[String]) -> (Option<i32>, String) {
         .stderr(Stdio::piped())
         .spawn()
         .expect("carsim starts");
+    // Read as it comes, so a chatty command never blocks on a full pipe.
+    let mut pipe = child.stderr.take().expect("piped");
+    let reader = std::thread::spawn(move || {
+        let mut stderr = String::new();
+        let _ = std::io::Read::read_to_string(&mut pipe, &mut stderr);
+        stderr
+    });
+    let pid = child.id() as libc::pid_t;
     let started = Instant::now();
     loop {
-        if let Some(status) = child.try_wait().expect("wait") {
-            let mut stderr = String::new();
-            if let Some(mut pipe) = child.stderr.take() {
-                use std::io::Read;
-                let _ = pipe.read_to_string(&mut stderr);
-            }
-            return (status.code(), stderr);
+        let mut status = 0;
+        // SAFETY: an all-zero rusage is a valid value for wait4 to fill in.
+        let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+        // SAFETY: wait4 on our own child's pid, with valid pointers to locals.
+        let reaped = unsafe { libc::wait4(pid, &mut status, libc::WNOHANG, &mut usage) };
+        if reaped == pid {
+            let stderr = reader.join().unwrap_or_default();
+            let peak = usage.ru_maxrss * 1024;
+            // Measured at all: the program itself takes more than a megabyte.
+            assert!(peak > 1 << 20, "no resource usage for carsim {args:?}");
+            assert!(
+                peak < MAX_RESIDENT_BYTES,
+                "carsim {args:?} took {} MiB: {stderr}",
+                peak >> 20
+            );
+            let code = libc::WIFEXITED(status).then(|| libc::WEXITSTATUS(status));
+            return (code, stderr);
         }
         if started.elapsed() > Duration::from_secs(60) {
             let _ = child.kill();
