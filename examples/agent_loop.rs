@@ -52,7 +52,7 @@ fn episode(
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let track = carsim::world::bundled_track("hill").ok_or("no hill")??;
+    let track = carsim::world::bundled_track("hill")?;
     let config = RaceConfig::default()
         .with_player(PlayerDriver::External)
         .with_opponents(0)

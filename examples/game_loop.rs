@@ -24,7 +24,7 @@ fn keys_at(t: f64) -> Controls {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let track = carsim::world::bundled_track("oval").ok_or("no oval")??;
+    let track = carsim::world::bundled_track("oval")?;
     let config = RaceConfig::default()
         .with_player(PlayerDriver::External)
         .with_countdown(1.0)

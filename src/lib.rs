@@ -21,7 +21,7 @@
 //! ```
 //! use carsim::prelude::*;
 //!
-//! let track = carsim::world::bundled_track("oval").expect("bundled").expect("valid");
+//! let track = carsim::world::bundled_track("oval").expect("a bundled track");
 //! let config = RaceConfig::default()
 //!     .with_player(PlayerDriver::External)
 //!     .with_countdown(0.0);

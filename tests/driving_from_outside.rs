@@ -10,7 +10,7 @@ use carsim::race::{ControlsScript, SplitMix64};
 use carsim::telemetry::CarStateMessage;
 
 fn oval() -> Arc<TrackStatics> {
-    TrackStatics::new(carsim::world::bundled_track("oval").unwrap().unwrap())
+    TrackStatics::new(carsim::world::bundled_track("oval").unwrap())
 }
 
 /// Controls that vary with the step, as a person's might.
@@ -172,7 +172,7 @@ fn a_snapshot_of_another_race_is_refused() {
     )
     .unwrap();
     assert!(four.restore(&two.snapshot()).is_err());
-    let hill = TrackStatics::new(carsim::world::bundled_track("hill").unwrap().unwrap());
+    let hill = TrackStatics::new(carsim::world::bundled_track("hill").unwrap());
     let elsewhere = Race::new(hill, CarParams::boxster_s(), RaceConfig::default()).unwrap();
     let err = four.restore(&elsewhere.snapshot()).unwrap_err();
     assert!(err.to_string().contains("another track"), "{err}");

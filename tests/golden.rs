@@ -26,7 +26,7 @@ struct Goldens {
 /// The state digest of a race whose player's car swings full left and full right every
 /// 2.5 s at full throttle for 40 s.
 fn wall_scrape_digest(track: &str) -> String {
-    let track = carsim::world::bundled_track(track).unwrap().unwrap();
+    let track = carsim::world::bundled_track(track).unwrap();
     let config = RaceConfig::default()
         .with_opponents(1)
         .with_player(PlayerDriver::External);
@@ -57,7 +57,7 @@ const HOW: &str = "if the change is deliberate, bump carsim_race::PHYSICS_VERSIO
 
 #[test]
 fn the_default_race_gives_the_golden_digest() {
-    let track = carsim::world::bundled_track("hill").unwrap().unwrap();
+    let track = carsim::world::bundled_track("hill").unwrap();
     let results = Race::new(track, CarParams::boxster_s(), RaceConfig::default())
         .unwrap()
         .run(|_| {});

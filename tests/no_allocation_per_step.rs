@@ -114,7 +114,7 @@ fn the_counting_allocator_counts_allocations_on_this_thread() {
 fn race_steps_allocate_nothing() {
     // The hill has walls close to the line and hills; with four cars over 90 s every part of
     // the step runs: shifts, gates, wall sweeps near the edges, the AI, the standings.
-    let track = carsim::world::bundled_track("hill").unwrap().unwrap();
+    let track = carsim::world::bundled_track("hill").unwrap();
     let mut race = Race::new(track, CarParams::boxster_s(), RaceConfig::default()).unwrap();
     let counted = count(&mut race, 9_300);
     assert!(counted.steps > 9_000, "{counted:?}");
@@ -126,7 +126,7 @@ fn race_steps_allocate_nothing() {
 #[test]
 fn an_externally_driven_car_against_the_walls_allocates_nothing() {
     // Steering into the wall: the sweep, the response and the push-out run every step.
-    let track = carsim::world::bundled_track("oval").unwrap().unwrap();
+    let track = carsim::world::bundled_track("oval").unwrap();
     let config = RaceConfig::default()
         .with_player(PlayerDriver::External)
         .with_countdown(0.0)

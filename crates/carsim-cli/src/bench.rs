@@ -54,9 +54,7 @@ fn core_steps_per_second() -> f64 {
 }
 
 fn world_steps_per_second() -> f64 {
-    let track = carsim_world::bundled_track("hill")
-        .expect("bundled")
-        .expect("valid");
+    let track = carsim_world::bundled_track("hill").expect("a bundled track");
     let mut world = World::new(track.clone());
     let params = Arc::new(CarParams::boxster_s());
     let ids: Vec<_> = (0..4)
@@ -85,9 +83,7 @@ fn world_steps_per_second() -> f64 {
 }
 
 fn race_real_time_factor() -> f64 {
-    let track = carsim_world::bundled_track("hill")
-        .expect("bundled")
-        .expect("valid");
+    let track = carsim_world::bundled_track("hill").expect("a bundled track");
     let mut race = Race::new(track, CarParams::boxster_s(), RaceConfig::default()).expect("valid");
     let start = Instant::now();
     let results = race.run(|_| {});
@@ -141,9 +137,7 @@ fn world_start_up_ms() -> f64 {
 
 /// Snapshot and restore of a 4-car race one minute in, µs per pair.
 fn snapshot_restore_us() -> f64 {
-    let track = carsim_world::bundled_track("hill")
-        .expect("bundled")
-        .expect("valid");
+    let track = carsim_world::bundled_track("hill").expect("a bundled track");
     let mut race = Race::new(track, CarParams::boxster_s(), RaceConfig::default()).expect("valid");
     for _ in 0..6000 {
         race.step();

@@ -5,11 +5,7 @@ use carsim_env::{Env, EnvConfig, OBS_LEN, VecEnv};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn oval() -> EnvConfig {
-    EnvConfig::on(
-        carsim_world::bundled_track("oval")
-            .expect("bundled")
-            .expect("valid"),
-    )
+    EnvConfig::on(carsim_world::bundled_track("oval").expect("a bundled track"))
 }
 
 fn bench(c: &mut Criterion) {

@@ -21,7 +21,7 @@
 //!
 //! ```
 //! use carsim_env::{Env, EnvConfig};
-//! let track = carsim_world::bundled_track("oval").expect("bundled").expect("valid");
+//! let track = carsim_world::bundled_track("oval").expect("a bundled track");
 //! let mut env = Env::new(EnvConfig::new(track))?;
 //! let first = env.reset(7)?;
 //! let step = env.step([0.0, 1.0, 0.0]);

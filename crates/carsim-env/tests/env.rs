@@ -7,7 +7,7 @@ use carsim_env::{
 };
 
 fn oval() -> EnvConfig {
-    EnvConfig::on(carsim_world::bundled_track("oval").unwrap().unwrap())
+    EnvConfig::on(carsim_world::bundled_track("oval").unwrap())
 }
 
 /// A driver from the observation alone: back to the centreline, a speed the curvature ahead

@@ -10,7 +10,7 @@
 //! use carsim_core::{CarParams, Controls};
 //! use carsim_race::{PlayerDriver, Race, RaceConfig};
 //!
-//! let track = carsim_world::bundled_track("oval").expect("bundled").expect("valid");
+//! let track = carsim_world::bundled_track("oval").expect("a bundled track");
 //! let mut config = RaceConfig::default();
 //! config.player = PlayerDriver::External;
 //! config.countdown = 0.0;

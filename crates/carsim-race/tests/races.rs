@@ -6,7 +6,7 @@ use carsim_core::CarParams;
 use carsim_race::{ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceEvent, RaceResults};
 
 fn race(track: &str, config: RaceConfig) -> RaceResults {
-    let track = carsim_world::bundled_track(track).unwrap().unwrap();
+    let track = carsim_world::bundled_track(track).unwrap();
     Race::new(track, CarParams::boxster_s(), config)
         .unwrap()
         .run(|_| {})
@@ -53,7 +53,7 @@ fn a_three_lap_race_finishes_on_every_track() {
 
 #[test]
 fn nothing_moves_before_go() {
-    let track = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let track = carsim_world::bundled_track("oval").unwrap();
     let mut race = Race::new(track, CarParams::boxster_s(), RaceConfig::default()).unwrap();
     let start: Vec<_> = race
         .world()
@@ -149,7 +149,7 @@ fn rubber_banding_shrinks_the_gap_to_a_slow_player() {
 
 #[test]
 fn the_rubber_band_effect_is_part_of_each_ai_cars_state() {
-    let track = carsim_world::bundled_track("hill").unwrap().unwrap();
+    let track = carsim_world::bundled_track("hill").unwrap();
     let config = RaceConfig::default().with_player(PlayerDriver::Autopilot { skill: 0.1 });
     let mut race = Race::new(track, CarParams::boxster_s(), config).unwrap();
     for _ in 0..6000 {
@@ -191,7 +191,7 @@ fn more_opponents_get_their_own_settings() {
 fn a_scripted_player_drives_through_the_same_input_shaping() {
     let script =
         ControlsScript::parse("time,throttle,brake,steer\n0,1,0,0\n3,0,1,0\n", "test.csv").unwrap();
-    let track = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let track = carsim_world::bundled_track("oval").unwrap();
     let config = RaceConfig::default()
         .with_player(PlayerDriver::Script(script.into()))
         .with_laps(1)

@@ -59,7 +59,7 @@ impl Timed {
 }
 
 fn oval() -> Track {
-    carsim_world::bundled_track("oval").unwrap().unwrap()
+    carsim_world::bundled_track("oval").unwrap()
 }
 
 /// A point on the road at lap distance `d`, `lateral` metres left of the centreline.

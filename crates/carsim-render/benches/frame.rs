@@ -5,11 +5,7 @@ use carsim_world::{CarId, CarOptions, World};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn frame(c: &mut Criterion) {
-    let mut world = World::new(
-        carsim_world::bundled_track("hill")
-            .expect("bundled")
-            .expect("valid"),
-    );
+    let mut world = World::new(carsim_world::bundled_track("hill").expect("a bundled track"));
     for slot in 0..4 {
         world
             .add_car(

@@ -15,7 +15,7 @@ use image::RgbaImage;
 const SIZE: (u32, u32) = (320, 180);
 
 fn grid(track: &str) -> World {
-    let mut world = World::new(carsim_world::bundled_track(track).unwrap().unwrap());
+    let mut world = World::new(carsim_world::bundled_track(track).unwrap());
     for slot in 0..4 {
         world
             .add_car(

@@ -14,7 +14,7 @@ use nalgebra::Vector3;
 const SIZE: (u32, u32) = (320, 180);
 
 fn oval() -> std::sync::Arc<TrackStatics> {
-    TrackStatics::new(carsim_world::bundled_track("oval").unwrap().unwrap())
+    TrackStatics::new(carsim_world::bundled_track("oval").unwrap())
 }
 
 fn renderer(statics: &TrackStatics) -> Option<Renderer> {

@@ -23,7 +23,7 @@ fn recorded() -> (Vec<u8>, Vec<Vec<CarStateMessage>>, Vec<u32>) {
         .find(|(n, _)| *n == "oval")
         .unwrap()
         .1;
-    let track = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let track = carsim_world::bundled_track("oval").unwrap();
     let params = CarParams::boxster_s();
     let config = RaceConfig::default().with_laps(1).with_opponents(1);
     let meta = RecordingMeta::new(

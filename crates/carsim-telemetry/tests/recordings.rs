@@ -41,7 +41,7 @@ fn record_as(
     config: RaceConfig,
     claimed: &RaceConfig,
 ) -> (Vec<u8>, Vec<Vec<CarStateMessage>>, u64) {
-    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let track = carsim_world::bundled_track(TRACK).unwrap();
     let params = CarParams::boxster_s();
     let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
     let out = Cursor::new(Vec::new());
@@ -226,7 +226,7 @@ fn a_recording_from_another_physics_version_is_reported_as_such() {
 
 #[test]
 fn a_ghost_follows_the_recorded_positions_exactly() {
-    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let track = carsim_world::bundled_track(TRACK).unwrap();
     let mut first = Trial::new(
         track.clone(),
         CarParams::boxster_s(),
@@ -634,7 +634,7 @@ fn a_full_disk_stops_the_recording_with_an_error_not_a_hang() {
         .with_laps(1)
         .with_opponents(3)
         .with_time_limit(Some(40.0));
-    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let track = carsim_world::bundled_track(TRACK).unwrap();
     let params = CarParams::boxster_s();
     let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
     let sink = FullDisk {
@@ -710,7 +710,7 @@ fn stopped_session(frames: u64) -> Vec<u8> {
     let config = RaceConfig::default()
         .with_laps(2)
         .with_player(PlayerDriver::External);
-    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let track = carsim_world::bundled_track(TRACK).unwrap();
     let params = CarParams::boxster_s();
     let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
     let mut recorder = Recorder::new(
@@ -850,7 +850,7 @@ fn recorded_with_meta(alter: impl Fn(&mut RecordingMeta)) -> Vec<u8> {
         .with_laps(1)
         .with_opponents(0)
         .with_time_limit(Some(2.0));
-    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let track = carsim_world::bundled_track(TRACK).unwrap();
     let params = CarParams::boxster_s();
     let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
     let mut m = meta(&config, "race");
@@ -990,7 +990,7 @@ fn a_state_that_cannot_be_read_back_is_never_written() {
     // A race restored from a snapshot (from another process, say) whose car has a speed no car
     // could have: the recorder stops with an error naming the car, the step and the value,
     // instead of writing JSON `null` or a number the reader refuses.
-    let track = carsim_world::bundled_track(TRACK).unwrap().unwrap();
+    let track = carsim_world::bundled_track(TRACK).unwrap();
     let params = CarParams::boxster_s();
     let config = RaceConfig::default().with_laps(1).with_opponents(0);
     let mut race = Race::new(track, params.clone(), config.clone()).unwrap();

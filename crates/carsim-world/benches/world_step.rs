@@ -9,9 +9,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 
 fn world_step(c: &mut Criterion) {
-    let track = carsim_world::bundled_track("hill")
-        .expect("bundled")
-        .expect("valid");
+    let track = carsim_world::bundled_track("hill").expect("a bundled track");
     let mut world = World::new(track.clone());
     let ids: Vec<_> = (0..4)
         .map(|slot| {

@@ -4,7 +4,7 @@
 
 fn main() {
     for name in carsim_world::bundled_names() {
-        let t = match carsim_world::bundled_track(name).unwrap() {
+        let t = match carsim_world::bundled_track(name) {
             Ok(t) => t,
             Err(e) => {
                 println!("{e}");

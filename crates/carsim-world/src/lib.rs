@@ -15,7 +15,7 @@
 //! use carsim_core::{CarParams, Controls};
 //! use carsim_world::{CarInput, CarOptions, World, bundled_track};
 //!
-//! let track = bundled_track("oval").expect("bundled").expect("valid");
+//! let track = bundled_track("oval").expect("a bundled track");
 //! let mut world = World::new(track);
 //! let car = world.add_car(Arc::new(CarParams::boxster_s()), 0, CarOptions::default())?;
 //! let input = CarInput::from(Controls::full_throttle());
@@ -29,31 +29,29 @@
 #![forbid(unsafe_code)]
 
 mod autopilot;
-mod bundled;
+
 mod clock;
 mod colliders;
 mod convert;
 mod error;
 mod gates;
-mod grades;
+
 mod grid;
 mod ground;
 mod mesh;
 mod pose;
-mod spline;
+
 mod statics;
 mod track;
-mod track_file;
+
 mod wall_grid;
 mod walls;
 mod world;
 
 pub use autopilot::{Autopilot, Pursuit, pure_pursuit};
-pub use bundled::{BUNDLED_TRACKS, DEFAULT_TRACK, bundled_names, bundled_track, load_track};
 pub use clock::{FixedStep, StepError, Tick};
 pub use error::TrackError;
 pub use gates::{GATE_HEIGHT, GATE_MARGIN, GateChange, GateProgress, gate_crossing};
-pub use grades::{Steepest, SteepestGrades};
 pub use ground::{GroundHit, GroundIndex, HitSource, TriangleRef};
 pub use mesh::{
     BOUNDARY_CLEARANCE, BOUNDARY_HEIGHT, CHUNK_SAMPLES, Mesh, SurfaceKind, TERRAIN_DROP,
@@ -61,11 +59,13 @@ pub use mesh::{
 };
 pub use pose::{Pose3, shortest_turn};
 pub use statics::TrackStatics;
+pub use track::bundled::{BUNDLED_TRACKS, DEFAULT_TRACK, bundled_names, bundled_track, load_track};
+pub use track::grades::{Steepest, SteepestGrades};
+pub use track::track_file::{ControlPoint, Scenery, TrackFile};
 pub use track::{
     BRIDGE_CLEARANCE, Gate, GridSlot, MAX_CONTROL_POINTS, MAX_LAP_LENGTH, MAX_SAMPLES,
     MAX_TRACK_FILE_BYTES, Sample, Track, TrackPoint, WALL_THICKNESS,
 };
-pub use track_file::{ControlPoint, Scenery, TrackFile};
 pub use walls::{OrientedBox, Penetration, SweepHit, WallIndex, box_overlap};
 pub use world::{
     CarId, CarInput, CarOptions, ContactStats, ResetReason, World, WorldCar, WorldError,

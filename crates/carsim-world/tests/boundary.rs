@@ -12,7 +12,7 @@ use nalgebra::Vector3;
 #[test]
 fn boundary_walls_line_the_terrain_and_keep_clear_of_every_road() {
     for name in carsim_world::bundled_names() {
-        let track = carsim_world::bundled_track(name).unwrap().unwrap();
+        let track = carsim_world::bundled_track(name).unwrap();
         let world = World::new(track.clone());
         let boundary: Vec<_> = world
             .walls()
@@ -74,7 +74,7 @@ fn boundary_walls_line_the_terrain_and_keep_clear_of_every_road() {
 
 #[test]
 fn a_car_driven_across_the_terrain_stops_at_its_edge_and_stays_in_the_world() {
-    let track = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let track = carsim_world::bundled_track("oval").unwrap();
     let mut world = World::new(track.clone());
     // The oval's main straight runs along +x at y = −90, 16 m wide, its right wall at y = −98:
     // start on the terrain just outside it and drive straight out, away from the road.

@@ -88,7 +88,7 @@ fn two_laps_of_every_track_at_racing_speed() {
 #[test]
 fn identical_inputs_give_bit_identical_worlds() {
     let run = || {
-        let track = carsim_world::bundled_track("hill").unwrap().unwrap();
+        let track = carsim_world::bundled_track("hill").unwrap();
         let mut world = World::new(track.clone());
         let ids = cars_on_grid(&mut world, 3);
         let pilots: Vec<Autopilot> = (0..3)

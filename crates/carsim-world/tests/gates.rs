@@ -6,7 +6,7 @@ use carsim_world::{CarInput, CarOptions, GateChange, World, WorldEventKind};
 use nalgebra::{Vector2, Vector3};
 
 fn oval() -> carsim_world::Track {
-    carsim_world::bundled_track("oval").unwrap().unwrap()
+    carsim_world::bundled_track("oval").unwrap()
 }
 
 /// A point `lateral` metres left of the centreline at lap distance `d`, on the ground there.

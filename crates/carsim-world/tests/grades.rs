@@ -89,7 +89,7 @@ fn grades_beyond_what_any_car_or_this_car_can_drive_are_refused() {
 #[test]
 fn the_bundled_tracks_are_well_within_the_boxsters_limits() {
     for name in carsim_world::bundled_names() {
-        let track = carsim_world::bundled_track(name).unwrap().unwrap();
+        let track = carsim_world::bundled_track(name).unwrap();
         let limits = CarParams::boxster_s().grade_limits(track.friction);
         let steepest = track.steepest_grades();
         assert!(steepest.uphill.angle < limits.climb, "{name}");

@@ -175,7 +175,7 @@ fn reversing_slowly_into_the_walls_never_launches_or_teleports_a_car() {
 /// slope: neither may be thrown up by the push.
 #[test]
 fn cars_pushed_apart_across_a_banked_turn_stay_on_the_road() {
-    let track = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let track = carsim_world::bundled_track("oval").unwrap();
     let sample = *track
         .samples
         .iter()
@@ -218,7 +218,7 @@ fn cars_pushed_apart_across_a_banked_turn_stay_on_the_road() {
 /// other, without a push, until apart; then they collide again as usual.
 #[test]
 fn cars_reset_onto_one_gate_pass_through_each_other_until_apart() {
-    let track = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let track = carsim_world::bundled_track("oval").unwrap();
     let mut world = World::new(track);
     let ids = cars_on_grid(&mut world, 3);
     for &id in &ids {

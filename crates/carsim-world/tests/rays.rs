@@ -123,7 +123,7 @@ fn a_cached_triangle_accepts_a_ray_exactly_on_its_edge() {
 #[test]
 fn a_hole_under_a_grounded_car_is_bridged_not_fallen_through() {
     use carsim_world::{CarInput, CarOptions, World, WorldEventKind, WorldSettings};
-    let track = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let track = carsim_world::bundled_track("oval").unwrap();
     let mut geometry = carsim_world::build_geometry(&track);
     // Cut one quad (two triangles, 3 m long) out of the first road chunk, 30 m past the start.
     let quad = (30.0 / track.spacing()) as usize;

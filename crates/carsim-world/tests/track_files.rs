@@ -250,7 +250,7 @@ fn a_missing_file_is_named() {
 
 #[test]
 fn every_bundled_track_meets_its_brief() {
-    let get = |n: &str| carsim_world::bundled_track(n).unwrap().unwrap();
+    let get = |n: &str| carsim_world::bundled_track(n).unwrap();
     let oval = get("oval");
     assert_eq!(oval.elevation_range, (0.0, 0.0));
     let hill = get("hill");
@@ -293,7 +293,7 @@ fn the_ovals_straights_stay_straight_and_its_turns_round() {
     // The file's points lie on two 400 m straights (y = ±90 m, |x| ≤ 200 m) joined by
     // semicircles of 90 m about (±200, 0): the road must follow that shape, with no swing
     // where a straight meets a turn (the seam a Catmull-Rom spline made: 0.66 m out).
-    let oval = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let oval = carsim_world::bundled_track("oval").unwrap();
     let off_shape = |p: nalgebra::Vector2<f64>| {
         if p.x.abs() <= 200.0 {
             (p.y.abs() - 90.0).abs()
@@ -332,7 +332,7 @@ fn the_ovals_straights_stay_straight_and_its_turns_round() {
 fn the_ovals_turns_are_banked_into_the_turn() {
     // Driven counter-clockwise, the oval turns left: its outside, the right edge, is the
     // higher one, so that the bank helps the tyres round (an off-camber oval pushed cars out).
-    let oval = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let oval = carsim_world::bundled_track("oval").unwrap();
     let n = oval.samples.len();
     let mut banked = 0;
     for (k, s) in oval.samples.iter().enumerate() {

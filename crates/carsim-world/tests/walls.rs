@@ -15,7 +15,7 @@ use nalgebra::Vector3;
 const WALL_Y: f64 = -98.0;
 
 fn world_with_car() -> (World, CarId) {
-    let track = carsim_world::bundled_track("oval").unwrap().unwrap();
+    let track = carsim_world::bundled_track("oval").unwrap();
     let mut world = World::new(track);
     let id = world
         .add_car(

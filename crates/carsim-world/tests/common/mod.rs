@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 /// Every bundled track.
 pub fn tracks() -> Vec<carsim_world::Track> {
     carsim_world::bundled_names()
-        .map(|n| carsim_world::bundled_track(n).unwrap().unwrap())
+        .map(|n| carsim_world::bundled_track(n).unwrap())
         .collect()
 }
 

@@ -12,7 +12,7 @@
 
 use nalgebra::Vector3;
 
-use crate::track_file::ControlPoint;
+use crate::track::track_file::ControlPoint;
 
 /// Points per spline segment in the dense polyline that is resampled.
 const SUBDIVISIONS: usize = 48;

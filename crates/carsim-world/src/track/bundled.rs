@@ -10,11 +10,18 @@ pub const DEFAULT_TRACK: &str = "hill";
 pub const BUNDLED_TRACKS: [(&str, &str); 3] = carsim_assets::TRACKS;
 
 /// Loads a bundled track by name.
-pub fn bundled_track(name: &str) -> Option<Result<Track, TrackError>> {
-    BUNDLED_TRACKS
+///
+/// # Errors
+/// [`TrackError::NotFound`] (listing the bundled names) for a name that is not one.
+pub fn bundled_track(name: &str) -> Result<Track, TrackError> {
+    let (name, text) = BUNDLED_TRACKS
         .iter()
         .find(|(n, _)| *n == name)
-        .map(|(n, text)| Track::from_toml_str(text, &format!("assets/tracks/{n}.toml")))
+        .ok_or_else(|| TrackError::NotFound {
+            name: name.to_owned(),
+            bundled: bundled_names().map(str::to_owned).collect(),
+        })?;
+    Track::from_toml_str(text, &format!("assets/tracks/{name}.toml"))
 }
 
 /// A bundled track by name, or a track file by path, with the text it was built from.
