@@ -4,7 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::engine::rpm_after_shift;
-use crate::params::{DrivetrainParams, GearboxParams};
+use crate::forces::G;
+use crate::params::{CarParams, DrivetrainParams, GearboxParams};
 
 /// A gear position.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -147,5 +148,149 @@ pub fn manual_down(gear: Gear) -> Option<Gear> {
         Gear::Neutral => Some(Gear::Reverse),
         Gear::Forward(1) => Some(Gear::Neutral),
         Gear::Forward(n) => Some(Gear::Forward(n - 1)),
+    }
+}
+
+/// Forward speed below which the automatic gearbox counts the car as stopped, m/s.
+const STOPPED_SPEED: f64 = 0.1;
+
+/// The time since the last shift of a car that has not shifted yet: longer than any interval
+/// (and finite, so that a snapshot of it can be written as JSON).
+const NEVER_SHIFTED: f64 = f64::MAX;
+
+/// What the gear lever's logic reads at the start of a step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LeverInputs {
+    /// The manual's shift commands, as held this step.
+    pub(crate) shift_up: bool,
+    pub(crate) shift_down: bool,
+    /// The shaped pedal axis: throttle positive, brake negative.
+    pub(crate) pedal_axis: f64,
+    /// The throttle the engine gets from that axis in the current gear.
+    pub(crate) throttle: f64,
+    pub(crate) gear: Gear,
+    /// Forward speed, m/s.
+    pub(crate) speed: f64,
+    pub(crate) rpm: f64,
+    /// Forward acceleration, m/s².
+    pub(crate) acceleration: f64,
+    pub(crate) grounded: bool,
+    /// sin θ of the slope along the heading (positive uphill).
+    pub(crate) sin_slope: f64,
+}
+
+/// The gear lever's state machine: which gear to change to at the start of a step. The
+/// automatic follows the shift map and changes direction when the "wrong" pedal is held at
+/// standstill (reverse hold); the manual shifts once per press of a shift command, and into
+/// or out of reverse only near standstill, as a real gate allows. Both wait
+/// `min_shift_interval` between shifts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct GearSelector {
+    /// Seconds since the last shift.
+    pub(crate) since_shift: f64,
+    /// Seconds the pedal for the other direction has been held at standstill.
+    pub(crate) direction_hold: f64,
+    /// The shift commands of the last step, so that a held command shifts once.
+    pub(crate) last_shift_up: bool,
+    pub(crate) last_shift_down: bool,
+}
+
+impl Default for GearSelector {
+    fn default() -> Self {
+        GearSelector {
+            since_shift: NEVER_SHIFTED,
+            direction_hold: 0.0,
+            last_shift_up: false,
+            last_shift_down: false,
+        }
+    }
+}
+
+impl GearSelector {
+    /// The gear to change to now, if any.
+    pub(crate) fn target(
+        &mut self,
+        p: &CarParams,
+        transmission: Transmission,
+        lever: &LeverInputs,
+        dt: f64,
+    ) -> Option<Gear> {
+        let gear = lever.gear;
+        let ready = self.since_shift >= p.gearbox.min_shift_interval;
+        match transmission {
+            Transmission::Manual => {
+                let up = lever.shift_up && !self.last_shift_up;
+                let down = lever.shift_down && !self.last_shift_down;
+                self.last_shift_up = lever.shift_up;
+                self.last_shift_down = lever.shift_down;
+                let top = p.drivetrain.gear_ratios.len() as u8;
+                let wanted = if up {
+                    manual_up(gear, top)
+                } else if down {
+                    manual_down(gear)
+                } else {
+                    None
+                };
+                // Reverse and 1st only engage near standstill, as a real gate would allow.
+                wanted.filter(|&to| {
+                    ready
+                        && match (gear, to) {
+                            (_, Gear::Reverse) | (Gear::Reverse, _) => lever.speed.abs() < 1.0,
+                            _ => true,
+                        }
+                })
+            }
+            Transmission::Automatic => self.automatic_target(p, lever, ready, dt),
+        }
+    }
+
+    fn automatic_target(
+        &mut self,
+        p: &CarParams,
+        lever: &LeverInputs,
+        ready: bool,
+        dt: f64,
+    ) -> Option<Gear> {
+        let axis = lever.pedal_axis;
+        let speed = lever.speed;
+        // Holding the "wrong" pedal at standstill changes direction.
+        let wants_other_way = match lever.gear {
+            Gear::Reverse => axis > 0.0 && speed > -STOPPED_SPEED,
+            _ => axis < 0.0 && speed < STOPPED_SPEED,
+        };
+        if wants_other_way && speed.abs() < STOPPED_SPEED {
+            self.direction_hold += dt;
+        } else {
+            self.direction_hold = 0.0;
+        }
+        if self.direction_hold >= p.inputs.reverse_hold_time {
+            self.direction_hold = 0.0;
+            return Some(match lever.gear {
+                Gear::Reverse => Gear::Forward(1),
+                _ => Gear::Reverse,
+            });
+        }
+        let Gear::Forward(current) = lever.gear else {
+            return (lever.gear == Gear::Neutral).then_some(Gear::Forward(1));
+        };
+        if !ready || !lever.grounded {
+            return None;
+        }
+        let inputs = ShiftInputs {
+            rpm: lever.rpm,
+            speed,
+            acceleration: lever.acceleration,
+            // F_gp = m·g·sinθ, positive uphill (the same as forces::gravity_parallel).
+            gravity_parallel: p.body.mass * G * lever.sin_slope,
+            throttle: lever.throttle,
+        };
+        automatic_choice(
+            &p.gearbox,
+            &p.drivetrain,
+            p.engine.redline_rpm,
+            current,
+            &inputs,
+        )
+        .map(Gear::Forward)
     }
 }

@@ -24,17 +24,23 @@
 
 use std::sync::Arc;
 
-use nalgebra::{SVector, Vector2};
+use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use crate::engine::{rpm_after_shift, rpm_from_speed, torque_at};
+use crate::engine::rpm_after_shift;
 use crate::error::ParamsError;
 use crate::forces::G;
-use crate::gearbox::{self, Gear, Shift, ShiftInputs, Transmission};
+use crate::gearbox::{Gear, GearSelector, LeverInputs, Shift, Transmission};
 use crate::input::{Controls, InputShaper};
 use crate::math;
-use crate::ode::{Ode, rk4_step};
-use crate::params::{CarParams, TorqueSegment};
+use crate::ode::rk4_step;
+use crate::params::CarParams;
+
+mod memo;
+mod rhs;
+
+use memo::{Derived, SinCosMemo};
+use rhs::*;
 
 /// The ground under the car for one step, as the caller (a world, a test) finds it.
 ///
@@ -165,286 +171,6 @@ pub struct StepOutcome {
     pub shift: Option<Shift>,
 }
 
-/// Constants of one step: everything the right-hand side needs besides the state.
-struct StepConstants<'a> {
-    torque_curve: &'a [TorqueSegment],
-    drag_per_v2: f64,
-    grounded: bool,
-    cos_slope: f64,
-    cos_bank: f64,
-    /// 1 / m.
-    inverse_mass: f64,
-    /// Gravity along the slope, m·g·sinθ, N.
-    gravity_along: f64,
-    /// Engine push direction (+1 forward gear, −1 reverse, 0 neutral).
-    direction: f64,
-    /// Engine rpm per m/s of road speed in the current gear, 60·g_k·G/(2π·r_w).
-    rpm_per_speed: f64,
-    idle_rpm: f64,
-    redline_rpm: f64,
-    /// Where the fuel cut is complete, and 1 / the width of its ramp.
-    cut_end_rpm: f64,
-    inverse_cut_width: f64,
-    /// The torque segment at the step's starting rpm, valid on [window_from, window_to): the
-    /// stages of a step nearly always stay on it, which saves searching the curve.
-    window_from: f64,
-    window_to: f64,
-    window_b: f64,
-    window_d: f64,
-    /// Wheel force per N·m of engine torque, × throttle × the turning loss: g_k·G/r_w·share.
-    force_per_torque: f64,
-    /// Traction limit of the drive force, N (infinite when switched off).
-    traction_limit: f64,
-    /// Rolling friction plus brakes, N: Coulomb forces that oppose motion.
-    resistance: f64,
-    /// sin δ / l.
-    curvature_per_speed: f64,
-    /// Front axle's share of the side force × |sin δ|: the backward part of the side force of
-    /// steered front wheels (cornering drag).
-    cornering_drag: f64,
-    /// Lateral grip μ_k·g·cosθ·cosφ, m/s².
-    lateral_grip: f64,
-    /// (1 + slide_yaw_margin) × the lateral grip: the most v·yaw rate a slide allows, m/s².
-    slide_lateral_limit: f64,
-    /// Gravity across the car on a bank, −g·sinφ·cosθ, m/s² (positive to the left).
-    gravity_side: f64,
-    /// 1 / slip_relaxation_time.
-    inverse_relaxation: f64,
-    /// The car starts this step at rest and static friction holds it.
-    held: bool,
-    /// Heading at the start of the step, and its sine and cosine.
-    heading0: f64,
-    sin_heading0: f64,
-    cos_heading0: f64,
-}
-
-/// `a.max(b)` without NaN handling (inputs here are never NaN): a single `maxsd`.
-#[inline(always)]
-fn max(a: f64, b: f64) -> f64 {
-    if a > b { a } else { b }
-}
-
-/// `a.min(b)` without NaN handling: a single `minsd`.
-#[inline(always)]
-fn min(a: f64, b: f64) -> f64 {
-    if a < b { a } else { b }
-}
-
-/// State vector of the integrator: x, y, heading, forward speed, sideways speed.
-type Vector5 = SVector<f64, 5>;
-
-const X: usize = 0;
-const Y: usize = 1;
-const HEADING: usize = 2;
-const SPEED: usize = 3;
-const SLIP: usize = 4;
-
-/// Sideways speed below which a car at rest is considered still, m/s.
-const STILL_SLIP: f64 = 1e-3;
-
-/// Forward speed below which the automatic gearbox counts the car as stopped, m/s.
-const STOPPED_SPEED: f64 = 0.1;
-
-impl StepConstants<'_> {
-    /// Engine force at the wheels at forward speed `v`, N, before the traction limit.
-    #[inline(always)]
-    fn engine_force(&self, v: f64) -> f64 {
-        if self.force_per_torque == 0.0 {
-            return 0.0;
-        }
-        let rpm = max(self.rpm_per_speed * v.abs(), self.idle_rpm);
-        let torque = if rpm >= self.window_from && rpm < self.window_to {
-            self.window_b * rpm + self.window_d
-        } else {
-            torque_at(self.torque_curve, rpm)
-        };
-        if rpm <= self.redline_rpm {
-            self.force_per_torque * torque
-        } else {
-            // Fuel cut above the redline, ramped over 1 % so the integrator sees no step.
-            let cut = max(
-                min((self.cut_end_rpm - rpm) * self.inverse_cut_width, 1.0),
-                0.0,
-            );
-            self.force_per_torque * cut * torque
-        }
-    }
-
-    /// The engine's push after the traction limit, N, signed along the heading.
-    #[inline(always)]
-    fn drive_force(&self, v: f64) -> f64 {
-        self.direction * min(self.engine_force(v), self.traction_limit)
-    }
-
-    /// Engine plus gravity along the heading, N: what static friction must hold at rest.
-    fn drive_at_rest(&self) -> f64 {
-        self.drive_force(0.0) - self.gravity_along
-    }
-
-    /// sin and cos of a stage's heading, by angle addition from the step's start: the heading
-    /// changes by a few hundredths of a radian per step, where a short series is exact to
-    /// double precision and much cheaper than a full `sin_cos` at every RK4 stage.
-    #[inline(always)]
-    fn heading_sin_cos(&self, heading: f64) -> (f64, f64) {
-        let d = heading - self.heading0;
-        if d == 0.0 {
-            return (self.sin_heading0, self.cos_heading0);
-        }
-        if d.abs() > 0.05 {
-            return math::sin_cos(heading);
-        }
-        let d2 = d * d;
-        // Taylor terms to d⁷ / d⁸: the remainders d⁹/9! and d¹⁰/10! are below 1e-17 for |d| ≤ 0.05.
-        let sin_d =
-            d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
-        let cos_d = 1.0
-            - d2 * 0.5
-                * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
-        (
-            self.sin_heading0 * cos_d + self.cos_heading0 * sin_d,
-            self.cos_heading0 * cos_d - self.sin_heading0 * sin_d,
-        )
-    }
-
-    /// The seed's yaw rate v / r_c = v·sin δ / l, limited while sliding to
-    /// (1 + slide_yaw_margin) × the grip-limited path's rate, grip / |v|.
-    #[inline(always)]
-    fn yaw_rate(&self, v: f64) -> f64 {
-        let geometric = v * self.curvature_per_speed;
-        if (geometric * v).abs() <= self.slide_lateral_limit {
-            geometric
-        } else {
-            geometric.signum() * self.slide_lateral_limit / v.abs()
-        }
-    }
-
-    #[inline(always)]
-    /// The right-hand side of the car's ODE: d/dt of (x, y, heading, speed, sideways speed).
-    fn rates(&self, y: &Vector5) -> Vector5 {
-        let (sin_h, cos_h) = self.heading_sin_cos(y[HEADING]);
-        let v = y[SPEED];
-        let slip = y[SLIP];
-        let ground_speed = (v * v + slip * slip).sqrt();
-        // Drag opposes the motion over the ground, whichever way the car moves.
-        let mut dv = -self.drag_per_v2 * ground_speed * v;
-        let mut dslip = -self.drag_per_v2 * ground_speed * slip;
-        let mut yaw_rate = 0.0;
-        if self.grounded {
-            // The direction of motion: 0 at rest, where Coulomb forces act as static friction.
-            let moving = if v > 0.0 {
-                1.0
-            } else if v < 0.0 {
-                -1.0
-            } else {
-                0.0
-            };
-            if !self.held {
-                let drive = self.drive_force(v) - self.gravity_along;
-                let coulomb = if moving != 0.0 {
-                    -moving * self.resistance
-                } else {
-                    // Static friction: holds up to its limit, never pushes.
-                    min(max(-drive, -self.resistance), self.resistance)
-                };
-                dv += (drive + coulomb) * self.inverse_mass;
-            }
-            yaw_rate = self.yaw_rate(v);
-            let wanted = yaw_rate * v - self.gravity_side - slip * self.inverse_relaxation;
-            let tyre = min(max(wanted, -self.lateral_grip), self.lateral_grip);
-            // Body-frame kinematics: turning rotates the velocity between the two axes.
-            dv += yaw_rate * slip - moving * tyre.abs() * self.cornering_drag;
-            dslip += tyre + self.gravity_side - yaw_rate * v;
-        }
-        let along = v * self.cos_slope;
-        let across = slip * self.cos_bank;
-        Vector5::new(
-            along * cos_h - across * sin_h,
-            along * sin_h + across * cos_h,
-            yaw_rate,
-            dv,
-            dslip,
-        )
-    }
-}
-
-impl Ode<5> for StepConstants<'_> {
-    #[inline(always)]
-    fn derivatives(&self, _t: f64, y: &Vector5) -> Vector5 {
-        self.rates(y)
-    }
-}
-
-/// The last angle whose sine and cosine were computed: a pure memo (the same angle always gives
-/// the same values), so it saves the library call on constant slopes and held steering without
-/// making results depend on history.
-#[derive(Debug, Clone, Copy)]
-struct SinCosMemo {
-    angle: f64,
-    sin: f64,
-    cos: f64,
-}
-
-impl Default for SinCosMemo {
-    fn default() -> Self {
-        SinCosMemo {
-            angle: 0.0,
-            sin: 0.0,
-            cos: 1.0,
-        }
-    }
-}
-
-impl SinCosMemo {
-    fn get(&mut self, angle: f64) -> (f64, f64) {
-        if angle.to_bits() != self.angle.to_bits() {
-            let (sin, cos) = math::sin_cos(angle);
-            *self = SinCosMemo { angle, sin, cos };
-        }
-        (self.sin, self.cos)
-    }
-}
-
-/// Constants derived once from the parameters, kept out of the per-step work.
-#[derive(Debug, Clone, Copy)]
-struct Derived {
-    max_wheel_angle: f64,
-    drag_per_v2: f64,
-    /// h / l, for the load transfer of the traction limit.
-    cg_over_wheelbase: f64,
-    inverse_mass: f64,
-    inverse_wheelbase: f64,
-    inverse_sin_max_wheel_angle: f64,
-    inverse_cut_width: f64,
-    inverse_relaxation: f64,
-    /// Engine rpm per m/s and wheel force per N·m, per unit gear ratio: 60·G/(2π·r_w), G/r_w.
-    rpm_per_speed_per_ratio: f64,
-    force_per_torque_per_ratio: f64,
-}
-
-impl Derived {
-    fn new(p: &CarParams) -> Self {
-        let max_wheel_angle = p.steering.max_wheel_angle_deg.to_radians();
-        Derived {
-            max_wheel_angle,
-            drag_per_v2: 0.5 * p.body.drag_coefficient * p.body.air_density * p.body.frontal_area
-                / p.body.mass,
-            cg_over_wheelbase: p.body.cg_height / p.body.wheelbase,
-            inverse_mass: 1.0 / p.body.mass,
-            inverse_wheelbase: 1.0 / p.body.wheelbase,
-            inverse_sin_max_wheel_angle: 1.0 / math::sin(max_wheel_angle),
-            inverse_cut_width: 1.0 / (p.engine.redline_rpm * 0.01),
-            inverse_relaxation: 1.0 / p.steering.slip_relaxation_time,
-            rpm_per_speed_per_ratio: rpm_from_speed(
-                1.0,
-                1.0,
-                p.drivetrain.final_drive,
-                p.tyres.wheel_radius,
-            ),
-            force_per_torque_per_ratio: p.drivetrain.final_drive / p.tyres.wheel_radius,
-        }
-    }
-}
-
 /// A car: its parameters, gearbox and shaped inputs, and its state.
 ///
 /// Cloning a car is cheap (the parameters are shared), so a world can snapshot its cars. A car
@@ -459,10 +185,7 @@ pub struct Car {
     transmission: Transmission,
     shaper: InputShaper,
     state: CarState,
-    since_shift: f64,
-    direction_hold: f64,
-    last_shift_up: bool,
-    last_shift_down: bool,
+    selector: GearSelector,
 }
 
 /// What a car is made of when serialised: everything but the memos and the derived constants,
@@ -486,10 +209,10 @@ impl From<Car> for CarSnapshot {
             transmission: car.transmission,
             shaper: car.shaper,
             state: car.state,
-            since_shift: car.since_shift,
-            direction_hold: car.direction_hold,
-            last_shift_up: car.last_shift_up,
-            last_shift_down: car.last_shift_down,
+            since_shift: car.selector.since_shift,
+            direction_hold: car.selector.direction_hold,
+            last_shift_up: car.selector.last_shift_up,
+            last_shift_down: car.selector.last_shift_down,
         }
     }
 }
@@ -501,17 +224,15 @@ impl TryFrom<CarSnapshot> for Car {
         let mut car = Car::shared(s.params)?.with_transmission(s.transmission);
         car.shaper = s.shaper;
         car.state = s.state;
-        car.since_shift = s.since_shift;
-        car.direction_hold = s.direction_hold;
-        car.last_shift_up = s.last_shift_up;
-        car.last_shift_down = s.last_shift_down;
+        car.selector = GearSelector {
+            since_shift: s.since_shift,
+            direction_hold: s.direction_hold,
+            last_shift_up: s.last_shift_up,
+            last_shift_down: s.last_shift_down,
+        };
         Ok(car)
     }
 }
-
-/// The time since the last shift of a car that has not shifted yet: longer than any interval
-/// (and finite, so that a snapshot of it can be written as JSON).
-const NEVER_SHIFTED: f64 = f64::MAX;
 
 impl Car {
     /// A car at rest at the origin, heading `+x`, in 1st gear with the automatic gearbox.
@@ -560,10 +281,7 @@ impl Car {
                 grounded: true,
                 distance: 0.0,
             },
-            since_shift: NEVER_SHIFTED,
-            direction_hold: 0.0,
-            last_shift_up: false,
-            last_shift_down: false,
+            selector: GearSelector::default(),
         }
     }
 
@@ -685,12 +403,12 @@ impl Car {
             .update(&p.inputs, controls, self.state.speed, dt);
         let shift = self.choose_gear(controls, ground, dt);
         if let Some(shift) = shift {
-            self.since_shift = 0.0;
+            self.selector.since_shift = 0.0;
             self.state.gear = shift.to;
             self.state.rpm = shift.rpm_after;
             outcome.shift = Some(shift);
         } else {
-            self.since_shift += dt;
+            self.selector.since_shift += dt;
         }
 
         let p = &self.params;
@@ -833,32 +551,22 @@ impl Car {
     /// The gear change, if any, at the start of this step.
     fn choose_gear(&mut self, controls: &Controls, ground: &Ground, dt: f64) -> Option<Shift> {
         let gear = self.state.gear;
-        let ready = self.since_shift >= self.params.gearbox.min_shift_interval;
-        let target = match self.transmission {
-            Transmission::Manual => {
-                let up = controls.shift_up && !self.last_shift_up;
-                let down = controls.shift_down && !self.last_shift_down;
-                self.last_shift_up = controls.shift_up;
-                self.last_shift_down = controls.shift_down;
-                let top = self.params.drivetrain.gear_ratios.len() as u8;
-                let wanted = if up {
-                    gearbox::manual_up(gear, top)
-                } else if down {
-                    gearbox::manual_down(gear)
-                } else {
-                    None
-                };
-                // Reverse and 1st only engage near standstill, as a real gate would allow.
-                wanted.filter(|&to| {
-                    ready
-                        && match (gear, to) {
-                            (_, Gear::Reverse) | (Gear::Reverse, _) => self.state.speed.abs() < 1.0,
-                            _ => true,
-                        }
-                })
-            }
-            Transmission::Automatic => self.automatic_target(ground, ready, dt),
-        }?;
+        let sin_slope = grade_sin_cos(finite_or_zero(ground.grade)).0;
+        let lever = LeverInputs {
+            shift_up: controls.shift_up,
+            shift_down: controls.shift_down,
+            pedal_axis: self.shaper.pedal_axis,
+            throttle: pedals(self.shaper.pedal_axis, gear, self.transmission).0,
+            gear,
+            speed: self.state.speed,
+            rpm: self.state.rpm,
+            acceleration: self.state.acceleration,
+            grounded: ground.grounded,
+            sin_slope,
+        };
+        let target = self
+            .selector
+            .target(&self.params, self.transmission, &lever, dt)?;
         let p = &self.params;
         let rpm_before = self.state.rpm;
         let d = &p.drivetrain;
@@ -874,53 +582,6 @@ impl Car {
             rpm_before,
             rpm_after,
         })
-    }
-
-    fn automatic_target(&mut self, ground: &Ground, ready: bool, dt: f64) -> Option<Gear> {
-        let p = &self.params;
-        let axis = self.shaper.pedal_axis;
-        let speed = self.state.speed;
-        // Holding the "wrong" pedal at standstill changes direction.
-        let wants_other_way = match self.state.gear {
-            Gear::Reverse => axis > 0.0 && speed > -STOPPED_SPEED,
-            _ => axis < 0.0 && speed < STOPPED_SPEED,
-        };
-        if wants_other_way && speed.abs() < STOPPED_SPEED {
-            self.direction_hold += dt;
-        } else {
-            self.direction_hold = 0.0;
-        }
-        if self.direction_hold >= p.inputs.reverse_hold_time {
-            self.direction_hold = 0.0;
-            return Some(match self.state.gear {
-                Gear::Reverse => Gear::Forward(1),
-                _ => Gear::Reverse,
-            });
-        }
-        let Gear::Forward(current) = self.state.gear else {
-            return (self.state.gear == Gear::Neutral).then_some(Gear::Forward(1));
-        };
-        if !ready || !ground.grounded {
-            return None;
-        }
-        let sin_slope = grade_sin_cos(finite_or_zero(ground.grade)).0;
-        let p = &self.params;
-        let inputs = ShiftInputs {
-            rpm: self.state.rpm,
-            speed,
-            acceleration: self.state.acceleration,
-            // F_gp = m·g·sinθ, positive uphill (the same as forces::gravity_parallel).
-            gravity_parallel: p.body.mass * G * sin_slope,
-            throttle: pedals(axis, self.state.gear, self.transmission).0,
-        };
-        gearbox::automatic_choice(
-            &p.gearbox,
-            &p.drivetrain,
-            p.engine.redline_rpm,
-            current,
-            &inputs,
-        )
-        .map(Gear::Forward)
     }
 }
 
