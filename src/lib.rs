@@ -39,15 +39,19 @@
 //! The examples in `examples/` are whole programs: `game_loop` (keyboard-like controls through
 //! the fixed-step clock, drawn interpolated), `agent_loop` (an agent that rewinds from a
 //! snapshot) and `embed` (the core alone).
+#![cfg_attr(docsrs, feature(doc_cfg))]
 #![forbid(unsafe_code)]
 
 #[cfg(feature = "audio")]
+#[cfg_attr(docsrs, doc(cfg(feature = "audio")))]
 pub use carsim_audio as audio;
 pub use carsim_core as core;
 pub use carsim_race as race;
 #[cfg(feature = "render")]
+#[cfg_attr(docsrs, doc(cfg(feature = "render")))]
 pub use carsim_render as render;
 #[cfg(feature = "telemetry")]
+#[cfg_attr(docsrs, doc(cfg(feature = "telemetry")))]
 pub use carsim_telemetry as telemetry;
 pub use carsim_world as world;
 

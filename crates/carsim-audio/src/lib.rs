@@ -35,6 +35,7 @@
 //! mixer.render(&mut second);
 //! assert!(second.iter().any(|s| s.abs() > 0.01));
 //! ```
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 mod crash;
 mod demo;
@@ -60,6 +61,7 @@ pub use music::{
     Section, Theme, Wave, note_frequency,
 };
 #[cfg(feature = "playback")]
+#[cfg_attr(docsrs, doc(cfg(feature = "playback")))]
 pub use playback::{PlaybackStats, Speaker};
 pub use scene::{car_sound, chase_listener, feed};
 pub use tyres::{TYRE_BANDWIDTH, TyreVoice, squeal_level};

@@ -90,6 +90,8 @@ const MAX_RESIDENT_BYTES: i64 = 768 << 20;
 
 /// Runs `command`, killing it after 60 s (a hang is a failure) and failing if its peak
 /// resident memory passes [`MAX_RESIDENT_BYTES`]; (exit code, stderr).
+// The child is reaped by wait4 (for its resource usage), not by `Child::wait`.
+#[allow(clippy::zombie_processes)]
 fn run_in(command: &mut Command, args: &[String]) -> (Option<i32>, String) {
     let mut child = command
         .stdin(Stdio::null())

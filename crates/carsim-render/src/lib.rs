@@ -5,6 +5,7 @@
 //! simulation with wheels that spin and steer, chase and top-down cameras, and the HUD. It runs
 //! on any adapter, Mesa's software Vulkan driver (lavapipe) included, and reads frames back as
 //! images; a window can reuse it later.
+#![cfg_attr(docsrs, feature(doc_cfg))]
 #![forbid(unsafe_code)]
 // Off the physics step path: the platform's floating-point functions are fine here.
 #![allow(clippy::disallowed_methods)]
@@ -28,6 +29,7 @@ pub use gpu::{LIGHT, RenderError};
 pub use hud::{Hud, HudMode, draw as draw_hud};
 pub use scene::{CarView, colours};
 #[cfg(feature = "video")]
+#[cfg_attr(docsrs, doc(cfg(feature = "video")))]
 pub use video::{MAX_VIDEO_SIZE, Soundtrack, VideoError, VideoFormat, VideoWriter};
 
 /// The colour format of headless frames.

@@ -1,7 +1,5 @@
 //! Errors of recordings.
 
-use std::path::Path;
-
 use thiserror::Error;
 
 /// Why a recording could not be written or read.
@@ -63,8 +61,9 @@ pub(crate) fn write_error(path: &str, message: impl Into<String>) -> TelemetryEr
 }
 
 /// A plot that could not be drawn or written, for the file `path`.
+#[cfg(feature = "plot")]
 pub(crate) fn plot_error(
-    path: &Path,
+    path: &std::path::Path,
     error: impl Into<Box<dyn std::error::Error + Send + Sync>>,
 ) -> TelemetryError {
     TelemetryError::WritePlot {

@@ -7,48 +7,43 @@
 //! verified bit for bit by re-simulation, kept as a ghost, and plotted to PNG.
 
 // Off the physics step path: the platform's floating-point functions are fine here.
+#![cfg_attr(docsrs, feature(doc_cfg))]
 #![allow(clippy::disallowed_methods)]
 
-#[cfg(feature = "plot")]
-mod compare;
 mod error;
-mod foxglove_out;
-mod ghost;
-mod json_read;
 #[cfg(feature = "live")]
 mod live;
-mod mcap_out;
 mod messages;
 mod meta;
 #[cfg(feature = "plot")]
 mod plot;
-mod reader;
-mod recorder;
-mod replay;
-mod trial_record;
+mod read;
 mod verify;
-mod verify_stream;
+mod write;
 
-#[cfg(feature = "plot")]
-pub use compare::{LapChoice, compare, completed_laps};
 pub use error::TelemetryError;
-pub use foxglove_out::{
-    LOG_TOPIC, SCENE_TOPIC, TRANSFORM_RATE_HZ, TRANSFORMS_TOPIC, WORLD_FRAME, car_frame, line_topic,
-};
-pub use ghost::{ghost_path, read_ghost, read_ghost_for, record_key, write_ghost};
 #[cfg(feature = "live")]
+#[cfg_attr(docsrs, doc(cfg(feature = "live")))]
 pub use live::LiveServer;
 pub use messages::{
     CarStateMessage, EventMessage, InputMessage, event_schema, input_schema, state_schema,
 };
 pub use meta::{RecordingMeta, content_hash};
 #[cfg(feature = "plot")]
+#[cfg_attr(docsrs, doc(cfg(feature = "plot")))]
+pub use plot::compare::{LapChoice, compare, completed_laps};
+#[cfg(feature = "plot")]
+#[cfg_attr(docsrs, doc(cfg(feature = "plot")))]
 pub use plot::{PLOT_SIZE, plot};
-pub use recorder::{
+pub use read::ghost::{ghost_path, read_ghost, read_ghost_for, record_key, write_ghost};
+pub use read::replay::{MAX_CARS, MAX_STATES_IN_MEMORY, Recording, Summary};
+pub use verify::stream::verify_file;
+pub use verify::{Verdict, race_config, verify};
+pub use write::foxglove_out::{
+    LOG_TOPIC, SCENE_TOPIC, TRANSFORM_RATE_HZ, TRANSFORMS_TOPIC, WORLD_FRAME, car_frame, line_topic,
+};
+pub use write::recorder::{
     CAR_ATTACHMENT, EVENTS_TOPIC, METADATA_NAME, Recorder, TRACK_ATTACHMENT, inputs_topic,
     state_topic,
 };
-pub use replay::{MAX_CARS, MAX_STATES_IN_MEMORY, Recording, Summary};
-pub use trial_record::{KeptLap, TrialSetting, keep_best_lap};
-pub use verify::{Verdict, race_config, verify};
-pub use verify_stream::verify_file;
+pub use write::trial_record::{KeptLap, TrialSetting, keep_best_lap};

@@ -18,9 +18,11 @@ use foxglove::{Channel, Context, PartialMetadata, RawChannel, Schema, WebSocketS
 
 use self::front::Front;
 use crate::error::TelemetryError;
-use crate::foxglove_out::{self, LOG_TOPIC, SCENE_TOPIC, TRANSFORM_RATE_HZ, TRANSFORMS_TOPIC};
 use crate::messages::{self, CarStateMessage, EventMessage};
-use crate::recorder::{EVENTS_TOPIC, state_topic};
+use crate::write::foxglove_out::{
+    self, LOG_TOPIC, SCENE_TOPIC, TRANSFORM_RATE_HZ, TRANSFORMS_TOPIC,
+};
+use crate::write::recorder::{EVENTS_TOPIC, state_topic};
 
 /// Notes when a client subscribes to the scene, which is then sent again: a viewer that
 /// connects mid-race still gets the track and the cars.

@@ -19,7 +19,7 @@ use carsim_world::CarInput;
 
 use crate::error::{TelemetryError, read_error};
 use crate::messages::{CarStateMessage, EventMessage};
-use crate::reader::{Head, Item, Parser, Sink, scan};
+use crate::read::reader::{Head, Item, Parser, Sink, scan};
 use crate::verify::{
     Source, Stop, Verdict, check, ends_early, first_difference, goes_on, state_mismatch,
 };
@@ -365,7 +365,7 @@ impl Source for Streamed {
 /// read or is corrupt.
 pub fn verify_file(path: &Path) -> Result<(Verdict, Option<String>), TelemetryError> {
     let origin = path.display().to_string();
-    crate::replay::check_magic(path)?;
+    crate::read::replay::check_magic(path)?;
     let file = std::fs::File::open(path)
         .map_err(|e| read_error(&origin, format!("cannot read the recording: {e}")))?;
     let (out, from) = sync_channel(BATCHES_IN_FLIGHT);

@@ -8,8 +8,8 @@ use carsim_race::{RaceConfig, Records, TrialResults};
 use carsim_world::CarInput;
 
 use crate::error::TelemetryError;
-use crate::ghost::{ghost_path, write_ghost};
 use crate::meta::RecordingMeta;
+use crate::read::ghost::{ghost_path, write_ghost};
 
 /// What keeping a trial's best lap did.
 #[derive(Debug, Clone, PartialEq)]
@@ -100,7 +100,7 @@ pub fn keep_best_lap(
     remove_stale_temporaries(records_file);
     let loaded = Records::load(records_file)?;
     let mut book = loaded.records;
-    let key = crate::ghost::record_key(setting.track_text, setting.params);
+    let key = crate::read::ghost::record_key(setting.track_text, setting.params);
     let ghost_file = ghost_path(records_file, &results.track, &results.car, &key);
     let previous = book
         .best(&results.track, &results.car, &key)

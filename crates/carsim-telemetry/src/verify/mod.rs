@@ -1,5 +1,7 @@
 //! Re-simulating a recording to verify it bit for bit, from a recording in memory or (in
-//! `verify_stream`) streamed from its file.
+//! `stream`) streamed from its file.
+
+pub(crate) mod stream;
 
 use std::collections::BTreeSet;
 use std::sync::Arc;
@@ -12,9 +14,9 @@ use serde::Serialize;
 use crate::error::{TelemetryError, read_error};
 use crate::messages::{CarStateMessage, EventMessage};
 use crate::meta::content_hash;
-use crate::reader::Head;
-use crate::recorder::{CAR_ATTACHMENT, TRACK_ATTACHMENT};
-use crate::replay::Recording;
+use crate::read::reader::Head;
+use crate::read::replay::Recording;
+use crate::write::recorder::{CAR_ATTACHMENT, TRACK_ATTACHMENT};
 
 /// The outcome of a verification.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -1,7 +1,7 @@
 //! Writing a race to MCAP: a state channel per car at every physics step, an events channel,
 //! the raw inputs of every car not driven by the AI, and the metadata and attachments needed to
 //! re-simulate it; beside them, Foxglove's well-known schemas for its 3D and Log panels (see
-//! [`crate::foxglove_out`]). Chunks are zstd-compressed.
+//! [`crate::write::foxglove_out`]). Chunks are zstd-compressed.
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -17,10 +17,10 @@ use carsim_world::Pose3;
 use foxglove::schemas::{FrameTransform, Log, PosesInFrame, SceneUpdate};
 
 use crate::error::{TelemetryError, write_error};
-use crate::foxglove_out;
-use crate::mcap_out::{FileWriter, Sealed, compressor};
 use crate::messages::{self, CarStateMessage, EventMessage, InputMessage};
 use crate::meta::RecordingMeta;
+use crate::write::foxglove_out;
+use crate::write::mcap_out::{FileWriter, Sealed, compressor};
 
 /// Name of the metadata record.
 pub const METADATA_NAME: &str = "carsim";

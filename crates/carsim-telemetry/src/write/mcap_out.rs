@@ -320,11 +320,11 @@ impl<W: Write> FileWriter<W> {
         }
         // One limit for writer and reader: never write what cannot be read back.
         self.expanded += chunk.records.len() as u64;
-        if self.expanded > crate::reader::MAX_MESSAGE_BYTES {
+        if self.expanded > crate::read::reader::MAX_MESSAGE_BYTES {
             return Err(io::Error::other(format!(
                 "the recording reached {} GiB of messages, the most carsim reads back; it \
                  stops here",
-                crate::reader::MAX_MESSAGE_BYTES >> 30
+                crate::read::reader::MAX_MESSAGE_BYTES >> 30
             )));
         }
         let compressed = &sealed.compressed;

@@ -13,8 +13,8 @@ use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOp
 use crate::error::{TelemetryError, read_error};
 use crate::messages::{CarStateMessage, EventMessage, InputMessage};
 use crate::meta::RecordingMeta;
-use crate::recorder::{CAR_ATTACHMENT, EVENTS_TOPIC, METADATA_NAME, TRACK_ATTACHMENT};
-use crate::replay::MAX_CARS;
+use crate::read::replay::MAX_CARS;
+use crate::write::recorder::{CAR_ATTACHMENT, EVENTS_TOPIC, METADATA_NAME, TRACK_ATTACHMENT};
 
 /// A chunk may claim to expand to at most this many times its compressed size (LZ4 cannot
 /// exceed ~255×; zstd can, on a car standing still for minutes), and never past this many
@@ -397,7 +397,7 @@ impl<'o, S: Sink> Parser<'o, S> {
                 Item::State(k, Box::new(state))
             }
             Topic::Inputs(k) => {
-                let input = match crate::json_read::input(data) {
+                let input = match crate::read::json_read::input(data) {
                     Some(input) => input,
                     None => serde_json::from_slice::<InputMessage>(data)
                         .map_err(|e| self.bad(format!("bad input message on {}: {e}", topic())))?,

@@ -6,12 +6,12 @@ use std::path::{Path, PathBuf};
 use carsim_world::CarInput;
 
 use crate::error::{TelemetryError, read_error};
-use crate::mcap_out::{CHUNK_BYTES, Chunk};
 use crate::messages::{self, InputMessage};
 use crate::meta::RecordingMeta;
-use crate::recorder::inputs_topic;
-use crate::recorder::werr;
-use crate::replay::Recording;
+use crate::read::replay::Recording;
+use crate::write::mcap_out::{CHUNK_BYTES, Chunk};
+use crate::write::recorder::inputs_topic;
+use crate::write::recorder::werr;
 
 /// What a record and its ghost belong to: the track file's and the car's content, digested
 /// (so an edited file under the same name, or a car called "Porsche Boxster S" with another
@@ -62,7 +62,8 @@ fn write_ghost_file(
 ) -> Result<(), TelemetryError> {
     check_inputs(path, inputs)?;
     let origin = path.display().to_string();
-    let mut w = crate::recorder::start_writer(Vec::new(), &origin, meta, track_toml, car_toml)?;
+    let mut w =
+        crate::write::recorder::start_writer(Vec::new(), &origin, meta, track_toml, car_toml)?;
     let schema = w
         .schema(
             "carsim.Inputs",

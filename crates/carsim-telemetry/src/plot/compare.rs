@@ -8,10 +8,10 @@ use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
 use crate::error::TelemetryError;
-use crate::foxglove_out::lap_time as lap_time_text;
 use crate::messages::EventMessage;
 use crate::plot::{FONT, FONT_NAME, PLOT_SIZE, gear_tick, save_atomically, track_map};
-use crate::replay::Recording;
+use crate::read::replay::Recording;
+use crate::write::foxglove_out::lap_time as lap_time_text;
 
 /// A lap to compare: a recording, one of its cars, and one of that car's completed laps.
 #[derive(Debug, Clone, Copy)]

@@ -5,7 +5,7 @@ use carsim_world::CarInput;
 use crate::error::{TelemetryError, read_error};
 use crate::messages::{CarStateMessage, EventMessage};
 use crate::meta::RecordingMeta;
-use crate::reader::{Item, Parser, Sink, scan};
+use crate::read::reader::{Item, Parser, Sink, scan};
 
 /// The most cars a recording may hold.
 pub const MAX_CARS: usize = 64;

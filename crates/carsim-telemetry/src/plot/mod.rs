@@ -1,6 +1,8 @@
 //! PNG plots of a recording: speed, rpm, gear and pedals against time for one car, and a map of
 //! the track with the driven line coloured by speed.
 
+pub(crate) mod compare;
+
 use std::path::Path;
 
 use carsim_world::Track;
@@ -9,7 +11,7 @@ use plotters::style::{FontStyle, register_font};
 
 use crate::error::TelemetryError;
 use crate::messages::{CarStateMessage, EventMessage};
-use crate::replay::Recording;
+use crate::read::replay::Recording;
 
 /// The colour of the lap marks.
 const LAP_MARK: RGBColor = RGBColor(120, 120, 160);
