@@ -84,7 +84,7 @@ fn a_car_file_under_the_real_cars_name_keeps_records_of_its_own() {
         "/../../assets/cars/boxster-s.toml"
     ))
     .unwrap();
-    // The audit's impostor: the same name, a stronger engine.
+    // An impostor: the same name, a stronger engine.
     let impostor = dir.join("impostor.toml");
     std::fs::write(
         &impostor,

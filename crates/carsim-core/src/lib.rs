@@ -1,6 +1,7 @@
 //! # carsim-core
 //!
-//! The analytic car model of carsim, after the seed document "Car Simulator 3D" and Palmer's
+//! The analytic car model of carsim, after the design "Car Simulator 3D" (called "the seed" in
+//! these comments; `docs/design.md` summarises what it asks for) and Palmer's
 //! *Physics for Game Programmers*: an engine with a three-segment torque curve, a six-speed
 //! gearbox (automatic by the seed's shift reference value, or manual), aerodynamic drag, rolling
 //! friction, slopes, lateral force in curves with a predictable slide, traction limits and

@@ -28,7 +28,7 @@ type Spoiler = Box<dyn Fn(&mut CarParams)>;
 fn impossible_values_name_their_field() {
     let cases: Vec<(&str, Spoiler)> = vec![
         ("body.mass", Box::new(|p| p.body.mass = 0.0)),
-        // Merely positive is not enough: the audit's values that gave NaN physics or panics.
+        // Merely positive is not enough: crafted values that gave NaN physics or panics.
         ("body.mass", Box::new(|p| p.body.mass = 1e-9)),
         ("body.length", Box::new(|p| p.body.length = 1e300)),
         ("body.width", Box::new(|p| p.body.width = 1e300)),

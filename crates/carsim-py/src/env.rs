@@ -97,7 +97,7 @@ fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, PyDic
     dict.set_item("time", info.time)?;
     dict.set_item("laps", info.laps)?;
     dict.set_item("position", info.position)?;
-    dict.set_item("progress", info.progress)?;
+    dict.set_item("metres_gained", info.progress)?;
     dict.set_item("wall_hits", info.wall_hits)?;
     dict.set_item("impact_speed", info.impact_speed)?;
     dict.set_item("resets", info.resets)?;
@@ -391,7 +391,7 @@ impl VecEnv {
         infos.set_item("time", column(|i| i.time).into_pyarray(py))?;
         infos.set_item("laps", column(|i| f64::from(i.laps)).into_pyarray(py))?;
         infos.set_item("position", column(|i| i.position as f64).into_pyarray(py))?;
-        infos.set_item("progress", column(|i| i.progress).into_pyarray(py))?;
+        infos.set_item("metres_gained", column(|i| i.progress).into_pyarray(py))?;
         infos.set_item(
             "wall_hits",
             column(|i| f64::from(i.wall_hits)).into_pyarray(py),

@@ -8,12 +8,12 @@ use std::sync::{Arc, Mutex, PoisonError};
 
 use carsim_core::{CarParams, Controls};
 use carsim_race::{Phase, PlayerDriver, RaceConfig, trial_config};
-use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict};
+use carsim_telemetry::{CarStateMessage, Recorder, Recording, RecordingMeta, Verdict};
 use carsim_world::CarId;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::to_py;
+use crate::convert::{event_to_py, to_py};
 use crate::errors::{carsim_error, race_error, value_error};
 use crate::track::{resolve, resolve_name};
 
@@ -324,7 +324,7 @@ impl Race {
                 r.recorder.record(&self.race).map_err(carsim_error)?;
             }
             for e in self.race.events() {
-                events.push(to_py(py, e)?);
+                events.push(event_to_py(py, e)?);
             }
         }
         Ok(events)
@@ -380,26 +380,20 @@ impl Race {
             .collect()
     }
 
-    /// The state of car `car` (default the player's): the core's state (position, heading,
-    /// speed, rpm, gear, pedals…) plus height, lap, distance along the lap and lateral offset.
+    /// The state of car `car` (default the player's), with the field names and units of a
+    /// recording's `/car/N/state` messages (`x`, `y`, `z`, `speed`, `gear` as a number and
+    /// `gear_label`, `lap`, `position` in the race…), plus `lateral` (offset from the
+    /// centreline, m, positive left), `yaw_rate` (rad/s), `sliding` and `driven` (metres
+    /// driven along the track since the start).
     #[pyo3(signature = (car = 0))]
     fn car_state(&self, py: Python<'_>, car: usize) -> PyResult<Py<PyAny>> {
         let wc = self.race.world().car(CarId(car)).map_err(value_error)?;
-        let state = to_py(py, wc.state())?;
+        let state = to_py(py, &CarStateMessage::of(&self.race, CarId(car)))?;
         let dict = state.bind(py).cast::<PyDict>()?.clone();
-        let p = wc.position();
-        dict.set_item("z", p.z)?;
-        let point = wc.track_point();
-        dict.set_item("distance", point.distance)?;
-        dict.set_item("lateral", point.lateral)?;
-        dict.set_item("progress", wc.progress())?;
-        dict.set_item(
-            "laps",
-            self.race
-                .timer(CarId(car))
-                .map_or(0, |t| t.laps_completed()),
-        )?;
-        dict.set_item("position", self.race.position(CarId(car)))?;
+        dict.set_item("lateral", wc.track_point().lateral)?;
+        dict.set_item("yaw_rate", wc.state().yaw_rate)?;
+        dict.set_item("sliding", wc.state().sliding)?;
+        dict.set_item("driven", wc.progress())?;
         Ok(dict.into_any().unbind())
     }
 

@@ -83,8 +83,8 @@ def test_events_and_standings_while_stepping():
     race = carsim.Race("oval", laps=1, opponents=2, seed=3)
     events = race.step(400)
     assert race.phase == "running"
-    kinds = {next(iter(e)) if isinstance(e, dict) else e for e in events}
-    assert "Go" in kinds
+    kinds = {e["kind"] for e in events}
+    assert "go" in kinds
     standings = race.standings()
     assert [s["position"] for s in standings] == [1, 2, 3]
     assert {s["driver"] for s in standings} >= {"Player"}
@@ -317,3 +317,28 @@ def test_every_entry_point_that_records_replaces_nothing_it_should_not(tmp_path)
             assert _seen(path) == before, (name, what)
     leftovers = [n for n in os.listdir(tmp_path) if ".tmp-" in n or n.endswith(".lock")]
     assert not leftovers, leftovers
+
+
+def test_states_and_events_have_the_recordings_plain_shapes(tmp_path):
+    """car_state() and step()'s events use a recording's field names and flat dicts: gear a
+    number with its label, events a dict with a snake_case kind."""
+    path = tmp_path / "r.mcap"
+    with carsim.Race("oval", laps=1, opponents=1, seed=4, record=str(path)) as race:
+        events = []
+        while race.phase == "countdown":
+            events += race.step()
+        race.set_controls(throttle=1.0)
+        events += race.step(400)
+        state = race.car_state()
+        assert state["gear"] in (1, 2) and state["gear_label"] == str(state["gear"])
+        assert isinstance(state["x"], float) and isinstance(state["y"], float)
+        assert state["position"] in (1, 2) and state["speed"] > 10
+        assert abs(state["lateral"]) < 10 and state["driven"] > 0
+    assert all(isinstance(e, dict) and isinstance(e["kind"], str) for e in events)
+    kinds = [e["kind"] for e in events]
+    assert kinds[:4] == ["countdown", "countdown", "countdown", "go"], kinds[:5]
+    assert events[0] == {"kind": "countdown", "count": 3}
+    assert "shift" in kinds
+    # The same shapes as the recording's events.
+    recorded = carsim.summary(str(path))["events"]
+    assert recorded[: len(kinds)][:4] == events[:4]

@@ -74,7 +74,7 @@ def test_an_episode_runs_to_the_finish_with_the_rewards_documented():
     for _ in range(10_000):
         obs, reward, terminated, truncated, info = env.step(driver(obs))
         total += reward
-        progress += info["progress"]
+        progress += info["metres_gained"]
         if terminated or truncated:
             break
     assert terminated and not truncated

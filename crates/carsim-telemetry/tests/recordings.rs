@@ -946,7 +946,7 @@ fn compression_bombs_are_refused_before_they_cost_memory() {
     let dir = std::env::temp_dir().join(format!("carsim-bomb-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
 
-    // The audit's bomb: one well-compressed chunk repeated 300 times (672 KB that claimed
+    // A crafted bomb: one well-compressed chunk repeated 300 times (672 KB that claimed
     // 5.6 M steps and took 1.2 GB to replay). The copies repeat steps already read, so the
     // file is refused as soon as the second copy is read; verifying it stops at its first
     // step, which is not the race's.

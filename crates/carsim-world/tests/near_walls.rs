@@ -1,4 +1,4 @@
-//! Slow driving against the walls, much of it in reverse (the audit launched a reversing car
+//! Slow driving against the walls, much of it in reverse (hostile-input tests once launched a reversing car
 //! 13 m into the air on the flat oval and saw 1.6–2.0 m position jumps near walls): the wall
 //! response must never add vertical energy, and a car never moves further in a step than its
 //! speed takes it, unless it was reset.

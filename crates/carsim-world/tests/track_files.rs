@@ -77,7 +77,7 @@ fn every_kind_of_bad_track_is_refused_with_its_reason() {
             format!("name = \"x\"\nwidth = -4.0\n{good}"),
             "the road width must be greater than zero",
         ),
-        // Ranges that keep a track drivable: the audit's tracks without a finisher.
+        // Ranges that keep a track drivable: crafted tracks that had no finisher.
         (
             format!("name = \"x\"\nwidth = 1e-300\n{good}"),
             "width is 1e-300; it must lie between 4 and 100",
@@ -162,7 +162,7 @@ fn a_road_that_crosses_itself_needs_a_bridge() {
         "3 m is not enough clearance: {m}"
     );
     load(&figure_eight(0.0, 9.0)).expect("9 m of clearance is a bridge");
-    // A narrow road sampled coarsely crosses between samples: still refused (the audit's
+    // A narrow road sampled coarsely crosses between samples: still refused (a crafted
     // bowtie: 8 m wide, a sample every 20 m).
     for spacing in [5.0, 12.5, 20.0] {
         for width in [4.0, 8.0] {
@@ -186,7 +186,7 @@ fn a_terrain_apron_that_would_lie_over_the_road_is_refused() {
         .find(|(n, _)| *n == "oval")
         .unwrap()
         .1;
-    // The audit's oval, whose turns were banked with their insides up: aprons of 300 m fold
+    // A crafted oval, whose turns were banked with their insides up: aprons of 300 m fold
     // across the infield of its 90 m turns, over the straights (every car started on the
     // terrain, 0.79 m above the road).
     let off_camber = oval.replace("bank = -6.0", "bank = 6.0");
@@ -216,7 +216,7 @@ fn absurd_sizes_are_refused_before_they_cost_memory() {
         );
     }
     assert!(message(&many).contains("at most 4096 are accepted"));
-    // A long lap finely sampled (the audit's 98.6 km at 0.5 m) is refused before its meshes
+    // A long lap finely sampled (a crafted 98.6 km at 0.5 m) is refused before its meshes
     // are built, with the spacing that would do.
     let mut long =
         String::from(HEADER).replace("width = 12.0\n", "width = 12.0\nsample_spacing = 0.5\n");
@@ -370,7 +370,7 @@ fn paperclip(header: &str, radius: f64) -> String {
 
 #[test]
 fn curves_tighter_than_a_car_can_follow_are_refused() {
-    // The audit's 2 m hairpins, and one just under the 10 m limit.
+    // Crafted 2 m hairpins, and one just under the 10 m limit.
     for radius in [2.0, 9.0] {
         let m = message(&paperclip("name = \"x\"\nwidth = 6.0\n", radius));
         assert!(

@@ -281,7 +281,7 @@ fn the_walls_grid_casts_the_same_distances_as_rapier() {
 /// The walls are continuous: every 0.25 m along every bundled track, on both sides, a level
 /// ray from 1 m inside the road edge outward meets a wall collider (rapier's, what the
 /// physics uses) within 2 m. With the colliders of one side wrongly rotated in curves (before
-/// physics version 4), this failed on the hill circuit east of the grid, where the audit's
+/// physics version 4), this failed on the hill circuit east of the grid, where hostile-input tests'
 /// cars drove through the right-hand wall.
 #[test]
 fn the_walls_are_continuous_along_both_edges_of_every_track() {

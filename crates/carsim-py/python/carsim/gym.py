@@ -38,6 +38,11 @@ changes the weights). ``terminated`` at the finish of the last lap, ``truncated`
 ``frame_skip`` physics steps of 0.01 s (default 2: 50 decisions per simulated second).
 Opponents: ``opponents=N`` AI cars (0-7), with rubber-banding unless ``rubber_band=False``.
 The same seed and actions give the same observations bit for bit.
+
+``info`` per step: ``time`` (simulated s), ``laps`` completed, ``position`` in the race
+(1-based), ``metres_gained`` along the track this step (what the progress reward counts),
+``wall_hits`` and ``impact_speed`` (m/s) this step, ``resets`` this step, and ``finish_time``
+(s, ``None`` until the finish).
 """
 
 from __future__ import annotations

@@ -351,7 +351,7 @@ impl<'o, S: Sink> Parser<'o, S> {
         let (kind, schema) = (*kind, *schema);
         // One state and one input per car and step, in step order: a message that does not
         // come after the last one on its channel is a repeated or reordered chunk (the
-        // audit's bomb repeated one chunk 300 times to claim 5.6 M steps).
+        // crafted bomb of one chunk repeated 300 times claimed 5.6 M steps).
         if matches!(kind, Topic::State(_) | Topic::Inputs(_)) {
             let previous = last.replace(log_time);
             if previous.is_some_and(|p| log_time <= p) {

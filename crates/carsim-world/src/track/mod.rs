@@ -25,7 +25,7 @@ pub const MAX_CONTROL_POINTS: usize = 4096;
 /// The longest lap accepted, m.
 pub const MAX_LAP_LENGTH: f64 = 100_000.0;
 /// The narrowest road, m: twice a car's width and some, so that two cars can pass and a
-/// driver can hold a line (the audit's tracks down to 1e-300 m had no finisher).
+/// driver can hold a line (crafted tracks down to 1e-300 m wide had no finisher).
 pub const MIN_WIDTH: f64 = 4.0;
 /// The lowest surface friction relative to dry asphalt: packed snow. Below it (ice) no car
 /// finishes a lap at the speeds drivers take corners.
