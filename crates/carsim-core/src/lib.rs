@@ -35,6 +35,7 @@ mod input;
 pub mod math;
 mod ode;
 mod params;
+mod params_check;
 
 pub use car::{Car, CarState, Ground, StepOutcome};
 pub use dyno::{
