@@ -153,7 +153,67 @@ fn time_range((from, to): (Option<f64>, Option<f64>), length: f64) -> Result<(f6
 
 /// Renders a recording's frames to PNGs, an MP4 and a GIF, and its soundtrack to a WAV.
 pub fn run(args: &RenderArgs<'_>) -> Result<()> {
-    let (file, fps, size) = (args.file, args.fps, args.size);
+    let file = args.file;
+    check_request(args)?;
+    let rec = Recording::load(file)?;
+    crate::status::warn_cut_off(file, &rec);
+    let sound = if args.audio.is_some() || (args.video.is_some() && args.video_sound) {
+        crate::soundtrack::render(&rec)
+            .with_context(|| format!("{}: cannot make its soundtrack", file.display()))?
+    } else {
+        Vec::new()
+    };
+    if let Some(wav) = args.audio {
+        carsim_audio::write_wav(wav, &sound)?;
+        crate::status!(
+            "{:.1} s of sound of {} written to {}",
+            sound.len() as f64 / 2.0 / f64::from(carsim_audio::SAMPLE_RATE),
+            file.display(),
+            wav.display()
+        );
+    }
+    if args.out.is_none() && args.video.is_none() && args.gif.is_none() {
+        return Ok(());
+    }
+    // Everything that can be refused is read before any file is made.
+    let track = Track::from_toml_str(&rec.track_toml, &format!("{}:track.toml", file.display()))?;
+    let params = CarParams::from_toml_str(&rec.car_toml, &format!("{}:car.toml", file.display()))?;
+    let steps = rec.states.iter().map(Vec::len).min().unwrap_or(0);
+    if steps == 0 {
+        bail!("{}: the recording holds no car states", file.display());
+    }
+    let (from, to) = time_range(args.range, steps as f64 * rec.meta.dt)?;
+    let mut videos = open_videos(args, &rec, &sound, from)?;
+    if let Some(out) = args.out {
+        prepare_frames_folder(out)?;
+    }
+    let started = std::time::Instant::now();
+    let scene = (TrackStatics::new(track), &params);
+    let frames = draw_frames(args, &rec, scene, (from, to), &mut videos)?;
+    let mut written = Vec::new();
+    if let Some(out) = args.out {
+        written.push(format!("{frames} PNGs in {}", out.display()));
+    }
+    for (video, path) in videos {
+        video.finish()?;
+        written.push(path.display().to_string());
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    crate::status!(
+        "{frames} frames of {} ({from:.1}–{to:.1} s at {} fps, {:.1} frames/s) written to {}",
+        file.display(),
+        args.fps,
+        frames as f64 / seconds.max(1e-9),
+        written.join(" and ")
+    );
+    Ok(())
+}
+
+/// Refuses, before anything is read or drawn, a frame rate or size out of range and any
+/// output that may not be written: none may be the recording, another output, a file of
+/// another kind or a device (and `--force` replaces one of its own kind).
+fn check_request(args: &RenderArgs<'_>) -> Result<()> {
+    let (fps, size) = (args.fps, args.size);
     if !(1.0..=240.0).contains(&fps) {
         return Err(crate::status::Usage(format!(
             "--fps {} is out of range (1 to 240)",
@@ -161,9 +221,7 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
         ))
         .into());
     }
-    // Every output is claimed before anything is drawn: none may be the recording, another
-    // output, a file of another kind or a device (and --force replaces one of its own kind).
-    let mut outputs = crate::outputs::CommandOutputs::new(&[file], args.force);
+    let mut outputs = crate::outputs::CommandOutputs::new(&[args.file], args.force);
     if let Some(path) = args.video {
         outputs.claim("--video", path, Kind::Mp4)?;
     }
@@ -191,40 +249,24 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
         ))
         .into());
     }
-    let rec = Recording::load(file)?;
-    crate::status::warn_cut_off(file, &rec);
-    let sound = if args.audio.is_some() || (args.video.is_some() && args.video_sound) {
-        crate::soundtrack::render(&rec)
-            .with_context(|| format!("{}: cannot make its soundtrack", file.display()))?
-    } else {
-        Vec::new()
-    };
-    if let Some(wav) = args.audio {
-        carsim_audio::write_wav(wav, &sound)?;
-        crate::status!(
-            "{:.1} s of sound of {} written to {}",
-            sound.len() as f64 / 2.0 / f64::from(carsim_audio::SAMPLE_RATE),
-            file.display(),
-            wav.display()
-        );
-    }
-    if args.out.is_none() && args.video.is_none() && args.gif.is_none() {
-        return Ok(());
-    }
-    let track = Track::from_toml_str(&rec.track_toml, &format!("{}:track.toml", file.display()))?;
-    let params = CarParams::from_toml_str(&rec.car_toml, &format!("{}:car.toml", file.display()))?;
-    let steps = rec.states.iter().map(Vec::len).min().unwrap_or(0);
-    if steps == 0 {
-        bail!("{}: the recording holds no car states", file.display());
-    }
-    let dt = rec.meta.dt;
-    let (from, to) = time_range(args.range, steps as f64 * dt)?;
+    Ok(())
+}
+
+/// The video writers asked for, each with its path: the MP4 (with its soundtrack from `from`
+/// s after GO, if asked) and the GIF.
+fn open_videos<'a>(
+    args: &RenderArgs<'a>,
+    rec: &Recording,
+    sound: &[f32],
+    from: f64,
+) -> Result<Vec<(VideoWriter, &'a Path)>> {
+    let (size, fps) = (args.size, args.fps);
     let mut videos = Vec::new();
     if let Some(path) = args.video {
         let video = if args.video_sound {
             // The soundtrack begins with the countdown; the video at `from` after GO.
             let rate = f64::from(carsim_audio::SAMPLE_RATE);
-            let first = ((crate::soundtrack::go_time(&rec) + from) * rate).round() as usize;
+            let first = ((crate::soundtrack::go_time(rec) + from) * rate).round() as usize;
             let sound = Soundtrack {
                 samples: sound.get(2 * first..).unwrap_or_default().to_vec(),
                 sample_rate: carsim_audio::SAMPLE_RATE,
@@ -238,17 +280,34 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
     if let Some(path) = args.gif {
         videos.push((VideoWriter::create(path, size.0, size.1, fps)?, path));
     }
-    if let Some(out) = args.out {
-        std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-        let stale = remove_old_frames(out)?;
-        if stale > 0 {
-            crate::status!(
-                "removed {stale} frames of an earlier render from {}",
-                out.display()
-            );
-        }
+    Ok(videos)
+}
+
+/// Makes the PNG frames' folder, removing the frames of an earlier render from it.
+fn prepare_frames_folder(out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let stale = remove_old_frames(out)?;
+    if stale > 0 {
+        crate::status!(
+            "removed {stale} frames of an earlier render from {}",
+            out.display()
+        );
     }
-    let statics = TrackStatics::new(track);
+    Ok(())
+}
+
+/// Draws the frames of `range` (s after GO) on the recording's track with its car into the
+/// PNG folder and the videos, and returns how many.
+fn draw_frames(
+    args: &RenderArgs<'_>,
+    rec: &Recording,
+    (statics, params): (std::sync::Arc<TrackStatics>, &CarParams),
+    (from, to): (f64, f64),
+    videos: &mut [(VideoWriter, &Path)],
+) -> Result<usize> {
+    let (fps, size) = (args.fps, args.size);
+    let steps = rec.states.iter().map(Vec::len).min().unwrap_or(0);
+    let dt = rec.meta.dt;
     let renderer = Renderer::new(&statics)?;
     renderer.set_motion_blur(args.motion_blur);
     let frames = ((to - from) * fps).ceil().max(1.0) as usize;
@@ -264,7 +323,6 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
     let mut step_done = 0;
     let mut camera_heading = rec.states[0][step_at(0)].heading;
     let lap_clock = LapClock::of(&rec.events, 0);
-    let started = std::time::Instant::now();
     for frame in 0..frames {
         let step = step_at(frame);
         for (car, states) in rec.states.iter().enumerate() {
@@ -281,7 +339,7 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
             .map(|(car, states)| {
                 let s = &states[step];
                 CarView::new(
-                    &params,
+                    params,
                     pose(s),
                     carsim_render::livery(car),
                     s.wheel_angle,
@@ -293,24 +351,7 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
         // The chase camera eases toward the car's heading with a 0.4 s time constant.
         camera_heading +=
             angle_between(camera_heading, player.heading) * (1.0 - (-1.0 / (fps * 0.4)).exp());
-        let mode = if rec.meta.mode == "trial" {
-            lap_clock.trial_hud(player.lap, player.time)
-        } else {
-            HudMode::Race {
-                lap: (player.lap + 1).min(rec.meta.laps),
-                laps: rec.meta.laps,
-                // The race's own standings, as recorded.
-                position: player.position,
-                cars: rec.states.len(),
-            }
-        };
-        let hud = Hud {
-            speed_kmh: player.speed * 3.6,
-            rpm: player.rpm,
-            gear: player.gear_label.to_string(),
-            throttle: player.throttle,
-            mode,
-        };
+        let hud = hud_of(rec, player, &lap_clock);
         let image = renderer.frame_of(
             statics.track(),
             &views,
@@ -340,22 +381,30 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let mut written = Vec::new();
-    if let Some(out) = args.out {
-        written.push(format!("{frames} PNGs in {}", out.display()));
+    Ok(frames)
+}
+
+/// The HUD of the player's recorded state: speed, rpm, gear, and the lap and place (a race) or
+/// the lap clock (a trial).
+fn hud_of(rec: &Recording, player: &CarStateMessage, lap_clock: &LapClock) -> Hud {
+    let mode = if rec.meta.mode == "trial" {
+        lap_clock.trial_hud(player.lap, player.time)
+    } else {
+        HudMode::Race {
+            lap: (player.lap + 1).min(rec.meta.laps),
+            laps: rec.meta.laps,
+            // The race's own standings, as recorded.
+            position: player.position,
+            cars: rec.states.len(),
+        }
+    };
+    Hud {
+        speed_kmh: player.speed * 3.6,
+        rpm: player.rpm,
+        gear: player.gear_label.to_string(),
+        throttle: player.throttle,
+        mode,
     }
-    for (video, path) in videos {
-        video.finish()?;
-        written.push(path.display().to_string());
-    }
-    let seconds = started.elapsed().as_secs_f64();
-    crate::status!(
-        "{frames} frames of {} ({from:.1}–{to:.1} s at {fps} fps, {:.1} frames/s) written to {}",
-        file.display(),
-        frames as f64 / seconds.max(1e-9),
-        written.join(" and ")
-    );
-    Ok(())
 }
 
 #[cfg(test)]
