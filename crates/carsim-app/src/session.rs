@@ -12,7 +12,7 @@ use carsim_core::{CarParams, Controls};
 use carsim_race::{
     PlayerDriver, Race, RaceConfig, RaceEvent, Role, TimingEvent, Trial, TrialResults,
 };
-use carsim_telemetry::{LiveServer, Recorder, RecordingMeta, TrialSetting};
+use carsim_telemetry::{LiveServer, Recorder, RecordingSession, TrialSetting};
 use carsim_world::{CarId, CarInput, FixedStep, Pose3, Tick, TrackStatics, WorldEventKind};
 
 use crate::AppError;
@@ -245,22 +245,16 @@ impl Session {
                 .map_err(|e| AppError::Io(dir.display().to_string(), e))?;
             let file =
                 File::create(&path).map_err(|e| AppError::Io(path.display().to_string(), e))?;
-            let car_text = self.params.to_toml_string();
-            let meta = RecordingMeta::new(
+            let session = RecordingSession {
                 mode,
-                &self.track.statics.track().name,
-                &self.track.text,
-                &self.params,
-                &car_text,
-                &self.config,
-            );
-            Ok(Recorder::new(
+                track_name: &self.track.statics.track().name,
+                track_text: &self.track.text,
+            };
+            Ok(Recorder::start(
                 BufWriter::new(file),
                 &path.display().to_string(),
-                &meta,
-                &self.track.text,
-                &car_text,
                 self.race(),
+                session,
             )?)
         })();
         match started {

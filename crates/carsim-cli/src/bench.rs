@@ -91,26 +91,23 @@ fn race_real_time_factor() -> f64 {
 }
 
 fn recorded_race_real_time_factor() -> f64 {
-    use carsim_telemetry::{Recorder, RecordingMeta};
+    use carsim_telemetry::{Recorder, RecordingSession};
     let (track, text) = carsim_world::load_track("hill").expect("bundled");
     let params = CarParams::boxster_s();
-    let car_text = params.to_toml_string();
     let config = RaceConfig::default();
     let mut race = Race::new(track, params.clone(), config.clone()).expect("valid");
     let path = std::env::temp_dir().join(format!("carsim-bench-{}.mcap", std::process::id()));
-    let meta = RecordingMeta::new("race", "Hill Circuit", &text, &params, &car_text, &config);
     let start = Instant::now();
     let Ok(file) = std::fs::File::create(&path) else {
         return f64::NAN;
     };
-    let Ok(mut recorder) = Recorder::new(
-        std::io::BufWriter::new(file),
-        "bench",
-        &meta,
-        &text,
-        &car_text,
-        &race,
-    ) else {
+    let session = RecordingSession {
+        mode: "race",
+        track_name: "Hill Circuit",
+        track_text: &text,
+    };
+    let Ok(mut recorder) = Recorder::start(std::io::BufWriter::new(file), "bench", &race, session)
+    else {
         return f64::NAN;
     };
     while race.phase() != carsim_race::Phase::Finished {

@@ -7,11 +7,10 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use carsim_core::CarParams;
 use carsim_race::{
     ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceResults, Trial, TrialResults,
 };
-use carsim_telemetry::{LiveServer, Recorder, RecordingMeta};
+use carsim_telemetry::{LiveServer, Recorder, RecordingSession};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::car_report::load_params;
@@ -211,10 +210,8 @@ fn start_recording(
     record: &Option<String>,
     mode: &str,
     session: &SessionArgs,
-    config: &RaceConfig,
     track_name: &str,
     track_text: &str,
-    params: &CarParams,
     race: &Race,
     inputs: &[&Path],
     force: bool,
@@ -233,15 +230,15 @@ fn start_recording(
     };
     let (pending, file) = crate::record_path::Pending::create(path)?;
     let path = pending.path.clone();
-    let car_text = params.to_toml_string();
-    let meta = RecordingMeta::new(mode, track_name, track_text, params, &car_text, config);
-    let recorder = match Recorder::new(
+    let recorder = match Recorder::start(
         BufWriter::new(file),
         &path.display().to_string(),
-        &meta,
-        track_text,
-        &car_text,
         race,
+        RecordingSession {
+            mode,
+            track_name,
+            track_text,
+        },
     ) {
         Ok(r) => r,
         Err(e) => {
@@ -355,10 +352,8 @@ pub fn race(
         record,
         "race",
         session,
-        &config,
         &track_name,
         &track_text,
-        &params,
         &race,
         &inputs,
         force,
@@ -572,10 +567,8 @@ pub fn trial(
         record,
         "trial",
         session,
-        &config,
         &track_name,
         &track_text,
-        &params,
         trial.race(),
         &protected,
         force,

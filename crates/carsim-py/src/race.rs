@@ -6,9 +6,9 @@ use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, PoisonError};
 
-use carsim_core::{CarParams, Controls};
+use carsim_core::Controls;
 use carsim_race::{Phase, PlayerDriver, RaceConfig, trial_config};
-use carsim_telemetry::{CarStateMessage, Recorder, Recording, RecordingMeta, Verdict};
+use carsim_telemetry::{CarStateMessage, Recorder, Recording, RecordingSession, Verdict};
 use carsim_world::CarId;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -148,8 +148,6 @@ fn open_recording(
     mode: &str,
     track_name: &str,
     track_text: &str,
-    params: &CarParams,
-    config: &RaceConfig,
     race: &carsim_race::Race,
 ) -> PyResult<ActiveRecording> {
     let path = PathBuf::from(path);
@@ -174,15 +172,16 @@ fn open_recording(
             path.display()
         ))
     })?;
-    let car_text = params.to_toml_string();
-    let meta = RecordingMeta::new(mode, track_name, track_text, params, &car_text, config);
-    let recorder = Recorder::new(
+    let session = RecordingSession {
+        mode,
+        track_name,
+        track_text,
+    };
+    let recorder = Recorder::start(
         BufWriter::new(file),
         &path.display().to_string(),
-        &meta,
-        track_text,
-        &car_text,
         race,
+        session,
     )
     .map_err(carsim_error)?;
     Ok(ActiveRecording {
@@ -258,11 +257,7 @@ impl Race {
             .map_err(race_error)?;
         let inputs = inputs_of(track, car);
         let recording = record
-            .map(|path| {
-                open_recording(
-                    path, force, &inputs, mode, &name, &text, &params, &config, &race,
-                )
-            })
+            .map(|path| open_recording(path, force, &inputs, mode, &name, &text, &race))
             .transpose()?;
         Ok(Race {
             race,

@@ -43,7 +43,7 @@ pub use write::foxglove_out::{
     LOG_TOPIC, SCENE_TOPIC, TRANSFORM_RATE_HZ, TRANSFORMS_TOPIC, WORLD_FRAME, car_frame, line_topic,
 };
 pub use write::recorder::{
-    CAR_ATTACHMENT, EVENTS_TOPIC, METADATA_NAME, Recorder, TRACK_ATTACHMENT, inputs_topic,
-    state_topic,
+    CAR_ATTACHMENT, EVENTS_TOPIC, METADATA_NAME, Recorder, RecordingSession, TRACK_ATTACHMENT,
+    inputs_topic, state_topic,
 };
 pub use write::trial_record::{KeptLap, TrialSetting, keep_best_lap};

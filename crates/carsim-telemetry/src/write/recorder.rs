@@ -188,8 +188,50 @@ fn write_message(message: &Pending, log_time: u64, out: &mut Vec<u8>) {
     };
 }
 
+/// What a recording says about its session besides what the race itself knows.
+#[derive(Debug, Clone, Copy)]
+pub struct RecordingSession<'a> {
+    /// `"race"` or `"trial"`.
+    pub mode: &'a str,
+    /// The track's name, as the user gave it (a bundled name or a path).
+    pub track_name: &'a str,
+    /// The track file's text, attached so the recording re-simulates anywhere.
+    pub track_text: &'a str,
+}
+
 impl<W: Write + Send + 'static> Recorder<W> {
-    /// Starts a recording of `race` (before its first step); `path` is named in errors.
+    /// Starts a recording of `race` (before its first step) into `out`; `path` is named in
+    /// errors. The metadata (versions, set-up, command line) and the car's attachment come
+    /// from the race and its player's car; the session says the rest.
+    ///
+    /// # Errors
+    /// [`TelemetryError::Write`] when the header cannot be written or a thread cannot start.
+    pub fn start(
+        out: W,
+        path: &str,
+        race: &Race,
+        session: RecordingSession<'_>,
+    ) -> Result<Self, TelemetryError> {
+        let params = race
+            .world()
+            .cars()
+            .first()
+            .map(|c| c.car().params().clone())
+            .ok_or_else(|| write_error(path, "the race has no car to record"))?;
+        let car_text = params.to_toml_string();
+        let meta = RecordingMeta::new(
+            session.mode,
+            session.track_name,
+            session.track_text,
+            &params,
+            &car_text,
+            race.config(),
+        );
+        Recorder::new(out, path, &meta, session.track_text, &car_text, race)
+    }
+
+    /// Starts a recording of `race` with metadata made by the caller (tools and tests that
+    /// write a recording's claims themselves; [`Recorder::start`] is the usual way).
     ///
     /// # Errors
     /// [`TelemetryError::Write`] when the header cannot be written or a thread cannot start.
