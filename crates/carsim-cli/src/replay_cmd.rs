@@ -123,28 +123,14 @@ fn verify_recording(path: &Path, json: bool) -> Result<()> {
     }
 }
 
-/// The verdict as a flat JSON object: `status` ("verified", "mismatch" or
-/// "other_physics_version") and that verdict's fields, with the file.
+/// The verdict as a flat JSON object: its serialisation (`status` "verified", "mismatch" or
+/// "other_physics_version", and that verdict's fields), with the file.
 fn verdict_json(path: &Path, verdict: &Verdict) -> serde_json::Value {
-    let file = path.display().to_string();
-    match verdict {
-        Verdict::Verified {
-            steps,
-            cars,
-            laps,
-            finished,
-        } => serde_json::json!({
-            "status": "verified", "file": file, "steps": steps, "cars": cars,
-            "laps": laps, "finished": finished,
-        }),
-        Verdict::Mismatch { step, detail } => serde_json::json!({
-            "status": "mismatch", "file": file, "step": step, "detail": detail,
-        }),
-        Verdict::OtherPhysicsVersion { recorded, current } => serde_json::json!({
-            "status": "other_physics_version", "file": file, "recorded": recorded,
-            "current": current,
-        }),
+    let mut json = serde_json::to_value(verdict).unwrap_or_default();
+    if let Some(object) = json.as_object_mut() {
+        object.insert("file".into(), path.display().to_string().into());
     }
+    json
 }
 
 /// Refuses an output name that does not end in `.png`.

@@ -8,7 +8,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 
 use carsim_core::Controls;
 use carsim_race::{Phase, PlayerDriver, RaceConfig, trial_config};
-use carsim_telemetry::{CarStateMessage, Recorder, Recording, RecordingSession, Verdict};
+use carsim_telemetry::{CarStateMessage, Recorder, Recording, RecordingSession};
 use carsim_world::CarId;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -559,41 +559,20 @@ fn finish(py: Python<'_>, race: &mut Race) -> PyResult<Py<PyAny>> {
 }
 
 /// Re-simulates a recording from its set-up and inputs and compares every state and lap
-/// time bit for bit, streaming the file: `{"verdict": "verified", "steps", "cars", "laps",
-/// "finished"}`, `{"verdict": "mismatch", "step", "detail"}` or `{"verdict":
-/// "other_physics_version", "recorded", "current"}`, with `"cut_off"` saying what was lost of
-/// a recording cut off by a crash (`None` otherwise).
+/// time bit for bit, streaming the file: `{"status": "verified", "steps", "cars", "laps",
+/// "finished"}`, `{"status": "mismatch", "step", "detail"}` or `{"status":
+/// "other_physics_version", "recorded", "current"}` (the CLI's `replay --verify --json`),
+/// with `"cut_off"` saying what was lost of a recording cut off by a crash (`None`
+/// otherwise).
 #[pyfunction]
 pub(crate) fn verify(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
     let verified = py.detach(|| carsim_telemetry::verify_file(&path));
     let (verdict, cut_off) = verified.map_err(carsim_error)?;
-    let dict = PyDict::new(py);
-    dict.set_item("cut_off", cut_off)?;
-    match verdict {
-        Verdict::Verified {
-            steps,
-            cars,
-            laps,
-            finished,
-        } => {
-            dict.set_item("verdict", "verified")?;
-            dict.set_item("steps", steps)?;
-            dict.set_item("cars", cars)?;
-            dict.set_item("laps", laps)?;
-            dict.set_item("finished", finished)?;
-        }
-        Verdict::Mismatch { step, detail } => {
-            dict.set_item("verdict", "mismatch")?;
-            dict.set_item("step", step)?;
-            dict.set_item("detail", detail)?;
-        }
-        Verdict::OtherPhysicsVersion { recorded, current } => {
-            dict.set_item("verdict", "other_physics_version")?;
-            dict.set_item("recorded", recorded)?;
-            dict.set_item("current", current)?;
-        }
-    }
-    Ok(dict.into_any().unbind())
+    let dict = to_py(py, &verdict)?;
+    dict.bind(py)
+        .cast::<PyDict>()?
+        .set_item("cut_off", cut_off)?;
+    Ok(dict)
 }
 
 /// What a recording holds: its session (`meta`: mode, track, seed, set-up, physics version),

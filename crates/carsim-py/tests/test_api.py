@@ -95,7 +95,7 @@ def test_a_recorded_race_verifies_and_a_damaged_one_is_named(tmp_path):
     results = carsim.run_race("oval", laps=1, opponents=1, seed=2, record=str(path))
     assert results["recording"] == str(path)
     assert carsim.verify(path) == {
-        "verdict": "verified",
+        "status": "verified",
         "steps": results["steps"],
         "cars": 2,
         "laps": 2,
@@ -112,7 +112,7 @@ def test_a_recorded_race_verifies_and_a_damaged_one_is_named(tmp_path):
         with pytest.raises(ValueError, match="snapshot"):
             race.restore(race.snapshot())
     verdict = carsim.verify(stopped)
-    assert verdict["verdict"] == "verified" and not verdict["finished"]
+    assert verdict["status"] == "verified" and not verdict["finished"]
     assert verdict["steps"] == 700 - 300  # the states after the 3 s countdown
     # A truncated file: an error that names it, not a crash.
     cut = tmp_path / "cut.mcap"
@@ -124,7 +124,7 @@ def test_a_recorded_race_verifies_and_a_damaged_one_is_named(tmp_path):
     whole = path.read_bytes()
     killed.write_bytes(whole[: len(whole) * 2 // 3])
     verdict = carsim.verify(killed)
-    assert verdict["verdict"] == "verified" and not verdict["finished"], verdict
+    assert verdict["status"] == "verified" and not verdict["finished"], verdict
     assert 0 < verdict["steps"] < results["steps"]
     assert "cut off" in verdict["cut_off"]
 

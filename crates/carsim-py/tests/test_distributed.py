@@ -28,7 +28,7 @@ def test_a_ray_sweep_equals_the_serial_runs_bit_for_bit(tmp_path):
     assert len({r["state_digest"] for r in rows}) == 8
     # Each run's recording verifies.
     for row in rows:
-        assert carsim.verify(row["recording"])["verdict"] == "verified"
+        assert carsim.verify(row["recording"])["status"] == "verified"
 
 
 def test_the_command_line_sweep_writes_rows(tmp_path):

@@ -18,8 +18,11 @@ use crate::read::reader::Head;
 use crate::read::replay::Recording;
 use crate::write::recorder::{CAR_ATTACHMENT, TRACK_ATTACHMENT};
 
-/// The outcome of a verification.
+/// The outcome of a verification. It serialises flat, with its kind as `status` (`{"status":
+/// "verified", "steps": …}`): the CLI's `--json` and Python's `carsim.verify` give exactly
+/// this.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
 pub enum Verdict {
     /// Every state and event re-simulated bit for bit.
     Verified {
