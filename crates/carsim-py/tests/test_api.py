@@ -287,6 +287,12 @@ def test_every_entry_point_reads_only_regular_files(tmp_path):
                 _within(20, lambda: read(str(path)))
             assert path.name in str(refused.value), (name, what, refused.value)
             assert _seen(path) == before, (name, what)
+    # Memory stays bounded: a read of the /dev/zero-like node until memory runs out would
+    # push this process's peak far past it (ru_maxrss is in KiB on Linux).
+    import resource
+
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss << 10
+    assert peak < 2 << 30, f"{peak >> 20} MiB"
 
 
 def test_every_entry_point_that_records_replaces_nothing_it_should_not(tmp_path):

@@ -673,26 +673,7 @@ fn a_full_disk_stops_the_recording_with_an_error_not_a_hang() {
 fn an_lz4_recording_from_the_mcap_crates_writer_still_reads() {
     let (bytes, live, _) = record(scripted());
     // Rewrite the recording with the mcap crate's writer and LZ4 chunks, as carsim once wrote.
-    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-    let mut writer = mcap::WriteOptions::new()
-        .compression(Some(mcap::Compression::Lz4))
-        .create(Cursor::new(Vec::new()))
-        .unwrap();
-    for index in &summary.metadata_indexes {
-        writer
-            .write_metadata(&mcap::read::metadata(&bytes, index).unwrap())
-            .unwrap();
-    }
-    for index in &summary.attachment_indexes {
-        writer
-            .attach(&mcap::read::attachment(&bytes, index).unwrap())
-            .unwrap();
-    }
-    for message in mcap::MessageStream::new(&bytes).unwrap() {
-        writer.write(&message.unwrap()).unwrap();
-    }
-    writer.finish().unwrap();
-    let lz4 = writer.into_inner().into_inner();
+    let lz4 = rewritten(&bytes, Some(mcap::Compression::Lz4), None);
     assert!(
         mcap::read::LinearReader::new(&lz4)
             .unwrap()
@@ -1056,21 +1037,53 @@ fn a_recording_written_out_of_step_order_still_verifies_within_the_memory_bound(
     // Rewritten with the mcap crate's writer, car 0's states last: verifying its first step
     // holds every other message (about 2 MB here) until car 0's arrive at the end.
     let (bytes, _, steps) = record(scripted());
-    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let car_0_states = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .filter(|m| m.as_ref().unwrap().channel.topic == "/car/0/state")
+        .count() as u64;
+    assert_eq!(car_0_states, steps, "car 0 has a state per step");
+    let reordered = rewritten(&bytes, None, Some("/car/0/state"));
+    let topics: Vec<String> = mcap::MessageStream::new(&reordered)
+        .unwrap()
+        .map(|m| m.unwrap().channel.topic.clone())
+        .collect();
+    let first = topics.iter().position(|t| t == "/car/0/state").unwrap();
+    assert!(
+        first > 1000 && topics[first..].iter().all(|t| t == "/car/0/state"),
+        "car 0's states come last, after {first} other messages"
+    );
+    let path = std::env::temp_dir().join(format!("carsim-reordered-{}.mcap", std::process::id()));
+    std::fs::write(&path, &reordered).unwrap();
+    let verdict = verify_file(&path);
+    let _ = std::fs::remove_file(&path);
+    match verdict.unwrap() {
+        (Verdict::Verified { steps: s, .. }, None) => assert_eq!(s, steps),
+        other => panic!("{other:?}"),
+    }
+}
+
+/// A recording rewritten by the mcap crate's writer with `compression`, every channel declared
+/// first (as carsim does), and the messages of `last_topic`, if given, moved to the end.
+fn rewritten(
+    bytes: &[u8],
+    compression: Option<mcap::Compression>,
+    last_topic: Option<&str>,
+) -> Vec<u8> {
+    let summary = mcap::Summary::read(bytes).unwrap().unwrap();
     let mut writer = mcap::WriteOptions::new()
+        .compression(compression)
         .create(Cursor::new(Vec::new()))
         .unwrap();
     for index in &summary.metadata_indexes {
         writer
-            .write_metadata(&mcap::read::metadata(&bytes, index).unwrap())
+            .write_metadata(&mcap::read::metadata(bytes, index).unwrap())
             .unwrap();
     }
     for index in &summary.attachment_indexes {
         writer
-            .attach(&mcap::read::attachment(&bytes, index).unwrap())
+            .attach(&mcap::read::attachment(bytes, index).unwrap())
             .unwrap();
     }
-    // Every channel declared first, as carsim does, so the readers know all the cars.
     for channel in summary.channels.values() {
         let schema_id = match &channel.schema {
             Some(schema) => writer
@@ -1088,27 +1101,17 @@ fn a_recording_written_out_of_step_order_still_verifies_within_the_memory_bound(
             )
             .unwrap();
     }
-    let messages: Vec<_> = mcap::MessageStream::new(&bytes)
+    let messages: Vec<_> = mcap::MessageStream::new(bytes)
         .unwrap()
         .map(Result::unwrap)
         .collect();
-    let last = |m: &mcap::Message| m.channel.topic == "/car/0/state";
+    let last = |m: &mcap::Message| Some(m.channel.topic.as_str()) == last_topic;
     for message in messages.iter().filter(|m| !last(m)) {
         writer.write(message).unwrap();
     }
-    let car_0_states = messages.iter().filter(|m| last(m)).count() as u64;
-    assert_eq!(car_0_states, steps, "car 0's states were moved");
     for message in messages.iter().filter(|m| last(m)) {
         writer.write(message).unwrap();
     }
     writer.finish().unwrap();
-    let reordered = writer.into_inner().into_inner();
-    let path = std::env::temp_dir().join(format!("carsim-reordered-{}.mcap", std::process::id()));
-    std::fs::write(&path, &reordered).unwrap();
-    let verdict = verify_file(&path);
-    let _ = std::fs::remove_file(&path);
-    match verdict.unwrap() {
-        (Verdict::Verified { steps: s, .. }, None) => assert_eq!(s, steps),
-        other => panic!("{other:?}"),
-    }
+    writer.into_inner().into_inner()
 }
