@@ -41,7 +41,7 @@ pub use car::{Car, CarState, Ground, StepOutcome};
 pub use dyno::{
     DYNO_STEP, DynoReport, DynoSetup, GearTopSpeed, QUARTER_MILE, ShiftPoint, dyno_report,
 };
-pub use engine::{rpm_after_shift, rpm_from_speed, segment_at, speed_from_rpm, torque_at};
+pub use engine::{rpm_after_shift, rpm_from_speed, speed_from_rpm, torque_at};
 pub use error::{ParamsError, Short, line_column};
 pub use fnv::Fnv1a64;
 pub use gearbox::{
@@ -50,7 +50,6 @@ pub use gearbox::{
 };
 pub use grade::GradeLimits;
 pub use input::{Controls, InputShaper};
-pub use ode::{Ode, rk4_step};
 pub use params::{
     BodyParams, BrakeParams, CarParams, DrivetrainParams, EngineParams, GearboxParams, InputParams,
     MAX_PARAMS_TEXT_BYTES, SteeringParams, TorqueSegment, TyreParams,

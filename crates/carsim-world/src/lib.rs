@@ -51,11 +51,11 @@ mod world;
 pub use autopilot::{Autopilot, Pursuit, pure_pursuit};
 pub use clock::{FixedStep, StepError, Tick};
 pub use error::TrackError;
-pub use gates::{GATE_HEIGHT, GATE_MARGIN, GateChange, GateProgress, gate_crossing};
+pub use gates::{GATE_MARGIN, GateChange, GateProgress};
 pub use ground::{GroundHit, GroundIndex, HitSource, TriangleRef};
 pub use mesh::{
-    BOUNDARY_CLEARANCE, BOUNDARY_HEIGHT, CHUNK_SAMPLES, Mesh, SurfaceKind, TERRAIN_DROP,
-    TrackGeometry, WALL_FOOTING, WallBox, build_geometry, inward,
+    BOUNDARY_CLEARANCE, BOUNDARY_HEIGHT, Mesh, SurfaceKind, TERRAIN_DROP, TrackGeometry,
+    WALL_FOOTING, WallBox, build_geometry,
 };
 pub use pose::{Pose3, shortest_turn};
 pub use statics::TrackStatics;

@@ -46,7 +46,7 @@ impl InputMessage {
     }
 
     /// Appends the message's JSON to `out`: the document serde writes, written directly like
-    /// [`CarStateMessage::write_json`] (the player's inputs are a message every step).
+    /// [`CarStateMessage::write_json`](crate::CarStateMessage::write_json) (the player's inputs are a message every step).
     pub fn write_json(&self, out: &mut Vec<u8>) {
         JsonLine::append(out, |json| {
             json.put(b"{\"step\":");
