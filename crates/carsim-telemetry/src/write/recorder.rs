@@ -188,6 +188,207 @@ fn write_message(message: &Pending, log_time: u64, out: &mut Vec<u8>) {
     };
 }
 
+/// The ids of the run's data channels: each car's states, the inputs of each car not driven
+/// by the AI, and the events.
+type RunChannels = (Vec<u16>, Vec<Option<u16>>, u16);
+
+/// The channels of the run's data, with their JSON schemas.
+fn carsim_channels<W: Write>(
+    writer: &mut FileWriter<W>,
+    path: &str,
+    race: &Race,
+) -> Result<RunChannels, TelemetryError> {
+    let state_schema = writer
+        .schema(
+            "carsim.CarState",
+            "jsonschema",
+            messages::state_schema().as_bytes(),
+        )
+        .map_err(werr(path))?;
+    let input_schema = writer
+        .schema(
+            "carsim.Inputs",
+            "jsonschema",
+            messages::input_schema().as_bytes(),
+        )
+        .map_err(werr(path))?;
+    let event_schema = writer
+        .schema(
+            "carsim.Event",
+            "jsonschema",
+            messages::event_schema().as_bytes(),
+        )
+        .map_err(werr(path))?;
+    let cars = race.world().cars().len();
+    let mut states = Vec::with_capacity(cars);
+    let mut inputs = Vec::with_capacity(cars);
+    for car in 0..cars {
+        let mut meta = BTreeMap::new();
+        let entrant = &race.entrants()[car];
+        meta.insert("driver".to_owned(), entrant.name.clone());
+        meta.insert(
+            "role".to_owned(),
+            format!("{:?}", entrant.role).to_lowercase(),
+        );
+        states.push(
+            writer
+                .channel(state_schema, &state_topic(car), "json", &meta)
+                .map_err(werr(path))?,
+        );
+        inputs.push(if race.is_ai(CarId(car)) {
+            None
+        } else {
+            Some(
+                writer
+                    .channel(input_schema, &inputs_topic(car), "json", &meta)
+                    .map_err(werr(path))?,
+            )
+        });
+    }
+    let events = writer
+        .channel(event_schema, EVENTS_TOPIC, "json", &BTreeMap::new())
+        .map_err(werr(path))?;
+    Ok((states, inputs, events))
+}
+
+/// Foxglove's channels: the scene, the transforms, the log and each car's driven line, with
+/// their protobuf schemas; and the scene's channel.
+fn foxglove_channels<W: Write>(
+    writer: &mut FileWriter<W>,
+    path: &str,
+    race: &Race,
+    dt: f64,
+) -> Result<(u16, FoxgloveChannels), TelemetryError> {
+    let cars = race.world().cars().len();
+    let mut protobuf = |(name, encoding, data): (String, String, Vec<u8>)| {
+        let schema = writer.schema(&name, &encoding, &data).map_err(werr(path))?;
+        Ok::<_, TelemetryError>((schema, encoding))
+    };
+    let scene_schema = protobuf(foxglove_out::schema_of::<SceneUpdate>())?;
+    let transform_schema = protobuf(foxglove_out::schema_of::<FrameTransform>())?;
+    let log_schema = protobuf(foxglove_out::schema_of::<Log>())?;
+    let line_schema = protobuf(foxglove_out::schema_of::<PosesInFrame>())?;
+    let none = BTreeMap::new();
+    let mut channel = |(schema, encoding): &(u16, String), topic: &str| {
+        writer
+            .channel(*schema, topic, encoding, &none)
+            .map_err(werr(path))
+    };
+    let scene = channel(&scene_schema, foxglove_out::SCENE_TOPIC)?;
+    let mut foxglove = FoxgloveChannels {
+        transforms: channel(&transform_schema, foxglove_out::TRANSFORMS_TOPIC)?,
+        log: channel(&log_schema, foxglove_out::LOG_TOPIC)?,
+        lines: (0..cars)
+            .map(|car| channel(&line_schema, &foxglove_out::line_topic(car)))
+            .collect::<Result<_, _>>()?,
+        every: ((1.0 / (foxglove_out::TRANSFORM_RATE_HZ * dt)).round() as u64).max(1),
+        laps: vec![Vec::new(); cars],
+        names: race.entrants().iter().map(|e| e.name.clone()).collect(),
+    };
+    foxglove.laps.iter_mut().for_each(|lap| lap.reserve(4096));
+    Ok((scene, foxglove))
+}
+
+/// What a recording's threads are reached through: the queue of batches to encode, the
+/// spare batches coming back, the encoders, and the writer that puts chunks in order.
+type Threads<W> = (
+    SyncSender<Batch>,
+    Receiver<Batch>,
+    Vec<JoinHandle<()>>,
+    JoinHandle<Result<(W, u64), TelemetryError>>,
+);
+
+/// Starts the encoder threads (lowest priority) and the writer thread, with `BATCHES`
+/// batches of `capacity` messages in flight.
+fn start_threads<W: Write + Send + 'static>(
+    mut writer: FileWriter<W>,
+    path: &str,
+    capacity: usize,
+) -> Result<Threads<W>, TelemetryError> {
+    let (jobs, queue) = sync_channel::<Batch>(BATCHES);
+    let queue = Arc::new(Mutex::new(queue));
+    let (give_back, spare) = sync_channel::<Batch>(BATCHES);
+    for _ in 1..BATCHES {
+        let _ = give_back.send(Batch {
+            index: 0,
+            messages: Vec::with_capacity(capacity),
+        });
+    }
+    // A sealed chunk travels with its (emptied) batch: the writer gives the batch back only
+    // once the chunk is written, so at most `BATCHES` chunks ever wait to be written.
+    let (sealed_out, sealed_in) = sync_channel::<SealedBatch>(BATCHES);
+    let pool = Arc::new(Mutex::new(Vec::<Sealed>::new()));
+    let spawn = |name: &str| std::thread::Builder::new().name(format!("carsim-{name}"));
+    let spawn_error =
+        |e: std::io::Error| write_error(path, format!("cannot start a recording thread: {e}"));
+    let mut workers = Vec::new();
+    for _ in 0..worker_count() {
+        let mut compressor = compressor().map_err(werr(path))?;
+        let queue = Arc::clone(&queue);
+        let sealed_out = sealed_out.clone();
+        let pool = Arc::clone(&pool);
+        let worker = spawn("encoder").spawn(move || {
+            yield_to_the_race();
+            loop {
+                let job = match queue.lock() {
+                    Ok(queue) => queue.recv(),
+                    Err(_) => return,
+                };
+                let Ok(mut batch) = job else {
+                    return; // the race is over
+                };
+                let mut sealed = pool
+                    .lock()
+                    .ok()
+                    .and_then(|mut pool| pool.pop())
+                    .unwrap_or_default();
+                sealed.chunk.clear();
+                // Read in place (a drain would move every 200-byte message once more).
+                for (channel, sequence, log_time, message) in &batch.messages {
+                    sealed.chunk.message(*channel, *sequence, *log_time, |out| {
+                        write_message(message, *log_time, out)
+                    });
+                }
+                batch.messages.clear();
+                let result = sealed.seal(&mut compressor).map(|()| sealed);
+                if sealed_out.send((batch, result)).is_err() {
+                    return; // the writer failed; it reports why
+                }
+            }
+        });
+        workers.push(worker.map_err(spawn_error)?);
+    }
+    drop(sealed_out);
+    let owned_path = path.to_owned();
+    let writer = spawn("writer").spawn(move || -> Result<(W, u64), TelemetryError> {
+        // Light work (copies and a CRC) at normal priority: the race thread waits on it
+        // for spare batches.
+        let fail = werr(&owned_path);
+        // Chunks arrive in any order and are written in the order of their batches.
+        let mut waiting = BTreeMap::new();
+        let mut next = 0u64;
+        for (batch, sealed) in sealed_in {
+            waiting.insert(batch.index, (batch, sealed));
+            while let Some((batch, sealed)) = waiting.remove(&next) {
+                let sealed = sealed.map_err(&fail)?;
+                writer.sealed(&sealed).map_err(&fail)?;
+                next += 1;
+                if let Ok(mut pool) = pool.lock() {
+                    pool.push(sealed);
+                }
+                // The race may have finished already; then the batch is just dropped.
+                let _ = give_back.try_send(batch);
+            }
+        }
+        if !waiting.is_empty() {
+            return Err(fail(std::io::Error::other("a chunk was lost")));
+        }
+        Ok((writer.finish().map_err(&fail)?, next))
+    });
+    let writer = writer.map_err(spawn_error)?;
+    Ok((jobs, spare, workers, writer))
+}
+
 /// What a recording says about its session besides what the race itself knows.
 #[derive(Debug, Clone, Copy)]
 pub struct RecordingSession<'a> {
@@ -244,165 +445,13 @@ impl<W: Write + Send + 'static> Recorder<W> {
         race: &Race,
     ) -> Result<Self, TelemetryError> {
         let mut writer = start_writer(out, path, meta, track_toml, car_toml)?;
-        let state_schema = writer
-            .schema(
-                "carsim.CarState",
-                "jsonschema",
-                messages::state_schema().as_bytes(),
-            )
-            .map_err(werr(path))?;
-        let input_schema = writer
-            .schema(
-                "carsim.Inputs",
-                "jsonschema",
-                messages::input_schema().as_bytes(),
-            )
-            .map_err(werr(path))?;
-        let event_schema = writer
-            .schema(
-                "carsim.Event",
-                "jsonschema",
-                messages::event_schema().as_bytes(),
-            )
-            .map_err(werr(path))?;
+        // Schemas and channels in the file's order: carsim's, then Foxglove's.
+        let (states, inputs, events) = carsim_channels(&mut writer, path, race)?;
+        let (scene, foxglove) = foxglove_channels(&mut writer, path, race, meta.dt)?;
         let cars = race.world().cars().len();
-        let mut states = Vec::with_capacity(cars);
-        let mut inputs = Vec::with_capacity(cars);
-        for car in 0..cars {
-            let mut meta = BTreeMap::new();
-            let entrant = &race.entrants()[car];
-            meta.insert("driver".to_owned(), entrant.name.clone());
-            meta.insert(
-                "role".to_owned(),
-                format!("{:?}", entrant.role).to_lowercase(),
-            );
-            states.push(
-                writer
-                    .channel(state_schema, &state_topic(car), "json", &meta)
-                    .map_err(werr(path))?,
-            );
-            inputs.push(if race.is_ai(CarId(car)) {
-                None
-            } else {
-                Some(
-                    writer
-                        .channel(input_schema, &inputs_topic(car), "json", &meta)
-                        .map_err(werr(path))?,
-                )
-            });
-        }
-        let events = writer
-            .channel(event_schema, EVENTS_TOPIC, "json", &BTreeMap::new())
-            .map_err(werr(path))?;
-        let mut protobuf = |(name, encoding, data): (String, String, Vec<u8>)| {
-            let schema = writer.schema(&name, &encoding, &data).map_err(werr(path))?;
-            Ok::<_, TelemetryError>((schema, encoding))
-        };
-        let scene_schema = protobuf(foxglove_out::schema_of::<SceneUpdate>())?;
-        let transform_schema = protobuf(foxglove_out::schema_of::<FrameTransform>())?;
-        let log_schema = protobuf(foxglove_out::schema_of::<Log>())?;
-        let line_schema = protobuf(foxglove_out::schema_of::<PosesInFrame>())?;
-        let none = BTreeMap::new();
-        let mut channel = |(schema, encoding): &(u16, String), topic: &str| {
-            writer
-                .channel(*schema, topic, encoding, &none)
-                .map_err(werr(path))
-        };
-        let scene = channel(&scene_schema, foxglove_out::SCENE_TOPIC)?;
-        let mut foxglove = FoxgloveChannels {
-            transforms: channel(&transform_schema, foxglove_out::TRANSFORMS_TOPIC)?,
-            log: channel(&log_schema, foxglove_out::LOG_TOPIC)?,
-            lines: (0..cars)
-                .map(|car| channel(&line_schema, &foxglove_out::line_topic(car)))
-                .collect::<Result<_, _>>()?,
-            every: ((1.0 / (foxglove_out::TRANSFORM_RATE_HZ * meta.dt)).round() as u64).max(1),
-            laps: vec![Vec::new(); cars],
-            names: race.entrants().iter().map(|e| e.name.clone()).collect(),
-        };
-        foxglove.laps.iter_mut().for_each(|lap| lap.reserve(4096));
         // The batches in flight: `BATCHES` of them, each with room for its messages.
         let capacity = (BATCH_FRAMES as usize + 1) * (2 * cars + 4);
-        let (jobs, queue) = sync_channel::<Batch>(BATCHES);
-        let queue = Arc::new(Mutex::new(queue));
-        let (give_back, spare) = sync_channel::<Batch>(BATCHES);
-        for _ in 1..BATCHES {
-            let _ = give_back.send(Batch {
-                index: 0,
-                messages: Vec::with_capacity(capacity),
-            });
-        }
-        // A sealed chunk travels with its (emptied) batch: the writer gives the batch back only
-        // once the chunk is written, so at most `BATCHES` chunks ever wait to be written.
-        let (sealed_out, sealed_in) = sync_channel::<SealedBatch>(BATCHES);
-        let pool = Arc::new(Mutex::new(Vec::<Sealed>::new()));
-        let spawn = |name: &str| std::thread::Builder::new().name(format!("carsim-{name}"));
-        let spawn_error =
-            |e: std::io::Error| write_error(path, format!("cannot start a recording thread: {e}"));
-        let mut workers = Vec::new();
-        for _ in 0..worker_count() {
-            let mut compressor = compressor().map_err(werr(path))?;
-            let queue = Arc::clone(&queue);
-            let sealed_out = sealed_out.clone();
-            let pool = Arc::clone(&pool);
-            let worker = spawn("encoder").spawn(move || {
-                yield_to_the_race();
-                loop {
-                    let job = match queue.lock() {
-                        Ok(queue) => queue.recv(),
-                        Err(_) => return,
-                    };
-                    let Ok(mut batch) = job else {
-                        return; // the race is over
-                    };
-                    let mut sealed = pool
-                        .lock()
-                        .ok()
-                        .and_then(|mut pool| pool.pop())
-                        .unwrap_or_default();
-                    sealed.chunk.clear();
-                    // Read in place (a drain would move every 200-byte message once more).
-                    for (channel, sequence, log_time, message) in &batch.messages {
-                        sealed.chunk.message(*channel, *sequence, *log_time, |out| {
-                            write_message(message, *log_time, out)
-                        });
-                    }
-                    batch.messages.clear();
-                    let result = sealed.seal(&mut compressor).map(|()| sealed);
-                    if sealed_out.send((batch, result)).is_err() {
-                        return; // the writer failed; it reports why
-                    }
-                }
-            });
-            workers.push(worker.map_err(spawn_error)?);
-        }
-        drop(sealed_out);
-        let owned_path = path.to_owned();
-        let writer = spawn("writer").spawn(move || -> Result<(W, u64), TelemetryError> {
-            // Light work (copies and a CRC) at normal priority: the race thread waits on it
-            // for spare batches.
-            let fail = werr(&owned_path);
-            // Chunks arrive in any order and are written in the order of their batches.
-            let mut waiting = BTreeMap::new();
-            let mut next = 0u64;
-            for (batch, sealed) in sealed_in {
-                waiting.insert(batch.index, (batch, sealed));
-                while let Some((batch, sealed)) = waiting.remove(&next) {
-                    let sealed = sealed.map_err(&fail)?;
-                    writer.sealed(&sealed).map_err(&fail)?;
-                    next += 1;
-                    if let Ok(mut pool) = pool.lock() {
-                        pool.push(sealed);
-                    }
-                    // The race may have finished already; then the batch is just dropped.
-                    let _ = give_back.try_send(batch);
-                }
-            }
-            if !waiting.is_empty() {
-                return Err(fail(std::io::Error::other("a chunk was lost")));
-            }
-            Ok((writer.finish().map_err(&fail)?, next))
-        });
-        let writer = writer.map_err(spawn_error)?;
+        let (jobs, spare, workers, writer) = start_threads(writer, path, capacity)?;
         let mut recorder = Recorder {
             jobs: Some(jobs),
             spare,
