@@ -337,133 +337,183 @@ impl App {
             }
             _ => return,
         };
-        let target = frame.texture.create_view(&Default::default());
-        let mut encoder = gfx.device.create_command_encoder(&Default::default());
+        let mut target = Target {
+            view: frame.texture.create_view(&Default::default()),
+            encoder: gfx.device.create_command_encoder(&Default::default()),
+            size,
+        };
         // The scene: the session's cars, or the chosen track circled behind the menu.
         let track = match self.game.session() {
             Some(s) => Ok(s.track().clone()),
             None => self.game.track_choice(),
         };
         if let Ok(track) = track {
-            if gfx
-                .renderer
-                .as_ref()
-                .is_none_or(|(name, _)| *name != track.name)
-            {
-                let renderer = Renderer::on_device(
-                    gfx.device.clone(),
-                    gfx.queue.clone(),
-                    gfx.config.format,
-                    gfx.adapter.clone(),
-                    &track.statics,
-                );
-                renderer.set_motion_blur(self.options.motion_blur);
-                gfx.renderer = Some((track.name.clone(), renderer));
-            }
-            let camera = self.game.settings.camera();
-            let orbit = self.orbit;
-            let shot = (
-                self.game.reports.len(),
-                self.game.session().is_some(),
-                camera,
-            );
+            renderer_for(gfx, &track, self.options.motion_blur);
             if let Some((_, renderer)) = &gfx.renderer {
+                let camera = self.game.settings.camera();
+                let shot = (
+                    self.game.reports.len(),
+                    self.game.session().is_some(),
+                    camera,
+                );
+                // A new shot starts without the last one's motion blurred into it.
                 if self.last_shot != Some(shot) {
                     renderer.forget_motion();
                 }
                 self.last_shot = Some(shot);
                 match self.game.session_mut() {
                     Some(session) => {
-                        let (poses, heading) = session.drawn_poses(alpha, elapsed);
-                        let race = session.race();
-                        let views: Vec<CarView> = race
-                            .world()
-                            .cars()
-                            .iter()
-                            .zip(&poses)
-                            .zip(race.entrants())
-                            .map(|((car, pose), entrant)| {
-                                let s = car.state();
-                                let colour = if entrant.role == carsim_race::Role::Ghost {
-                                    livery(7)
-                                } else {
-                                    livery(entrant.livery)
-                                };
-                                CarView::new(
-                                    car.car().params(),
-                                    *pose,
-                                    colour,
-                                    s.wheel_angle,
-                                    s.distance,
-                                )
-                            })
-                            .collect();
-                        let follow = (poses[race.player().0], heading);
-                        let view = View {
-                            cars: &views,
-                            camera,
-                            follow,
-                            orbit: None,
-                        };
-                        renderer.draw(&mut encoder, &target, size, race.world().track(), &view);
+                        draw_session(renderer, session, camera, &mut target, (elapsed, alpha))
                     }
                     None => {
-                        let track = track.statics.track();
-                        let centre = carsim_world::Pose3::from_angles(
-                            track.samples[0].position,
-                            0.0,
-                            0.0,
-                            0.0,
-                        );
-                        let view = View {
-                            cars: &[],
-                            camera,
-                            follow: (centre, 0.0),
-                            orbit: Some(orbit),
-                        };
-                        renderer.draw(&mut encoder, &target, size, track, &view);
+                        draw_track_behind_menu(renderer, &track, camera, self.orbit, &mut target)
                     }
                 }
             }
         }
-        // egui over it.
         let now = Instant::now();
         self.notices
             .retain(|(_, at)| (now - *at).as_secs_f64() < NOTICE_SECONDS);
         let notices: Vec<String> = self.notices.iter().map(|(m, _)| m.clone()).collect();
-        let raw = gfx.egui_state.take_egui_input(&gfx.window);
-        let mut clicked = None;
-        let game = &self.game;
-        let fps = self.fps;
-        let output = gfx.egui.run_ui(raw, |ui| {
-            clicked = crate::ui::draw(ui.ctx(), game, fps, &notices);
-        });
-        gfx.egui_state
-            .handle_platform_output(&gfx.window, output.platform_output);
-        let primitives = gfx.egui.tessellate(output.shapes, output.pixels_per_point);
-        let mut textures = output.textures_delta;
-        for (id, deltas) in &textures.set {
-            for delta in deltas {
-                gfx.egui_renderer
-                    .update_texture(&gfx.device, &gfx.queue, *id, delta);
+        let (clicked, extra) = draw_menus_and_hud(gfx, &self.game, self.fps, &notices, &mut target);
+        gfx.queue
+            .submit(extra.into_iter().chain([target.encoder.finish()]));
+        gfx.queue.present(frame);
+        if let Some((item, click)) = clicked {
+            if click {
+                self.game.activate(item);
+                self.after_change();
+            } else {
+                self.game.hover(item);
             }
         }
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [size.0, size.1],
-            pixels_per_point: output.pixels_per_point,
-        };
-        let extra = gfx.egui_renderer.update_buffers(
-            &gfx.device,
-            &gfx.queue,
-            &mut encoder,
-            &primitives,
-            &screen,
+    }
+}
+
+/// What a frame is drawn into: the window's texture, the commands recorded for it, its size.
+struct Target {
+    view: wgpu::TextureView,
+    encoder: wgpu::CommandEncoder,
+    size: (u32, u32),
+}
+
+/// Makes the renderer of `track` when the one kept is of another track (or none).
+fn renderer_for(gfx: &mut Graphics, track: &crate::session::TrackChoice, motion_blur: bool) {
+    if gfx
+        .renderer
+        .as_ref()
+        .is_none_or(|(name, _)| *name != track.name)
+    {
+        let renderer = Renderer::on_device(
+            gfx.device.clone(),
+            gfx.queue.clone(),
+            gfx.config.format,
+            gfx.adapter.clone(),
+            &track.statics,
         );
-        {
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        renderer.set_motion_blur(motion_blur);
+        gfx.renderer = Some((track.name.clone(), renderer));
+    }
+}
+
+/// The session's cars, where they are between the last two physics steps (`alpha`), seen by
+/// `camera`.
+fn draw_session(
+    renderer: &Renderer,
+    session: &mut crate::session::Session,
+    camera: carsim_render::CameraKind,
+    target: &mut Target,
+    (elapsed, alpha): (Duration, f64),
+) {
+    let (poses, heading) = session.drawn_poses(alpha, elapsed);
+    let race = session.race();
+    let views: Vec<CarView> = race
+        .world()
+        .cars()
+        .iter()
+        .zip(&poses)
+        .zip(race.entrants())
+        .map(|((car, pose), entrant)| {
+            let s = car.state();
+            let colour = if entrant.role == carsim_race::Role::Ghost {
+                livery(7)
+            } else {
+                livery(entrant.livery)
+            };
+            CarView::new(car.car().params(), *pose, colour, s.wheel_angle, s.distance)
+        })
+        .collect();
+    let view = View {
+        cars: &views,
+        camera,
+        follow: (poses[race.player().0], heading),
+        orbit: None,
+    };
+    let track = race.world().track();
+    renderer.draw(&mut target.encoder, &target.view, target.size, track, &view);
+}
+
+/// The chosen track with no cars, the camera circling it (`orbit`), behind the menus.
+fn draw_track_behind_menu(
+    renderer: &Renderer,
+    track: &crate::session::TrackChoice,
+    camera: carsim_render::CameraKind,
+    orbit: f64,
+    target: &mut Target,
+) {
+    let track = track.statics.track();
+    let centre = carsim_world::Pose3::from_angles(track.samples[0].position, 0.0, 0.0, 0.0);
+    let view = View {
+        cars: &[],
+        camera,
+        follow: (centre, 0.0),
+        orbit: Some(orbit),
+    };
+    renderer.draw(&mut target.encoder, &target.view, target.size, track, &view);
+}
+
+/// The menus, HUD and notices (egui) over the scene. Returns the item clicked or hovered, and
+/// egui's own command buffers to submit before the frame's.
+fn draw_menus_and_hud(
+    gfx: &mut Graphics,
+    game: &Game,
+    fps: f64,
+    notices: &[String],
+    target: &mut Target,
+) -> (Option<(crate::game::Item, bool)>, Vec<wgpu::CommandBuffer>) {
+    let raw = gfx.egui_state.take_egui_input(&gfx.window);
+    let mut clicked = None;
+    let output = gfx.egui.run_ui(raw, |ui| {
+        clicked = crate::ui::draw(ui.ctx(), game, fps, notices);
+    });
+    gfx.egui_state
+        .handle_platform_output(&gfx.window, output.platform_output);
+    let primitives = gfx.egui.tessellate(output.shapes, output.pixels_per_point);
+    let mut textures = output.textures_delta;
+    for (id, deltas) in &textures.set {
+        for delta in deltas {
+            gfx.egui_renderer
+                .update_texture(&gfx.device, &gfx.queue, *id, delta);
+        }
+    }
+    let screen = egui_wgpu::ScreenDescriptor {
+        size_in_pixels: [target.size.0, target.size.1],
+        pixels_per_point: output.pixels_per_point,
+    };
+    let extra = gfx.egui_renderer.update_buffers(
+        &gfx.device,
+        &gfx.queue,
+        &mut target.encoder,
+        &primitives,
+        &screen,
+    );
+    {
+        let pass = target
+            .encoder
+            .begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("egui"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &target,
+                    view: &target.view,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
@@ -476,26 +526,15 @@ impl App {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            gfx.egui_renderer
-                .render(&mut pass.forget_lifetime(), &primitives, &screen);
-        }
-        for id in &textures.free {
-            gfx.egui_renderer.free_texture(id);
-        }
-        // Applied: egui checks (in debug builds) that no texture change is dropped unseen.
-        textures.clear();
-        gfx.queue
-            .submit(extra.into_iter().chain([encoder.finish()]));
-        gfx.queue.present(frame);
-        if let Some((item, click)) = clicked {
-            if click {
-                self.game.activate(item);
-                self.after_change();
-            } else {
-                self.game.hover(item);
-            }
-        }
+        gfx.egui_renderer
+            .render(&mut pass.forget_lifetime(), &primitives, &screen);
     }
+    for id in &textures.free {
+        gfx.egui_renderer.free_texture(id);
+    }
+    // Applied: egui checks (in debug builds) that no texture change is dropped unseen.
+    textures.clear();
+    (clicked, extra)
 }
 
 impl ApplicationHandler for App {
