@@ -33,8 +33,8 @@ impl Lcg {
 
 #[test]
 fn frames_of_any_length_step_the_physics_as_a_headless_race_does() {
-    let dir = std::env::temp_dir().join(format!("carsim-fixed-step-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let folder = tempfile::tempdir().unwrap();
+    let dir = folder.path().join("fixed-step");
     let setup = Setup {
         mode: Mode::Race,
         laps: 1,
@@ -121,5 +121,4 @@ fn frames_of_any_length_step_the_physics_as_a_headless_race_does() {
         carsim_telemetry::Verdict::Verified { steps, .. } => assert_eq!(steps, report.steps),
         other => panic!("{other:?}"),
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -264,11 +264,12 @@ fn a_long_frame_runs_a_bounded_number_of_steps() {
     assert_eq!(game.session().unwrap().frames(), frames + 3);
 }
 
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("carsim-app-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A temporary folder, removed when dropped (also when a test fails).
+fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("carsim-app-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn trial_game(dir: &Path) -> Game {
@@ -282,8 +283,9 @@ fn trial_game(dir: &Path) -> Game {
 
 #[test]
 fn a_trial_keeps_its_best_lap_and_the_next_one_races_its_ghost() {
-    let dir = temp_dir("trial");
-    let mut game = trial_game(&dir);
+    let folder = temp_dir("trial");
+    let dir = folder.path();
+    let mut game = trial_game(dir);
     choose(&mut game, Item::Trial);
     choose(&mut game, Item::Start);
     assert_eq!(game.session().unwrap().mode(), Mode::Trial);
@@ -333,7 +335,6 @@ fn a_trial_keeps_its_best_lap_and_the_next_one_races_its_ghost() {
     choose(&mut game, Item::Start);
     assert_eq!(game.session().unwrap().ghost(), None);
     game.shut_down();
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -354,7 +355,8 @@ fn a_missing_track_file_is_a_message_not_a_crash() {
 
 #[test]
 fn recordings_that_cannot_be_written_are_a_problem_in_the_report() {
-    let dir = temp_dir("unwritable");
+    let folder = temp_dir("unwritable");
+    let dir = folder.path();
     let blocker = dir.join("file");
     std::fs::write(&blocker, b"not a folder").unwrap();
     let storage = Storage {
@@ -373,7 +375,6 @@ fn recordings_that_cannot_be_written_are_a_problem_in_the_report() {
         "{:?}",
         report.problems
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -39,7 +39,7 @@ fn the_car_report_is_printed_as_json_with_every_figure() {
 
 #[test]
 fn a_broken_car_file_is_reported_with_file_line_and_column() {
-    let dir = std::env::temp_dir().join(format!("carsim-cli-test-{}", std::process::id()));
+    let dir = common::dir("car");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("broken.toml");
     std::fs::write(&path, "name = \"x\"\n[body]\nmass = = 3\n").unwrap();
@@ -52,5 +52,4 @@ fn a_broken_car_file_is_reported_with_file_line_and_column() {
         String::from_utf8_lossy(&missing.stderr)
             .contains("cannot read car file /nonexistent/car.toml")
     );
-    std::fs::remove_dir_all(&dir).ok();
 }

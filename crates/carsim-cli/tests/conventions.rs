@@ -106,7 +106,6 @@ fn a_script_alone_means_the_script_drives() {
     ]);
     let json: serde_json::Value = serde_json::from_str(&ok(&out)).unwrap();
     assert_eq!(json["rows"].as_array().unwrap().len(), 1);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -143,7 +142,6 @@ fn status_lines_go_to_stderr_and_quiet_silences_them() {
     let plotted = carsim(&["plot", rec, "-o", png.to_str().unwrap()]);
     assert_eq!(ok(&plotted), "");
     assert!(stderr(&plotted).contains("plotted"), "{}", stderr(&plotted));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A recording whose metadata say physics version 3: `replay --verify` exits with 3, not 1.
@@ -174,7 +172,6 @@ fn a_recording_of_another_physics_version_exits_with_3() {
     let out = carsim(&["replay", path.to_str().unwrap(), "--verify"]);
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
     assert!(stderr(&out).contains("physics version"), "{}", stderr(&out));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -200,7 +197,6 @@ fn headless_rendering_prints_no_stray_lines_without_a_runtime_dir() {
     let said = stderr(&out);
     assert!(!said.contains("XDG_RUNTIME_DIR"), "{said}");
     assert_eq!(said.lines().count(), 1, "only the status line: {said}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -225,7 +221,6 @@ fn plot_names_the_recording_and_its_cars_when_the_car_is_not_there() {
         stderr(&out)
     );
     assert!(!png.exists());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -247,7 +242,6 @@ fn replay_prints_flat_json_with_and_without_verify() {
         verdict["steps"], summary["steps"],
         "every recorded step (they start at GO)"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -277,7 +271,6 @@ fn a_track_named_with_escape_sequences_is_printed_escaped() {
         "{table:?}"
     );
     assert!(table.contains("Oval\\u{1b}[2J\\rGotcha"), "{table}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 fn data_home_run(data: &std::path::Path, args: &[&str]) -> std::process::Output {
@@ -448,7 +441,6 @@ fn a_recording_never_replaces_an_input_or_a_foreign_file() {
         .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
         .collect();
     assert!(stray.is_empty(), "{stray:?}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -478,7 +470,6 @@ fn a_records_file_that_cannot_be_saved_loses_no_lap_times() {
         said.contains("the lap times above stand, but the record could not be saved"),
         "{said}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Devices, FIFOs and junk as inputs: refused at once with the file named, never read until
@@ -531,7 +522,6 @@ fn devices_fifos_and_junk_are_refused_without_reading_them() {
             "{args:?}: {said}"
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -573,5 +563,4 @@ fn a_plot_is_written_whole_or_not_at_all() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     assert!(names.iter().all(|n| !n.contains(".tmp-")), "{names:?}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -104,5 +104,4 @@ fn race_trial_replay_verdict_car_and_tracks_print_their_documented_shapes() {
 
     check("car", &json("car", &["car", "--json"]), &[]);
     check("tracks", &json("tracks", &["tracks", "--json"]), &[]);
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -20,14 +20,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::recorded_oval_race;
-
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("carsim-paths-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{dir, recorded_oval_race};
 
 /// What a path is, to compare before and after: its type and, for a file, its bytes.
 #[derive(Debug, PartialEq)]
@@ -336,7 +329,6 @@ fn no_output_replaces_a_device_a_fifo_a_folder_an_input_or_a_file_of_another_kin
         matches!(seen(&recording), Seen::File(_)),
         "the recording is kept"
     );
-    let _ = std::fs::remove_dir_all(&base);
 }
 
 #[test]
@@ -383,7 +375,6 @@ fn play_reads_only_a_regular_settings_file_and_changes_no_other() {
         assert!(stderr.contains("needs a display"), "{what}: {stderr}");
         assert_eq!(seen(path), before, "{what} changed");
     }
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 /// Runs carsim with `args` (where "RO" is replaced by a folder) with a read-only tmpfs mounted
@@ -484,7 +475,6 @@ fn an_output_in_a_read_only_folder_is_refused_in_the_systems_words() {
             "{what}: {stderr}"
         );
     }
-    let _ = std::fs::remove_dir_all(&base);
 }
 
 #[test]
@@ -502,7 +492,6 @@ fn two_outputs_of_one_command_may_not_share_a_file() {
     ]);
     assert_eq!(code, Some(2), "{stderr}");
     assert!(!out.exists(), "{stderr}");
-    let _ = std::fs::remove_dir_all(&base);
 }
 
 #[test]
@@ -522,7 +511,6 @@ fn an_output_of_its_own_kind_is_replaced_only_with_force() {
     let (code, stderr) = run(&["audio".into(), "--demo".into(), wav_s, "--force".into()]);
     assert_eq!(code, Some(0), "{stderr}");
     assert_eq!(std::fs::read(&wav).unwrap(), first);
-    let _ = std::fs::remove_dir_all(&base);
 }
 
 #[test]
@@ -532,5 +520,4 @@ fn an_output_in_a_missing_folder_makes_the_folder() {
     let (code, stderr) = run(&["audio".into(), "--demo".into(), wav.display().to_string()]);
     assert_eq!(code, Some(0), "{stderr}");
     assert!(std::fs::read(&wav).unwrap().starts_with(b"RIFF"));
-    let _ = std::fs::remove_dir_all(&base);
 }

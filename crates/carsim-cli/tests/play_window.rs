@@ -190,7 +190,7 @@ fn a_person_drives_a_race_in_the_window_with_real_key_events() {
         ])
         .env("DISPLAY", &x.display)
         .env_remove("WAYLAND_DISPLAY")
-        .env("HOME", &dir)
+        .env("HOME", dir.as_os_str())
         .env("XDG_DATA_HOME", &data)
         .env("XDG_RUNTIME_DIR", &runtime)
         .stdout(Stdio::null())
@@ -361,7 +361,6 @@ fn a_person_drives_a_race_in_the_window_with_real_key_events() {
     let out = common::carsim(&["replay", recording.to_str().unwrap(), "--verify"]);
     let said = common::ok(&out);
     assert!(said.contains("verified"), "{said}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -61,8 +61,7 @@ fn race_options_are_honoured_and_bad_ones_explained() {
 
 #[test]
 fn a_time_trial_keeps_its_record_in_the_records_file() {
-    let dir = std::env::temp_dir().join(format!("carsim-trial-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = dir("trial");
     let records = dir.join("records.json");
     let records = records.to_str().unwrap();
     let args = [
@@ -108,7 +107,6 @@ fn a_time_trial_keeps_its_record_in_the_records_file() {
     );
     assert!(String::from_utf8_lossy(&out.stderr).contains("kept it as"));
     assert!(data.join("carsim/records.json.corrupt-1").exists());
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -71,7 +71,6 @@ fn concurrent_trials_on_one_records_file_keep_every_record() {
             );
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -134,7 +133,6 @@ fn a_car_file_under_the_real_cars_name_keeps_records_of_its_own() {
     let (again, _) = trial(None);
     assert_eq!(again["previous_record"], real["best_lap"]["time"]);
     assert!(std::path::Path::new(real["ghost_file"].as_str().unwrap()).exists());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -170,7 +168,6 @@ fn temporary_files_of_killed_sessions_are_cleaned_up() {
     for f in &mine {
         assert!(f.exists(), "{} was not carsim's to remove", f.display());
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `carsim trial` killed with SIGKILL at moments spread over a whole session, from start-up to
@@ -271,7 +268,6 @@ fn sessions_killed_at_any_moment_lose_nothing_that_was_saved() {
             "a stray temporary {name}"
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Whether a missing tmpfs must fail the test instead of skipping it (CI runs as root, where
@@ -453,5 +449,4 @@ fn a_full_disk_loses_neither_the_results_nor_what_was_saved() {
             .exists(),
         "8 MiB is room for everything"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -44,8 +44,7 @@ fn a_snapshot_of_the_start_grid_is_written_or_the_missing_driver_explained() {
 
 #[test]
 fn the_frames_of_a_recording_are_rendered() {
-    let dir = std::env::temp_dir().join(format!("carsim-render-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = common::dir("render");
     std::fs::create_dir_all(&dir).unwrap();
     let file = std::path::PathBuf::from(common::recorded_oval_race(&dir));
     let carsim = |args: &[&str]| {
@@ -108,7 +107,6 @@ fn the_frames_of_a_recording_are_rendered() {
         "{frames_now} frames now, {count} before"
     );
     assert!(names.contains(&"notes.txt".to_owned()));
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 fn snapshot_with(env: &[(&str, &str)]) -> std::process::Output {

@@ -60,7 +60,6 @@ fn a_recorded_race_verifies_plots_and_a_broken_one_is_refused() {
         err.contains("cut.mcap") && err.contains("truncated"),
         "{err}"
     );
-    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
@@ -131,7 +130,6 @@ fn a_time_trial_keeps_its_best_lap_as_a_ghost_to_race_against() {
         err.contains("this is a ghost") && !err.contains("corrupt"),
         "{err}"
     );
-    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
@@ -249,5 +247,4 @@ fn a_ghost_of_another_track_is_raced_with_a_warning() {
         err.contains("warning: ") && err.contains("another version of the track or car"),
         "{err}"
     );
-    let _ = std::fs::remove_dir_all(&d);
 }

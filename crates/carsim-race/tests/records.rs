@@ -2,16 +2,18 @@
 
 use carsim_race::Records;
 
-fn dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("carsim-records-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A temporary folder, removed when dropped (also when a test fails).
+fn dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("carsim-records-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 #[test]
 fn records_survive_a_crash_during_save() {
-    let d = dir("crash");
+    let folder = dir("crash");
+    let d = folder.path();
     let path = d.join("records.json");
     let mut records = Records::default();
     assert!(records.submit("Hill Circuit", "Boxster", "k", 70.0, &[7.0; 10]));
@@ -42,12 +44,12 @@ fn records_survive_a_crash_during_save() {
             .best_lap,
         65.0
     );
-    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
 fn a_corrupt_records_file_is_backed_up_and_reported() {
-    let d = dir("corrupt");
+    let folder = dir("corrupt");
+    let d = folder.path();
     let path = d.join("records.json");
     std::fs::write(&path, b"{ this is not json").unwrap();
     let loaded = Records::load(&path).unwrap();
@@ -66,7 +68,6 @@ fn a_corrupt_records_file_is_backed_up_and_reported() {
     std::fs::write(&path, b"[]").unwrap();
     Records::load(&path).unwrap();
     assert!(d.join("records.json.corrupt-2").exists());
-    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
@@ -100,7 +101,8 @@ fn records_are_kept_per_content_not_per_name() {
 
 #[test]
 fn a_records_file_with_an_impossible_lap_time_is_kept_aside() {
-    let d = dir("impossible-lap");
+    let folder = dir("impossible-lap");
+    let d = folder.path();
     let path = d.join("records.json");
     let text = r#"{"format": "carsim-records", "version": 1, "records": [{"track": "Oval", "car": "C", "key": "k", "best_lap": 1e308, "splits": []}]}"#;
     std::fs::write(&path, text).unwrap();
@@ -112,12 +114,12 @@ fn a_records_file_with_an_impossible_lap_time_is_kept_aside() {
         std::fs::read_to_string(d.join("records.json.corrupt-1")).unwrap(),
         text
     );
-    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
 fn a_device_or_a_folder_is_refused_as_a_records_file_and_left_alone() {
-    let d = dir("not-regular");
+    let folder = dir("not-regular");
+    let d = folder.path();
     let folder = d.join("records.json");
     std::fs::create_dir_all(&folder).unwrap();
     for result in [
@@ -130,12 +132,12 @@ fn a_device_or_a_folder_is_refused_as_a_records_file_and_left_alone() {
     assert!(folder.is_dir());
     assert!(!d.join("records.json.lock").exists());
     assert!(!d.join("records.json.corrupt-1").exists());
-    std::fs::remove_dir_all(&d).ok();
 }
 
 #[test]
 fn the_lock_file_goes_when_the_lock_is_released_and_a_waiter_still_waits() {
-    let d = dir("lock-file");
+    let folder = dir("lock-file");
+    let d = folder.path();
     let path = d.join("records.json");
     let lock = d.join("records.json.lock");
     let held = Records::lock(&path, std::time::Duration::from_secs(1)).unwrap();
@@ -149,5 +151,4 @@ fn the_lock_file_goes_when_the_lock_is_released_and_a_waiter_still_waits() {
     assert!(lock.exists());
     drop(again);
     assert!(!lock.exists());
-    std::fs::remove_dir_all(&d).ok();
 }

@@ -321,8 +321,8 @@ fn the_plot_is_drawn_and_not_blank() {
 
 #[test]
 fn a_recording_streamed_from_its_file_verifies_and_a_killed_one_verifies_up_to_its_cut() {
-    let dir = std::env::temp_dir().join(format!("carsim-verify-file-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let folder = tempfile::tempdir().unwrap();
+    let dir = folder.path();
     // A scripted player: its recorded inputs are fed to the race as the file is read.
     let (bytes, _, steps) = record(scripted());
     let whole = dir.join("whole.mcap");
@@ -368,7 +368,6 @@ fn a_recording_streamed_from_its_file_verifies_and_a_killed_one_verifies_up_to_i
         verify_file(&other).unwrap().0,
         Verdict::Mismatch { .. }
     ));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -771,9 +770,8 @@ fn a_stopped_session_with_an_altered_input_does_not_verify() {
 /// step, as a controls script would be; a sane one reads back as written.
 #[test]
 fn ghosts_with_impossible_inputs_are_refused() {
-    let dir = std::env::temp_dir().join(format!("carsim-ghost-inputs-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let folder = tempfile::tempdir().unwrap();
+    let dir = folder.path();
     let config = RaceConfig::default().with_opponents(0);
     let meta = meta(&config, "ghost");
     let car = CarParams::boxster_s().to_toml_string();
@@ -822,7 +820,6 @@ fn ghosts_with_impossible_inputs_are_refused() {
     let err = carsim_telemetry::read_ghost(&path).unwrap_err().to_string();
     assert!(err.contains("fed.mcap") && err.contains("step 0"), "{err}");
     inputs.clear();
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A recording of a short race whose metadata are altered by `alter` before writing.
@@ -924,8 +921,8 @@ fn compression_bombs_are_refused_before_they_cost_memory() {
         .max_by_key(|r| r.2 - r.1)
         .expect("a recording has chunks");
     let first_chunk = records.iter().find(|r| r.0 == CHUNK).unwrap().1;
-    let dir = std::env::temp_dir().join(format!("carsim-bomb-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let folder = tempfile::tempdir().unwrap();
+    let dir = folder.path();
 
     // A crafted bomb: one well-compressed chunk repeated 300 times (672 KB that claimed
     // 5.6 M steps and took 1.2 GB to replay). The copies repeat steps already read, so the
@@ -963,7 +960,6 @@ fn compression_bombs_are_refused_before_they_cost_memory() {
         .unwrap_err()
         .to_string();
     assert!(m.contains("claim to expand to 214748364800 bytes"), "{m}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -1013,8 +1009,8 @@ fn a_state_that_cannot_be_read_back_is_never_written() {
 
 #[test]
 fn an_empty_or_cut_file_is_called_truncated_not_foreign() {
-    let dir = std::env::temp_dir().join(format!("carsim-short-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let folder = tempfile::tempdir().unwrap();
+    let dir = folder.path();
     for (bytes, expected) in [
         (
             &b""[..],
@@ -1029,7 +1025,6 @@ fn an_empty_or_cut_file_is_called_truncated_not_foreign() {
         assert!(m.contains(expected), "{m}");
         assert!(m.starts_with(&path.display().to_string()), "{m}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

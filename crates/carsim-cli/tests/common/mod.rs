@@ -40,10 +40,30 @@ pub fn ok(out: &Output) -> String {
     String::from_utf8(out.stdout.clone()).unwrap()
 }
 
-/// An empty temporary folder for one test.
-pub fn dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("carsim-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// An empty temporary folder for one test, removed when it goes out of scope, also when the
+/// test fails. It derefs to its path, so `dir.join(…)` and `&dir` work as with a `Path`.
+pub struct TempDir(tempfile::TempDir);
+
+impl std::ops::Deref for TempDir {
+    type Target = std::path::Path;
+
+    fn deref(&self) -> &std::path::Path {
+        self.0.path()
+    }
+}
+
+impl AsRef<std::path::Path> for TempDir {
+    fn as_ref(&self) -> &std::path::Path {
+        self.0.path()
+    }
+}
+
+/// A new [`TempDir`], named after the test.
+pub fn dir(name: &str) -> TempDir {
+    TempDir(
+        tempfile::Builder::new()
+            .prefix(&format!("carsim-cli-{name}-"))
+            .tempdir()
+            .expect("a temporary folder"),
+    )
 }
