@@ -19,18 +19,6 @@ fn choice() -> TrackChoice {
     }
 }
 
-/// A deterministic generator (the test's own, so it does not depend on the game's).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 #[test]
 fn frames_of_any_length_step_the_physics_as_a_headless_race_does() {
     let folder = tempfile::tempdir().unwrap();
@@ -50,26 +38,27 @@ fn frames_of_any_length_step_the_physics_as_a_headless_race_does() {
         live: None,
     };
     let mut session = Session::new(&setup, choice(), Arc::clone(&params), storage, None).unwrap();
-    let mut rng = Lcg(7);
+    // carsim's one deterministic generator (the race's), for the frame lengths and controls.
+    let mut rng = carsim_race::SplitMix64::new(7);
     let mut total_ns: u64 = 0;
     let mut frames = Vec::new();
     for frame in 0..3_000 {
         // Frame times from 0.1 ms to 200 ms, log-uniform: a fast display, a slow one, hitches.
-        let ms = 0.1 * carsim_core::math::powf(2000.0, rng.next());
+        let ms = 0.1 * carsim_core::math::powf(2000.0, rng.next_f64());
         let elapsed = Duration::from_nanos((ms * 1e6) as u64);
         // A person's hands: keys (all or nothing) and a pad's analogue pedals now and then.
         let analog = frame % 400 > 300;
         let controls = Controls {
             throttle: if analog {
-                rng.next()
+                rng.next_f64()
             } else {
-                f64::from(rng.next() < 0.8)
+                f64::from(rng.next_f64() < 0.8)
             },
-            brake: if rng.next() < 0.05 { 1.0 } else { 0.0 },
+            brake: if rng.next_f64() < 0.05 { 1.0 } else { 0.0 },
             steer: if analog {
-                rng.next() * 2.0 - 1.0
+                rng.next_f64() * 2.0 - 1.0
             } else {
-                (rng.next() * 3.0).floor() - 1.0
+                (rng.next_f64() * 3.0).floor() - 1.0
             },
             analog,
             ..Controls::default()

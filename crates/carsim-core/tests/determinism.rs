@@ -4,7 +4,8 @@
 use carsim_core::{Car, CarParams, CarState, Controls, Ground, Transmission};
 use proptest::prelude::*;
 
-/// A tiny deterministic generator for control sequences (xorshift64*).
+/// A tiny deterministic generator for control sequences (xorshift64*): the core sits below
+/// the race crate, whose `SplitMix64` the other tests use, so it keeps its own.
 struct Sequence(u64);
 
 impl Sequence {
