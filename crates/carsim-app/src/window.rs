@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use carsim_audio::Theme;
 use carsim_render::{CarView, Renderer, View, livery};
-use carsim_world::Autopilot;
+use carsim_world::CentrelineFollower;
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
 use winit::event::{ElementState, WindowEvent};
@@ -265,7 +265,7 @@ impl App {
             (Some(_), Some(session)) => {
                 let race = session.race();
                 let car = &race.world().cars()[race.player().0];
-                Autopilot::default().drive(race.world().track(), car)
+                CentrelineFollower::default().drive(race.world().track(), car)
             }
             _ => input::combine(&self.keyboard.controls(), &self.pads.state.controls()),
         };

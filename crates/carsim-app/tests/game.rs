@@ -10,7 +10,7 @@ use carsim_app::input::Command;
 use carsim_app::{Mode, Settings, Storage};
 use carsim_audio::Theme;
 use carsim_core::{CarParams, Controls};
-use carsim_world::Autopilot;
+use carsim_world::CentrelineFollower;
 
 fn services(storage: Storage) -> Services {
     Services {
@@ -43,7 +43,8 @@ fn drive(game: &mut Game, limit: f64, done: impl Fn(&Game) -> bool) {
     while t < limit && !done(game) {
         let controls = game.session().map_or_else(Controls::default, |s| {
             let race = s.race();
-            Autopilot::default().drive(race.world().track(), &race.world().cars()[race.player().0])
+            CentrelineFollower::default()
+                .drive(race.world().track(), &race.world().cars()[race.player().0])
         });
         game.frame(Duration::from_millis(50), controls, false, |_| {});
         t += 0.05;

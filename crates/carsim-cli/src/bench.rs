@@ -7,7 +7,7 @@ use carsim_core::{Car, CarParams, Controls, Ground};
 use carsim_race::{Race, RaceConfig};
 use std::sync::Arc;
 
-use carsim_world::{Autopilot, CarInput, CarOptions, World};
+use carsim_world::{CarInput, CarOptions, CentrelineFollower, World};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -64,10 +64,10 @@ fn world_steps_per_second() -> f64 {
                 .expect("valid")
         })
         .collect();
-    let pilots: Vec<Autopilot> = (0..4)
-        .map(|k| Autopilot {
+    let pilots: Vec<CentrelineFollower> = (0..4)
+        .map(|k| CentrelineFollower {
             lane: 1.5 * k as f64 - 2.0,
-            ..Autopilot::default()
+            ..CentrelineFollower::default()
         })
         .collect();
     let mut inputs = vec![CarInput::default(); 4];

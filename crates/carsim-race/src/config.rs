@@ -24,7 +24,9 @@ pub const MAX_COUNTDOWN: f64 = 60.0;
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum PlayerDriver {
-    /// The AI at a skill from 0.1 to 1.
+    /// The race AI (the opponents' driver, with a steady personality) drives the player's car
+    /// at a skill from 0.1 to 1: a headless `carsim race`'s default, and how `run_race` drives
+    /// from Python. (`carsim_world::CentrelineFollower` is a simpler baseline, not this.)
     Autopilot {
         /// Skill.
         skill: f64,

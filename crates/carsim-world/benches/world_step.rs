@@ -3,7 +3,7 @@
 
 use std::hint::black_box;
 
-use carsim_world::Autopilot;
+use carsim_world::CentrelineFollower;
 use carsim_world::{CarInput, CarOptions, World};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
@@ -22,10 +22,10 @@ fn world_step(c: &mut Criterion) {
                 .expect("valid car")
         })
         .collect();
-    let pilots: Vec<Autopilot> = (0..4)
-        .map(|k| Autopilot {
+    let pilots: Vec<CentrelineFollower> = (0..4)
+        .map(|k| CentrelineFollower {
             lane: 1.5 * k as f64 - 2.0,
-            ..Autopilot::default()
+            ..CentrelineFollower::default()
         })
         .collect();
     let mut inputs = vec![CarInput::default(); 4];

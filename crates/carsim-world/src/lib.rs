@@ -28,7 +28,7 @@
 //! ```
 #![forbid(unsafe_code)]
 
-mod autopilot;
+mod follower;
 
 mod clock;
 mod colliders;
@@ -48,9 +48,9 @@ mod wall_grid;
 mod walls;
 mod world;
 
-pub use autopilot::{Autopilot, Pursuit, pure_pursuit};
 pub use clock::{FixedStep, StepError, Tick};
 pub use error::TrackError;
+pub use follower::{CentrelineFollower, Pursuit, pure_pursuit};
 pub use gates::{GATE_MARGIN, GateChange, GateProgress};
 pub use ground::{GroundHit, GroundIndex, HitSource, TriangleRef};
 pub use mesh::{

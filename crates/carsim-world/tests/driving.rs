@@ -6,7 +6,7 @@
 
 mod common;
 
-use carsim_world::Autopilot;
+use carsim_world::CentrelineFollower;
 use carsim_world::{CarInput, CarOptions, World, WorldEventKind};
 use common::*;
 
@@ -22,7 +22,7 @@ fn two_laps_of_every_track_at_racing_speed() {
                 CarOptions::default(),
             )
             .unwrap();
-        let pilot = Autopilot::default();
+        let pilot = CentrelineFollower::default();
         let (mut over_bridge, mut under_bridge, mut top_speed) = (false, false, 0.0_f64);
         while world.car(id).unwrap().progress() < 2.0 * track.length {
             assert!(world.time() < 300.0, "{name}: two laps not done in 300 s");
@@ -91,10 +91,10 @@ fn identical_inputs_give_bit_identical_worlds() {
         let track = carsim_world::bundled_track("hill").unwrap();
         let mut world = World::new(track.clone());
         let ids = cars_on_grid(&mut world, 3);
-        let pilots: Vec<Autopilot> = (0..3)
-            .map(|k| Autopilot {
+        let pilots: Vec<CentrelineFollower> = (0..3)
+            .map(|k| CentrelineFollower {
                 lane: k as f64 - 1.0,
-                ..Autopilot::default()
+                ..CentrelineFollower::default()
             })
             .collect();
         let mut trace = Vec::new();

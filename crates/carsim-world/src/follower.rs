@@ -1,5 +1,7 @@
 //! A simple centreline follower: pure pursuit toward a point ahead, and a speed limited by the
-//! curvature ahead. It is a test helper and a baseline, not the race AI.
+//! curvature ahead: a baseline that drives any track without set-up, for benchmarks, tests
+//! and `carsim play --autodrive`. The race AI (`carsim_race`), which also drives the player's
+//! car in a headless `carsim race`, is another driver.
 
 use carsim_core::{Controls, math};
 use nalgebra::Vector2;
@@ -41,7 +43,7 @@ pub fn pure_pursuit(car: &WorldCar, target: Vector2<f64>) -> Pursuit {
 
 /// Settings of the follower.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Autopilot {
+pub struct CentrelineFollower {
     /// Share of the tyres' lateral grip used in curves.
     pub grip_use: f64,
     /// Highest speed it aims for, m/s.
@@ -50,9 +52,9 @@ pub struct Autopilot {
     pub lane: f64,
 }
 
-impl Default for Autopilot {
+impl Default for CentrelineFollower {
     fn default() -> Self {
-        Autopilot {
+        CentrelineFollower {
             grip_use: 0.75,
             max_speed: 75.0,
             lane: 0.0,
@@ -60,7 +62,7 @@ impl Default for Autopilot {
     }
 }
 
-impl Autopilot {
+impl CentrelineFollower {
     /// Controls for one step.
     pub fn drive(&self, track: &Track, car: &WorldCar) -> Controls {
         let s = car.state();
