@@ -124,8 +124,16 @@ fn write_golden_recording(path: &std::path::Path) {
         let car_text = params.to_toml_string();
         let meta = RecordingMeta::new("race", "Oval", &track_text, &params, &car_text, &config);
         let file = std::fs::File::create(path).unwrap();
-        let mut recorder =
-            Recorder::new(file, "golden", &meta, &track_text, &car_text, &race).unwrap();
+        let mut recorder = Recorder::new(
+            file,
+            "golden",
+            &meta,
+            &track_text,
+            &car_text,
+            &race,
+            carsim::telemetry::RecordFormat::Json,
+        )
+        .unwrap();
         while race.phase() != Phase::Finished {
             race.step();
             recorder.record(&race).unwrap();

@@ -249,6 +249,7 @@ impl Session {
                 mode,
                 track_name: &self.track.statics.track().name,
                 track_text: &self.track.text,
+                format: carsim_telemetry::RecordFormat::Protobuf,
             };
             Ok(Recorder::start(
                 BufWriter::new(file),

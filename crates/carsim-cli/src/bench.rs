@@ -5,6 +5,7 @@ use std::time::Instant;
 use anyhow::Result;
 use carsim_core::{Car, CarParams, Controls, Ground};
 use carsim_race::{Race, RaceConfig};
+use carsim_telemetry::RecordFormat;
 use std::sync::Arc;
 
 use carsim_world::{CarInput, CarOptions, CentrelineFollower, World};
@@ -82,44 +83,60 @@ fn world_steps_per_second() -> f64 {
     (steps * ids.len()) as f64 / start.elapsed().as_secs_f64()
 }
 
-fn race_real_time_factor() -> f64 {
+/// The default race unrecorded: its real-time factor and the seconds it took.
+fn plain_race() -> (f64, f64) {
     let track = carsim_world::bundled_track("hill").expect("a bundled track");
     let mut race = Race::new(track, CarParams::boxster_s(), RaceConfig::default()).expect("valid");
     let start = Instant::now();
     let results = race.run(|_| {});
-    results.race_time / start.elapsed().as_secs_f64()
+    let seconds = start.elapsed().as_secs_f64();
+    (results.race_time / seconds, seconds)
 }
 
-fn recorded_race_real_time_factor() -> f64 {
+/// A temporary file, removed when dropped.
+struct Scratch(std::path::PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+/// The default race recorded in `format` to a temporary file: its real-time factor and the
+/// file, or `None` when it could not be written.
+fn recorded_race(format: RecordFormat) -> Option<(f64, Scratch)> {
     use carsim_telemetry::{Recorder, RecordingSession};
     let (track, text) = carsim_world::load_track("hill").expect("bundled");
     let params = CarParams::boxster_s();
     let config = RaceConfig::default();
     let mut race = Race::new(track, params.clone(), config.clone()).expect("valid");
-    let path = std::env::temp_dir().join(format!("carsim-bench-{}.mcap", std::process::id()));
+    let name = format!("carsim-bench-{}-{format}.mcap", std::process::id());
+    let path = Scratch(std::env::temp_dir().join(name));
     let start = Instant::now();
-    let Ok(file) = std::fs::File::create(&path) else {
-        return f64::NAN;
-    };
+    let file = std::fs::File::create(&path.0).ok()?;
     let session = RecordingSession {
         mode: "race",
         track_name: "Hill Circuit",
         track_text: &text,
+        format,
     };
-    let Ok(mut recorder) = Recorder::start(std::io::BufWriter::new(file), "bench", &race, session)
-    else {
-        return f64::NAN;
-    };
+    let mut recorder =
+        Recorder::start(std::io::BufWriter::new(file), "bench", &race, session).ok()?;
     while race.phase() != carsim_race::Phase::Finished {
         race.step();
-        if recorder.record(&race).is_err() {
-            return f64::NAN;
-        }
+        recorder.record(&race).ok()?;
     }
-    let ok = recorder.finish(&race.results()).is_ok();
-    let factor = race.time() / start.elapsed().as_secs_f64();
-    let _ = std::fs::remove_file(&path);
-    if ok { factor } else { f64::NAN }
+    recorder.finish(&race.results()).ok()?;
+    Some((race.time() / start.elapsed().as_secs_f64(), path))
+}
+
+/// Seconds to verify a recording (`replay --verify`: read it and re-simulate it).
+fn verify_seconds(path: &std::path::Path) -> f64 {
+    let start = Instant::now();
+    match carsim_telemetry::verify_file(path) {
+        Ok((carsim_telemetry::Verdict::Verified { .. }, _)) => start.elapsed().as_secs_f64(),
+        _ => f64::NAN,
+    }
 }
 
 /// Building the hill's statics (meshes, ground and wall trees), ms.
@@ -158,11 +175,27 @@ pub fn run(runs: u32, json: bool) -> Result<()> {
     let mut plain = Vec::new();
     let mut recorded = Vec::new();
     let mut slowdown = Vec::new();
+    let mut json_slowdown = Vec::new();
+    let mut verify_slowdown = Vec::new();
+    let mut sizes = [0u64; 2];
     for _ in 0..runs {
-        let (a, b) = (race_real_time_factor(), recorded_race_real_time_factor());
+        let (a, plain_seconds) = plain_race();
+        let protobuf = recorded_race(RecordFormat::Protobuf);
+        let json = recorded_race(RecordFormat::Json);
+        let factor = |r: &Option<(f64, Scratch)>| r.as_ref().map_or(f64::NAN, |r| r.0);
         plain.push(a);
-        recorded.push(b);
-        slowdown.push(a / b);
+        recorded.push(factor(&protobuf));
+        slowdown.push(a / factor(&protobuf));
+        json_slowdown.push(a / factor(&json));
+        for (size, r) in sizes.iter_mut().zip([&protobuf, &json]) {
+            if let Some((_, path)) = r {
+                *size = std::fs::metadata(&path.0).map_or(0, |m| m.len());
+            }
+        }
+        // The race's own time: its length over its real-time factor.
+        if let Some((_, path)) = &protobuf {
+            verify_slowdown.push(verify_seconds(&path.0) / plain_seconds);
+        }
     }
     let mut stats = vec![
         stat(
@@ -181,15 +214,35 @@ pub fn run(runs: u32, json: bool) -> Result<()> {
             plain,
         ),
         stat(
-            "the same race recorded to MCAP (every step, 4 cars)",
+            "the same race recorded to MCAP (every step, 4 cars; protobuf)",
             "×",
             recorded,
         ),
     ];
     stats.push(stat(
-        "slowdown from recording (pairs of the two above)",
+        "slowdown from recording in protobuf (pairs of the two above)",
         "×",
         slowdown,
+    ));
+    stats.push(stat(
+        "slowdown from recording in JSON (--record-format json), same pairs",
+        "×",
+        json_slowdown,
+    ));
+    stats.push(stat(
+        "replay --verify of the protobuf recording, over the unrecorded race's time",
+        "×",
+        verify_slowdown,
+    ));
+    stats.push(stat(
+        "size of the recording: protobuf",
+        "MB",
+        vec![sizes[0] as f64 / 1e6],
+    ));
+    stats.push(stat(
+        "size of the recording: JSON",
+        "MB",
+        vec![sizes[1] as f64 / 1e6],
     ));
     stats.push(stat(
         "world start-up: the hill's meshes, ground and wall trees",

@@ -90,6 +90,29 @@ pub struct SessionArgs {
     /// The pace of a --live run: 1 is real time, 4 four times as fast (0.1 to 1000).
     #[arg(long, value_name = "FACTOR", default_value_t = 1.0, requires = "live")]
     pub live_speed: f64,
+    /// How --record encodes each step's states and inputs: `protobuf` (the default; compact
+    /// and cheap to write) or `json` (text, for tools that want it). Both replay and verify.
+    #[arg(long, value_enum, value_name = "FORMAT", default_value_t = RecordFormatArg::Protobuf, requires = "record")]
+    pub record_format: RecordFormatArg,
+}
+
+/// `--record-format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RecordFormatArg {
+    /// Protobuf, with its descriptor in the file.
+    Protobuf,
+    /// JSON, with a JSON Schema per channel.
+    Json,
+}
+
+impl RecordFormatArg {
+    /// The recording format it names.
+    pub fn format(self) -> carsim_telemetry::RecordFormat {
+        match self {
+            RecordFormatArg::Protobuf => carsim_telemetry::RecordFormat::Protobuf,
+            RecordFormatArg::Json => carsim_telemetry::RecordFormat::Json,
+        }
+    }
 }
 
 /// Who drives the player's car.

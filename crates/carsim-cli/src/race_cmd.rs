@@ -238,6 +238,7 @@ fn start_recording(
             mode,
             track_name,
             track_text,
+            format: session.record_format.format(),
         },
     ) {
         Ok(r) => r,

@@ -26,6 +26,7 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
             "steps": if summary.is_ghost() { summary.inputs[0] } else { steps },
             "dt": m.dt,
             "physics_version": m.physics_version,
+            "record_format": summary.format.map(|f| f.name()),
             "ghost": summary.is_ghost(),
             "warning": summary.cut_off,
         });
@@ -47,8 +48,10 @@ pub fn replay(path: &Path, check: bool, json: bool) -> Result<()> {
         );
         return Ok(());
     }
+    let format = summary.format.map_or(String::new(), |f| format!(" in {f}"));
     println!(
-        "{}: {} on {} with the {}, {}, seed {}, {}, {steps} steps of {} s, physics version {}",
+        "{}: {} on {} with the {}, {}, seed {}, {}, {steps} steps of {} s{format}, physics \
+         version {}",
         path.display(),
         crate::status::shown(&m.mode),
         crate::status::shown(&m.track),

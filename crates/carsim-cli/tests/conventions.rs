@@ -161,7 +161,16 @@ fn a_recording_of_another_physics_version_exits_with_3() {
     let mut meta = RecordingMeta::new("race", "oval", &text, &params, &car_text, &config);
     meta.physics_version = carsim_race::PHYSICS_VERSION - 1;
     let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
-    let mut recorder = Recorder::new(file, "old.mcap", &meta, &text, &car_text, &race).unwrap();
+    let mut recorder = Recorder::new(
+        file,
+        "old.mcap",
+        &meta,
+        &text,
+        &car_text,
+        &race,
+        carsim_telemetry::RecordFormat::Protobuf,
+    )
+    .unwrap();
     for _ in 0..400 {
         race.step();
         recorder.record(&race).unwrap();

@@ -102,6 +102,11 @@ fn a_live_race_is_watched_by_a_client_that_leaves_without_harming_it() {
             for c in json["channels"].as_array().unwrap() {
                 let topic = c["topic"].as_str().unwrap().to_owned();
                 let schema = c["schemaName"].as_str().unwrap().to_owned();
+                if topic.ends_with("/state") {
+                    // The same protobuf channels as a recording.
+                    assert_eq!(c["encoding"], "protobuf", "{c}");
+                    assert_eq!(c["schemaEncoding"], "protobuf", "{c}");
+                }
                 channels.insert(topic, (c["id"].as_u64().unwrap(), schema));
             }
         }
@@ -136,11 +141,10 @@ fn a_live_race_is_watched_by_a_client_that_leaves_without_harming_it() {
         received[subscription] += 1;
         match subscription {
             0 | 1 => {
-                let state: serde_json::Value = serde_json::from_slice(payload).unwrap();
-                let step = state["step"].as_u64().unwrap();
-                assert!(step > last_step[subscription], "states in order");
-                last_step[subscription] = step;
-                assert!(state["gear"].is_i64() && state["speed"].is_f64());
+                let state = carsim_telemetry::CarStateMessage::read_protobuf(payload).unwrap();
+                assert!(state.step > last_step[subscription], "states in order");
+                last_step[subscription] = state.step;
+                assert!(state.speed.is_finite() && (-1..=6).contains(&state.gear));
             }
             2 => scene_bytes = payload.len(),
             _ => assert!(payload.len() > 50),

@@ -134,12 +134,17 @@ fn bench_reports_median_min_and_max() {
     let stats = json["benchmarks"].as_array().unwrap();
     assert_eq!(
         stats.len(),
-        7,
-        "four speeds, the recording's slowdown, start-up, snapshots"
+        11,
+        "four speeds, the recording's slowdowns (protobuf, JSON), the verification's, the two \
+         sizes, start-up, snapshots"
     );
-    assert!(stats[4]["name"].as_str().unwrap().contains("slowdown"));
-    assert!(stats[5]["name"].as_str().unwrap().contains("start-up"));
-    assert!(stats[6]["name"].as_str().unwrap().contains("snapshot"));
+    let name = |k: usize| stats[k]["name"].as_str().unwrap();
+    assert!(name(4).contains("slowdown") && name(4).contains("protobuf"));
+    assert!(name(5).contains("slowdown") && name(5).contains("JSON"));
+    assert!(name(6).contains("verify"));
+    assert!(name(7).contains("size") && name(8).contains("size"));
+    assert!(name(9).contains("start-up"));
+    assert!(name(10).contains("snapshot"));
     for s in stats {
         let (median, min, max) = (
             s["median"].as_f64().unwrap(),

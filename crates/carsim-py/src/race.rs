@@ -149,7 +149,11 @@ fn open_recording(
     track_name: &str,
     track_text: &str,
     race: &carsim_race::Race,
+    format: &str,
 ) -> PyResult<ActiveRecording> {
+    let format: carsim_telemetry::RecordFormat = format
+        .parse()
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("record_format: {e}")))?;
     let path = PathBuf::from(path);
     // The CLI's rule: never an input, never a file of another kind or a device, an existing
     // recording only with force=True.
@@ -176,6 +180,7 @@ fn open_recording(
         mode,
         track_name,
         track_text,
+        format,
     };
     let recorder = Recorder::start(
         BufWriter::new(file),
@@ -218,11 +223,12 @@ impl Race {
     /// (0–7 AI cars), `seed`, rubber-banding; `mode="trial"` for a time trial (one car, no
     /// countdown); `player="autopilot"` lets carsim's autopilot drive car 0 at `skill`;
     /// `countdown` seconds before GO (default 3 in a race); `car` overrides car parameters
-    /// (`{"body.mass": 1500}`); `record` a path to record every step to MCAP.
+    /// (`{"body.mass": 1500}`); `record` a path to record every step to MCAP, its states and
+    /// inputs in `record_format` (`"protobuf"`, or `"json"` for text).
     #[new]
     #[pyo3(signature = (track = None, *, laps = 3, opponents = 3, seed = 1, rubber_band = true,
         mode = "race", player = "external", skill = 0.8, countdown = None, car = None,
-        record = None, force = false))]
+        record = None, force = false, record_format = "protobuf"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         track: Option<&Bound<'_, PyAny>>,
@@ -237,6 +243,7 @@ impl Race {
         car: Option<&Bound<'_, PyAny>>,
         record: Option<&str>,
         force: bool,
+        record_format: &str,
     ) -> PyResult<Self> {
         let (statics, name, text) = match track {
             Some(t) => resolve(t)?,
@@ -257,7 +264,18 @@ impl Race {
             .map_err(race_error)?;
         let inputs = inputs_of(track, car);
         let recording = record
-            .map(|path| open_recording(path, force, &inputs, mode, &name, &text, &race))
+            .map(|path| {
+                open_recording(
+                    path,
+                    force,
+                    &inputs,
+                    mode,
+                    &name,
+                    &text,
+                    &race,
+                    record_format,
+                )
+            })
             .transpose()?;
         Ok(Race {
             race,
@@ -476,7 +494,7 @@ impl Race {
 /// the results; `record` a path to record it to MCAP. Same arguments as `Race`.
 #[pyfunction]
 #[pyo3(signature = (track = None, *, laps = 3, opponents = 3, seed = 1, rubber_band = true,
-    skill = 0.8, car = None, record = None, force = false))]
+    skill = 0.8, car = None, record = None, force = false, record_format = "protobuf"))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_race(
     py: Python<'_>,
@@ -489,6 +507,7 @@ pub(crate) fn run_race(
     car: Option<&Bound<'_, PyAny>>,
     record: Option<&str>,
     force: bool,
+    record_format: &str,
 ) -> PyResult<Py<PyAny>> {
     let mut race = Race::new(
         track,
@@ -503,6 +522,7 @@ pub(crate) fn run_race(
         car,
         record,
         force,
+        record_format,
     )?;
     finish(py, &mut race)
 }
@@ -510,7 +530,7 @@ pub(crate) fn run_race(
 /// Runs a time trial headless (the autopilot drives) and returns the results.
 #[pyfunction]
 #[pyo3(signature = (track = None, *, laps = 3, seed = 1, skill = 0.8, car = None,
-    record = None, force = false))]
+    record = None, force = false, record_format = "protobuf"))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_trial(
     py: Python<'_>,
@@ -521,6 +541,7 @@ pub(crate) fn run_trial(
     car: Option<&Bound<'_, PyAny>>,
     record: Option<&str>,
     force: bool,
+    record_format: &str,
 ) -> PyResult<Py<PyAny>> {
     let mut race = Race::new(
         track,
@@ -535,6 +556,7 @@ pub(crate) fn run_trial(
         car,
         record,
         force,
+        record_format,
     )?;
     finish(py, &mut race)
 }

@@ -1,11 +1,15 @@
 """A carsim recording read by the official MCAP readers that other tools use: the Python
-`mcap` package (with `mcap-protobuf-support` for Foxglove's schemas) and the npm `@mcap/core`
-reader that Foxglove itself uses. Every JSON message is validated against its channel's JSON
-Schema, and Foxglove's messages are decoded with the protobuf schemas recorded in the file."""
+`mcap` package (with `mcap-protobuf-support` for the protobuf channels) and the npm
+`@mcap/core` and `@mcap/support` readers that Foxglove itself uses. Every JSON message is
+validated against its channel's JSON Schema; carsim's protobuf states and inputs and Foxglove's
+messages are decoded with the protobuf schemas recorded in the file, and the states read equal
+the values carsim had, bit for bit."""
 
 import json
+import math
 import os
 import shutil
+import struct
 import subprocess
 from pathlib import Path
 
@@ -27,11 +31,104 @@ class JsonDecoderFactory(McapDecoderFactory):
         return json.loads if message_encoding == "json" else None
 
 
-@pytest.fixture(scope="module")
-def recording(tmp_path_factory):
-    path = tmp_path_factory.mktemp("mcap") / "race.mcap"
-    results = carsim.run_race("oval", laps=1, opponents=1, seed=3, record=str(path))
+@pytest.fixture(scope="module", params=["json", "protobuf"])
+def recording(tmp_path_factory, request):
+    path = tmp_path_factory.mktemp("mcap") / f"race-{request.param}.mcap"
+    results = carsim.run_race(
+        "oval", laps=1, opponents=1, seed=3, record=str(path), record_format=request.param
+    )
     return path, results
+
+
+#: The fields of a recorded state, as carsim's `car_state()` names them too.
+STATE_FIELDS = (
+    "step time x y z heading pitch roll speed acceleration rpm gear gear_label throttle brake "
+    "steer wheel_angle grounded lateral_slip wheelspin lap gate distance position rubber_band"
+).split()
+
+
+def bits(value):
+    """A value as what must match exactly: a double's bits (a negative zero is not zero)."""
+    return struct.pack("<d", value) if isinstance(value, float) else value
+
+
+@pytest.fixture(scope="module")
+def stepped(tmp_path_factory):
+    """A race recorded in protobuf while carsim's own state of each car is kept at every step:
+    car 0 driven from here (its inputs recorded, steering a negative zero at first), car 1 by
+    the AI."""
+    path = tmp_path_factory.mktemp("mcap") / "stepped.mcap"
+    states = {0: [], 1: []}
+    with carsim.Race("oval", laps=1, opponents=1, seed=5, countdown=1.0, record=str(path)) as race:
+        last = race.steps
+        for k in range(1600):
+            race.set_controls(throttle=0.7, steer=-0.0 if k < 800 else 0.05)
+            race.step()
+            # States are recorded for the steps that move the world (from GO).
+            if race.steps > last:
+                for car in states:
+                    states[car].append(race.car_state(car))
+            last = race.steps
+    return path, states
+
+
+def test_the_official_python_reader_decodes_every_protobuf_state_as_carsim_had_it(stepped):
+    path, live = stepped
+    read = {0: [], 1: []}
+    inputs = []
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for schema, channel, _, decoded in reader.iter_decoded_messages(
+            topics=["/car/0/state", "/car/1/state", "/car/0/inputs"]
+        ):
+            assert channel.message_encoding == "protobuf" and schema.encoding == "protobuf"
+            if channel.topic.endswith("/inputs"):
+                assert schema.name == "carsim.Inputs"
+                assert decoded.throttle == 0.7
+                inputs.append(decoded.steer)
+                continue
+            assert schema.name == "carsim.CarState"
+            car = int(channel.topic.split("/")[2])
+            read[car].append(decoded)
+    for car, states in live.items():
+        assert len(read[car]) == len(states) > 1000
+        for decoded, state in zip(read[car], states):
+            for field in STATE_FIELDS:
+                if field == "rubber_band" and not decoded.HasField("rubber_band"):
+                    value = None
+                else:
+                    value = getattr(decoded, field)
+                assert bits(value) == bits(state[field]), (car, state["step"], field)
+    # Car 0 is driven from here (no rubber band), car 1 by the AI.
+    assert live[0][-1]["rubber_band"] is None and live[1][-1]["rubber_band"] is not None
+    # The raw steering read back with its sign: a negative zero, then 0.05.
+    assert len(inputs) == len(live[0])
+    assert bits(inputs[0]) == bits(-0.0) != bits(0.0) and inputs[-1] == 0.05
+
+
+def test_foxgloves_own_reader_decodes_every_protobuf_state_as_carsim_had_it(stepped):
+    path, live = stepped
+    modules = node_modules()
+    out = subprocess.run(
+        ["node", str(HERE / "js" / "read_mcap.cjs"), str(path), "/car/1/state"],
+        env={**os.environ, "NODE_PATH": modules},
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert out.returncode == 0, out.stderr
+    every = json.loads(out.stdout)["every"]
+    assert len(every) == len(live[1])
+    for decoded, state in zip(every, live[1]):
+        for field in STATE_FIELDS:
+            # JSON numbers carry no negative zero: compared as numbers, every digit kept.
+            expected = state[field]
+            got = decoded.get(field)
+            if isinstance(expected, float):
+                assert got == expected or (math.isnan(expected) and math.isnan(got)), field
+            else:
+                assert got == expected, (state["step"], field)
 
 
 def test_the_python_mcap_reader_reads_every_message_and_each_matches_its_schema(recording):
@@ -62,6 +159,12 @@ def test_the_python_mcap_reader_reads_every_message_and_each_matches_its_schema(
                     assert decoded["gear_label"] in {"R", "N", "1", "2", "3", "4", "5", "6"}
             else:
                 assert channel.message_encoding == "protobuf"
+                if channel.topic.startswith("/car/") and not channel.topic.endswith("/line"):
+                    assert schema.name.startswith("carsim.")
+                    if channel.topic.endswith("/state"):
+                        assert isinstance(decoded.gear, int)
+                        assert decoded.gear_label in {"R", "N", "1", "2", "3", "4", "5", "6"}
+                    continue
                 assert schema.name.startswith("foxglove.")
                 if channel.topic == "/scene":
                     track, *cars = decoded.entities

@@ -1,8 +1,9 @@
 //! # carsim-telemetry
 //!
 //! Telemetry and replays in MCAP, the log format that robotics tools such as Foxglove open
-//! directly: every car's state at every physics step (JSON with a JSON Schema per channel, f64
-//! values that round-trip exactly), the raw inputs of every car not driven by the AI, the
+//! directly: every car's state at every physics step (protobuf with its descriptor as the
+//! schema, or JSON with a JSON Schema, in both f64 values that round-trip exactly; the
+//! `.proto` file is `proto/carsim.proto`), the raw inputs of every car not driven by the AI, the
 //! events, and the metadata and attachments needed to re-simulate the run. A recording can be
 //! verified bit for bit by re-simulation, kept as a ghost, and plotted to PNG.
 
@@ -26,7 +27,8 @@ pub use error::TelemetryError;
 #[cfg_attr(docsrs, doc(cfg(feature = "live")))]
 pub use live::LiveServer;
 pub use messages::{
-    CarStateMessage, EventMessage, InputMessage, event_schema, input_schema, state_schema,
+    CarStateMessage, EventMessage, InputMessage, RecordFormat, WireError, event_schema,
+    input_schema, protobuf_schema, state_schema,
 };
 pub use meta::{RecordingMeta, content_hash};
 #[cfg(feature = "plot")]

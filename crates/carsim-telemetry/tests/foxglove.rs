@@ -37,7 +37,16 @@ fn recorded() -> (Vec<u8>, Vec<Vec<CarStateMessage>>, Vec<u32>) {
     let mut race = Race::new(track, params.clone(), config).unwrap();
     let toml = params.to_toml_string();
     let out = Cursor::new(Vec::new());
-    let mut recorder = Recorder::new(out, "fox.mcap", &meta, text, &toml, &race).unwrap();
+    let mut recorder = Recorder::new(
+        out,
+        "fox.mcap",
+        &meta,
+        text,
+        &toml,
+        &race,
+        carsim_telemetry::RecordFormat::Protobuf,
+    )
+    .unwrap();
     let mut live = vec![Vec::new(); 2];
     let mut last = 0;
     while race.phase() != carsim_race::Phase::Finished {

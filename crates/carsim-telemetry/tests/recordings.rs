@@ -9,66 +9,10 @@ use carsim_telemetry::{CarStateMessage, EventMessage, InputMessage};
 use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict, verify, verify_file};
 use carsim_world::CarId;
 
-const TRACK: &str = "oval";
+mod common;
 
-fn track_text() -> &'static str {
-    carsim_world::BUNDLED_TRACKS
-        .iter()
-        .find(|(n, _)| *n == TRACK)
-        .unwrap()
-        .1
-}
-
-fn meta(config: &RaceConfig, mode: &str) -> RecordingMeta {
-    let params = CarParams::boxster_s();
-    RecordingMeta::new(
-        mode,
-        "Oval",
-        track_text(),
-        &params,
-        &params.to_toml_string(),
-        config,
-    )
-}
-
-/// Records a race; returns the file bytes and every live state (per car) for comparison.
-fn record(config: RaceConfig) -> (Vec<u8>, Vec<Vec<CarStateMessage>>, u64) {
-    record_as(config.clone(), &config)
-}
-
-/// Records a race whose metadata claim the set-up `claimed`.
-fn record_as(
-    config: RaceConfig,
-    claimed: &RaceConfig,
-) -> (Vec<u8>, Vec<Vec<CarStateMessage>>, u64) {
-    let track = carsim_world::bundled_track(TRACK).unwrap();
-    let params = CarParams::boxster_s();
-    let mut race = Race::new(track, params.clone(), config.clone()).unwrap();
-    let out = Cursor::new(Vec::new());
-    let mut recorder = Recorder::new(
-        out,
-        "test.mcap",
-        &meta(claimed, "race"),
-        track_text(),
-        &params.to_toml_string(),
-        &race,
-    )
-    .unwrap();
-    let mut live = vec![Vec::new(); race.world().cars().len()];
-    let mut last = 0;
-    while race.phase() != carsim_race::Phase::Finished {
-        race.step();
-        recorder.record(&race).unwrap();
-        if race.steps() > last {
-            last = race.steps();
-            for (car, states) in live.iter_mut().enumerate() {
-                states.push(CarStateMessage::of(&race, CarId(car)));
-            }
-        }
-    }
-    let out = recorder.finish(&race.results()).unwrap();
-    (out.into_inner(), live, race.steps())
-}
+use carsim_telemetry::RecordFormat;
+use common::{TRACK, meta, record, record_as, record_in, rewritten, track_text};
 
 fn scripted() -> RaceConfig {
     let script = ControlsScript::parse(
@@ -85,25 +29,49 @@ fn scripted() -> RaceConfig {
 
 #[test]
 fn a_recording_reads_back_exactly_with_a_schema_per_channel() {
-    let (bytes, live, steps) = record(scripted());
+    for format in RecordFormat::ALL {
+        reads_back_exactly_with_a_schema_per_channel(format);
+    }
+}
+
+fn reads_back_exactly_with_a_schema_per_channel(format: RecordFormat) {
+    let (bytes, live, steps) = record_in(scripted(), format);
     let rec = Recording::parse(&bytes, "test.mcap").unwrap();
-    // Every carsim channel has a JSON Schema that is itself valid JSON describing an object;
-    // Foxglove's channels (a scene, transforms, a log and a line per car) have protobuf ones.
-    let json: Vec<_> = rec
+    // Every carsim channel has a schema: the states and inputs in `format` (a JSON Schema
+    // that is itself valid JSON describing an object, or carsim's protobuf descriptor), the
+    // events a JSON Schema; Foxglove's channels (a scene, transforms, a log and a line per
+    // car) have protobuf ones.
+    let carsim: Vec<_> = rec
         .channels
         .iter()
         .filter(|c| !c.0.starts_with("/scene") && c.0 != "/tf" && c.0 != "/log")
         .filter(|c| !c.0.ends_with("/line"))
         .collect();
     assert_eq!(
-        json.len(),
+        carsim.len(),
         3 + 1 + 1,
         "3 state channels, 1 inputs, 1 events"
     );
     assert_eq!(rec.channels.len(), 5 + 3 + 3);
-    for (topic, name, encoding, _) in rec.channels.iter().filter(|c| !json.contains(c)) {
+    for (topic, name, encoding, _) in rec.channels.iter().filter(|c| !carsim.contains(c)) {
         assert_eq!(encoding, "protobuf", "{topic}");
         assert!(name.starts_with("foxglove."), "{topic}: {name}");
+    }
+    let (json, protobuf): (Vec<_>, Vec<_>) = carsim
+        .into_iter()
+        .partition(|c| c.0 == "/events" || format == RecordFormat::Json);
+    assert_eq!(
+        protobuf.len(),
+        if format == RecordFormat::Json { 0 } else { 4 }
+    );
+    for (topic, name, encoding, _) in protobuf {
+        assert_eq!(encoding, "protobuf", "{topic}");
+        let expected = if topic.ends_with("/state") {
+            "carsim.CarState"
+        } else {
+            "carsim.Inputs"
+        };
+        assert_eq!(name, expected, "{topic}");
     }
     for (topic, name, encoding, schema) in json {
         assert_eq!(encoding, "jsonschema", "{topic}");
@@ -150,13 +118,13 @@ fn a_recording_reads_back_exactly_with_a_schema_per_channel() {
     let bytes_per_car_minute =
         bytes.len().saturating_sub(scene) as f64 / (3.0 * steps as f64 * 0.01 / 60.0);
     eprintln!(
-        "{} bytes ({scene} of them the scene, uncompressed) for {steps} steps × 3 cars: \
-         {:.0} kB per car-minute besides the scene",
+        "{format}: {} bytes ({scene} of them the scene, uncompressed) for {steps} steps × 3 \
+         cars: {:.0} kB per car-minute besides the scene",
         bytes.len(),
         bytes_per_car_minute / 1000.0
     );
-    // The states at every step (≈ 1.8 MB a car-minute at zstd's fastest level) and
-    // Foxglove's transforms at 30 Hz (≈ 6 % more).
+    // The states at every step (≈ 1.8 MB a car-minute at zstd's fastest level in JSON, less
+    // in protobuf) and Foxglove's transforms at 30 Hz (≈ 6 % more).
     assert!(bytes_per_car_minute < 2.2e6);
 }
 
@@ -484,7 +452,8 @@ fn the_fast_state_encoder_writes_exactly_what_serde_writes() {
 
 #[test]
 fn the_mcap_crates_readers_accept_every_index_and_checksum() {
-    let (bytes, live, steps) = record(scripted());
+    // In JSON, decoded here by serde (tests/protobuf.rs decodes protobuf ones with prost).
+    let (bytes, live, steps) = record_in(scripted(), RecordFormat::Json);
     // Every message, through the mcap crate's own stream reader with chunk CRCs checked.
     let options = mcap::read::Options::ValidateChunkCrcs.into();
     let messages: Vec<_> = mcap::MessageStream::new_with_options(&bytes, options)
@@ -647,6 +616,7 @@ fn a_full_disk_stops_the_recording_with_an_error_not_a_hang() {
         track_text(),
         &params.to_toml_string(),
         &race,
+        carsim_telemetry::RecordFormat::Protobuf,
     )
     .unwrap();
     let mut failure = None;
@@ -700,6 +670,7 @@ fn stopped_session(frames: u64) -> Vec<u8> {
         track_text(),
         &params.to_toml_string(),
         &race,
+        carsim_telemetry::RecordFormat::Protobuf,
     )
     .unwrap();
     for frame in 0..frames {
@@ -806,7 +777,16 @@ fn ghosts_with_impossible_inputs_are_refused() {
     .unwrap();
     let path = dir.join("fed.mcap");
     let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
-    let mut recorder = Recorder::new(file, "fed.mcap", &meta, track_text(), &car, &race).unwrap();
+    let mut recorder = Recorder::new(
+        file,
+        "fed.mcap",
+        &meta,
+        track_text(),
+        &car,
+        &race,
+        carsim_telemetry::RecordFormat::Protobuf,
+    )
+    .unwrap();
     let mut controls = carsim_core::Controls::full_throttle();
     controls.throttle = 5.0;
     race.set_controls(race.player(), controls).unwrap();
@@ -840,6 +820,7 @@ fn recorded_with_meta(alter: impl Fn(&mut RecordingMeta)) -> Vec<u8> {
         track_text(),
         &params.to_toml_string(),
         &race,
+        carsim_telemetry::RecordFormat::Protobuf,
     )
     .unwrap();
     while race.phase() != carsim_race::Phase::Finished {
@@ -978,6 +959,7 @@ fn a_state_that_cannot_be_read_back_is_never_written() {
         track_text(),
         &params.to_toml_string(),
         &race,
+        carsim_telemetry::RecordFormat::Protobuf,
     )
     .unwrap();
     while race.steps() < 10 {
@@ -1055,58 +1037,4 @@ fn a_recording_written_out_of_step_order_still_verifies_within_the_memory_bound(
         (Verdict::Verified { steps: s, .. }, None) => assert_eq!(s, steps),
         other => panic!("{other:?}"),
     }
-}
-
-/// A recording rewritten by the mcap crate's writer with `compression`, every channel declared
-/// first (as carsim does), and the messages of `last_topic`, if given, moved to the end.
-fn rewritten(
-    bytes: &[u8],
-    compression: Option<mcap::Compression>,
-    last_topic: Option<&str>,
-) -> Vec<u8> {
-    let summary = mcap::Summary::read(bytes).unwrap().unwrap();
-    let mut writer = mcap::WriteOptions::new()
-        .compression(compression)
-        .create(Cursor::new(Vec::new()))
-        .unwrap();
-    for index in &summary.metadata_indexes {
-        writer
-            .write_metadata(&mcap::read::metadata(bytes, index).unwrap())
-            .unwrap();
-    }
-    for index in &summary.attachment_indexes {
-        writer
-            .attach(&mcap::read::attachment(bytes, index).unwrap())
-            .unwrap();
-    }
-    for channel in summary.channels.values() {
-        let schema_id = match &channel.schema {
-            Some(schema) => writer
-                .add_schema_with_id(schema.id, &schema.name, &schema.encoding, &schema.data)
-                .unwrap(),
-            None => 0,
-        };
-        writer
-            .add_channel_with_id(
-                channel.id,
-                schema_id,
-                &channel.topic,
-                &channel.message_encoding,
-                &channel.metadata,
-            )
-            .unwrap();
-    }
-    let messages: Vec<_> = mcap::MessageStream::new(bytes)
-        .unwrap()
-        .map(Result::unwrap)
-        .collect();
-    let last = |m: &mcap::Message| Some(m.channel.topic.as_str()) == last_topic;
-    for message in messages.iter().filter(|m| !last(m)) {
-        writer.write(message).unwrap();
-    }
-    for message in messages.iter().filter(|m| last(m)) {
-        writer.write(message).unwrap();
-    }
-    writer.finish().unwrap();
-    writer.into_inner().into_inner()
 }

@@ -48,6 +48,7 @@ class Race:
         car: str | dict[str, float] | None = None,
         record: str | None = None,
         force: bool = False,
+        record_format: Literal["protobuf", "json"] = "protobuf",
     ) -> None: ...
     def set_controls(
         self, steer: float = 0.0, throttle: float = 0.0, brake: float = 0.0, *, analog: bool = False
@@ -155,6 +156,7 @@ def run_race(
     car: str | dict[str, float] | None = None,
     record: str | None = None,
     force: bool = False,
+    record_format: Literal["protobuf", "json"] = "protobuf",
 ) -> dict[str, Any]: ...
 def run_trial(
     track: Track | str | None = None,
@@ -165,6 +167,7 @@ def run_trial(
     car: str | dict[str, float] | None = None,
     record: str | None = None,
     force: bool = False,
+    record_format: Literal["protobuf", "json"] = "protobuf",
 ) -> dict[str, Any]: ...
 def verify(path: str) -> dict[str, Any]:
     """`{"status": "verified" | "mismatch" | "other_physics_version", …, "cut_off": …}`."""

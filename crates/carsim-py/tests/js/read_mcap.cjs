@@ -1,13 +1,14 @@
 // Reads a carsim recording with @mcap/core, the reader Foxglove uses, twice: through its
 // indexes (McapIndexedReader: summary, chunk and message indexes) and front to back
 // (McapStreamReader). Decodes JSON messages and, with the recorded protobuf schemas,
-// Foxglove's. Prints what it found as JSON for the Python test to check.
+// Foxglove's. Prints what it found as JSON for the Python test to check; given a topic as well,
+// every message of that topic too (as `every`).
 "use strict";
 const fs = require("node:fs/promises");
 const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
 const { loadDecompressHandlers, protobufFromBinaryDescriptor } = require("@mcap/support");
 
-async function main(path) {
+async function main(path, everyTopic) {
   const decompressHandlers = await loadDecompressHandlers();
   const handle = await fs.open(path, "r");
   const size = (await handle.stat()).size;
@@ -32,6 +33,7 @@ async function main(path) {
     }
   }
   const topics = {};
+  const every = [];
   let lastLogTime = -1n;
   let ordered = true;
   for await (const message of indexed.readMessages()) {
@@ -41,6 +43,7 @@ async function main(path) {
     entry.schema = indexed.schemasById.get(channel.schemaId).name;
     const decoded = decoders.get(message.channelId)(message.data);
     if (entry.first === null) entry.first = decoded;
+    if (channel.topic === everyTopic) every.push(decoded);
     entry.last = decoded;
     if (message.logTime < lastLogTime) ordered = false;
     lastLogTime = message.logTime;
@@ -71,10 +74,11 @@ async function main(path) {
     done: stream.done(),
     messageCount: Number(statistics.messageCount),
     chunks: indexed.chunkIndexes.length,
+    every,
   }));
 }
 
-main(process.argv[2]).catch((error) => {
+main(process.argv[2], process.argv[3]).catch((error) => {
   console.error(String(error && error.stack || error));
   process.exit(1);
 });

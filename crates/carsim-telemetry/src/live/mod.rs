@@ -18,11 +18,11 @@ use foxglove::{Channel, Context, PartialMetadata, RawChannel, Schema, WebSocketS
 
 use self::front::Front;
 use crate::error::TelemetryError;
-use crate::messages::{self, CarStateMessage, EventMessage};
+use crate::messages::{self, CarStateMessage, EventMessage, RecordFormat};
 use crate::write::foxglove_out::{
     self, LOG_TOPIC, SCENE_TOPIC, TRANSFORM_RATE_HZ, TRANSFORMS_TOPIC,
 };
-use crate::write::recorder::{EVENTS_TOPIC, state_topic};
+use crate::write::recorder::{EVENTS_TOPIC, state_topic, step_schemas};
 
 /// Notes when a client subscribes to the scene, which is then sent again: a viewer that
 /// connects mid-race still gets the track and the cars.
@@ -76,26 +76,32 @@ impl LiveServer {
     /// [`TelemetryError::Live`] when the port cannot be bound (in use, not permitted).
     pub fn start(race: &Race, port: u16) -> Result<Self, TelemetryError> {
         let context = Context::new();
-        let json =
-            |name: &str, schema: String| Schema::new(name, "jsonschema", schema.into_bytes());
-        let raw = |topic: &str, schema: Schema| {
+        let raw = |topic: &str, encoding: &str, schema: Schema| {
             context
                 .channel_builder(topic)
-                .message_encoding("json")
+                .message_encoding(encoding)
                 .schema(schema)
                 .build_raw()
                 .map_err(|e| live_error(port, e))
         };
+        // The states as a protobuf recording has them.
+        let [(name, encoding, data), _] = step_schemas(RecordFormat::Protobuf);
         let cars = race.world().cars().len();
         let states = (0..cars)
             .map(|car| {
                 raw(
                     &state_topic(car),
-                    json("carsim.CarState", messages::state_schema()),
+                    RecordFormat::Protobuf.message_encoding(),
+                    Schema::new(name, encoding, data.clone()),
                 )
             })
             .collect::<Result<_, _>>()?;
-        let events = raw(EVENTS_TOPIC, json("carsim.Event", messages::event_schema()))?;
+        let event_schema = messages::event_schema().into_bytes();
+        let events = raw(
+            EVENTS_TOPIC,
+            "json",
+            Schema::new("carsim.Event", "jsonschema", event_schema),
+        )?;
         let scene_wanted = Arc::new(AtomicBool::new(true));
         let server = context
             .websocket_server()
@@ -172,7 +178,7 @@ impl LiveServer {
             for (car, channel) in self.states.iter().enumerate() {
                 if channel.has_sinks() {
                     self.scratch.clear();
-                    CarStateMessage::of(race, CarId(car)).write_json(&mut self.scratch);
+                    CarStateMessage::of(race, CarId(car)).write_protobuf(&mut self.scratch);
                     channel.log_with_meta(&self.scratch, at);
                 }
             }

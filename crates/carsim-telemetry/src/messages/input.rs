@@ -4,29 +4,31 @@ use carsim_core::Controls;
 use carsim_world::CarInput;
 use serde::{Deserialize, Serialize};
 
-use crate::write::json_write::JsonLine;
+use super::fields::recorded_message;
 
-/// A car's raw controls for a step.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct InputMessage {
-    /// The step these controls drove (0 = the first after GO).
-    pub step: u64,
-    /// Throttle pedal, 0..1.
-    pub throttle: f64,
-    /// Brake pedal, 0..1.
-    pub brake: f64,
-    /// Steering, −1..1.
-    pub steer: f64,
-    /// Shift up (manual gearbox).
-    pub shift_up: bool,
-    /// Shift down (manual gearbox).
-    pub shift_down: bool,
-    /// Put the car back on the road at its last gate.
-    #[serde(default)]
-    pub reset: bool,
-    /// The pedals are analogue (a gamepad's triggers): not ramped.
-    #[serde(default)]
-    pub analog: bool,
+recorded_message! {
+    /// A car's raw controls for a step.
+    #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+    pub struct InputMessage as "carsim.Inputs" {
+        /// The step these controls drove (0 = the first after GO).
+        step: u64 = 1,
+        /// Raw throttle pedal, 0..1.
+        throttle: f64 = 2,
+        /// Raw brake pedal, 0..1.
+        brake: f64 = 3,
+        /// Raw steering, −1..1, positive left.
+        steer: f64 = 4,
+        /// Shift up (manual gearbox).
+        shift_up: bool = 5,
+        /// Shift down (manual gearbox).
+        shift_down: bool = 6,
+        /// Put the car back on the road at its last gate.
+        [serde(default)]
+        reset: bool = 7,
+        /// The pedals are analogue (a gamepad's triggers): not ramped.
+        [serde(default)]
+        analog: bool = 8,
+    }
 }
 
 impl InputMessage {
@@ -45,21 +47,13 @@ impl InputMessage {
         }
     }
 
-    /// Appends the message's JSON to `out`: the document serde writes, written directly like
-    /// [`CarStateMessage::write_json`](crate::CarStateMessage::write_json) (the player's inputs are a message every step).
-    pub fn write_json(&self, out: &mut Vec<u8>) {
-        JsonLine::append(out, |json| {
-            json.put(b"{\"step\":");
-            json.int(self.step);
-            json.float(b",\"throttle\":", self.throttle);
-            json.float(b",\"brake\":", self.brake);
-            json.float(b",\"steer\":", self.steer);
-            json.flag(b",\"shift_up\":", self.shift_up);
-            json.flag(b",\"shift_down\":", self.shift_down);
-            json.flag(b",\"reset\":", self.reset);
-            json.flag(b",\"analog\":", self.analog);
-            json.put(b"}");
-        });
+    /// The message in JSON `bytes`: the fast path for what [`InputMessage::write_json`]
+    /// writes, serde for anything else.
+    pub(crate) fn read_json(bytes: &[u8]) -> Result<Self, serde_json::Error> {
+        match Self::read_json_layout(bytes) {
+            Some(input) => Ok(input),
+            None => serde_json::from_slice(bytes),
+        }
     }
 
     /// The input: controls and reset request.
@@ -74,6 +68,24 @@ impl InputMessage {
                 analog: self.analog,
             },
             reset: self.reset,
+        }
+    }
+}
+
+impl InputMessage {
+    /// Appends the message in `format`.
+    pub fn encode(&self, format: super::RecordFormat, out: &mut Vec<u8>) {
+        match format {
+            super::RecordFormat::Protobuf => self.write_protobuf(out),
+            super::RecordFormat::Json => self.write_json(out),
+        }
+    }
+
+    /// The message in `bytes`, encoded in `format`; the error says what is wrong.
+    pub(crate) fn decode(bytes: &[u8], format: super::RecordFormat) -> Result<Self, String> {
+        match format {
+            super::RecordFormat::Protobuf => Self::read_protobuf(bytes).map_err(|e| e.to_string()),
+            super::RecordFormat::Json => Self::read_json(bytes).map_err(|e| e.to_string()),
         }
     }
 }

@@ -1,16 +1,81 @@
-//! The messages of a recording and their JSON Schemas: a file per message (`state`, `input`,
-//! `event`) and the schemas (`schema`).
+//! The messages of a recording and their schemas: a file per message (`state`, `input`,
+//! `event`), the field lists they are made from (`fields`), their protobuf encoding (`wire`)
+//! and schema (`proto`), and their JSON Schemas (`schema`).
 
 mod event;
+mod fields;
 mod input;
+mod proto;
 mod schema;
 mod state;
+mod wire;
+
+use std::fmt;
+use std::str::FromStr;
 
 pub use event::EventMessage;
 pub use input::InputMessage;
+pub use proto::file_descriptor_set as protobuf_schema;
 pub use schema::{event_schema, input_schema, state_schema};
 pub use state::CarStateMessage;
+#[cfg(any(test, feature = "plot"))]
 pub(crate) use state::label_of_gear_number;
+pub use wire::WireError;
+
+/// How a recording encodes its per-step channels (car states and inputs). Events and
+/// Foxglove's channels are the same in both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RecordFormat {
+    /// Protobuf, with a `FileDescriptorSet` schema (see [`protobuf_schema`]): the default,
+    /// about a tenth of JSON's cost to write.
+    #[default]
+    Protobuf,
+    /// JSON, with a JSON Schema per channel: text, for tools that want it.
+    Json,
+}
+
+impl RecordFormat {
+    /// Every format, for listing.
+    pub const ALL: [RecordFormat; 2] = [RecordFormat::Protobuf, RecordFormat::Json];
+
+    /// Its name, as `--record-format` takes it: `protobuf` or `json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            RecordFormat::Protobuf => "protobuf",
+            RecordFormat::Json => "json",
+        }
+    }
+
+    /// The MCAP message encoding of its channels.
+    pub fn message_encoding(self) -> &'static str {
+        self.name()
+    }
+
+    /// The format of a channel with MCAP message encoding `encoding`, if carsim reads it.
+    pub fn of_encoding(encoding: &str) -> Option<RecordFormat> {
+        RecordFormat::ALL
+            .into_iter()
+            .find(|f| f.message_encoding() == encoding)
+    }
+}
+
+impl fmt::Display for RecordFormat {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for RecordFormat {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        RecordFormat::ALL
+            .into_iter()
+            .find(|f| f.name() == text)
+            .ok_or_else(|| format!("record format {text:?} is not protobuf or json"))
+    }
+}
 
 #[cfg(test)]
 mod tests {
@@ -164,12 +229,12 @@ mod tests {
                 "\"gear\":-1,\"gear_label\":\"R\"",
                 &format!("\"gear\":{old}"),
             );
-            let read = CarStateMessage::read(legacy.as_bytes()).unwrap();
+            let read = CarStateMessage::read_json(legacy.as_bytes()).unwrap();
             assert_eq!(read.gear, number, "{legacy}");
             assert_eq!(read.gear_label, label_of_gear_number(number));
         }
         let wrong = text.replace("\"gear\":-1,\"gear_label\":\"R\"", "\"gear\":\"X\"");
-        let error = CarStateMessage::read(wrong.as_bytes())
+        let error = CarStateMessage::read_json(wrong.as_bytes())
             .unwrap_err()
             .to_string();
         assert!(error.contains("gear"), "{error}");

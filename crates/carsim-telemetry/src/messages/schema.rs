@@ -1,89 +1,25 @@
 //! The JSON Schemas of the messages, as a recording carries them for Foxglove and other readers.
 
-/// `(field, JSON type, description)` of the car state message.
-const STATE_FIELDS: &[(&str, &str, &str)] = &[
-    ("step", "integer", "physics step since GO"),
-    ("time", "number", "race time, s"),
-    ("x", "number", "position east, m"),
-    ("y", "number", "position north, m"),
-    ("z", "number", "height, m"),
-    ("heading", "number", "heading, rad from +x toward +y"),
-    ("pitch", "number", "pitch, rad, nose up positive"),
-    ("roll", "number", "roll, rad, left side up positive"),
-    ("speed", "number", "forward speed, m/s"),
-    ("acceleration", "number", "forward acceleration, m/s²"),
-    ("rpm", "number", "engine speed, rpm"),
-    ("gear", "integer", "gear: −1 reverse, 0 neutral, 1–6"),
-    (
-        "gear_label",
-        "string",
-        "the gear as the HUD shows it: R, N, 1–6",
-    ),
-    ("throttle", "number", "shaped throttle, 0..1"),
-    ("brake", "number", "shaped brake, 0..1"),
-    ("steer", "number", "shaped steering, −1..1, positive left"),
-    ("wheel_angle", "number", "front-wheel angle, rad"),
-    ("grounded", "boolean", "wheels on the ground"),
-    (
-        "lateral_slip",
-        "number",
-        "sideways speed, m/s, positive left",
-    ),
-    ("wheelspin", "boolean", "driven wheels spinning"),
-    ("lap", "integer", "laps completed"),
-    ("gate", "integer", "next gate to cross"),
-    ("distance", "number", "distance along the lap, m"),
-    (
-        "position",
-        "integer",
-        "position in the race's standings, 1-based",
-    ),
-    (
-        "rubber_band",
-        "number|null",
-        "the AI's rubber-band factor on its pace (null: not AI-driven)",
-    ),
-];
+use super::fields::Field;
+use super::{CarStateMessage, InputMessage};
 
-const INPUT_FIELDS: &[(&str, &str, &str)] = &[
-    (
-        "step",
-        "integer",
-        "the step these controls drove (0 = first after GO)",
-    ),
-    ("throttle", "number", "raw throttle pedal, 0..1"),
-    ("brake", "number", "raw brake pedal, 0..1"),
-    ("steer", "number", "raw steering, −1..1, positive left"),
-    ("shift_up", "boolean", "shift up (manual gearbox)"),
-    ("shift_down", "boolean", "shift down (manual gearbox)"),
-    (
-        "reset",
-        "boolean",
-        "put the car back on the road at its last gate",
-    ),
-    (
-        "analog",
-        "boolean",
-        "analogue pedals (a gamepad's triggers): not ramped",
-    ),
-];
-
-fn object_schema(title: &str, fields: &[(&str, &str, &str)]) -> String {
+/// The JSON Schema of a per-step message, from its field list.
+fn object_schema(title: &str, fields: &[Field]) -> String {
     let properties: serde_json::Map<String, serde_json::Value> = fields
         .iter()
-        .map(|(name, ty, description)| {
-            let ty = if ty.contains('|') {
-                serde_json::Value::from(ty.split('|').collect::<Vec<_>>())
+        .map(|field| {
+            let ty = if field.json.contains('|') {
+                serde_json::Value::from(field.json.split('|').collect::<Vec<_>>())
             } else {
-                serde_json::Value::from(*ty)
+                serde_json::Value::from(field.json)
             };
             (
-                name.to_string(),
-                serde_json::json!({ "type": ty, "description": description }),
+                field.name.to_owned(),
+                serde_json::json!({ "type": ty, "description": field.description() }),
             )
         })
         .collect();
-    let required: Vec<&str> = fields.iter().map(|f| f.0).collect();
+    let required: Vec<&str> = fields.iter().map(|f| f.name).collect();
     serde_json::json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": title,
@@ -96,12 +32,12 @@ fn object_schema(title: &str, fields: &[(&str, &str, &str)]) -> String {
 
 /// The JSON Schema of the car state channel.
 pub fn state_schema() -> String {
-    object_schema("carsim.CarState", STATE_FIELDS)
+    object_schema(CarStateMessage::SCHEMA_NAME, CarStateMessage::FIELDS)
 }
 
 /// The JSON Schema of the inputs channel.
 pub fn input_schema() -> String {
-    object_schema("carsim.Inputs", INPUT_FIELDS)
+    object_schema(InputMessage::SCHEMA_NAME, InputMessage::FIELDS)
 }
 
 /// Each field that some event carries: `(name, JSON Schema)`.

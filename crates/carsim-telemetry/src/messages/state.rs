@@ -6,66 +6,70 @@ use carsim_race::Race;
 use carsim_world::CarId;
 use serde::{Deserialize, Serialize};
 
-use crate::write::json_write::JsonLine;
+use super::fields::recorded_message;
 
-/// A car's state after a physics step.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CarStateMessage {
-    /// Physics step since GO (1 after the first).
-    pub step: u64,
-    /// Race time, s.
-    pub time: f64,
-    /// Position, m.
-    pub x: f64,
-    /// Position, m.
-    pub y: f64,
-    /// Height, m.
-    pub z: f64,
-    /// Heading, rad.
-    pub heading: f64,
-    /// Pitch, rad.
-    pub pitch: f64,
-    /// Roll, rad.
-    pub roll: f64,
-    /// Forward speed, m/s.
-    pub speed: f64,
-    /// Forward acceleration, m/s².
-    pub acceleration: f64,
-    /// Engine speed, rpm.
-    pub rpm: f64,
-    /// Gear: −1 reverse, 0 neutral, 1–6 forward (a number, so that it can be plotted).
-    #[serde(deserialize_with = "gear_number_or_label")]
-    pub gear: i8,
-    /// The gear's label beside its number: R, N or the number. Borrowed from a static label
-    /// when recorded live, so that recording allocates nothing per message. Recordings made
-    /// before the number existed have only the label (as `gear`); reading them fills this in.
-    #[serde(default)]
-    pub gear_label: Cow<'static, str>,
-    /// Shaped throttle, 0..1.
-    pub throttle: f64,
-    /// Shaped brake, 0..1.
-    pub brake: f64,
-    /// Shaped steering, −1..1 (positive left).
-    pub steer: f64,
-    /// Front-wheel angle, rad.
-    pub wheel_angle: f64,
-    /// Whether the wheels touch the ground.
-    pub grounded: bool,
-    /// Sideways speed, m/s (positive left).
-    pub lateral_slip: f64,
-    /// Whether the driven wheels spin.
-    pub wheelspin: bool,
-    /// Laps completed.
-    pub lap: u32,
-    /// The next gate to cross.
-    pub gate: usize,
-    /// Distance along the lap, m.
-    pub distance: f64,
-    /// Position in the race's standings, 1-based.
-    #[serde(default)]
-    pub position: usize,
-    /// The AI's rubber-band factor on its pace; null for cars not driven by the AI.
-    pub rubber_band: Option<f64>,
+recorded_message! {
+    /// A car's state after a physics step.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct CarStateMessage as "carsim.CarState" {
+        /// Physics step since GO (1 after the first).
+        step: u64 = 1,
+        /// Race time, s.
+        time: f64 = 2,
+        /// Position east, m.
+        x: f64 = 3,
+        /// Position north, m.
+        y: f64 = 4,
+        /// Height, m.
+        z: f64 = 5,
+        /// Heading, rad from +x toward +y.
+        heading: f64 = 6,
+        /// Pitch, rad, nose up positive.
+        pitch: f64 = 7,
+        /// Roll, rad, left side up positive.
+        roll: f64 = 8,
+        /// Forward speed, m/s.
+        speed: f64 = 9,
+        /// Forward acceleration, m/s².
+        acceleration: f64 = 10,
+        /// Engine speed, rpm.
+        rpm: f64 = 11,
+        /// Gear: −1 reverse, 0 neutral, 1–6 forward (a number, so that it can be plotted).
+        [serde(deserialize_with = "gear_number_or_label")]
+        gear: i8 = 12,
+        /// The gear as the HUD shows it: R, N or its number. Recordings made before the
+        /// number existed have only the label (as `gear`); reading them fills this in.
+        // A `Cow` borrowed from a static label when recorded live, so that recording
+        // allocates nothing per message.
+        [serde(default)]
+        gear_label: Cow<'static, str> = 13,
+        /// Shaped throttle, 0..1.
+        throttle: f64 = 14,
+        /// Shaped brake, 0..1.
+        brake: f64 = 15,
+        /// Shaped steering, −1..1, positive left.
+        steer: f64 = 16,
+        /// Front-wheel angle, rad.
+        wheel_angle: f64 = 17,
+        /// Whether the wheels touch the ground.
+        grounded: bool = 18,
+        /// Sideways speed, m/s, positive left.
+        lateral_slip: f64 = 19,
+        /// Whether the driven wheels spin.
+        wheelspin: bool = 20,
+        /// Laps completed.
+        lap: u32 = 21,
+        /// The next gate to cross.
+        gate: usize = 22,
+        /// Distance along the lap, m.
+        distance: f64 = 23,
+        /// Position in the race's standings, 1-based.
+        [serde(default)]
+        position: usize = 24,
+        /// The AI's rubber-band factor on its pace; absent (JSON: null) for cars not driven by
+        /// the AI.
+        rubber_band: Option<f64> = 25,
+    }
 }
 
 impl CarStateMessage {
@@ -116,28 +120,7 @@ impl CarStateMessage {
     /// The first value that no car could have had (not finite, or beyond
     /// [`CarStateMessage::MAX_MAGNITUDE`]): its name and value.
     pub fn implausible(&self) -> Option<(&'static str, f64)> {
-        let values = [
-            ("time", self.time),
-            ("x", self.x),
-            ("y", self.y),
-            ("z", self.z),
-            ("heading", self.heading),
-            ("pitch", self.pitch),
-            ("roll", self.roll),
-            ("speed", self.speed),
-            ("acceleration", self.acceleration),
-            ("rpm", self.rpm),
-            ("throttle", self.throttle),
-            ("brake", self.brake),
-            ("steer", self.steer),
-            ("wheel_angle", self.wheel_angle),
-            ("lateral_slip", self.lateral_slip),
-            ("distance", self.distance),
-            ("rubber_band", self.rubber_band.unwrap_or(0.0)),
-        ];
-        values
-            .into_iter()
-            .find(|(_, v)| !v.is_finite() || v.abs() > Self::MAX_MAGNITUDE)
+        self.first_beyond(Self::MAX_MAGNITUDE)
     }
 }
 
@@ -182,10 +165,10 @@ fn gear_number_or_label<'de, D: serde::Deserializer<'de>>(d: D) -> Result<i8, D:
 }
 
 impl CarStateMessage {
-    /// The message in `bytes`: the fast path for what [`CarStateMessage::write_json`]
+    /// The message in JSON `bytes`: the fast path for what [`CarStateMessage::write_json`]
     /// writes, serde for anything else (older recordings, other writers).
-    pub(crate) fn read(bytes: &[u8]) -> Result<Self, serde_json::Error> {
-        if let Some(state) = crate::read::json_read::state(bytes) {
+    pub(crate) fn read_json(bytes: &[u8]) -> Result<Self, serde_json::Error> {
+        if let Some(state) = Self::read_json_layout(bytes) {
             return Ok(state);
         }
         let mut state: CarStateMessage = serde_json::from_slice(bytes)?;
@@ -209,53 +192,26 @@ fn gear_label(gear: carsim_core::Gear) -> Cow<'static, str> {
 }
 
 impl CarStateMessage {
-    /// Appends the message's JSON to `out`: the same document serde writes (the same field
-    /// order, shortest round-trip floats), written directly because it is the hot path of
-    /// recording: four cars at a hundred steps a second.
-    pub fn write_json(&self, out: &mut Vec<u8>) {
-        JsonLine::append(out, |json| self.write_fields(json));
+    /// Appends the message in `format`.
+    pub fn encode(&self, format: super::RecordFormat, out: &mut Vec<u8>) {
+        match format {
+            super::RecordFormat::Protobuf => self.write_protobuf(out),
+            super::RecordFormat::Json => self.write_json(out),
+        }
     }
 
-    fn write_fields(&self, json: &mut JsonLine<'_>) {
-        json.put(b"{\"step\":");
-        json.int(self.step);
-        json.float(b",\"time\":", self.time);
-        json.float(b",\"x\":", self.x);
-        json.float(b",\"y\":", self.y);
-        json.float(b",\"z\":", self.z);
-        json.float(b",\"heading\":", self.heading);
-        json.float(b",\"pitch\":", self.pitch);
-        json.float(b",\"roll\":", self.roll);
-        json.float(b",\"speed\":", self.speed);
-        json.float(b",\"acceleration\":", self.acceleration);
-        json.float(b",\"rpm\":", self.rpm);
-        json.put(b",\"gear\":");
-        if self.gear < 0 {
-            json.put(b"-");
+    /// The message in `bytes`, encoded in `format`; the error says what is wrong.
+    pub(crate) fn decode(bytes: &[u8], format: super::RecordFormat) -> Result<Self, String> {
+        match format {
+            super::RecordFormat::Protobuf => {
+                let mut state = Self::read_protobuf(bytes).map_err(|e| e.to_string())?;
+                // Another writer may leave the label out (it is text; the number says it all).
+                if state.gear_label.is_empty() {
+                    state.gear_label = label_of_gear_number(state.gear);
+                }
+                Ok(state)
+            }
+            super::RecordFormat::Json => Self::read_json(bytes).map_err(|e| e.to_string()),
         }
-        json.int(u64::from(self.gear.unsigned_abs()));
-        // Gear labels are R, N or digits (at most three): nothing to escape.
-        json.put(b",\"gear_label\":\"");
-        json.put(&self.gear_label.as_bytes()[..self.gear_label.len().min(3)]);
-        json.put(b"\"");
-        json.float(b",\"throttle\":", self.throttle);
-        json.float(b",\"brake\":", self.brake);
-        json.float(b",\"steer\":", self.steer);
-        json.float(b",\"wheel_angle\":", self.wheel_angle);
-        json.flag(b",\"grounded\":", self.grounded);
-        json.float(b",\"lateral_slip\":", self.lateral_slip);
-        json.flag(b",\"wheelspin\":", self.wheelspin);
-        json.put(b",\"lap\":");
-        json.int(u64::from(self.lap));
-        json.put(b",\"gate\":");
-        json.int(self.gate as u64);
-        json.float(b",\"distance\":", self.distance);
-        json.put(b",\"position\":");
-        json.int(self.position as u64);
-        match self.rubber_band {
-            Some(v) => json.float(b",\"rubber_band\":", v),
-            None => json.put(b",\"rubber_band\":null"),
-        }
-        json.put(b"}");
     }
 }

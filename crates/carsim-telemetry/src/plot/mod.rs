@@ -439,7 +439,7 @@ mod tests {
         json["speed"] = speed.into();
         json["lap"] = lap.into();
         serde_json::to_writer(&mut bytes, &json).unwrap();
-        CarStateMessage::read(&bytes).unwrap()
+        CarStateMessage::read_json(&bytes).unwrap()
     }
 
     #[test]

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use carsim_world::CarInput;
 
 use crate::error::{TelemetryError, read_error};
-use crate::messages::{self, InputMessage};
+use crate::messages::{InputMessage, RecordFormat};
 use crate::meta::RecordingMeta;
 use crate::read::replay::Recording;
 use crate::write::mcap_out::{CHUNK_BYTES, Chunk};
@@ -64,24 +64,23 @@ fn write_ghost_file(
     let origin = path.display().to_string();
     let mut w =
         crate::write::recorder::start_writer(Vec::new(), &origin, meta, track_toml, car_toml)?;
-    let schema = w
-        .schema(
-            "carsim.Inputs",
-            "jsonschema",
-            messages::input_schema().as_bytes(),
-        )
-        .map_err(werr(&origin))?;
+    // In protobuf, as recordings are by default.
+    let format = RecordFormat::Protobuf;
+    let [_, (name, encoding, data)] = crate::write::recorder::step_schemas(format);
+    let schema = w.schema(name, encoding, &data).map_err(werr(&origin))?;
     let channel = w
-        .channel(schema, &inputs_topic(0), "json", &Default::default())
+        .channel(
+            schema,
+            &inputs_topic(0),
+            format.message_encoding(),
+            &Default::default(),
+        )
         .map_err(werr(&origin))?;
     let mut chunk = Chunk::default();
     for (step, input) in inputs.iter().enumerate() {
         let m = InputMessage::new(step as u64, input);
         let t = (step as f64 * meta.dt * 1e9).round() as u64;
-        // Writing JSON into a Vec cannot fail.
-        chunk.message(channel, step as u32 + 1, t, |out| {
-            let _ = serde_json::to_writer(out, &m);
-        });
+        chunk.message(channel, step as u32 + 1, t, |out| m.encode(format, out));
         if chunk.len() >= CHUNK_BYTES {
             w.chunk(&chunk).map_err(werr(&origin))?;
             chunk.clear();

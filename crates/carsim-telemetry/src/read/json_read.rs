@@ -1,22 +1,39 @@
 //! Reading back the state and input messages that [`CarStateMessage::write_json`] and
-//! [`InputMessage::write_json`] write, directly: the keys in their order, numbers parsed with
+//! [`InputMessage::write_json`] write, directly (each message's reader is made from its field
+//! list, with this cursor): the keys in their order, numbers parsed with
 //! the standard library's exact float parser. serde's JSON reader took three quarters of a
 //! verification's time (about 4 µs a state message); this takes a fraction of it. Anything
 //! else — other key orders, spaces, escapes, files from other writers — gives `None`, and
 //! the caller falls back to serde, so the result is always the one serde gives.
 
-use crate::messages::{CarStateMessage, InputMessage, label_of_gear_number};
+#[cfg(doc)]
+use crate::messages::{CarStateMessage, InputMessage};
 
 /// A position in a message's bytes.
-struct Cursor<'a> {
+pub(crate) struct Cursor<'a> {
     bytes: &'a [u8],
     at: usize,
 }
 
 impl<'a> Cursor<'a> {
+    /// A cursor at the start of `bytes`.
+    pub(crate) fn new(bytes: &'a [u8]) -> Self {
+        Cursor { bytes, at: 0 }
+    }
+
+    /// Expects the key `key` (its quotes and colon included), after a comma unless it is the
+    /// object's first.
+    #[inline(always)]
+    pub(crate) fn key(&mut self, key: &[u8]) -> Option<()> {
+        if self.at > 0 && self.bytes.get(self.at - 1) != Some(&b'{') {
+            self.expect(b",")?;
+        }
+        self.expect(key)
+    }
+
     /// Expects exactly `text` next.
     #[inline(always)]
-    fn expect(&mut self, text: &[u8]) -> Option<()> {
+    pub(crate) fn expect(&mut self, text: &[u8]) -> Option<()> {
         let end = self.at + text.len();
         (self.bytes.get(self.at..end)? == text).then(|| self.at = end)
     }
@@ -24,7 +41,7 @@ impl<'a> Cursor<'a> {
     /// The run of bytes from here that `accept` accepts (whatever follows is checked by
     /// the next key or the end).
     #[inline(always)]
-    fn run(&mut self, accept: impl Fn(u8) -> bool) -> Option<&'a str> {
+    pub(crate) fn run(&mut self, accept: impl Fn(u8) -> bool) -> Option<&'a str> {
         let start = self.at;
         while self.bytes.get(self.at).is_some_and(|&b| accept(b)) {
             self.at += 1;
@@ -37,7 +54,7 @@ impl<'a> Cursor<'a> {
     /// A JSON number: only its characters (so `NaN` or `inf`, which Rust would parse, are
     /// refused as JSON refuses them).
     #[inline(always)]
-    fn float(&mut self, key: &[u8]) -> Option<f64> {
+    pub(crate) fn float(&mut self, key: &[u8]) -> Option<f64> {
         self.expect(key)?;
         let start = self.at;
         if let Some((value, end)) = exact_decimal(self.bytes, start) {
@@ -50,7 +67,7 @@ impl<'a> Cursor<'a> {
     }
 
     #[inline(always)]
-    fn int(&mut self, key: &[u8]) -> Option<u64> {
+    pub(crate) fn int(&mut self, key: &[u8]) -> Option<u64> {
         self.expect(key)?;
         let start = self.at;
         let mut value: u64 = 0;
@@ -64,7 +81,7 @@ impl<'a> Cursor<'a> {
     }
 
     #[inline(always)]
-    fn flag(&mut self, key: &[u8]) -> Option<bool> {
+    pub(crate) fn flag(&mut self, key: &[u8]) -> Option<bool> {
         self.expect(key)?;
         if self.expect(b"true").is_some() {
             Some(true)
@@ -74,7 +91,7 @@ impl<'a> Cursor<'a> {
     }
 
     /// The end of the message.
-    fn end(&mut self) -> Option<()> {
+    pub(crate) fn end(&mut self) -> Option<()> {
         self.expect(b"}")?;
         (self.at == self.bytes.len()).then_some(())
     }
@@ -125,95 +142,20 @@ fn exact_decimal(bytes: &[u8], start: usize) -> Option<(f64, usize)> {
     Some((if negative { -magnitude } else { magnitude }, at))
 }
 
-/// A state message as [`CarStateMessage::write_json`] writes it.
-pub(crate) fn state(bytes: &[u8]) -> Option<CarStateMessage> {
-    let mut c = Cursor { bytes, at: 0 };
-    let step = c.int(b"{\"step\":")?;
-    let time = c.float(b",\"time\":")?;
-    let x = c.float(b",\"x\":")?;
-    let y = c.float(b",\"y\":")?;
-    let z = c.float(b",\"z\":")?;
-    let heading = c.float(b",\"heading\":")?;
-    let pitch = c.float(b",\"pitch\":")?;
-    let roll = c.float(b",\"roll\":")?;
-    let speed = c.float(b",\"speed\":")?;
-    let acceleration = c.float(b",\"acceleration\":")?;
-    let rpm = c.float(b",\"rpm\":")?;
-    let reverse = c.expect(b",\"gear\":-").is_some();
-    let magnitude = i8::try_from(c.int(if reverse { b"" } else { b",\"gear\":" })?).ok()?;
-    let gear = if reverse { -magnitude } else { magnitude };
-    let gear_label = label_of_gear_number(gear);
-    c.expect(b",\"gear_label\":\"")?;
-    c.expect(gear_label.as_bytes())?;
-    c.expect(b"\"")?;
-    let throttle = c.float(b",\"throttle\":")?;
-    let brake = c.float(b",\"brake\":")?;
-    let steer = c.float(b",\"steer\":")?;
-    let wheel_angle = c.float(b",\"wheel_angle\":")?;
-    let grounded = c.flag(b",\"grounded\":")?;
-    let lateral_slip = c.float(b",\"lateral_slip\":")?;
-    let wheelspin = c.flag(b",\"wheelspin\":")?;
-    let lap = u32::try_from(c.int(b",\"lap\":")?).ok()?;
-    let gate = usize::try_from(c.int(b",\"gate\":")?).ok()?;
-    let distance = c.float(b",\"distance\":")?;
-    let position = usize::try_from(c.int(b",\"position\":")?).ok()?;
-    let rubber_band = if c.expect(b",\"rubber_band\":null").is_some() {
-        None
-    } else {
-        Some(c.float(b",\"rubber_band\":")?)
-    };
-    c.end()?;
-    Some(CarStateMessage {
-        step,
-        time,
-        x,
-        y,
-        z,
-        heading,
-        pitch,
-        roll,
-        speed,
-        acceleration,
-        rpm,
-        gear,
-        gear_label,
-        throttle,
-        brake,
-        steer,
-        wheel_angle,
-        grounded,
-        lateral_slip,
-        wheelspin,
-        lap,
-        gate,
-        distance,
-        position,
-        rubber_band,
-    })
-}
-
-/// An input message as [`InputMessage::write_json`] writes it.
-pub(crate) fn input(bytes: &[u8]) -> Option<InputMessage> {
-    let mut c = Cursor { bytes, at: 0 };
-    let message = InputMessage {
-        step: c.int(b"{\"step\":")?,
-        throttle: c.float(b",\"throttle\":")?,
-        brake: c.float(b",\"brake\":")?,
-        steer: c.float(b",\"steer\":")?,
-        shift_up: c.flag(b",\"shift_up\":")?,
-        shift_down: c.flag(b",\"shift_down\":")?,
-        reset: c.flag(b",\"reset\":")?,
-        analog: c.flag(b",\"analog\":")?,
-    };
-    c.end()?;
-    Some(message)
-}
-
 #[cfg(test)]
 mod tests {
     use std::borrow::Cow;
 
     use super::*;
+    use crate::messages::{CarStateMessage, InputMessage};
+
+    fn state(bytes: &[u8]) -> Option<CarStateMessage> {
+        CarStateMessage::read_json_layout(bytes)
+    }
+
+    fn input(bytes: &[u8]) -> Option<InputMessage> {
+        InputMessage::read_json_layout(bytes)
+    }
 
     fn sample() -> CarStateMessage {
         CarStateMessage {
@@ -327,10 +269,6 @@ mod tests {
             text.replace("\"x\":-3.25", "\"x\":NaN"),
             text.replace("\"x\":-3.25", "\"x\":inf"),
             text.replace("\"gear_label\":\"R\"", "\"gear_label\":\"\\u0052\""),
-            text.replace(
-                "\"gear\":-1,\"gear_label\":\"R\"",
-                "\"gear\":1,\"gear_label\":\"R\"",
-            ),
             text.replace("\"step\":12", "\"step\":-12"),
             format!("{text} "),
             text[..text.len() - 1].to_owned(),

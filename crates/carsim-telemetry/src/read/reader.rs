@@ -11,7 +11,7 @@ use mcap::records::Record;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use crate::error::{TelemetryError, read_error};
-use crate::messages::{CarStateMessage, EventMessage, InputMessage};
+use crate::messages::{CarStateMessage, EventMessage, InputMessage, RecordFormat};
 use crate::meta::RecordingMeta;
 use crate::read::replay::MAX_CARS;
 use crate::write::recorder::{CAR_ATTACHMENT, EVENTS_TOPIC, METADATA_NAME, TRACK_ATTACHMENT};
@@ -51,8 +51,14 @@ pub(crate) trait Sink {
     fn raw_states(&self) -> bool {
         false
     }
-    /// A car's state after a step, as the JSON bytes recorded (when [`Sink::raw_states`]).
-    fn raw_state(&mut self, _car: usize, _bytes: &[u8]) -> Result<(), TelemetryError> {
+    /// A car's state after a step, as the bytes recorded in `format` (when
+    /// [`Sink::raw_states`]).
+    fn raw_state(
+        &mut self,
+        _car: usize,
+        _format: RecordFormat,
+        _bytes: &[u8],
+    ) -> Result<(), TelemetryError> {
         Ok(())
     }
     /// A top-level record ended (a chunk's messages are all delivered).
@@ -105,6 +111,13 @@ pub(crate) fn scan<S: Sink>(
                 at_end = n == 0;
                 read_total += n as u64;
                 reader.notify_read(n);
+            }
+            // Message indexes say where a chunk's messages are; reading front to back, they
+            // are not needed (and parsing them cost a tenth of a verification's reading).
+            Ok(LinearReadEvent::Record { opcode, .. })
+                if opcode == mcap::records::op::MESSAGE_INDEX =>
+            {
+                records += 1;
             }
             Ok(LinearReadEvent::Record { opcode, data }) => {
                 let record = mcap::parse_record(opcode, data)
@@ -181,6 +194,47 @@ fn car_of(topic: &str, suffix: &str) -> Option<usize> {
         .ok()
 }
 
+/// A channel of a recording as the parser reads it.
+struct ChannelState {
+    /// What it carries.
+    topic: Topic,
+    schema: u16,
+    /// Its encoding: `Err` with its name when carsim does not read it.
+    format: Result<RecordFormat, String>,
+    /// The log time of its last message.
+    last: Option<u64>,
+    /// Its messages so far.
+    count: u64,
+    /// Whether it is in the channel list yet.
+    listed: bool,
+}
+
+/// The first MCAP record of `bytes`: its opcode, its body and the bytes after it; `None` when
+/// it runs past them.
+fn split_record(bytes: &[u8]) -> Option<(u8, &[u8], &[u8])> {
+    let (&opcode, rest) = bytes.split_first()?;
+    let (length, rest) = rest.split_first_chunk::<8>()?;
+    let length = usize::try_from(u64::from_le_bytes(*length)).ok()?;
+    (length <= rest.len()).then(|| {
+        let (body, rest) = rest.split_at(length);
+        (opcode, body, rest)
+    })
+}
+
+/// A message record's channel, log time and data (after its sequence number, log time and
+/// publish time).
+fn message_fields(body: &[u8]) -> Option<(u16, u64, &[u8])> {
+    let (channel, rest) = body.split_first_chunk::<2>()?;
+    let (_sequence, rest) = rest.split_first_chunk::<4>()?;
+    let (log_time, rest) = rest.split_first_chunk::<8>()?;
+    let (_publish_time, data) = rest.split_first_chunk::<8>()?;
+    Some((
+        u16::from_le_bytes(*channel),
+        u64::from_le_bytes(*log_time),
+        data,
+    ))
+}
+
 /// Collects a recording record by record. Chunks are decompressed here, into a buffer no larger
 /// than their checked header says, checked against their CRC, and their records parsed by a
 /// reader limited to that buffer, so no length inside a chunk decides an allocation.
@@ -192,9 +246,9 @@ pub(crate) struct Parser<'o, S> {
     car_toml: Option<String>,
     schemas: HashMap<u16, (String, String, String)>,
     channels: HashMap<u16, (String, u16)>,
-    /// What each channel carries, its schema, and the log time of its last message.
-    kinds: HashMap<u16, (Topic, u16, Option<u64>)>,
-    listed: BTreeSet<u16>,
+    /// What each channel carries and how, read so far, by channel id (ids are small: a
+    /// lookup per message in a map showed in the profile of a verification).
+    kinds: Vec<Option<ChannelState>>,
     pub(crate) channel_list: Vec<(String, String, String, String)>,
     head_sent: bool,
     expanded: u64,
@@ -213,8 +267,7 @@ impl<'o, S: Sink> Parser<'o, S> {
             car_toml: None,
             schemas: HashMap::new(),
             channels: HashMap::new(),
-            kinds: HashMap::new(),
-            listed: BTreeSet::new(),
+            kinds: Vec::new(),
             channel_list: Vec::new(),
             head_sent: false,
             expanded: 0,
@@ -256,8 +309,21 @@ impl<'o, S: Sink> Parser<'o, S> {
                     .insert(header.id, (header.name, header.encoding, text));
             }
             Record::Channel(c) => {
-                self.kinds
-                    .insert(c.id, (Topic::of(&c.topic), c.schema_id, None));
+                let format = RecordFormat::of_encoding(&c.message_encoding)
+                    .ok_or_else(|| c.message_encoding.clone());
+                let channel = ChannelState {
+                    topic: Topic::of(&c.topic),
+                    schema: c.schema_id,
+                    format,
+                    last: None,
+                    count: 0,
+                    listed: false,
+                };
+                let id = usize::from(c.id);
+                if self.kinds.len() <= id {
+                    self.kinds.resize_with(id + 1, || None);
+                }
+                self.kinds[id] = Some(channel);
                 self.channels.insert(c.id, (c.topic, c.schema_id));
             }
             Record::Message { header, data } => {
@@ -298,8 +364,8 @@ impl<'o, S: Sink> Parser<'o, S> {
                 MAX_MESSAGE_BYTES >> 30
             )));
         }
-        let content = match header.compression.as_str() {
-            "" => data.to_vec(),
+        let content: std::borrow::Cow<'_, [u8]> = match header.compression.as_str() {
+            "" => std::borrow::Cow::Borrowed(data),
             "lz4" => {
                 let decoder = lz4::Decoder::new(data)
                     .map_err(|e| self.bad(format!("corrupt LZ4 chunk: {e}")))?;
@@ -308,10 +374,11 @@ impl<'o, S: Sink> Parser<'o, S> {
                     .take(header.uncompressed_size)
                     .read_to_end(&mut out)
                     .map_err(|e| self.bad(format!("corrupt LZ4 chunk: {e}")))?;
-                out
+                out.into()
             }
             "zstd" => zstd::bulk::decompress(data, header.uncompressed_size as usize)
-                .map_err(|e| self.bad(format!("corrupt zstd chunk: {e}")))?,
+                .map_err(|e| self.bad(format!("corrupt zstd chunk: {e}")))?
+                .into(),
             other => {
                 return Err(self.bad(format!(
                     "chunk compression {other:?} is not supported (carsim reads zstd and lz4)"
@@ -332,8 +399,23 @@ impl<'o, S: Sink> Parser<'o, S> {
                 content.len()
             )));
         }
-        for inner in mcap::read::LinearReader::sans_magic(&content) {
-            let inner = inner.map_err(|e| self.bad(format!("corrupt record in a chunk: {e}")))?;
+        let mut records = &content[..];
+        while !records.is_empty() {
+            let (opcode, body, rest) = split_record(records).ok_or_else(|| {
+                self.bad("corrupt record in a chunk: it runs past the chunk".into())
+            })?;
+            records = rest;
+            // Messages, nearly every record of a chunk, are read here directly (through the
+            // mcap crate's record parser they took a third of a verification's reading).
+            if opcode == mcap::records::op::MESSAGE {
+                let (channel, log_time, data) = message_fields(body).ok_or_else(|| {
+                    self.bad("corrupt record in a chunk: a message shorter than its header".into())
+                })?;
+                self.message(channel, log_time, data)?;
+                continue;
+            }
+            let inner = mcap::parse_record(opcode, body)
+                .map_err(|e| self.bad(format!("corrupt record in a chunk: {e}")))?;
             if matches!(inner, Record::Chunk { .. }) {
                 return Err(self.bad("a chunk inside a chunk".to_owned()));
             }
@@ -343,12 +425,16 @@ impl<'o, S: Sink> Parser<'o, S> {
     }
 
     fn message(&mut self, channel: u16, log_time: u64, data: &[u8]) -> Result<(), TelemetryError> {
-        let Some((kind, schema, last)) = self.kinds.get_mut(&channel) else {
+        let Some(Some(state)) = self.kinds.get_mut(usize::from(channel)) else {
             return Err(self.bad(format!(
                 "a message on channel {channel}, which was never declared"
             )));
         };
-        let (kind, schema) = (*kind, *schema);
+        state.count += 1;
+        let (kind, schema, count) = (state.topic, state.schema, state.count);
+        let format = state.format.clone();
+        let first_message = !std::mem::replace(&mut state.listed, true);
+        let last = &mut state.last;
         // One state and one input per car and step, in step order: a message that does not
         // come after the last one on its channel is a repeated or reordered chunk (the
         // crafted bomb of one chunk repeated 300 times claimed 5.6 M steps).
@@ -370,12 +456,22 @@ impl<'o, S: Sink> Parser<'o, S> {
             self.head_sent = true;
         }
         self.messages += 1;
-        if self.listed.insert(channel) {
+        if first_message {
             let topic = self.channels[&channel].0.clone();
             let (name, encoding, text) = self.schemas.get(&schema).cloned().unwrap_or_default();
             self.channel_list.push((topic, name, encoding, text));
         }
         let topic = || &self.channels[&channel].0;
+        // States are recorded from step 1, inputs from step 0.
+        let step = |first: u64| count - 1 + first;
+        let format = || {
+            format.clone().map_err(|encoding| {
+                self.bad(format!(
+                    "channel {} is encoded as {encoding:?}; carsim reads protobuf and json",
+                    topic()
+                ))
+            })
+        };
         let item = match kind {
             Topic::Events => {
                 let event: EventMessage = serde_json::from_slice(data)
@@ -383,25 +479,33 @@ impl<'o, S: Sink> Parser<'o, S> {
                 Item::Event(Box::new(event), log_time)
             }
             Topic::State(k) if self.sink.raw_states() => {
+                let format = format()?;
                 if k == 0 {
                     self.steps_read += 1;
                 }
-                return self.sink.raw_state(k, data);
+                return self.sink.raw_state(k, format, data);
             }
             Topic::State(k) => {
-                let state = CarStateMessage::read(data)
-                    .map_err(|e| self.bad(format!("bad state message on {}: {e}", topic())))?;
+                let state = CarStateMessage::decode(data, format()?).map_err(|e| {
+                    self.bad(format!(
+                        "bad state message on {} at step {}: {e}",
+                        topic(),
+                        step(1)
+                    ))
+                })?;
                 if k == 0 {
                     self.steps_read += 1;
                 }
                 Item::State(k, Box::new(state))
             }
             Topic::Inputs(k) => {
-                let input = match crate::read::json_read::input(data) {
-                    Some(input) => input,
-                    None => serde_json::from_slice::<InputMessage>(data)
-                        .map_err(|e| self.bad(format!("bad input message on {}: {e}", topic())))?,
-                };
+                let input = InputMessage::decode(data, format()?).map_err(|e| {
+                    self.bad(format!(
+                        "bad input message on {} at step {}: {e}",
+                        topic(),
+                        step(0)
+                    ))
+                })?;
                 Item::Input(k, input.input())
             }
             Topic::TooManyCars => {

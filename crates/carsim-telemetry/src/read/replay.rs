@@ -3,7 +3,7 @@
 use carsim_world::CarInput;
 
 use crate::error::{TelemetryError, read_error};
-use crate::messages::{CarStateMessage, EventMessage};
+use crate::messages::{CarStateMessage, EventMessage, RecordFormat};
 use crate::meta::RecordingMeta;
 use crate::read::reader::{Item, Parser, Sink, scan};
 
@@ -115,6 +115,8 @@ pub struct Summary {
     pub inputs: Vec<u64>,
     /// Events recorded.
     pub events: u64,
+    /// How its states are encoded (`None` when it has none, as a ghost).
+    pub format: Option<RecordFormat>,
     /// What was lost, for a recording cut off by a crash.
     pub cut_off: Option<String>,
 }
@@ -137,6 +139,7 @@ struct Count {
     states: Vec<u64>,
     inputs: Vec<u64>,
     events: u64,
+    format: Option<RecordFormat>,
 }
 
 fn bump(counts: &mut Vec<u64>, car: usize) {
@@ -161,7 +164,13 @@ impl Sink for Count {
         true
     }
 
-    fn raw_state(&mut self, car: usize, _bytes: &[u8]) -> Result<(), TelemetryError> {
+    fn raw_state(
+        &mut self,
+        car: usize,
+        format: RecordFormat,
+        _bytes: &[u8],
+    ) -> Result<(), TelemetryError> {
+        self.format.get_or_insert(format);
         bump(&mut self.states, car);
         Ok(())
     }
@@ -187,6 +196,7 @@ impl Summary {
             mut states,
             mut inputs,
             events,
+            format,
         } = parser.sink;
         let cars = head.cars.max(states.len()).max(inputs.len());
         states.resize(cars, 0);
@@ -197,6 +207,7 @@ impl Summary {
             states,
             inputs,
             events,
+            format,
             cut_off,
         })
     }

@@ -1,8 +1,8 @@
 //! Verifying a recording streamed from its file: a second thread reads and decompresses it and
 //! sends its messages ahead in batches through a bounded channel, while the calling thread
 //! re-simulates the race and compares. Recorded states stay the bytes recorded: the simulated
-//! state is encoded the same way and the bytes compared (decoding the recorded JSON instead
-//! took three quarters of a verification's time). Only the messages not yet compared are held
+//! state is encoded the same way (protobuf or JSON, as the channel is) and the bytes compared
+//! (decoding the recorded JSON instead took three quarters of a verification's time). Only the messages not yet compared are held
 //! (a few batches), so the memory does not grow with the recording's length. A file whose
 //! messages are far out of step order (one car's states long before another's) would make the
 //! not-yet-compared messages pile up: past [`MAX_HELD_BYTES`] it is refused instead.
@@ -18,7 +18,7 @@ use carsim_race::RaceConfig;
 use carsim_world::CarInput;
 
 use crate::error::{TelemetryError, read_error};
-use crate::messages::{CarStateMessage, EventMessage};
+use crate::messages::{CarStateMessage, EventMessage, RecordFormat};
 use crate::read::reader::{Head, Item, Parser, Sink, scan};
 use crate::verify::{
     Source, Stop, Verdict, check, ends_early, first_difference, goes_on, state_mismatch,
@@ -37,6 +37,9 @@ pub(crate) const MAX_HELD_BYTES: usize = 32 << 20;
 /// The most received, not yet used inputs and events held at once (about 100 bytes each).
 pub(crate) const MAX_HELD_ITEMS: usize = 1 << 18;
 
+/// A state in a batch's bytes: its car, format and range.
+type StateBytes = (usize, RecordFormat, std::ops::Range<usize>);
+
 /// What the reading thread sends.
 enum Message {
     Head(Box<Head>),
@@ -45,7 +48,7 @@ enum Message {
     /// thread and freed on the other, cost a fifth of the time in the allocator's locks).
     Items {
         items: Vec<Item>,
-        states: Vec<(usize, std::ops::Range<usize>)>,
+        states: Vec<StateBytes>,
         bytes: Vec<u8>,
     },
     /// The end of the file, with what was lost if it was cut off.
@@ -62,7 +65,7 @@ fn hung_up() -> TelemetryError {
 struct Forward {
     out: SyncSender<Message>,
     batch: Vec<Item>,
-    states: Vec<(usize, std::ops::Range<usize>)>,
+    states: Vec<StateBytes>,
     bytes: Vec<u8>,
 }
 
@@ -99,10 +102,15 @@ impl Sink for Forward {
         true
     }
 
-    fn raw_state(&mut self, car: usize, bytes: &[u8]) -> Result<(), TelemetryError> {
+    fn raw_state(
+        &mut self,
+        car: usize,
+        format: RecordFormat,
+        bytes: &[u8],
+    ) -> Result<(), TelemetryError> {
         let start = self.bytes.len();
         self.bytes.extend_from_slice(bytes);
-        self.states.push((car, start..self.bytes.len()));
+        self.states.push((car, format, start..self.bytes.len()));
         if self.states.len() >= BATCH_ITEMS || self.bytes.len() >= BATCH_BYTES {
             self.send()?;
         }
@@ -129,6 +137,7 @@ impl Drop for Pinned {
 /// A recorded state's bytes, in its batch.
 struct RawState {
     batch: Rc<Pinned>,
+    format: RecordFormat,
     range: std::ops::Range<usize>,
 }
 
@@ -206,10 +215,11 @@ impl Streamed {
                     bytes,
                     held: Rc::clone(&self.held),
                 });
-                for (car, range) in states {
+                for (car, format, range) in states {
                     if let Some(queue) = self.states.get_mut(car) {
                         queue.push_back(RawState {
                             batch: Rc::clone(&batch),
+                            format,
                             range,
                         });
                         self.received[car] += 1;
@@ -241,16 +251,22 @@ impl Streamed {
         Ok(true)
     }
 
-    /// Whether the recorded bytes are the simulated state, encoded the same way (shortest
-    /// round-trip floats make equal bytes mean equal bits); bytes that differ are decoded and
-    /// compared as values, as a recording written in another layout would need.
-    fn difference(&mut self, bytes: &[u8], simulated: &CarStateMessage) -> Option<String> {
+    /// Whether the recorded bytes are the simulated state, encoded the same way (protobuf's
+    /// f64 bits, or JSON's shortest round-trip floats, make equal bytes mean equal bits);
+    /// bytes that differ are decoded and compared as values, as a recording written in
+    /// another layout would need.
+    fn difference(
+        &mut self,
+        bytes: &[u8],
+        format: RecordFormat,
+        simulated: &CarStateMessage,
+    ) -> Option<String> {
         self.scratch.clear();
-        simulated.write_json(&mut self.scratch);
+        simulated.encode(format, &mut self.scratch);
         if self.scratch == bytes {
             return None;
         }
-        let recorded = match CarStateMessage::read(bytes) {
+        let recorded = match CarStateMessage::decode(bytes, format) {
             Ok(state) => state,
             Err(e) => return Some(format!("its recorded state is not readable: {e}")),
         };
@@ -302,7 +318,7 @@ impl Source for Streamed {
         };
         let bytes = raw.batch.bytes.get(raw.range).unwrap_or_default();
         Ok(self
-            .difference(bytes, &simulated)
+            .difference(bytes, raw.format, &simulated)
             .map(|detail| state_mismatch(k + 1, car, name, &detail)))
     }
 
@@ -429,7 +445,7 @@ mod tests {
         std::thread::spawn(move || {
             for _ in 0..batches {
                 let states = (0..BATCH_ITEMS)
-                    .map(|k| (1, k * 4096..(k + 1) * 4096))
+                    .map(|k| (1, RecordFormat::Protobuf, k * 4096..(k + 1) * 4096))
                     .collect();
                 let items = Message::Items {
                     items: Vec::new(),

@@ -124,13 +124,19 @@ pub(crate) fn pose(p: &Pose3) -> Pose {
 }
 
 /// The transform `world` → `car/N` at `log_time`.
+#[cfg(feature = "live")]
 pub(crate) fn transform(car: usize, p: &Pose3, log_time: u64) -> FrameTransform {
+    transform_to(car, &pose(p), log_time)
+}
+
+/// The transform `world` → `car/N` at `log_time`, to a pose made already.
+pub(crate) fn transform_to(car: usize, pose: &Pose, log_time: u64) -> FrameTransform {
     FrameTransform {
         timestamp: Some(timestamp(log_time)),
         parent_frame_id: WORLD_FRAME.to_owned(),
         child_frame_id: car_frame(car),
-        translation: Some(vector(&p.position)),
-        rotation: Some(quaternion(&rotation(&p.axes))),
+        translation: pose.position,
+        rotation: pose.orientation,
     }
 }
 

@@ -69,15 +69,50 @@ impl<'a> JsonLine<'a> {
     }
 
     #[inline(always)]
-    pub(crate) fn flag(&mut self, key: &[u8], v: bool) {
-        self.put(key);
-        self.put(if v { b"true" } else { b"false" });
-    }
-
-    #[inline(always)]
     pub(crate) fn int(&mut self, v: u64) {
         let text = self.ints.format(v).as_bytes();
         copy_short(&mut self.buf[self.len..], text);
         self.len += text.len();
     }
+
+    /// An object whose `write` puts each member with a leading comma: the first comma becomes
+    /// the opening brace, so that a message's fields can all be written the same way.
+    #[inline(always)]
+    pub(crate) fn object(&mut self, write: impl FnOnce(&mut JsonLine<'_>)) {
+        let start = self.len;
+        write(self);
+        if self.len > start {
+            self.buf[start] = b'{';
+        } else {
+            self.put(b"{");
+        }
+        self.put(b"}");
+    }
+
+    /// A short text as a JSON string. Recorded texts are gear labels (R, N or digits);
+    /// anything else is escaped, and cut to [`JsonLine::MAX_TEXT`] bytes so that a message
+    /// always fits its room.
+    pub(crate) fn string(&mut self, text: &str) {
+        self.put(b"\"");
+        if text.len() <= Self::MAX_TEXT && text.bytes().all(|b| b.is_ascii_alphanumeric()) {
+            self.put(text.as_bytes());
+        } else {
+            let mut end = text.len().min(Self::MAX_TEXT / 6);
+            while !text.is_char_boundary(end) {
+                end -= 1;
+            }
+            // serde's escaping, without the quotes it puts around the text.
+            let escaped = serde_json::to_string(&text[..end]).unwrap_or_default();
+            self.put(
+                escaped
+                    .as_bytes()
+                    .get(1..escaped.len().saturating_sub(1))
+                    .unwrap_or(b""),
+            );
+        }
+        self.put(b"\"");
+    }
+
+    /// The longest text [`JsonLine::string`] writes, in bytes once escaped.
+    pub(crate) const MAX_TEXT: usize = 96;
 }

@@ -97,12 +97,22 @@ pub(crate) struct Sealed {
     /// The messages, framed.
     pub(crate) chunk: Chunk,
     compressed: Vec<u8>,
+    /// Whether the chunk is stored as it is (MCAP's compression "").
+    stored: bool,
     crc: u32,
 }
 
 impl Sealed {
-    /// Compresses its own chunk.
-    pub(crate) fn seal(&mut self, compressor: &mut zstd::bulk::Compressor<'_>) -> io::Result<()> {
+    /// Compresses its own chunk, or with no compressor keeps it as it is.
+    pub(crate) fn seal(
+        &mut self,
+        compressor: Option<&mut zstd::bulk::Compressor<'_>>,
+    ) -> io::Result<()> {
+        let Some(compressor) = compressor else {
+            self.crc = crc32fast::hash(&self.chunk.records);
+            self.stored = true;
+            return Ok(());
+        };
         let chunk = std::mem::take(&mut self.chunk);
         let result = self.compress(&chunk, compressor);
         self.chunk = chunk;
@@ -114,6 +124,7 @@ impl Sealed {
         chunk: &Chunk,
         compressor: &mut zstd::bulk::Compressor<'_>,
     ) -> io::Result<()> {
+        self.stored = false;
         self.crc = crc32fast::hash(&chunk.records);
         self.compressed.clear();
         self.compressed
@@ -327,9 +338,12 @@ impl<W: Write> FileWriter<W> {
                 crate::read::reader::MAX_MESSAGE_BYTES >> 30
             )));
         }
-        let compressed = &sealed.compressed;
+        let (compressed, compression) = if sealed.stored {
+            (&chunk.records, "")
+        } else {
+            (&sealed.compressed, "zstd")
+        };
         let chunk_start = self.position;
-        let compression = "zstd";
         let length = 8 + 8 + 8 + 4 + 4 + compression.len() + 8 + compressed.len();
         self.op_and_len(op::CHUNK, length as u64)?;
         self.put(&chunk.start.to_le_bytes())?;

@@ -13,11 +13,10 @@ use carsim_race::{Race, RaceResults};
 use carsim_world::CarId;
 use mcap::records::Metadata;
 
-use carsim_world::Pose3;
 use foxglove::schemas::{FrameTransform, Log, PosesInFrame, SceneUpdate};
 
 use crate::error::{TelemetryError, write_error};
-use crate::messages::{self, CarStateMessage, EventMessage, InputMessage};
+use crate::messages::{self, CarStateMessage, EventMessage, InputMessage, RecordFormat};
 use crate::meta::RecordingMeta;
 use crate::write::foxglove_out;
 use crate::write::mcap_out::{FileWriter, Sealed, compressor};
@@ -46,9 +45,9 @@ enum Pending {
     State(CarStateMessage),
     Input(InputMessage),
     Event(EventMessage),
-    /// A car's Foxglove transform: the car and its position, heading, pitch and roll (the
-    /// worker makes the pose; a boxed one would be freed across threads, which is slow).
-    Transform(usize, [f64; 6]),
+    /// A car's Foxglove transform: the car and its pose (plain numbers, no allocation: the
+    /// same pose its driven line keeps).
+    Transform(usize, foxglove::schemas::Pose),
     /// A message encoded already (the rare Foxglove ones: scene, log lines, driven lines).
     Encoded(Vec<u8>),
 }
@@ -73,6 +72,16 @@ struct Batch {
     messages: Vec<(u16, u32, u64, Pending)>,
 }
 
+/// Whether a batch holds a Foxglove message of at least 256 KiB: the track's scene (half a
+/// megabyte of meshes for the oval), which compresses well. (A lap's driven line, about
+/// 100 KiB, does too, but compressing the whole chunk around it cost more than it saved.)
+fn holds_a_large_message(batch: &Batch) -> bool {
+    batch
+        .messages
+        .iter()
+        .any(|m| matches!(&m.3, Pending::Encoded(bytes) if bytes.len() >= 256 << 10))
+}
+
 /// Frames (countdown frames included, which hold only events) per batch, and so per chunk:
 /// two seconds of racing, about 0.5 MB of JSON for four cars.
 const BATCH_FRAMES: u64 = 200;
@@ -80,7 +89,7 @@ const BATCH_FRAMES: u64 = 200;
 /// Batches in all. They are allocated once, at full size, and come back through the writer,
 /// once their chunk is written, to be reused: a fresh batch each time cost more (page faults,
 /// reallocation) than the copying itself, and the fixed number bounds the memory in flight.
-const BATCHES: usize = 12;
+const BATCHES: usize = 4;
 
 /// A batch (emptied, for reuse) and the chunk made of it, on their way to the writer.
 type SealedBatch = (Batch, std::io::Result<Sealed>);
@@ -162,23 +171,22 @@ pub(crate) fn start_writer<W: Write>(
     Ok(writer)
 }
 
-/// Encodes a message (logged at `log_time`, ns) onto the end of `out`.
-fn write_message(message: &Pending, log_time: u64, out: &mut Vec<u8>) {
+/// Encodes a message (logged at `log_time`, ns) onto the end of `out`, its states and inputs
+/// in `format`.
+fn write_message(message: &Pending, format: RecordFormat, log_time: u64, out: &mut Vec<u8>) {
     // Plain structs of numbers and strings: writing JSON into a Vec cannot fail.
     let _ = match message {
         Pending::State(m) => {
-            m.write_json(out);
+            m.encode(format, out);
             Ok(())
         }
         Pending::Input(m) => {
-            m.write_json(out);
+            m.encode(format, out);
             Ok(())
         }
         Pending::Event(m) => serde_json::to_writer(out, m),
-        Pending::Transform(car, [x, y, z, heading, pitch, roll]) => {
-            let pose =
-                Pose3::from_angles(nalgebra::Vector3::new(*x, *y, *z), *heading, *pitch, *roll);
-            foxglove_out::encode(&foxglove_out::transform(*car, &pose, log_time), out);
+        Pending::Transform(car, pose) => {
+            foxglove_out::encode(&foxglove_out::transform_to(*car, pose, log_time), out);
             Ok(())
         }
         Pending::Encoded(bytes) => {
@@ -192,26 +200,39 @@ fn write_message(message: &Pending, log_time: u64, out: &mut Vec<u8>) {
 /// by the AI, and the events.
 type RunChannels = (Vec<u16>, Vec<Option<u16>>, u16);
 
-/// The channels of the run's data, with their JSON schemas.
+/// The schemas of the per-step channels in `format`: states' and inputs', as MCAP schema
+/// records take them (name, encoding, data).
+pub(crate) fn step_schemas(format: RecordFormat) -> [(&'static str, &'static str, Vec<u8>); 2] {
+    let names = [CarStateMessage::SCHEMA_NAME, InputMessage::SCHEMA_NAME];
+    match format {
+        RecordFormat::Protobuf => names.map(|name| (name, "protobuf", messages::protobuf_schema())),
+        RecordFormat::Json => [
+            (
+                names[0],
+                "jsonschema",
+                messages::state_schema().into_bytes(),
+            ),
+            (
+                names[1],
+                "jsonschema",
+                messages::input_schema().into_bytes(),
+            ),
+        ],
+    }
+}
+
+/// The channels of the run's data, with their schemas: states and inputs in `format`,
+/// events in JSON.
 fn carsim_channels<W: Write>(
     writer: &mut FileWriter<W>,
     path: &str,
     race: &Race,
+    format: RecordFormat,
 ) -> Result<RunChannels, TelemetryError> {
-    let state_schema = writer
-        .schema(
-            "carsim.CarState",
-            "jsonschema",
-            messages::state_schema().as_bytes(),
-        )
-        .map_err(werr(path))?;
-    let input_schema = writer
-        .schema(
-            "carsim.Inputs",
-            "jsonschema",
-            messages::input_schema().as_bytes(),
-        )
-        .map_err(werr(path))?;
+    let [state_schema, input_schema] = step_schemas(format)
+        .map(|(name, encoding, data)| writer.schema(name, encoding, &data).map_err(werr(path)));
+    let (state_schema, input_schema) = (state_schema?, input_schema?);
+    let encoding = format.message_encoding();
     let event_schema = writer
         .schema(
             "carsim.Event",
@@ -232,7 +253,7 @@ fn carsim_channels<W: Write>(
         );
         states.push(
             writer
-                .channel(state_schema, &state_topic(car), "json", &meta)
+                .channel(state_schema, &state_topic(car), encoding, &meta)
                 .map_err(werr(path))?,
         );
         inputs.push(if race.is_ai(CarId(car)) {
@@ -240,7 +261,7 @@ fn carsim_channels<W: Write>(
         } else {
             Some(
                 writer
-                    .channel(input_schema, &inputs_topic(car), "json", &meta)
+                    .channel(input_schema, &inputs_topic(car), encoding, &meta)
                     .map_err(werr(path))?,
             )
         });
@@ -304,6 +325,7 @@ fn start_threads<W: Write + Send + 'static>(
     mut writer: FileWriter<W>,
     path: &str,
     capacity: usize,
+    format: RecordFormat,
 ) -> Result<Threads<W>, TelemetryError> {
     let (jobs, queue) = sync_channel::<Batch>(BATCHES);
     let queue = Arc::new(Mutex::new(queue));
@@ -346,11 +368,17 @@ fn start_threads<W: Write + Send + 'static>(
                 // Read in place (a drain would move every 200-byte message once more).
                 for (channel, sequence, log_time, message) in &batch.messages {
                     sealed.chunk.message(*channel, *sequence, *log_time, |out| {
-                        write_message(message, *log_time, out)
+                        write_message(message, format, *log_time, out)
                     });
                 }
+                // Protobuf's f64 bits compress little (1.14:1 at zstd's fastest level, for a
+                // tenth of a recording's time), JSON's text well (3:1), and so does the scene:
+                // a chunk is compressed when it holds JSON states or the scene.
+                let compress = format == RecordFormat::Json || holds_a_large_message(&batch);
                 batch.messages.clear();
-                let result = sealed.seal(&mut compressor).map(|()| sealed);
+                let result = sealed
+                    .seal(compress.then_some(&mut compressor))
+                    .map(|()| sealed);
                 if sealed_out.send((batch, result)).is_err() {
                     return; // the writer failed; it reports why
                 }
@@ -398,6 +426,8 @@ pub struct RecordingSession<'a> {
     pub track_name: &'a str,
     /// The track file's text, attached so the recording re-simulates anywhere.
     pub track_text: &'a str,
+    /// How the per-step channels are encoded.
+    pub format: RecordFormat,
 }
 
 impl<W: Write + Send + 'static> Recorder<W> {
@@ -428,11 +458,20 @@ impl<W: Write + Send + 'static> Recorder<W> {
             &car_text,
             race.config(),
         );
-        Recorder::new(out, path, &meta, session.track_text, &car_text, race)
+        Recorder::new(
+            out,
+            path,
+            &meta,
+            session.track_text,
+            &car_text,
+            race,
+            session.format,
+        )
     }
 
-    /// Starts a recording of `race` with metadata made by the caller (tools and tests that
-    /// write a recording's claims themselves; [`Recorder::start`] is the usual way).
+    /// Starts a recording of `race`, its per-step channels in `format`, with metadata made by
+    /// the caller (tools and tests that write a recording's claims themselves;
+    /// [`Recorder::start`] is the usual way).
     ///
     /// # Errors
     /// [`TelemetryError::Write`] when the header cannot be written or a thread cannot start.
@@ -443,15 +482,16 @@ impl<W: Write + Send + 'static> Recorder<W> {
         track_toml: &str,
         car_toml: &str,
         race: &Race,
+        format: RecordFormat,
     ) -> Result<Self, TelemetryError> {
         let mut writer = start_writer(out, path, meta, track_toml, car_toml)?;
         // Schemas and channels in the file's order: carsim's, then Foxglove's.
-        let (states, inputs, events) = carsim_channels(&mut writer, path, race)?;
+        let (states, inputs, events) = carsim_channels(&mut writer, path, race, format)?;
         let (scene, foxglove) = foxglove_channels(&mut writer, path, race, meta.dt)?;
         let cars = race.world().cars().len();
         // The batches in flight: `BATCHES` of them, each with room for its messages.
         let capacity = (BATCH_FRAMES as usize + 1) * (2 * cars + 4);
-        let (jobs, spare, workers, writer) = start_threads(writer, path, capacity)?;
+        let (jobs, spare, workers, writer) = start_threads(writer, path, capacity, format)?;
         let mut recorder = Recorder {
             jobs: Some(jobs),
             spare,
@@ -484,12 +524,10 @@ impl<W: Write + Send + 'static> Recorder<W> {
     fn record_transforms(&mut self, race: &Race, moved: bool) {
         if moved && (race.steps() - 1).is_multiple_of(self.foxglove.every) {
             for (car, world_car) in race.world().cars().iter().enumerate() {
-                let pose = world_car.pose();
-                self.foxglove.laps[car].push(foxglove_out::pose(&pose));
+                let pose = foxglove_out::pose(&world_car.pose());
+                self.foxglove.laps[car].push(pose);
                 let channel = self.foxglove.transforms;
-                let p = pose.position;
-                let at = [p.x, p.y, p.z, pose.heading, pose.pitch, pose.roll];
-                self.push(channel, Pending::Transform(car, at));
+                self.push(channel, Pending::Transform(car, pose));
             }
         }
     }
