@@ -598,12 +598,26 @@ pub(crate) fn verify(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
 }
 
 /// What a recording holds: its session (`meta`: mode, track, seed, set-up, physics version),
-/// the number of cars and recorded steps, and its events.
+/// the number of cars and recorded steps, how its states are encoded (`record_format`:
+/// `"protobuf"` or `"json"`, `None` without states), and its events.
 #[pyfunction]
 pub(crate) fn summary(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
     let rec = py.detach(|| Recording::load(&path)).map_err(carsim_error)?;
     let dict = PyDict::new(py);
     dict.set_item("meta", to_py(py, &rec.meta)?)?;
+    // A state channel's schema says: protobuf's descriptor or a JSON Schema.
+    let format = rec
+        .channels
+        .iter()
+        .find(|(topic, ..)| topic.ends_with("/state"))
+        .map(|(_, _, encoding, _)| {
+            if encoding == "protobuf" {
+                "protobuf"
+            } else {
+                "json"
+            }
+        });
+    dict.set_item("record_format", format)?;
     dict.set_item("cars", rec.states.len())?;
     dict.set_item("steps", rec.states.first().map_or(0, Vec::len))?;
     dict.set_item("events", to_py(py, &rec.events)?)?;

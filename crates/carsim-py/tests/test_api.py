@@ -104,6 +104,14 @@ def test_a_recorded_race_verifies_and_a_damaged_one_is_named(tmp_path):
     }
     info = carsim.summary(path)
     assert info["cars"] == 2 and info["meta"]["track"] == "oval"
+    assert info["record_format"] == "protobuf"
+    # The same race in JSON: the same verdict, read the same way.
+    text = tmp_path / "race-json.mcap"
+    carsim.run_race("oval", laps=1, opponents=1, seed=2, record=str(text), record_format="json")
+    assert carsim.summary(text)["record_format"] == "json"
+    assert carsim.verify(text) == carsim.verify(path)
+    with pytest.raises(ValueError, match="record_format"):
+        carsim.run_race("oval", laps=1, record=str(tmp_path / "x.mcap"), record_format="cbor")
     # A session stopped half way verifies up to there.
     stopped = tmp_path / "stopped.mcap"
     with carsim.Race("oval", laps=1, opponents=1, record=str(stopped)) as race:

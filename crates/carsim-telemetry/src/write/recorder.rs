@@ -89,7 +89,7 @@ const BATCH_FRAMES: u64 = 200;
 /// Batches in all. They are allocated once, at full size, and come back through the writer,
 /// once their chunk is written, to be reused: a fresh batch each time cost more (page faults,
 /// reallocation) than the copying itself, and the fixed number bounds the memory in flight.
-const BATCHES: usize = 4;
+const BATCHES: usize = 12;
 
 /// A batch (emptied, for reuse) and the chunk made of it, on their way to the writer.
 type SealedBatch = (Batch, std::io::Result<Sealed>);
