@@ -96,6 +96,35 @@ pub struct SessionArgs {
     pub record_format: RecordFormatArg,
 }
 
+/// `carsim track …`.
+#[derive(Debug, Subcommand)]
+enum TrackCommand {
+    /// Convert a circuit in the TUM racetrack database's CSV (x_m,y_m,w_tr_right_m,w_tr_left_m)
+    /// into a carsim track file, saying what it changed.
+    #[command(
+        after_long_help = "Examples:\n  carsim track import Monza.csv -o monza.toml\n  carsim track import Monza.csv --name \"Monza\" --elevation monza-heights.csv -o monza.toml"
+    )]
+    Import {
+        /// The TUM CSV.
+        #[arg(value_name = "FILE.csv")]
+        file: PathBuf,
+        /// The track's name (the file's name when omitted).
+        #[arg(long)]
+        name: Option<String>,
+        /// An elevation profile: `distance,height` lines, metres along the centre line from
+        /// the first point and metres up (flat without one).
+        #[arg(long, value_name = "FILE.csv")]
+        elevation: Option<PathBuf>,
+        /// The carsim track file to write.
+        #[arg(short = 'o', long = "out", value_name = "NAME.toml")]
+        out: PathBuf,
+        /// Replace the output if it exists and is a track file (a file of another kind is
+        /// never replaced).
+        #[arg(long)]
+        force: bool,
+    },
+}
+
 /// `--record-format`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum RecordFormatArg {
@@ -403,11 +432,22 @@ carsim render race.mcap --out frames --audio race.wav --from 60 --to 90"
         #[arg(long)]
         force: bool,
     },
-    /// List the bundled tracks with their length and elevation range.
+    /// List the bundled tracks with their length and elevation range, or describe track files.
+    #[command(
+        after_long_help = "Examples:\n  carsim tracks                          the bundled tracks\n  carsim tracks my-track.toml Monza.csv  track files (TOML, or TUM CSV) described the same way"
+    )]
     Tracks {
+        /// Track files to describe instead (carsim TOML, or a TUM racetrack CSV).
+        #[arg(value_name = "FILE")]
+        files: Vec<PathBuf>,
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
+    },
+    /// Work with track files: import a real circuit.
+    Track {
+        #[command(subcommand)]
+        command: TrackCommand,
     },
     /// Print the car's specification and a dyno report simulated on flat ground.
     Car {
@@ -590,7 +630,22 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
-        Some(Command::Tracks { json }) => tracks::list(json),
+        Some(Command::Tracks { files, json }) => tracks::list(&files, json),
+        Some(Command::Track {
+            command:
+                TrackCommand::Import {
+                    file,
+                    name,
+                    elevation,
+                    out,
+                    force,
+                },
+        }) => {
+            let mut inputs: Vec<&Path> = vec![&file];
+            inputs.extend(elevation.as_deref());
+            outputs::CommandOutputs::new(&inputs, force).claim("-o", &out, Kind::Track)?;
+            tracks::import(&file, name.as_deref(), elevation.as_deref(), &out)
+        }
         Some(Command::Car { params, json }) => car_report::run(params.as_deref(), json),
         Some(Command::Bench { runs, json }) => bench::run(runs, json),
         Some(Command::Completions { shell }) => {

@@ -1,6 +1,8 @@
-//! `carsim tracks`, and loading a track by name or path.
+//! `carsim tracks`, `carsim track import`, and loading a track by name or path.
 
-use anyhow::Result;
+use std::path::Path;
+
+use anyhow::{Context, Result};
 use carsim_world::Track;
 use serde::Serialize;
 
@@ -16,7 +18,7 @@ pub fn load_with_text(name_or_path: &str) -> Result<(Track, String)> {
 
 #[derive(Serialize)]
 struct TrackInfo {
-    name: &'static str,
+    name: String,
     title: String,
     description: String,
     length_m: f64,
@@ -27,27 +29,37 @@ struct TrackInfo {
     grid_slots: usize,
 }
 
-/// Lists the bundled tracks.
-pub fn list(json: bool) -> Result<()> {
+/// What `carsim tracks` says about a track.
+fn info(name: String, t: &Track) -> TrackInfo {
+    TrackInfo {
+        name,
+        title: t.name.clone(),
+        description: t.description.clone(),
+        length_m: t.length,
+        // Adding +0.0 turns a −0.0 into 0.0 for printing.
+        elevation_min_m: t.elevation_range.0 + 0.0,
+        elevation_max_m: t.elevation_range.1,
+        max_grade_percent: 100.0
+            * t.samples
+                .iter()
+                .map(|s| s.slope.tan().abs())
+                .fold(0.0, f64::max),
+        checkpoints: t.gates.len(),
+        grid_slots: t.grid.len(),
+    }
+}
+
+/// Lists the bundled tracks, or describes the track files `files` (TOML or TUM CSV).
+pub fn list(files: &[std::path::PathBuf], json: bool) -> Result<()> {
     let mut infos = Vec::new();
-    for name in carsim_world::bundled_names() {
-        let t = load(name)?;
-        infos.push(TrackInfo {
-            name,
-            title: t.name.clone(),
-            description: t.description.clone(),
-            length_m: t.length,
-            // Adding +0.0 turns a −0.0 into 0.0 for printing.
-            elevation_min_m: t.elevation_range.0 + 0.0,
-            elevation_max_m: t.elevation_range.1,
-            max_grade_percent: 100.0
-                * t.samples
-                    .iter()
-                    .map(|s| s.slope.tan().abs())
-                    .fold(0.0, f64::max),
-            checkpoints: t.gates.len(),
-            grid_slots: t.grid.len(),
-        });
+    if files.is_empty() {
+        for name in carsim_world::bundled_names() {
+            infos.push(info(name.to_owned(), &load(name)?));
+        }
+    }
+    for file in files {
+        let path = file.display().to_string();
+        infos.push(info(path.clone(), &load(&path)?));
     }
     if json {
         crate::json_out::print_list("tracks", "tracks", &infos)?;
@@ -74,5 +86,47 @@ pub fn list(json: bool) -> Result<()> {
             i.description
         );
     }
+    Ok(())
+}
+
+/// Imports the TUM CSV `file` as a track named `name` (the file's stem when `None`), with an
+/// optional elevation profile, into the track file `out` (claimed already); says what changed.
+pub fn import(file: &Path, name: Option<&str>, elevation: Option<&Path>, out: &Path) -> Result<()> {
+    let origin = file.display().to_string();
+    let text = carsim_world::read_track_text(file)?;
+    let profile = elevation
+        .map(|p| carsim_world::read_track_text(p).map(|t| (t, p.display().to_string())))
+        .transpose()?;
+    let stem = file
+        .file_stem()
+        .map_or_else(|| origin.clone(), |s| s.to_string_lossy().into_owned());
+    let imported = carsim_world::import_tum(
+        &text,
+        &origin,
+        name.unwrap_or(&stem),
+        profile.as_ref().map(|(t, o)| (t.as_str(), o.as_str())),
+    )?;
+    let toml_text = toml::to_string(&imported.file).context("cannot write the track file")?;
+    let header = format!(
+        "# Imported by carsim {} from {} (TUM racetrack database format).\n# The centre line and \
+         widths come from OpenStreetMap (© OpenStreetMap contributors) through the TUM FTM\n# \
+         racetrack database, LGPL-3.0.\n",
+        env!("CARGO_PKG_VERSION"),
+        file.file_name()
+            .map_or(origin.clone(), |f| f.to_string_lossy().into_owned())
+    );
+    carsim_files::write_atomically(out, format!("{header}{toml_text}").as_bytes())
+        .with_context(|| format!("cannot write {}", out.display()))?;
+    for change in &imported.changes {
+        crate::status!("{change}");
+    }
+    let track = Track::from_file(&imported.file, &out.display().to_string())?;
+    crate::status!(
+        "imported {} ({:.0} m, {} points) to {}",
+        track.name,
+        track.length,
+        imported.file.points.len(),
+        out.display()
+    );
     Ok(())
 }

@@ -34,6 +34,8 @@ pub enum Kind {
     Records,
     /// A carsim settings file (`.json`).
     Settings,
+    /// A carsim track file (`.toml`).
+    Track,
 }
 
 impl Kind {
@@ -46,6 +48,7 @@ impl Kind {
             Kind::Mp4 => "mp4",
             Kind::Gif => "gif",
             Kind::Records | Kind::Settings => "json",
+            Kind::Track => "toml",
         }
     }
 
@@ -59,6 +62,7 @@ impl Kind {
             Kind::Gif => "GIF",
             Kind::Records => "carsim records file",
             Kind::Settings => "carsim settings file",
+            Kind::Track => "carsim track file",
         }
     }
 
@@ -72,6 +76,7 @@ impl Kind {
             Kind::Gif => head.starts_with(b"GIF87a") || head.starts_with(b"GIF89a"),
             Kind::Records => json_with_format(head, "carsim-records"),
             Kind::Settings => json_with_format(head, "carsim-settings"),
+            Kind::Track => track_file(head),
         }
     }
 
@@ -80,6 +85,19 @@ impl Kind {
     pub fn holds(self, path: &Path) -> bool {
         self.recognises(&head(path))
     }
+}
+
+/// A track file's TOML: after its comments, `name = …` first (as carsim writes them, and as the
+/// bundled ones begin).
+fn track_file(head: &[u8]) -> bool {
+    let text = String::from_utf8_lossy(head);
+    text.lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .is_some_and(|l| {
+            l.strip_prefix("name")
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+        })
 }
 
 /// A JSON object whose `"format"` field (within the first bytes) names `format`.

@@ -62,9 +62,10 @@ pub use statics::TrackStatics;
 pub use track::bundled::{BUNDLED_TRACKS, DEFAULT_TRACK, bundled_names, bundled_track, load_track};
 pub use track::grades::{Steepest, SteepestGrades};
 pub use track::track_file::{ControlPoint, Scenery, TrackFile};
+pub use track::tum::{TumImport, import_tum, is_tum_csv};
 pub use track::{
     BRIDGE_CLEARANCE, Gate, GridSlot, MAX_CONTROL_POINTS, MAX_LAP_LENGTH, MAX_SAMPLES,
-    MAX_TRACK_FILE_BYTES, Sample, Track, TrackPoint, WALL_THICKNESS,
+    MAX_TRACK_FILE_BYTES, Sample, Track, TrackPoint, WALL_THICKNESS, read_track_text,
 };
 pub use walls::{OrientedBox, Penetration, SweepHit, WallIndex, box_overlap};
 pub use world::{

@@ -54,6 +54,41 @@ fn scenery(origin: &str, scenery: &crate::Scenery) -> Result<crate::Scenery, Tra
     Ok(*scenery)
 }
 
+/// The text of a track file (TOML, or a TUM CSV), read bounded: at most
+/// [`MAX_TRACK_FILE_BYTES`], found by reading at most one byte more, so a device or a pipe
+/// cannot make it read without end.
+///
+/// # Errors
+/// [`TrackError::Io`] when it cannot be read, [`TrackError::Invalid`] for what is not a regular
+/// file, is too large or is not UTF-8.
+pub fn read_track_text(path: &std::path::Path) -> Result<String, TrackError> {
+    use std::io::Read;
+    let origin = path.display().to_string();
+    let io = |error: std::io::Error| TrackError::Io {
+        origin: origin.clone(),
+        error,
+    };
+    // Look before opening: opening a FIFO for reading blocks until a writer comes.
+    if !std::fs::metadata(path).map_err(io)?.is_file() {
+        return Err(invalid(&origin, "not a regular file"));
+    }
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_TRACK_FILE_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() > MAX_TRACK_FILE_BYTES {
+        return Err(invalid(
+            &origin,
+            format!(
+                "the file is larger than {MAX_TRACK_FILE_BYTES} bytes, the most a track file may be"
+            ),
+        ));
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| invalid(&origin, format!("the file is not UTF-8 text ({e})")))
+}
+
 fn finite(origin: &str, what: &str, value: f64) -> Result<f64, TrackError> {
     if value.is_finite() {
         Ok(value)
@@ -122,31 +157,20 @@ impl Track {
     /// # Errors
     /// As [`Track::load`].
     pub fn load_with_text(path: &std::path::Path) -> Result<(Track, String), TrackError> {
-        use std::io::Read;
         let origin = path.display().to_string();
-        let io = |error: std::io::Error| TrackError::Io {
-            origin: origin.clone(),
-            error,
-        };
-        // Look before opening: opening a FIFO for reading blocks until a writer comes.
-        if !std::fs::metadata(path).map_err(io)?.is_file() {
-            return Err(invalid(&origin, "not a regular file"));
+        let text = read_track_text(path)?;
+        if super::tum::is_tum_csv(path) {
+            // A circuit in the TUM format: imported, and the track file it makes is the text
+            // (a recording attaches it, so the run re-simulates without the CSV).
+            let name = path
+                .file_stem()
+                .map_or_else(|| origin.clone(), |s| s.to_string_lossy().into_owned());
+            let imported = super::tum::import_tum(&text, &origin, &name, None)?;
+            let toml_text = toml::to_string(&imported.file)
+                .map_err(|e| invalid(&origin, format!("cannot write the imported track: {e}")))?;
+            let track = Track::from_toml_str(&toml_text, &origin)?;
+            return Ok((track, toml_text));
         }
-        let file = std::fs::File::open(path).map_err(io)?;
-        let mut bytes = Vec::new();
-        file.take(MAX_TRACK_FILE_BYTES as u64 + 1)
-            .read_to_end(&mut bytes)
-            .map_err(io)?;
-        if bytes.len() > MAX_TRACK_FILE_BYTES {
-            return Err(invalid(
-                &origin,
-                format!(
-                    "the file is larger than {MAX_TRACK_FILE_BYTES} bytes, the most a track file may be"
-                ),
-            ));
-        }
-        let text = String::from_utf8(bytes)
-            .map_err(|e| invalid(&origin, format!("the file is not UTF-8 text ({e})")))?;
         let track = Track::from_toml_str(&text, &origin)?;
         Ok((track, text))
     }

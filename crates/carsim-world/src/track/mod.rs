@@ -11,12 +11,14 @@ use nalgebra::{Vector2, Vector3};
 use serde::Serialize;
 
 mod build;
+pub use build::read_track_text;
 pub(crate) mod bundled;
 mod checks;
 pub(crate) mod grades;
 mod queries;
 pub(crate) mod spline;
 pub(crate) mod track_file;
+pub(crate) mod tum;
 
 /// The largest track file accepted, bytes.
 pub const MAX_TRACK_FILE_BYTES: usize = 1 << 20;
