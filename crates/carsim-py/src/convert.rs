@@ -47,7 +47,7 @@ pub(crate) fn to_py(py: Python<'_>, x: &impl Serialize) -> PyResult<Py<PyAny>> {
 /// gives it (`{"kind": "lap_completed", "car": 0, "lap": 1, …}`). Events a recording does not
 /// keep (car contacts, jumps) get the same flat shape from their fields.
 pub(crate) fn event_to_py(py: Python<'_>, event: &RaceEvent) -> PyResult<Py<PyAny>> {
-    if let Some(message) = EventMessage::from_race(event) {
+    if let Some(message) = EventMessage::of(event) {
         return to_py(py, &message);
     }
     let json = serde_json::to_value(event).map_err(crate::errors::carsim_error)?;

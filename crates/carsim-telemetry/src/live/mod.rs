@@ -189,7 +189,7 @@ impl LiveServer {
                 }
             }
         }
-        for event in race.events().iter().filter_map(EventMessage::from_race) {
+        for event in race.events().iter().filter_map(EventMessage::of) {
             self.event(&event, now);
         }
     }

@@ -101,8 +101,10 @@ pub enum EventMessage {
 }
 
 impl EventMessage {
-    /// The recorded form of a race event, if it is one that is recorded.
-    pub fn from_race(event: &RaceEvent) -> Option<Self> {
+    /// The recorded form of a race event, if it is one that is recorded. (Every message is
+    /// made from what it records with `of`: [`CarStateMessage::of`](crate::CarStateMessage::of),
+    /// [`InputMessage::of`](crate::InputMessage::of).)
+    pub fn of(event: &RaceEvent) -> Option<Self> {
         Some(match event {
             RaceEvent::Countdown(count) => EventMessage::Countdown { count: *count },
             RaceEvent::Go => EventMessage::Go,

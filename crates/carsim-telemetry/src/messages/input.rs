@@ -33,7 +33,7 @@ recorded_message! {
 
 impl InputMessage {
     /// The message of a car's input at a step.
-    pub fn new(step: u64, input: &CarInput) -> Self {
+    pub fn of(step: u64, input: &CarInput) -> Self {
         let c = &input.controls;
         InputMessage {
             step,

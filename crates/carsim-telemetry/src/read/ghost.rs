@@ -78,7 +78,7 @@ fn write_ghost_file(
         .map_err(werr(&origin))?;
     let mut chunk = Chunk::default();
     for (step, input) in inputs.iter().enumerate() {
-        let m = InputMessage::new(step as u64, input);
+        let m = InputMessage::of(step as u64, input);
         let t = (step as f64 * meta.dt * 1e9).round() as u64;
         chunk.message(channel, step as u32 + 1, t, |out| m.encode(format, out));
         if chunk.len() >= CHUNK_BYTES {

@@ -336,7 +336,7 @@ pub(crate) fn check(
                 }
             }
         }
-        for event in race.events().iter().filter_map(EventMessage::from_race) {
+        for event in race.events().iter().filter_map(EventMessage::of) {
             if matches!(event, EventMessage::LapCompleted { .. }) {
                 laps += 1;
             }

@@ -651,7 +651,7 @@ impl<W: Write + Send + 'static> Recorder<W> {
             self.last_steps = race.steps();
             for car in 0..self.states.len() {
                 if let Some(channel) = self.inputs[car] {
-                    let message = InputMessage::new(race.steps() - 1, &race.last_inputs()[car]);
+                    let message = InputMessage::of(race.steps() - 1, &race.last_inputs()[car]);
                     self.push(channel, Pending::Input(message));
                 }
                 let state = CarStateMessage::of(race, CarId(car));
@@ -672,7 +672,7 @@ impl<W: Write + Send + 'static> Recorder<W> {
             }
         }
         self.record_transforms(race, moved);
-        for event in race.events().iter().filter_map(EventMessage::from_race) {
+        for event in race.events().iter().filter_map(EventMessage::of) {
             self.event_on_foxglove(&event);
             self.push(self.events, Pending::Event(event));
         }
