@@ -24,6 +24,7 @@
 #![forbid(unsafe_code)]
 
 mod car;
+pub mod drift;
 mod dyno;
 mod engine;
 mod error;

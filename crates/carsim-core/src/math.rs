@@ -110,6 +110,12 @@ pub fn atan(x: f64) -> f64 {
     libm::atan(x)
 }
 
+/// tanh x.
+#[inline]
+pub fn tanh(x: f64) -> f64 {
+    libm::tanh(x)
+}
+
 /// The angle of the point (x, y) from the +x axis, in [−π, π] (`y.atan2(x)`).
 #[inline]
 pub fn atan2(y: f64, x: f64) -> f64 {

@@ -4,6 +4,7 @@
 //! crates'; this crate only converts.
 
 mod convert;
+mod drift;
 mod env;
 mod errors;
 mod race;
@@ -27,5 +28,7 @@ fn _carsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(race::run_trial, m)?)?;
     m.add_function(wrap_pyfunction!(race::verify, m)?)?;
     m.add_function(wrap_pyfunction!(race::summary, m)?)?;
+    m.add_function(wrap_pyfunction!(drift::drift_rhs, m)?)?;
+    m.add_function(wrap_pyfunction!(drift::drift_params, m)?)?;
     Ok(())
 }
