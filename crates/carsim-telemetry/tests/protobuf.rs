@@ -4,7 +4,7 @@
 
 use std::borrow::Cow;
 
-use carsim_race::{ControlsScript, PlayerDriver, RaceConfig};
+use carsim_race::RaceConfig;
 use carsim_telemetry::{
     CarStateMessage, InputMessage, RecordFormat, Recording, Verdict, verify, verify_file,
 };
@@ -12,7 +12,7 @@ use prost::Message as _;
 
 mod common;
 
-use common::{edited, record_in};
+use common::{edited, record_in, scripted_race};
 
 /// `carsim.CarState` as prost derives it from the `.proto` file.
 #[derive(Clone, PartialEq, prost::Message)]
@@ -288,17 +288,12 @@ fn a_negative_zero_keeps_its_sign_where_a_proto3_writer_would_drop_it() {
     assert!(p.encode_to_vec().len() < bytes.len());
 }
 
+/// A short race whose player steers with a negative zero for a while.
 fn scripted() -> RaceConfig {
-    let script = ControlsScript::parse(
+    scripted_race(
         "time,throttle,brake,steer\n0,1,0,0\n2,0.6,0,-0.0\n4,0,1,0\n6,1,0,-0.05\n",
-        "s.csv",
+        8.0,
     )
-    .unwrap();
-    RaceConfig::default()
-        .with_laps(1)
-        .with_opponents(2)
-        .with_player(PlayerDriver::Script(script.into()))
-        .with_time_limit(Some(8.0))
 }
 
 #[test]

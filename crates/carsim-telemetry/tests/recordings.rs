@@ -4,7 +4,7 @@
 use std::io::Cursor;
 
 use carsim_core::CarParams;
-use carsim_race::{ControlsScript, PlayerDriver, Race, RaceConfig, Trial};
+use carsim_race::{PlayerDriver, Race, RaceConfig, Trial};
 use carsim_telemetry::{CarStateMessage, EventMessage, InputMessage};
 use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict, verify, verify_file};
 use carsim_world::CarId;
@@ -12,19 +12,13 @@ use carsim_world::CarId;
 mod common;
 
 use carsim_telemetry::RecordFormat;
-use common::{TRACK, meta, record, record_as, record_in, rewritten, track_text};
+use common::{TRACK, meta, record, record_as, record_in, rewritten, scripted_race, track_text};
 
 fn scripted() -> RaceConfig {
-    let script = ControlsScript::parse(
+    scripted_race(
         "time,throttle,brake,steer\n0,1,0,0\n2,0.6,0,0.05\n4,0,1,0\n6,1,0,-0.05\n",
-        "s.csv",
+        20.0,
     )
-    .unwrap();
-    RaceConfig::default()
-        .with_laps(1)
-        .with_opponents(2)
-        .with_player(PlayerDriver::Script(script.into()))
-        .with_time_limit(Some(20.0))
 }
 
 #[test]

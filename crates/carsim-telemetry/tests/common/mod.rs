@@ -6,7 +6,7 @@
 use std::io::Cursor;
 
 use carsim_core::CarParams;
-use carsim_race::{Race, RaceConfig};
+use carsim_race::{ControlsScript, PlayerDriver, Race, RaceConfig};
 use carsim_telemetry::{CarStateMessage, RecordFormat, Recorder, RecordingMeta};
 use carsim_world::CarId;
 
@@ -30,6 +30,17 @@ pub fn meta(config: &RaceConfig, mode: &str) -> RecordingMeta {
         &params.to_toml_string(),
         config,
     )
+}
+
+/// A 1-lap race of the player driven by the controls script `csv` (time,throttle,brake,steer)
+/// against two AI cars, stopped after `seconds`.
+pub fn scripted_race(csv: &str, seconds: f64) -> RaceConfig {
+    let script = ControlsScript::parse(csv, "s.csv").unwrap();
+    RaceConfig::default()
+        .with_laps(1)
+        .with_opponents(2)
+        .with_player(PlayerDriver::Script(script.into()))
+        .with_time_limit(Some(seconds))
 }
 
 /// Records a race; returns the file bytes and every live state (per car) for comparison.
