@@ -7,6 +7,7 @@ mod bench;
 mod car_report;
 mod interrupt;
 mod json_out;
+mod laptime_cmd;
 mod outputs;
 mod play_cmd;
 mod race_cmd;
@@ -444,6 +445,25 @@ carsim render race.mcap --out frames --audio race.wav --from 60 --to 90"
         #[arg(long)]
         json: bool,
     },
+    /// The autopilot's best flying lap beside a quasi-steady-state estimate of the car's lap.
+    #[command(
+        after_long_help = "Examples:\n  carsim laptime --track hill\n  carsim laptime --track tum/tracks/Hockenheim.csv --raceline tum/racelines/Hockenheim.csv"
+    )]
+    Laptime {
+        /// A bundled track name or a track file (TOML or TUM CSV).
+        #[arg(long, default_value = carsim_world::DEFAULT_TRACK, value_name = "NAME|FILE")]
+        track: String,
+        /// A car parameter file (TOML); the bundled Boxster S when omitted.
+        #[arg(long, value_name = "FILE")]
+        car: Option<PathBuf>,
+        /// Estimate along this racing line (a TUM racing line CSV: `x_m,y_m` lines) instead of
+        /// the track's centre line.
+        #[arg(long, value_name = "FILE.csv")]
+        raceline: Option<PathBuf>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// Work with track files: import a real circuit.
     Track {
         #[command(subcommand)]
@@ -631,6 +651,12 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Some(Command::Tracks { files, json }) => tracks::list(&files, json),
+        Some(Command::Laptime {
+            track,
+            car,
+            raceline,
+            json,
+        }) => laptime_cmd::run(&track, car.as_deref(), raceline.as_deref(), json),
         Some(Command::Track {
             command:
                 TrackCommand::Import {

@@ -110,3 +110,37 @@ fn a_bad_tum_csv_is_refused_naming_the_file_and_line() {
     assert!(!race.status.success());
     assert!(String::from_utf8_lossy(&race.stderr).contains("bad.csv"));
 }
+
+#[test]
+fn laptime_reports_the_estimate_beside_the_autopilots_best_lap() {
+    let json: serde_json::Value =
+        serde_json::from_str(&ok(&carsim(&["laptime", "--track", "oval", "--json"]))).unwrap();
+    assert_eq!(json["kind"], "laptime");
+    let estimate = json["estimate_s"].as_f64().unwrap();
+    let best = json["autopilot_best_lap_s"].as_f64().unwrap();
+    // The estimate is optimistic (no shifts, the best gear everywhere): the autopilot is
+    // slower, but not by much on the oval.
+    assert!(
+        estimate > 30.0 && best > estimate && best < 1.1 * estimate,
+        "{json}"
+    );
+    let gap = json["gap_percent"].as_f64().unwrap();
+    assert!((gap - 100.0 * (best / estimate - 1.0)).abs() < 1e-9);
+    // Along a racing line instead of the centre line.
+    let line = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/tracks/tum/racelines/Monza.csv"
+    );
+    let json: serde_json::Value = serde_json::from_str(&ok(&carsim(&[
+        "laptime",
+        "--track",
+        &monza(),
+        "--raceline",
+        line,
+        "--json",
+    ])))
+    .unwrap();
+    assert!(json["line"].as_str().unwrap().ends_with("Monza.csv"));
+    let monza_estimate = json["estimate_s"].as_f64().unwrap();
+    assert!((120.0..200.0).contains(&monza_estimate), "{json}");
+}

@@ -31,6 +31,7 @@
 mod ai;
 mod config;
 mod digest;
+mod laptime;
 mod personality;
 mod race;
 mod records;
@@ -65,6 +66,7 @@ pub use config::{
     DT_RANGE, FinishGrace, LAPS_RANGE, MAX_COUNTDOWN, MAX_OPPONENTS, PlayerDriver, RaceConfig,
     RaceError, RecordedConfig, RecordedDriver, SKILL_RANGE,
 };
+pub use laptime::{LapEstimate, best_drive_force, quasi_steady_lap, quasi_steady_lap_on_line};
 pub use personality::{Personality, opponents};
 pub use race::{Entrant, Phase, Race, RaceEvent, RaceResults, RaceSnapshot, ResultRow, Role};
 pub use records::{Loaded, RECORDS_LOCK_WAIT, Record, Records, RecordsError, RecordsLock};
