@@ -108,17 +108,7 @@ def test_the_official_python_reader_decodes_every_protobuf_state_as_carsim_had_i
 
 def test_foxgloves_own_reader_decodes_every_protobuf_state_as_carsim_had_it(stepped):
     path, live = stepped
-    modules = node_modules()
-    out = subprocess.run(
-        ["node", str(HERE / "js" / "read_mcap.cjs"), str(path), "/car/1/state"],
-        env={**os.environ, "NODE_PATH": modules},
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
-    assert out.returncode == 0, out.stderr
-    every = json.loads(out.stdout)["every"]
+    every = read_with_node(path, "/car/1/state")["every"]
     assert len(every) == len(live[1])
     for decoded, state in zip(every, live[1]):
         for field in STATE_FIELDS:
@@ -197,19 +187,25 @@ def node_modules():
     return where
 
 
-def test_foxgloves_own_reader_reads_it_through_its_indexes_and_as_a_stream(recording):
-    path, results = recording
-    modules = node_modules()
+def read_with_node(path, every_topic=None):
+    """What js/read_mcap.cjs, with Foxglove's readers, reports of the recording at `path`
+    (every message of `every_topic` as well, when given)."""
+    topic = [every_topic] if every_topic else []
     out = subprocess.run(
-        ["node", str(HERE / "js" / "read_mcap.cjs"), str(path)],
-        env={**os.environ, "NODE_PATH": modules},
+        ["node", str(HERE / "js" / "read_mcap.cjs"), str(path), *topic],
+        env={**os.environ, "NODE_PATH": node_modules()},
         capture_output=True,
         text=True,
         timeout=120,
         check=False,
     )
     assert out.returncode == 0, out.stderr
-    report = json.loads(out.stdout)
+    return json.loads(out.stdout)
+
+
+def test_foxgloves_own_reader_reads_it_through_its_indexes_and_as_a_stream(recording):
+    path, results = recording
+    report = read_with_node(path)
     topics = report["topics"]
     # Through the summary and the chunk and message indexes, and front to back with CRCs.
     assert report["ordered"] and report["footer"] and report["done"]

@@ -6,62 +6,24 @@
 #![allow(clippy::disallowed_methods)]
 
 use std::collections::BTreeMap;
-use std::io::Cursor;
 
-use carsim_core::CarParams;
-use carsim_race::{Race, RaceConfig};
-use carsim_telemetry::{CarStateMessage, Recorder, RecordingMeta, TRANSFORM_RATE_HZ};
-use carsim_world::CarId;
+use carsim_race::RaceConfig;
+use carsim_telemetry::{CarStateMessage, RecordFormat, TRANSFORM_RATE_HZ};
 use foxglove::Decode;
 use foxglove::schemas::{FrameTransform, Log, PosesInFrame, SceneUpdate};
+
+mod common;
 
 /// A one-lap race of the player's autopilot and one AI car on the oval, recorded: the file,
 /// each car's live states, and the number of laps each car completed.
 fn recorded() -> (Vec<u8>, Vec<Vec<CarStateMessage>>, Vec<u32>) {
-    let text = carsim_world::BUNDLED_TRACKS
-        .iter()
-        .find(|(n, _)| *n == "oval")
-        .unwrap()
-        .1;
-    let track = carsim_world::bundled_track("oval").unwrap();
-    let params = CarParams::boxster_s();
     let config = RaceConfig::default().with_laps(1).with_opponents(1);
-    let meta = RecordingMeta::new(
-        "race",
-        "Oval",
-        text,
-        &params,
-        &params.to_toml_string(),
-        &config,
-    );
-    let mut race = Race::new(track, params.clone(), config).unwrap();
-    let toml = params.to_toml_string();
-    let out = Cursor::new(Vec::new());
-    let mut recorder = Recorder::new(
-        out,
-        "fox.mcap",
-        &meta,
-        text,
-        &toml,
-        &race,
-        carsim_telemetry::RecordFormat::Protobuf,
-    )
-    .unwrap();
-    let mut live = vec![Vec::new(); 2];
-    let mut last = 0;
-    while race.phase() != carsim_race::Phase::Finished {
-        race.step();
-        recorder.record(&race).unwrap();
-        if race.steps() > last {
-            last = race.steps();
-            for (car, states) in live.iter_mut().enumerate() {
-                states.push(CarStateMessage::of(&race, CarId(car)));
-            }
-        }
-    }
-    let laps = (0..2).map(|car| live[car].last().unwrap().lap).collect();
-    let out = recorder.finish(&race.results()).unwrap();
-    (out.into_inner(), live, laps)
+    let (bytes, live, _) = common::record_in(config, RecordFormat::Protobuf);
+    let laps = live
+        .iter()
+        .map(|states| states.last().unwrap().lap)
+        .collect();
+    (bytes, live, laps)
 }
 
 /// Each topic's messages: log time and data.

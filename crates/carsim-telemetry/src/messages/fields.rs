@@ -67,6 +67,14 @@ macro_rules! recorded_message {
             /// The schemas' name for the message, with its protobuf package.
             pub const SCHEMA_NAME: &'static str = $schema;
 
+            /// Appends the message in `format`.
+            pub fn encode(&self, format: $crate::RecordFormat, out: &mut Vec<u8>) {
+                match format {
+                    $crate::RecordFormat::Protobuf => self.write_protobuf(out),
+                    $crate::RecordFormat::Json => self.write_json(out),
+                }
+            }
+
             /// Appends the message in protobuf: every field, in field order, so that equal
             /// values give equal bytes.
             pub fn write_protobuf(&self, out: &mut Vec<u8>) {

@@ -73,14 +73,6 @@ impl InputMessage {
 }
 
 impl InputMessage {
-    /// Appends the message in `format`.
-    pub fn encode(&self, format: super::RecordFormat, out: &mut Vec<u8>) {
-        match format {
-            super::RecordFormat::Protobuf => self.write_protobuf(out),
-            super::RecordFormat::Json => self.write_json(out),
-        }
-    }
-
     /// The message in `bytes`, encoded in `format`; the error says what is wrong.
     pub(crate) fn decode(bytes: &[u8], format: super::RecordFormat) -> Result<Self, String> {
         match format {

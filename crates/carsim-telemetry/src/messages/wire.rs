@@ -440,87 +440,41 @@ impl FieldValue for Option<f64> {
     }
 }
 
-impl FieldValue for u64 {
-    const PROTO: ProtoType = ProtoType::Uint64;
-    const JSON: &'static str = "integer";
+/// The unsigned integers: a varint in protobuf (of `$proto`), a number in JSON, each read
+/// back only when it fits the type.
+macro_rules! unsigned_field {
+    ($($ty:ty => $proto:expr),+ $(,)?) => {$(
+        impl FieldValue for $ty {
+            const PROTO: ProtoType = $proto;
+            const JSON: &'static str = "integer";
 
-    fn absent() -> Self {
-        0
-    }
+            fn absent() -> Self {
+                0
+            }
 
-    #[inline(always)]
-    fn put(&self, number: u32, out: &mut ProtoLine<'_>) {
-        out.key(number, WireType::Varint);
-        out.varint(*self);
-    }
-    fn take(
-        reader: &mut WireReader<'_>,
-        wire: WireType,
-        field: &'static str,
-    ) -> Result<Self, WireError> {
-        take_unsigned(reader, wire, Self::PROTO, field)
-    }
-    fn write_json(&self, json: &mut JsonLine<'_>) {
-        json.int(*self);
-    }
-    fn read_json(cursor: &mut crate::read::json_read::Cursor<'_>) -> Option<Self> {
-        cursor.int(b"")
-    }
+            #[inline(always)]
+            fn put(&self, number: u32, out: &mut ProtoLine<'_>) {
+                out.key(number, WireType::Varint);
+                out.varint(*self as u64);
+            }
+            fn take(
+                reader: &mut WireReader<'_>,
+                wire: WireType,
+                field: &'static str,
+            ) -> Result<Self, WireError> {
+                take_unsigned(reader, wire, Self::PROTO, field)
+            }
+            fn write_json(&self, json: &mut JsonLine<'_>) {
+                json.int(*self as u64);
+            }
+            fn read_json(cursor: &mut crate::read::json_read::Cursor<'_>) -> Option<Self> {
+                <$ty>::try_from(cursor.int(b"")?).ok()
+            }
+        }
+    )+};
 }
 
-impl FieldValue for usize {
-    const PROTO: ProtoType = ProtoType::Uint64;
-    const JSON: &'static str = "integer";
-
-    fn absent() -> Self {
-        0
-    }
-
-    #[inline(always)]
-    fn put(&self, number: u32, out: &mut ProtoLine<'_>) {
-        (*self as u64).put(number, out);
-    }
-    fn take(
-        reader: &mut WireReader<'_>,
-        wire: WireType,
-        field: &'static str,
-    ) -> Result<Self, WireError> {
-        take_unsigned(reader, wire, Self::PROTO, field)
-    }
-    fn write_json(&self, json: &mut JsonLine<'_>) {
-        json.int(*self as u64);
-    }
-    fn read_json(cursor: &mut crate::read::json_read::Cursor<'_>) -> Option<Self> {
-        usize::try_from(cursor.int(b"")?).ok()
-    }
-}
-
-impl FieldValue for u32 {
-    const PROTO: ProtoType = ProtoType::Uint32;
-    const JSON: &'static str = "integer";
-
-    fn absent() -> Self {
-        0
-    }
-
-    #[inline(always)]
-    fn put(&self, number: u32, out: &mut ProtoLine<'_>) {
-        u64::from(*self).put(number, out);
-    }
-    fn take(
-        reader: &mut WireReader<'_>,
-        wire: WireType,
-        field: &'static str,
-    ) -> Result<Self, WireError> {
-        take_unsigned(reader, wire, Self::PROTO, field)
-    }
-    fn write_json(&self, json: &mut JsonLine<'_>) {
-        json.int(u64::from(*self));
-    }
-    fn read_json(cursor: &mut crate::read::json_read::Cursor<'_>) -> Option<Self> {
-        u32::try_from(cursor.int(b"")?).ok()
-    }
-}
+unsigned_field!(u64 => ProtoType::Uint64, usize => ProtoType::Uint64, u32 => ProtoType::Uint32);
 
 impl FieldValue for i8 {
     const PROTO: ProtoType = ProtoType::Sint32;

@@ -199,8 +199,10 @@ struct ChannelState {
     /// What it carries.
     topic: Topic,
     schema: u16,
-    /// Its encoding: `Err` with its name when carsim does not read it.
-    format: Result<RecordFormat, String>,
+    /// Its format, if carsim reads its encoding.
+    format: Option<RecordFormat>,
+    /// Its message encoding, as the file names it.
+    encoding: String,
     /// The log time of its last message.
     last: Option<u64>,
     /// Its messages so far.
@@ -309,12 +311,11 @@ impl<'o, S: Sink> Parser<'o, S> {
                     .insert(header.id, (header.name, header.encoding, text));
             }
             Record::Channel(c) => {
-                let format = RecordFormat::of_encoding(&c.message_encoding)
-                    .ok_or_else(|| c.message_encoding.clone());
                 let channel = ChannelState {
                     topic: Topic::of(&c.topic),
                     schema: c.schema_id,
-                    format,
+                    format: RecordFormat::of_encoding(&c.message_encoding),
+                    encoding: c.message_encoding.clone(),
                     last: None,
                     count: 0,
                     listed: false,
@@ -432,7 +433,7 @@ impl<'o, S: Sink> Parser<'o, S> {
         };
         state.count += 1;
         let (kind, schema, count) = (state.topic, state.schema, state.count);
-        let format = state.format.clone();
+        let format = state.format;
         let first_message = !std::mem::replace(&mut state.listed, true);
         let last = &mut state.last;
         // One state and one input per car and step, in step order: a message that does not
@@ -465,7 +466,10 @@ impl<'o, S: Sink> Parser<'o, S> {
         // States are recorded from step 1, inputs from step 0.
         let step = |first: u64| count - 1 + first;
         let format = || {
-            format.clone().map_err(|encoding| {
+            format.ok_or_else(|| {
+                let encoding = self.kinds[usize::from(channel)]
+                    .as_ref()
+                    .map_or("", |c| c.encoding.as_str());
                 self.bad(format!(
                     "channel {} is encoded as {encoding:?}; carsim reads protobuf and json",
                     topic()
