@@ -14,6 +14,54 @@ pub const TRACKS: [(&str, &str); 3] = [
     ("figure8", include_str!("../tracks/figure8.toml")),
 ];
 
+/// A real circuit of the TUM FTM racetrack database (`tracks/tum/`, LGPL-3.0, from
+/// OpenStreetMap), in its own CSV format; carsim-world imports it when it is loaded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Circuit {
+    /// The name carsim knows it by (`--track monza`).
+    pub name: &'static str,
+    /// Its name in full, as a menu shows it.
+    pub title: &'static str,
+    /// The length of the lap its owners publish, m.
+    pub official_length_m: f64,
+    /// The file's path in the repository, for messages.
+    pub origin: &'static str,
+    /// The centre line with left and right widths (`# x_m,y_m,w_tr_right_m,w_tr_left_m`).
+    pub centre_line: &'static str,
+    /// The database's minimum-curvature racing line (`# x_m,y_m`).
+    pub racing_line: &'static str,
+    /// The racing line's path in the repository, for messages.
+    pub racing_line_origin: &'static str,
+}
+
+/// One [`Circuit`] from the file stem it has in the database.
+macro_rules! circuit {
+    ($name:literal, $title:literal, $length:literal, $stem:literal) => {
+        Circuit {
+            name: $name,
+            title: $title,
+            official_length_m: $length,
+            origin: concat!("assets/tracks/tum/tracks/", $stem, ".csv"),
+            centre_line: include_str!(concat!("../tracks/tum/tracks/", $stem, ".csv")),
+            racing_line: include_str!(concat!("../tracks/tum/racelines/", $stem, ".csv")),
+            racing_line_origin: concat!("assets/tracks/tum/racelines/", $stem, ".csv"),
+        }
+    };
+}
+
+/// The eight real circuits, in the order `carsim tracks` lists them (after [`TRACKS`]). The
+/// official lengths are those of the layouts the data draws (Zandvoort's before 2020).
+pub const CIRCUITS: [Circuit; 8] = [
+    circuit!("monza", "Monza", 5793.0, "Monza"),
+    circuit!("hockenheim", "Hockenheim", 4574.0, "Hockenheim"),
+    circuit!("nuerburgring", "Nürburgring GP", 5148.0, "Nuerburgring"),
+    circuit!("silverstone", "Silverstone", 5891.0, "Silverstone"),
+    circuit!("spielberg", "Red Bull Ring", 4318.0, "Spielberg"),
+    circuit!("brandshatch", "Brands Hatch", 3908.0, "BrandsHatch"),
+    circuit!("zandvoort", "Zandvoort", 4307.0, "Zandvoort"),
+    circuit!("catalunya", "Catalunya", 4655.0, "Catalunya"),
+];
+
 /// The bundled car, a Porsche Boxster S (986), as a car file.
 pub const BOXSTER_S: &str = include_str!("../cars/boxster-s.toml");
 

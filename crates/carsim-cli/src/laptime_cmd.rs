@@ -3,7 +3,6 @@
 
 use std::path::Path;
 
-use anyhow::Context;
 use anyhow::Result;
 use carsim_race::{PlayerDriver, Race, RaceConfig, quasi_steady_lap, quasi_steady_lap_on_line};
 use serde::Serialize;
@@ -32,47 +31,28 @@ fn clock(t: f64) -> String {
     format!("{}:{:06.3}", minutes as u64, t - 60.0 * minutes)
 }
 
-/// Runs `carsim laptime`.
-/// The points of a TUM racing line (`x_m,y_m` lines, `#` comments).
-fn racing_line(path: &Path) -> Result<Vec<(f64, f64)>> {
-    let text = carsim_world::read_track_text(path)?;
-    let mut points = Vec::new();
-    for (k, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let values: Vec<f64> = line
-            .split(',')
-            .map(|v| v.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
-            .collect::<Option<_>>()
-            .filter(|v: &Vec<f64>| v.len() >= 2)
-            .with_context(|| {
-                format!(
-                    "{}: line {}: not two numbers x_m,y_m",
-                    path.display(),
-                    k + 1
-                )
-            })?;
-        points.push((values[0], values[1]));
+/// The racing line to estimate along: the file given, else a bundled circuit's own.
+fn racing_line(track: &str, file: Option<&Path>) -> Result<Option<(Vec<(f64, f64)>, String)>> {
+    if let Some(path) = file {
+        let text = carsim_world::read_track_text(path)?;
+        let origin = path.display().to_string();
+        return Ok(Some((carsim_world::parse_racing_line(&text, &origin)?, origin)));
     }
-    if points.len() < 4 {
-        anyhow::bail!(
-            "{}: {} points; a racing line needs at least 4",
-            path.display(),
-            points.len()
-        );
-    }
-    Ok(points)
+    let Some(circuit) = carsim_world::bundled_circuit(track) else {
+        return Ok(None);
+    };
+    let line = carsim_world::parse_racing_line(circuit.racing_line, circuit.racing_line_origin)?;
+    Ok(Some((line, "the TUM racing line".to_owned())))
 }
 
+/// Runs `carsim laptime`.
 pub fn run(track: &str, car: Option<&Path>, raceline: Option<&Path>, json: bool) -> Result<()> {
     let (track_data, _) = crate::tracks::load_with_text(track)?;
     let params = crate::car_report::load_params(car)?;
-    let (estimate, line) = match raceline {
-        Some(path) => (
-            quasi_steady_lap_on_line(&racing_line(path)?, track_data.friction, &params),
-            path.display().to_string(),
+    let (estimate, line) = match racing_line(track, raceline)? {
+        Some((points, origin)) => (
+            quasi_steady_lap_on_line(&points, track_data.friction, &params),
+            origin,
         ),
         None => (
             quasi_steady_lap(&track_data, &params),

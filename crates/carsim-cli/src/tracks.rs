@@ -22,6 +22,8 @@ struct TrackInfo {
     title: String,
     description: String,
     length_m: f64,
+    /// The published length of a bundled real circuit; `None` for the others.
+    official_length_m: Option<f64>,
     elevation_min_m: f64,
     elevation_max_m: f64,
     max_grade_percent: f64,
@@ -32,6 +34,7 @@ struct TrackInfo {
 /// What `carsim tracks` says about a track.
 fn info(name: String, t: &Track) -> TrackInfo {
     TrackInfo {
+        official_length_m: carsim_world::bundled_circuit(&name).map(|c| c.official_length_m),
         name,
         title: t.name.clone(),
         description: t.description.clone(),
@@ -47,6 +50,11 @@ fn info(name: String, t: &Track) -> TrackInfo {
         checkpoints: t.gates.len(),
         grid_slots: t.grid.len(),
     }
+}
+
+/// `value` for a one-decimal column: what would print as "-0.0" prints as "0.0".
+fn printable(value: f64) -> f64 {
+    if value.abs() < 0.05 { 0.0 } else { value }
 }
 
 /// Lists the bundled tracks, or describes the track files `files` (TOML or TUM CSV).
@@ -65,9 +73,11 @@ pub fn list(files: &[std::path::PathBuf], json: bool) -> Result<()> {
         crate::json_out::print_list("tracks", "tracks", &infos)?;
         return Ok(());
     }
+    let name_width = infos.iter().map(|i| i.name.chars().count()).max().unwrap_or(4).max(4);
+    let title_width = infos.iter().map(|i| i.title.chars().count()).max().unwrap_or(5).max(5);
     println!(
-        "{:<9} {:<14} {:>8} {:>15} {:>9}  description",
-        "name", "title", "length", "elevation", "grade"
+        "{:<name_width$} {:<title_width$} {:>8} {:>8} {:>15} {:>9}  description",
+        "name", "title", "length", "official", "elevation", "grade"
     );
     for i in &infos {
         let default = if i.name == carsim_world::DEFAULT_TRACK {
@@ -75,12 +85,15 @@ pub fn list(files: &[std::path::PathBuf], json: bool) -> Result<()> {
         } else {
             ""
         };
+        let official = i
+            .official_length_m
+            .map_or_else(|| "—".to_owned(), |l| format!("{l:.0} m"));
         println!(
-            "{:<9} {:<14} {:>6.0} m {:>5.1}–{:<5.1} m {:>7.1} %  {}{default}",
+            "{:<name_width$} {:<title_width$} {:>6.0} m {official:>8} {:>5.1}–{:<5.1} m {:>7.1} %  {}{default}",
             i.name,
             i.title,
             i.length_m,
-            i.elevation_min_m,
+            printable(i.elevation_min_m),
             i.elevation_max_m,
             i.max_grade_percent,
             i.description

@@ -22,6 +22,9 @@ use crate::rng::SplitMix64;
 
 /// Time constant of the speed averages rubber-banding compares, s.
 const SPEED_AVERAGE_TIME: f64 = 3.0;
+/// The least share of its planned braking a driver counts on at a curve's apex (the friction
+/// circle leaves none there in theory, which would have it brake from infinitely far).
+const MIN_BRAKING_SHARE: f64 = 0.3;
 /// Rubber-banding keeps the pace within these factors of the driver's own.
 const RUBBER_BAND_RANGE: (f64, f64) = (0.5, 1.1);
 
@@ -66,11 +69,15 @@ fn speed_profile(track: &Track, grip: f64, braking: f64, max_speed: f64) -> Vec<
         .iter()
         .map(|s| (grip / s.curvature.abs().max(1e-5)).sqrt().min(max_speed))
         .collect();
-    let reach = 2.0 * braking * track.spacing();
+    // Braking into a curve shares the tyres with cornering (the friction circle): where the
+    // curve already takes a share of the grip, less is left to slow the car.
+    let spacing = track.spacing();
     for k in (0..2 * n).rev() {
         let i = k % n;
         let next = v[(i + 1) % n];
-        v[i] = v[i].min((next * next + reach).sqrt());
+        let lateral = next * next * track.samples[(i + 1) % n].curvature.abs() / grip;
+        let share = (1.0 - lateral * lateral).max(0.0).sqrt().max(MIN_BRAKING_SHARE);
+        v[i] = v[i].min((next * next + 2.0 * braking * share * spacing).sqrt());
     }
     v
 }
@@ -216,7 +223,7 @@ impl AiDriver {
         let (throttle, brake) = if error > -2.0 {
             ((0.3 + 0.35 * error).clamp(0.0, 1.0), 0.0)
         } else {
-            (0.0, (0.15 * (-error - 2.0) + 0.1).min(1.0))
+            (0.0, (0.3 * (-error - 2.0) + 0.1).min(1.0))
         };
         Controls {
             throttle,

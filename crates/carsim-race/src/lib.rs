@@ -59,7 +59,12 @@ mod trial;
 /// * 6: the centreline through a track's points is a Hermite spline whose tangents keep
 ///   straights straight and arcs round (it was a Catmull-Rom spline, which swung the oval's road
 ///   0.66 m out before each turn); every track's road moved by up to 0.3 m.
-pub const PHYSICS_VERSION: u32 = 6;
+/// * 7: a car's depth in a wall counts only the part of the car beside the wall, between its
+///   ends; a corner past a wall's end (the inside of a chicane) pushed a car up to 0.85 m along
+///   the road in one step; a car inside walls is pushed out of the deepest one at a time, not
+///   out of all at once (which went twice as far at a joint); the AI plans its braking with the
+///   friction circle and brakes harder for the same excess speed.
+pub const PHYSICS_VERSION: u32 = 7;
 
 pub use ai::{AiDriver, AiState};
 pub use config::{

@@ -27,7 +27,7 @@ impl Personality {
             max_speed,
             rubber_band_gain,
             wander,
-            braking: 6.0,
+            braking: 7.0,
         }
     }
 

@@ -18,10 +18,59 @@ fn total(results: &RaceResults, driver: &str) -> f64 {
         .unwrap_or_else(|| panic!("{driver} did not finish"))
 }
 
+/// Runs a race, counting each car's wall touches: a touch is a run of wall hits with no gap
+/// of half a second.
+fn race_counting_wall_touches(track: &str, config: RaceConfig) -> (RaceResults, Vec<u32>) {
+    let track = carsim_world::bundled_track(track).unwrap();
+    let mut race = Race::new(track, CarParams::boxster_s(), config).unwrap();
+    let cars = race.world().cars().len();
+    let (mut touches, mut last_hit) = (vec![0u32; cars], vec![f64::NEG_INFINITY; cars]);
+    let results = race.run(|race| {
+        for event in race.events() {
+            if let RaceEvent::World(e) = event
+                && matches!(e.kind, carsim_world::WorldEventKind::WallHit { .. })
+            {
+                let car = e.car.0;
+                if e.time - last_hit[car] > 0.5 {
+                    touches[car] += 1;
+                }
+                last_hit[car] = e.time;
+            }
+        }
+    });
+    (results, touches)
+}
+
+#[test]
+fn wall_touches_are_counted_once_each() {
+    // The player steers full left from the start: into the oval's inside wall, where it
+    // scrapes along, then turns away and back. Each scrape is one touch, however many steps
+    // it lasts.
+    let script = ControlsScript::parse(
+        "time,throttle,brake,steer\n0,1,0,1\n4.5,0.5,0,-1\n6,1,0,1\n",
+        "into-the-wall.csv",
+    )
+    .unwrap();
+    let config = RaceConfig::default()
+        .with_opponents(0)
+        .with_player(PlayerDriver::Script(std::sync::Arc::new(script)))
+        .with_time_limit(Some(12.0));
+    let (_, touches) = race_counting_wall_touches("oval", config);
+    assert!(
+        (1..=4).contains(&touches[0]),
+        "{touches:?} touches counted"
+    );
+}
+
 #[test]
 fn a_three_lap_race_finishes_on_every_track() {
     for name in carsim_world::bundled_names() {
-        let r = race(name, RaceConfig::default());
+        let (r, touches) = race_counting_wall_touches(name, RaceConfig::default());
+        // The eight real circuits have walls at the road's edge, 8–13 m apart in places.
+        assert!(
+            touches.iter().all(|&t| t <= 2),
+            "{name}: walls touched {touches:?} times (player first)"
+        );
         assert_eq!(r.rows.len(), 4);
         for row in &r.rows {
             assert!(row.finished, "{name}: {} did not finish", row.driver);

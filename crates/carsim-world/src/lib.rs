@@ -59,10 +59,13 @@ pub use mesh::{
 };
 pub use pose::{Pose3, shortest_turn};
 pub use statics::TrackStatics;
-pub use track::bundled::{BUNDLED_TRACKS, DEFAULT_TRACK, bundled_names, bundled_track, load_track};
+pub use track::bundled::{
+    BUNDLED_CIRCUITS, BUNDLED_TRACKS, Circuit, DEFAULT_TRACK, bundled_circuit, bundled_names,
+    bundled_track, load_track,
+};
 pub use track::grades::{Steepest, SteepestGrades};
 pub use track::track_file::{ControlPoint, Scenery, TrackFile};
-pub use track::tum::{TumImport, import_tum, is_tum_csv};
+pub use track::tum::{TumImport, import_tum, is_tum_csv, parse_racing_line};
 pub use track::{
     BRIDGE_CLEARANCE, Gate, GridSlot, MAX_CONTROL_POINTS, MAX_LAP_LENGTH, MAX_SAMPLES,
     MAX_TRACK_FILE_BYTES, Sample, Track, TrackPoint, WALL_THICKNESS, read_track_text,

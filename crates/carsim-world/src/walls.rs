@@ -245,13 +245,12 @@ impl WallIndex {
         for (_, collider) in pipeline.intersect_shape(pose, &shape) {
             let wall = &self.boxes[collider.user_data as usize];
             let normal = self.face_normal(wall, &car.centre);
-            // Depth along the face normal: how far the box's deepest corner is behind the face.
+            // Depth along the face normal: how far the deepest point of the box beside the
+            // wall is behind the face.
             let face = wall.centre.xy().dot(&normal) + wall.half_extents.y;
-            let deepest = car
-                .corners()
-                .iter()
-                .map(|c| c.xy().dot(&normal))
-                .fold(f64::INFINITY, f64::min);
+            let Some(deepest) = deepest_beside(car, wall, &normal) else {
+                continue;
+            };
             let depth = face - deepest;
             if depth > 0.0 {
                 found(Penetration { normal, depth });
@@ -268,6 +267,51 @@ impl WallIndex {
     pub fn is_empty(&self) -> bool {
         self.colliders.len() == 0
     }
+}
+
+/// The lowest value of `normal · p` over the points `p` of the car's box (seen from above) that
+/// lie beside the wall, between the ends of its length; `None` when none does. A corner past
+/// the wall's end is behind the plane of its face without being in the wall: where walls turn
+/// sharply (a chicane's inside), measuring it pushed a car most of a metre along the road in
+/// one step. The lowest value over the clipped box lies at one of its edges' clipped ends.
+fn deepest_beside(car: &OrientedBox, wall: &WallBox, normal: &Vector2<f64>) -> Option<f64> {
+    let along = wall.axes[0].xy();
+    let length = along.norm();
+    if length < 1e-9 {
+        return None;
+    }
+    let unit = along / length;
+    let half = wall.half_extents.x * length;
+    let middle = wall.centre.xy().dot(&unit);
+    let corners = car.corners();
+    let mut deepest: Option<f64> = None;
+    for (k, a) in corners.iter().enumerate() {
+        for bit in [1, 2, 4] {
+            if k & bit != 0 {
+                continue;
+            }
+            let (a, b) = (a.xy(), corners[k | bit].xy());
+            let (sa, sb) = (a.dot(&unit) - middle, b.dot(&unit) - middle);
+            let (mut from, mut to) = (0.0_f64, 1.0_f64);
+            if (sb - sa).abs() < 1e-12 {
+                if sa.abs() > half {
+                    continue;
+                }
+            } else {
+                let (t_low, t_high) = ((-half - sa) / (sb - sa), (half - sa) / (sb - sa));
+                from = from.max(t_low.min(t_high));
+                to = to.min(t_low.max(t_high));
+                if from > to {
+                    continue;
+                }
+            }
+            for t in [from, to] {
+                let v = (a + (b - a) * t).dot(normal);
+                deepest = Some(deepest.map_or(v, |d| d.min(v)));
+            }
+        }
+    }
+    deepest
 }
 
 /// Overlap of two boxes seen from above (cars on the ground push each other sideways, never

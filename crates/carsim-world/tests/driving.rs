@@ -24,8 +24,13 @@ fn two_laps_of_every_track_at_racing_speed() {
             .unwrap();
         let pilot = CentrelineFollower::default();
         let (mut over_bridge, mut under_bridge, mut top_speed) = (false, false, 0.0_f64);
+        // At 55 km/h on average, at least: far below racing speed, but never a crawl.
+        let time_limit = 2.0 * track.length / 15.0;
         while world.car(id).unwrap().progress() < 2.0 * track.length {
-            assert!(world.time() < 300.0, "{name}: two laps not done in 300 s");
+            assert!(
+                world.time() < time_limit,
+                "{name}: two laps not done in {time_limit:.0} s"
+            );
             let controls = pilot.drive(&track, world.car(id).unwrap());
             world.step(
                 0.01,

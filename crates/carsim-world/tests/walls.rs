@@ -316,3 +316,44 @@ fn the_walls_are_continuous_along_both_edges_of_every_track() {
         );
     }
 }
+
+/// A car's corner past a wall's end is behind the plane of the wall's face, but not in the
+/// wall: only the part of the car beside the wall counts toward its depth.
+#[test]
+fn only_the_part_of_a_car_beside_a_wall_counts_toward_its_depth() {
+    use carsim_world::{OrientedBox, WallBox, WallIndex};
+    // A wall 3 m long along x, its road face at y = −0.25 (the road at y < 0).
+    let wall = WallBox {
+        centre: Vector3::new(0.0, 0.0, 0.25),
+        axes: [Vector3::x(), Vector3::y(), Vector3::z()],
+        half_extents: Vector3::new(1.5, 0.25, 0.75),
+        side: 1.0,
+        boundary: false,
+    };
+    let walls = WallIndex::new(vec![wall]);
+    // A 2 m square car turned 45°: a diamond with corners √2 m from its centre. Centred 1 m
+    // past the wall's end, its upper-left edge crosses the end (x = 1.5) √2 − 1 m above the
+    // centre; its top corner, past the end, is far higher.
+    let r = std::f64::consts::SQRT_2;
+    let (c, s) = (std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2);
+    let depth_beside = 0.1;
+    let centre_y = -0.25 - (r - 1.0) + depth_beside;
+    let car = OrientedBox {
+        centre: Vector3::new(2.5, centre_y, 0.5),
+        axes: [
+            Vector3::new(c, s, 0.0),
+            Vector3::new(-s, c, 0.0),
+            Vector3::z(),
+        ],
+        half_extents: Vector3::new(1.0, 1.0, 0.6),
+    };
+    let found = walls.penetrations(&car);
+    assert_eq!(found.len(), 1, "{found:?}");
+    assert!((found[0].normal - nalgebra::Vector2::new(0.0, -1.0)).norm() < 1e-12);
+    // The top corner is centre_y + √2 = 0.85 m, 1.1 m behind the face: not what counts.
+    assert!(
+        (found[0].depth - depth_beside).abs() < 1e-9,
+        "depth {}",
+        found[0].depth
+    );
+}

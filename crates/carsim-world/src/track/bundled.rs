@@ -1,49 +1,88 @@
-//! The tracks that ship with carsim, compiled in so every build can race without a data path.
+//! The tracks that ship with carsim, compiled in so every build can race without a data path:
+//! three invented tracks in carsim's own format, and eight real circuits in the TUM racetrack
+//! database's format, imported when they are loaded.
 
 use crate::error::TrackError;
 use crate::track::Track;
 
+pub use carsim_assets::Circuit;
+
 /// The default track of `cargo run`.
 pub const DEFAULT_TRACK: &str = "hill";
 
-/// (name, file text) of every bundled track.
+/// (name, file text) of every bundled track in carsim's own format.
 pub const BUNDLED_TRACKS: [(&str, &str); 3] = carsim_assets::TRACKS;
+
+/// The bundled real circuits.
+pub const BUNDLED_CIRCUITS: [Circuit; 8] = carsim_assets::CIRCUITS;
 
 /// Loads a bundled track by name.
 ///
 /// # Errors
 /// [`TrackError::NotFound`] (listing the bundled names) for a name that is not one.
 pub fn bundled_track(name: &str) -> Result<Track, TrackError> {
-    let (name, text) = BUNDLED_TRACKS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .ok_or_else(|| TrackError::NotFound {
-            name: name.to_owned(),
-            bundled: bundled_names().map(str::to_owned).collect(),
-        })?;
-    Track::from_toml_str(text, &format!("assets/tracks/{name}.toml"))
+    bundled_track_with_text(name)
+        .unwrap_or_else(|| Err(not_found(name)))
+        .map(|(track, _)| track)
 }
 
-/// A bundled track by name, or a track file by path, with the text it was built from.
+/// The bundled circuit called `name`, if it is one (its official length, its racing line).
+pub fn bundled_circuit(name: &str) -> Option<&'static Circuit> {
+    BUNDLED_CIRCUITS.iter().find(|c| c.name == name)
+}
+
+/// A bundled track by name, or a track file by path, with the text it was built from (for a
+/// circuit, the track file its import gives, which rebuilds the same track).
 ///
 /// # Errors
 /// [`TrackError::NotFound`] when the name is neither; otherwise as [`Track::load`].
 pub fn load_track(name_or_path: &str) -> Result<(Track, String), TrackError> {
-    if let Some((name, text)) = BUNDLED_TRACKS.iter().find(|(n, _)| *n == name_or_path) {
-        let track = Track::from_toml_str(text, &format!("assets/tracks/{name}.toml"))?;
-        return Ok((track, (*text).to_owned()));
+    if let Some(bundled) = bundled_track_with_text(name_or_path) {
+        return bundled;
     }
     let path = std::path::Path::new(name_or_path);
     if !path.exists() {
-        return Err(TrackError::NotFound {
-            name: name_or_path.to_owned(),
-            bundled: bundled_names().map(str::to_owned).collect(),
-        });
+        return Err(not_found(name_or_path));
     }
     Track::load_with_text(path)
 }
 
-/// Names of the bundled tracks.
+/// Names of the bundled tracks: the invented ones, then the circuits.
 pub fn bundled_names() -> impl Iterator<Item = &'static str> {
-    BUNDLED_TRACKS.iter().map(|(n, _)| *n)
+    BUNDLED_TRACKS
+        .iter()
+        .map(|(n, _)| *n)
+        .chain(BUNDLED_CIRCUITS.iter().map(|c| c.name))
+}
+
+/// The bundled track `name` and its track file's text; `None` when no bundled track has the
+/// name.
+fn bundled_track_with_text(name: &str) -> Option<Result<(Track, String), TrackError>> {
+    if let Some((name, text)) = BUNDLED_TRACKS.iter().find(|(n, _)| *n == name) {
+        let origin = carsim_assets::origin("tracks", name);
+        return Some(Track::from_toml_str(text, &origin).map(|t| (t, (*text).to_owned())));
+    }
+    bundled_circuit(name).map(circuit_track)
+}
+
+/// Imports a bundled circuit (the data are fixed, so this fails only if carsim's own checks
+/// changed under them, which the tests would show).
+fn circuit_track(circuit: &Circuit) -> Result<(Track, String), TrackError> {
+    let mut imported = super::tum::import_tum(circuit.centre_line, circuit.origin, circuit.title, None)?;
+    imported.file.description = "A real circuit: TUM racetrack database, from OpenStreetMap \
+                                 (© OpenStreetMap contributors, LGPL-3.0)"
+        .to_owned();
+    let text = toml::to_string(&imported.file).map_err(|e| {
+        crate::error::invalid(circuit.origin, format!("cannot write the imported track: {e}"))
+    })?;
+    let track = Track::from_toml_str(&text, circuit.origin)?;
+    Ok((track, text))
+}
+
+/// The error for a name that is neither a bundled track nor a file.
+fn not_found(name: &str) -> TrackError {
+    TrackError::NotFound {
+        name: name.to_owned(),
+        bundled: bundled_names().map(str::to_owned).collect(),
+    }
 }

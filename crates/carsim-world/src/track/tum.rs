@@ -168,6 +168,29 @@ fn parse_elevation(text: &str, origin: &str) -> Result<Vec<(f64, f64)>, TrackErr
     Ok(profile)
 }
 
+/// Reads a TUM racing line: `x_m,y_m` lines in the centre line's frame, in the direction of
+/// racing, the loop closed implicitly.
+///
+/// # Errors
+/// [`TrackError::Invalid`] naming the line: a malformed line (as for a centre line), or fewer
+/// than 4 points.
+pub fn parse_racing_line(text: &str, origin: &str) -> Result<Vec<(f64, f64)>, TrackError> {
+    no_bom(text, origin)?;
+    let mut points = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        if let Some(v) = values(line, k + 1, origin, 2)? {
+            points.push((v[0], v[1]));
+        }
+    }
+    if points.len() < 4 {
+        return Err(invalid(
+            origin,
+            format!("{} points; a racing line needs at least 4", points.len()),
+        ));
+    }
+    Ok(points)
+}
+
 /// The height of `profile` at `distance`, linearly between its points and flat beyond its ends.
 fn height_at(profile: &[(f64, f64)], distance: f64) -> f64 {
     let after = profile.partition_point(|&(d, _)| d <= distance);

@@ -95,25 +95,27 @@ impl Ctx<'_> {
                 remaining -= normal3 * into_wall;
             }
         }
-        // Push out of any wall the rotation or a rounding left the box in.
+        // Push out of any wall the rotation or a rounding left the box in: out of the deepest
+        // one at a time, since two walls meeting at a joint often share a way out, and pushing
+        // out of both at once went twice as far as either needed.
         let mut pushed = false;
-        for _ in 0..3 {
-            let mut found = false;
-            let mut moved = start.centre;
+        for _ in 0..4 {
+            let mut deepest: Option<crate::walls::Penetration> = None;
             self.walls.for_each_penetration(&start, |p| {
-                found = true;
-                moved.x += p.normal.x * (p.depth + SKIN);
-                moved.y += p.normal.y * (p.depth + SKIN);
-                let into = velocity.dot(&p.normal);
-                if into < 0.0 {
-                    velocity -= p.normal * into;
+                if deepest.is_none_or(|d| p.depth > d.depth) {
+                    deepest = Some(p);
                 }
             });
-            if !found {
+            let Some(p) = deepest else {
                 break;
-            }
+            };
             pushed = true;
-            start.centre = moved;
+            start.centre.x += p.normal.x * (p.depth + SKIN);
+            start.centre.y += p.normal.y * (p.depth + SKIN);
+            let into = velocity.dot(&p.normal);
+            if into < 0.0 {
+                velocity -= p.normal * into;
+            }
         }
         if hit_any || pushed {
             let offset = start.centre - old_box.centre;
