@@ -121,9 +121,51 @@ fn tracks_are_listed_with_length_and_elevation() {
         .iter()
         .map(|t| t["name"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["oval", "hill", "figure8"]);
+    assert_eq!(
+        names,
+        [
+            "oval",
+            "hill",
+            "figure8",
+            "monza",
+            "hockenheim",
+            "nuerburgring",
+            "silverstone",
+            "spielberg",
+            "brandshatch",
+            "zandvoort",
+            "catalunya"
+        ]
+    );
+    // The circuits beside their official lengths (the shared README's table), within 0.2 %
+    // (Zandvoort's data is 0.22 % longer than its official figure to begin with).
+    for track in json["tracks"].as_array().unwrap() {
+        let name = track["name"].as_str().unwrap();
+        let official = match name {
+            "monza" => 5793.0,
+            "hockenheim" => 4574.0,
+            "nuerburgring" => 5148.0,
+            "silverstone" => 5891.0,
+            "spielberg" => 4318.0,
+            "brandshatch" => 3908.0,
+            "zandvoort" => 4307.0,
+            "catalunya" => 4655.0,
+            _ => {
+                assert!(track["official_length_m"].is_null(), "{name}");
+                continue;
+            }
+        };
+        assert_eq!(track["official_length_m"], official, "{name}");
+        let length = track["length_m"].as_f64().unwrap();
+        let tolerance = if name == "zandvoort" { 0.0035 } else { 0.002 };
+        assert!(
+            (length / official - 1.0).abs() < tolerance,
+            "{name}: {length} m"
+        );
+    }
     let table = ok(&carsim(&["tracks"]));
     assert!(table.contains("hill") && table.contains("(default)"));
+    assert!(table.contains("Red Bull Ring") && table.contains("4318 m"));
 }
 
 #[test]

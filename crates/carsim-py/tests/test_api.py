@@ -12,8 +12,20 @@ import pytest
 import carsim
 
 
+CIRCUITS = {  # official lengths, m (the TUM racetrack database's README)
+    "monza": 5793, "hockenheim": 4574, "nuerburgring": 5148, "silverstone": 5891,
+    "spielberg": 4318, "brandshatch": 3908, "zandvoort": 4307, "catalunya": 4655,
+}
+
+
 def test_the_bundled_tracks_load_and_measure_their_laps():
-    assert set(carsim.tracks()) == {"oval", "hill", "figure8"}
+    names = carsim.tracks()
+    assert names[:3] == ["oval", "hill", "figure8"]
+    assert set(names[3:]) == set(CIRCUITS)
+    for name, official in CIRCUITS.items():
+        # Zandvoort's data is 0.22 % longer than its official length before any change.
+        tolerance = 0.0035 if name == "zandvoort" else 0.002
+        assert carsim.Track(name).length == pytest.approx(official, rel=tolerance), name
     oval = carsim.Track("oval")
     # Two 400 m straights and two 90 m-radius half circles.
     assert oval.length == pytest.approx(800 + 2 * math.pi * 90, rel=0.01)

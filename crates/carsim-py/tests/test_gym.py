@@ -61,6 +61,17 @@ def run(env, seed, steps):
     return np.concatenate(out)
 
 
+def test_a_real_circuit_is_a_track_name_like_any_other():
+    env = gym.make("carsim/Race-v0", track="monza", opponents=1, max_time=20.0)
+    obs, _ = env.reset(seed=3)
+    assert env.observation_space.contains(obs)
+    for _ in range(600):
+        obs, _, terminated, truncated, info = env.step(driver(obs))
+        assert not terminated
+    # 12 s of driving from GO down Monza's main straight, clear of its first chicane.
+    assert obs[0] > 20.0 and info["metres_gained"] > 0.0
+
+
 def test_the_same_seed_and_actions_give_the_same_observations_bit_for_bit():
     a = run(RaceEnv("hill", opponents=3), 9, 800)
     b = run(RaceEnv("hill", opponents=3), 9, 800)

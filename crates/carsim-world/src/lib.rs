@@ -61,7 +61,7 @@ pub use pose::{Pose3, shortest_turn};
 pub use statics::TrackStatics;
 pub use track::bundled::{
     BUNDLED_CIRCUITS, BUNDLED_TRACKS, Circuit, DEFAULT_TRACK, bundled_circuit, bundled_names,
-    bundled_track, load_track,
+    bundled_title, bundled_track, load_track,
 };
 pub use track::grades::{Steepest, SteepestGrades};
 pub use track::track_file::{ControlPoint, Scenery, TrackFile};

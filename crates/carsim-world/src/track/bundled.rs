@@ -31,6 +31,17 @@ pub fn bundled_circuit(name: &str) -> Option<&'static Circuit> {
     BUNDLED_CIRCUITS.iter().find(|c| c.name == name)
 }
 
+/// The title a menu shows for a bundled track (`Some("Red Bull Ring")` for `spielberg`), read
+/// without building the track; `None` for a name that is not a bundled track.
+pub fn bundled_title(name: &str) -> Option<String> {
+    if let Some(circuit) = bundled_circuit(name) {
+        return Some(circuit.title.to_owned());
+    }
+    let (_, text) = BUNDLED_TRACKS.iter().find(|(n, _)| *n == name)?;
+    let table: toml::Table = toml::from_str(text).ok()?;
+    table.get("name")?.as_str().map(str::to_owned)
+}
+
 /// A bundled track by name, or a track file by path, with the text it was built from (for a
 /// circuit, the track file its import gives, which rebuilds the same track).
 ///
