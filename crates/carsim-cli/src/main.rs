@@ -103,7 +103,7 @@ enum TrackCommand {
     /// Convert a circuit in the TUM racetrack database's CSV (x_m,y_m,w_tr_right_m,w_tr_left_m)
     /// into a carsim track file, saying what it changed.
     #[command(
-        after_long_help = "Examples:\n  carsim track import Monza.csv -o monza.toml\n  carsim track import Monza.csv --name \"Monza\" --elevation monza-heights.csv -o monza.toml"
+        after_long_help = "Examples:\n  carsim track import Monza.csv -o monza.toml\n  carsim track import tracks/Monza.csv --raceline racelines/Monza.csv -o monza.toml\n  carsim track import Monza.csv --name \"Monza\" --elevation monza-heights.csv -o monza.toml"
     )]
     Import {
         /// The TUM CSV.
@@ -116,6 +116,10 @@ enum TrackCommand {
         /// the first point and metres up (flat without one).
         #[arg(long, value_name = "FILE.csv")]
         elevation: Option<PathBuf>,
+        /// A racing line (`x_m,y_m` lines, the TUM database's `racelines/`), which the AI
+        /// drives: kept as where it crosses the road at each point.
+        #[arg(long, value_name = "FILE.csv")]
+        raceline: Option<PathBuf>,
         /// The carsim track file to write.
         #[arg(short = 'o', long = "out", value_name = "NAME.toml")]
         out: PathBuf,
@@ -357,6 +361,9 @@ carsim compare monday.mcap tuesday.mcap -o progress.png"
         /// Image size, WIDTHxHEIGHT.
         #[arg(long, default_value = "1280x720", value_name = "WxH")]
         size: String,
+        /// The scene alone, without the HUD (for a picture of the track).
+        #[arg(long)]
+        no_hud: bool,
         /// The PNG to write.
         #[arg(
             short = 'o',
@@ -601,6 +608,7 @@ fn run(cli: Cli) -> Result<()> {
             track,
             camera,
             size,
+            no_hud,
             out,
             force,
         }) => {
@@ -609,7 +617,7 @@ fn run(cli: Cli) -> Result<()> {
                 &out,
                 Kind::Png,
             )?;
-            snapshot::run(&track, camera.into(), &size, &out)
+            snapshot::run(&track, camera.into(), &size, !no_hud, &out)
         }
         Some(Command::Render {
             file,
@@ -663,14 +671,22 @@ fn run(cli: Cli) -> Result<()> {
                     file,
                     name,
                     elevation,
+                    raceline,
                     out,
                     force,
                 },
         }) => {
             let mut inputs: Vec<&Path> = vec![&file];
             inputs.extend(elevation.as_deref());
+            inputs.extend(raceline.as_deref());
             outputs::CommandOutputs::new(&inputs, force).claim("-o", &out, Kind::Track)?;
-            tracks::import(&file, name.as_deref(), elevation.as_deref(), &out)
+            tracks::import(
+                &file,
+                name.as_deref(),
+                elevation.as_deref(),
+                raceline.as_deref(),
+                &out,
+            )
         }
         Some(Command::Car { params, json }) => car_report::run(params.as_deref(), json),
         Some(Command::Bench { runs, json }) => bench::run(runs, json),

@@ -35,8 +35,8 @@ pub fn window_size(text: &str) -> Result<(u32, u32)> {
     Ok((w, h))
 }
 
-/// Renders the start grid of a race (the player and three opponents) with the HUD.
-pub fn run(track: &str, camera: CameraKind, size_text: &str, out: &Path) -> Result<()> {
+/// Renders the start grid of a race (the player and three opponents), with the HUD if `hud`.
+pub fn run(track: &str, camera: CameraKind, size_text: &str, hud: bool, out: &Path) -> Result<()> {
     let (width, height) = size(size_text)?;
     let track = crate::tracks::load(track)?;
     let mut world = World::new(track);
@@ -46,7 +46,7 @@ pub fn run(track: &str, camera: CameraKind, size_text: &str, out: &Path) -> Resu
     }
     let renderer = Renderer::new(world.statics())?;
     let player = world.car(CarId(0))?.state();
-    let hud = Hud {
+    let overlay = Hud {
         speed_kmh: player.speed * 3.6,
         rpm: player.rpm,
         gear: player.gear.to_string(),
@@ -58,7 +58,14 @@ pub fn run(track: &str, camera: CameraKind, size_text: &str, out: &Path) -> Resu
             cars: 4,
         },
     };
-    let image = renderer.frame(&world, camera, CarId(0), width, height, Some(&hud))?;
+    let image = renderer.frame(
+        &world,
+        camera,
+        CarId(0),
+        width,
+        height,
+        hud.then_some(&overlay),
+    )?;
     crate::status::save_png(&image, out, true)?;
     crate::status!(
         "{}: {width}×{height} on {}",

@@ -103,8 +103,15 @@ pub fn list(files: &[std::path::PathBuf], json: bool) -> Result<()> {
 }
 
 /// Imports the TUM CSV `file` as a track named `name` (the file's stem when `None`), with an
-/// optional elevation profile, into the track file `out` (claimed already); says what changed.
-pub fn import(file: &Path, name: Option<&str>, elevation: Option<&Path>, out: &Path) -> Result<()> {
+/// optional elevation profile and racing line, into the track file `out` (claimed already);
+/// says what changed.
+pub fn import(
+    file: &Path,
+    name: Option<&str>,
+    elevation: Option<&Path>,
+    raceline: Option<&Path>,
+    out: &Path,
+) -> Result<()> {
     let origin = file.display().to_string();
     let text = carsim_world::read_track_text(file)?;
     let profile = elevation
@@ -113,12 +120,16 @@ pub fn import(file: &Path, name: Option<&str>, elevation: Option<&Path>, out: &P
     let stem = file
         .file_stem()
         .map_or_else(|| origin.clone(), |s| s.to_string_lossy().into_owned());
-    let imported = carsim_world::import_tum(
+    let mut imported = carsim_world::import_tum(
         &text,
         &origin,
         name.unwrap_or(&stem),
         profile.as_ref().map(|(t, o)| (t.as_str(), o.as_str())),
     )?;
+    if let Some(path) = raceline {
+        let line = carsim_world::read_track_text(path)?;
+        imported.add_racing_line(&line, &path.display().to_string())?;
+    }
     let toml_text = toml::to_string(&imported.file).context("cannot write the track file")?;
     let header = format!(
         "# Imported by carsim {} from {} (TUM racetrack database format).\n# The centre line and \

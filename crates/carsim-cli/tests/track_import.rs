@@ -86,6 +86,44 @@ fn a_tum_circuit_imports_describes_and_races() {
 }
 
 #[test]
+fn an_import_with_its_racing_line_is_the_bundled_circuit() {
+    let d = dir("track-import-raceline");
+    let out = d.join("monza.toml");
+    let out_s = out.to_str().unwrap();
+    let raceline = monza().replace("/tracks/Monza.csv", "/racelines/Monza.csv");
+    let run = carsim(&[
+        "track",
+        "import",
+        &monza(),
+        "--raceline",
+        &raceline,
+        "--name",
+        "Monza",
+        "-o",
+        out_s,
+    ]);
+    ok(&run);
+    let said = String::from_utf8_lossy(&run.stderr);
+    assert!(said.contains("laid the racing line of"), "{said}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.matches("racing_line = ").count() > 1000, "one per point");
+    // The AI drives the line; the bundled `monza` is the same import, so the same race.
+    let race = |track: &str| {
+        ok(&carsim(&[
+            "race",
+            "--track",
+            track,
+            "--laps",
+            "1",
+            "--opponents",
+            "1",
+        ]))
+    };
+    let digest = |stdout: &str| stdout.rsplit("state digest ").next().unwrap().trim().to_owned();
+    assert_eq!(digest(&race(out_s)), digest(&race("monza")));
+}
+
+#[test]
 fn a_bad_tum_csv_is_refused_naming_the_file_and_line() {
     let d = dir("track-import-bad");
     let bad = d.join("bad.csv");

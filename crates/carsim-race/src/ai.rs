@@ -52,8 +52,9 @@ pub struct AiDriver {
     own_speed: f64,
     no_headway: f64,
     state: AiState,
-    /// Highest speed at each track sample, braking for the curves ahead (no rubber-banding);
-    /// shared, as it depends only on the track and the personality.
+    /// Highest speed at each track sample that its grip allows, braking for the curves ahead
+    /// (neither its top speed nor rubber-banding applied); shared, as it depends only on the
+    /// track and the personality.
     profile: Arc<[f64]>,
     /// Its wander across the road at each track sample, m (see [`wander_table`]).
     wander: Arc<[f64]>,
@@ -64,10 +65,10 @@ pub struct AiDriver {
 /// found by sweeping backward twice around the closed lap.
 fn speed_profile(track: &Track, grip: f64, braking: f64, max_speed: f64) -> Vec<f64> {
     let n = track.samples.len();
-    let mut v: Vec<f64> = track
-        .samples
+    let curvature = path_curvature(track);
+    let mut v: Vec<f64> = curvature
         .iter()
-        .map(|s| (grip / s.curvature.abs().max(1e-5)).sqrt().min(max_speed))
+        .map(|k| (grip / k.max(1e-5)).sqrt().min(max_speed))
         .collect();
     // Braking into a curve shares the tyres with cornering (the friction circle): where the
     // curve already takes a share of the grip, less is left to slow the car.
@@ -75,11 +76,41 @@ fn speed_profile(track: &Track, grip: f64, braking: f64, max_speed: f64) -> Vec<
     for k in (0..2 * n).rev() {
         let i = k % n;
         let next = v[(i + 1) % n];
-        let lateral = next * next * track.samples[(i + 1) % n].curvature.abs() / grip;
+        let lateral = next * next * curvature[(i + 1) % n] / grip;
         let share = (1.0 - lateral * lateral).max(0.0).sqrt().max(MIN_BRAKING_SHARE);
         v[i] = v[i].min((next * next + 2.0 * braking * share * spacing).sqrt());
     }
     v
+}
+
+/// How much of the racing line's swing across the road a driver takes: all of it left no
+/// room for its pursuit's lag through the circuits' chicanes.
+const RACING_LINE_SHARE: f64 = 0.6;
+
+/// Half the chord over which a driver sees a curve, m: about a car's length and a half, as far
+/// as its pursuit looks ahead at a corner's speed.
+const CURVE_CHORD: f64 = 9.0;
+
+/// The curvature of the path a car drives at each sample, 1/m: that of the circle through the
+/// racing line (the road's middle on a track without one) [`CURVE_CHORD`] m before and after
+/// it. On a true arc it is the arc's; where a centre line made from GPS points kinks every few
+/// metres (the real circuits'), it is what a car following it can take, not the kink's, which
+/// set 35 km/h corners on straights.
+fn path_curvature(track: &Track) -> Vec<f64> {
+    let n = track.samples.len();
+    let k = ((CURVE_CHORD / track.spacing()).round() as usize).clamp(1, n / 3);
+    let on_line = |i: usize| {
+        let s = &track.samples[i % n];
+        s.position.xy() + s.left * (RACING_LINE_SHARE * s.racing_line)
+    };
+    (0..n)
+        .map(|i| {
+            let (a, b, c) = (on_line(i + n - k), on_line(i), on_line(i + k));
+            let cross = (b - a).perp(&(c - a));
+            let sides = (b - a).norm() * (c - b).norm() * (a - c).norm();
+            if sides > 0.0 { 2.0 * cross.abs() / sides } else { 0.0 }
+        })
+        .collect()
 }
 
 /// A driver's seeded wander across the road at each track sample, m: two waves of about 310 m
@@ -99,6 +130,15 @@ fn wander_table(track: &Track, amplitude: f64, phases: [f64; 2]) -> Vec<f64> {
                     + 0.4 * math::sin(tau * k1 * x + phases[1]))
         })
         .collect()
+}
+
+/// The racing line's offset from the centreline at a distance along the lap, m.
+fn racing_line_at(track: &Track, distance: f64) -> f64 {
+    let f = track.wrap(distance) / track.spacing();
+    let n = track.samples.len();
+    let i = (f as usize).min(n - 1);
+    let u = f - i as f64;
+    track.samples[i].racing_line * (1.0 - u) + track.samples[(i + 1) % n].racing_line * u
 }
 
 /// A value tabulated at the track's samples, interpolated at a distance along the lap.
@@ -122,13 +162,13 @@ impl AiDriver {
             rng.next_f64() * std::f64::consts::TAU,
             rng.next_f64() * std::f64::consts::TAU,
         ];
-        let max = personality.max_speed;
         let grip = personality.grip_use
             * car.tyres.kinetic_friction
             * track.friction
             * carsim_core::forces::G;
-        let profile = speed_profile(track, grip, personality.braking, max).into();
+        let profile = speed_profile(track, grip, personality.braking, f64::INFINITY).into();
         let wander = wander_table(track, personality.wander, phases).into();
+        let max_speed = personality.max_speed;
         AiDriver {
             personality,
             rubber_band,
@@ -137,7 +177,7 @@ impl AiDriver {
             no_headway: 0.0,
             state: AiState {
                 target_speed: 0.0,
-                max_speed: max,
+                max_speed,
                 rubber_band: 1.0,
                 lane: 0.0,
                 recovering: 0.0,
@@ -201,17 +241,24 @@ impl AiDriver {
             self.no_headway = 0.0;
         }
 
-        // The route: the centreline shifted by a smooth wander, kept clear of the walls.
+        // The route: the racing line (the centreline on a track without one) shifted by a
+        // smooth wander, kept clear of the walls.
         let look = 5.0 + 0.45 * v.max(0.0);
         let (centre, direction, width) = track.at_distance(tp.distance + look);
         let room = (0.5 * width - 2.0).max(0.0);
-        let lane = along_lap(&self.wander, track, tp.distance + look).clamp(-room, room);
+        let lane = (RACING_LINE_SHARE * racing_line_at(track, tp.distance + look)
+            + along_lap(&self.wander, track, tp.distance + look))
+        .clamp(-room, room);
         self.state.lane = lane;
         let left = Vector2::new(-direction.y, direction.x);
         let Pursuit { steer, behind } = pure_pursuit(car, centre.xy() + left * lane);
 
-        // Speed: the profile here, scaled by the rubber band.
-        let mut target = along_lap(&self.profile, track, tp.distance) * self.state.rubber_band;
+        // Speed: the profile here under its top speed, both scaled by the rubber band, except
+        // that a faster pace raises only the top speed: a curve taken faster than the grip
+        // allows ends in the wall.
+        let band = self.state.rubber_band;
+        let mut target = (along_lap(&self.profile, track, tp.distance) * band.min(1.0))
+            .min(self.state.max_speed);
         let off_route = tp.lateral.abs() > tp.half_width + 1.0;
         if off_route || behind {
             target = target.min(10.0);

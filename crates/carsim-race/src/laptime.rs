@@ -202,6 +202,7 @@ mod tests {
                     width: None,
                     bank: 0.0,
                     bridge: false,
+                    racing_line: None,
                 }
             })
             .collect();

@@ -415,3 +415,26 @@ fn scenery_spacings_are_read_defaulted_and_checked() {
         assert!(m.contains(says), "{scenery}: {m}");
     }
 }
+
+#[test]
+fn a_racing_line_off_the_road_is_refused_and_one_on_it_is_sampled() {
+    let square = |line: f64| {
+        format!(
+            "name = \"Square\"\nwidth = 12.0\n\
+             [[points]]\nx = 0.0\ny = 0.0\nracing_line = {line}\n\
+             [[points]]\nx = 200.0\ny = 0.0\n\
+             [[points]]\nx = 200.0\ny = 200.0\n\
+             [[points]]\nx = 0.0\ny = 200.0\n"
+        )
+    };
+    let m = message(&square(6.5));
+    assert!(
+        m.contains("points[0].racing_line is 6.5; it must lie between -6 and 6"),
+        "{m}"
+    );
+    let track = load(&square(4.0)).unwrap();
+    // At the first point, where the lap starts, and none at the others.
+    assert!((track.samples[0].racing_line - 4.0).abs() < 1e-9);
+    let half_way = track.sample_near(0.5 * track.length);
+    assert!(half_way.racing_line.abs() < 1e-9);
+}

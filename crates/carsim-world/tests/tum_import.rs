@@ -311,3 +311,88 @@ fn a_tum_csv_with_a_fault_is_refused_naming_it() {
         );
     }
 }
+
+/// The distance from `(x, y)` to the closed polyline `line`, m.
+fn distance_to_line(line: &[(f64, f64)], x: f64, y: f64) -> f64 {
+    (0..line.len())
+        .map(|j| {
+            let (a, b) = (line[j], line[(j + 1) % line.len()]);
+            let (ex, ey) = (b.0 - a.0, b.1 - a.1);
+            let t = (((x - a.0) * ex + (y - a.1) * ey) / (ex * ex + ey * ey)).clamp(0.0, 1.0);
+            length(x - (a.0 + t * ex), y - (a.1 + t * ey))
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn a_racing_line_is_kept_as_where_it_crosses_the_road() {
+    // A circle of 100 m driven anticlockwise, 10 m wide, and a racing line 3 m outside its
+    // middle, on the right: −3 m at every point, where the spline puts it.
+    let circle = |radius: f64| -> Vec<(f64, f64)> {
+        (0..126)
+            .map(|k| {
+                let a = std::f64::consts::TAU * f64::from(k) / 126.0;
+                (radius * a.cos(), radius * a.sin())
+            })
+            .collect()
+    };
+    let mut imported = import_tum(&csv_of(&circle(100.0), 5.0), "circle.csv", "Circle", None).unwrap();
+    let mut line = String::from("# x_m,y_m\n");
+    for (x, y) in circle(103.0) {
+        line.push_str(&format!("{x:.6},{y:.6}\n"));
+    }
+    imported.add_racing_line(&line, "line.csv").unwrap();
+    assert!(imported.changes.iter().any(|c| c.contains("racing line of line.csv")));
+    for p in &imported.file.points {
+        let offset = p.racing_line.unwrap();
+        // The line's chords cut inside its circle by up to 103·(1 − cos(π/126)) = 3.2 cm.
+        assert!((offset + 3.0).abs() < 0.04, "{offset}");
+    }
+    let track = Track::from_file(&imported.file, "circle").unwrap();
+    for s in &track.samples {
+        assert!((s.racing_line + 3.0).abs() < 0.04, "{}", s.racing_line);
+    }
+    // The track file keeps it.
+    let text = toml::to_string(&imported.file).unwrap();
+    assert!(text.contains("racing_line = -3."), "{}", &text[..400]);
+
+    // Another circuit's racing line crosses nowhere near this road.
+    let mut imported = import_tum(&csv_of(&circle(100.0), 5.0), "circle.csv", "Circle", None).unwrap();
+    let far = std::fs::read_to_string(data("racelines/Monza.csv")).unwrap();
+    let message = imported
+        .add_racing_line(&far, "Monza.csv")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("Monza.csv") && message.contains("does not cross the road at control point 1"),
+        "{message}"
+    );
+}
+
+#[test]
+fn the_bundled_circuits_carry_their_racing_lines() {
+    for circuit in carsim_world::BUNDLED_CIRCUITS {
+        let track = carsim_world::bundled_track(circuit.name).unwrap();
+        let line: Vec<(f64, f64)> = circuit
+            .racing_line
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+            .map(|l| {
+                let mut v = l.split(',').map(|v| v.trim().parse::<f64>().unwrap());
+                (v.next().unwrap(), v.next().unwrap())
+            })
+            .collect();
+        let mut worst: f64 = 0.0;
+        let mut swing: f64 = 0.0;
+        for s in track.samples.iter().step_by(7) {
+            assert!(s.racing_line.abs() <= 0.5 * s.width + 1e-9, "{}", circuit.name);
+            swing = swing.max(s.racing_line.abs());
+            let p = s.position.xy() + s.left * s.racing_line;
+            worst = worst.max(distance_to_line(&line, p.x, p.y));
+        }
+        // The road's middle was moved and its corners eased, so the spline's line lies within
+        // a few decimetres of the data's; the line does swing across the road.
+        assert!(worst < 0.35, "{}: {worst:.2} m from the data's racing line", circuit.name);
+        assert!(swing > 2.0, "{}: the racing line swings only {swing:.2} m", circuit.name);
+    }
+}

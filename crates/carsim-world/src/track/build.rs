@@ -256,6 +256,10 @@ impl Track {
                 }
                 in_range(origin, &at("width"), w, MIN_WIDTH, 100.0)?;
             }
+            if let Some(line) = p.racing_line {
+                let half = 0.5 * p.width.unwrap_or(width);
+                in_range(origin, &at("racing_line"), line, -half, half)?;
+            }
             in_range(origin, &at("bank"), p.bank, -MAX_BANK, MAX_BANK)?;
             // A car standing on a cross-slope steeper than its grip slides down it: off-camber
             // hairpins at 30° on snow had no finisher.
@@ -370,6 +374,7 @@ impl Track {
                 curvature: 0.0,
                 distance: k as f64 * spacing,
                 bridge: raw[k].bridge,
+                racing_line: raw[k].racing_line,
             });
         }
         for k in 0..count {

@@ -79,7 +79,9 @@ fn bundled_track_with_text(name: &str) -> Option<Result<(Track, String), TrackEr
 /// Imports a bundled circuit (the data are fixed, so this fails only if carsim's own checks
 /// changed under them, which the tests would show).
 fn circuit_track(circuit: &Circuit) -> Result<(Track, String), TrackError> {
-    let mut imported = super::tum::import_tum(circuit.centre_line, circuit.origin, circuit.title, None)?;
+    let mut imported =
+        super::tum::import_tum(circuit.centre_line, circuit.origin, circuit.title, None)?;
+    imported.add_racing_line(circuit.racing_line, circuit.racing_line_origin)?;
     imported.file.description = "A real circuit: TUM racetrack database, from OpenStreetMap \
                                  (© OpenStreetMap contributors, LGPL-3.0)"
         .to_owned();

@@ -19,6 +19,7 @@ mod queries;
 pub(crate) mod spline;
 pub(crate) mod track_file;
 pub(crate) mod tum;
+mod tum_racing_line;
 
 /// The largest track file accepted, bytes.
 pub const MAX_TRACK_FILE_BYTES: usize = 1 << 20;
@@ -72,6 +73,9 @@ pub struct Sample {
     pub distance: f64,
     /// Part of a bridge (no terrain below).
     pub bridge: bool,
+    /// Where the racing line crosses the road here, m from the centreline (positive left): 0
+    /// on a track without one.
+    pub racing_line: f64,
 }
 
 impl Sample {

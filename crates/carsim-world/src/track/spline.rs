@@ -24,6 +24,7 @@ pub(crate) struct DensePoint {
     pub width: f64,
     pub bank: f64,
     pub bridge: bool,
+    pub racing_line: f64,
 }
 
 /// `v` scaled to length 1, or `fallback` where it has none.
@@ -110,6 +111,7 @@ pub(crate) fn dense_polyline(points: &[ControlPoint], default_width: f64) -> Vec
         let (a, b) = (&points[i], &points[next]);
         let wa = a.width.unwrap_or(default_width);
         let wb = b.width.unwrap_or(default_width);
+        let (ra, rb) = (a.racing_line.unwrap_or(0.0), b.racing_line.unwrap_or(0.0));
         for k in 0..SUBDIVISIONS {
             let u = k as f64 / SUBDIVISIONS as f64;
             // Smoothstep for width and bank, so they change without kinks at control points.
@@ -126,6 +128,7 @@ pub(crate) fn dense_polyline(points: &[ControlPoint], default_width: f64) -> Vec
                 width: wa + (wb - wa) * s,
                 bank: a.bank + (b.bank - a.bank) * s,
                 bridge: if u < 0.5 { a.bridge } else { b.bridge },
+                racing_line: ra + (rb - ra) * s,
             });
         }
     }
@@ -169,5 +172,6 @@ pub(crate) fn point_at(
         width: a.width + (b.width - a.width) * u,
         bank: a.bank + (b.bank - a.bank) * u,
         bridge: if u < 0.5 { a.bridge } else { b.bridge },
+        racing_line: a.racing_line + (b.racing_line - a.racing_line) * u,
     }
 }

@@ -86,6 +86,10 @@ pub struct ControlPoint {
     /// Part of a bridge: no terrain is laid under the road here.
     #[serde(default)]
     pub bridge: bool,
+    /// Where the racing line crosses the road here, m from its middle (positive left); the
+    /// AI drives it. None where the file has no racing line: the road's middle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub racing_line: Option<f64>,
 }
 
 fn default_wall_height() -> f64 {

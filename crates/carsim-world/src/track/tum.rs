@@ -377,6 +377,7 @@ fn track_file(name: &str, origin: &str, centre: &[(f64, f64, f64)], heights: &[f
                 width: Some(round_mm(width)),
                 bank: 0.0,
                 bridge: false,
+                racing_line: None,
             })
             .collect(),
     }
@@ -437,12 +438,12 @@ fn ease_tight_corners(
 
 /// The length of the vector (`dx`, `dy`): a square root, which IEEE 754 makes exact on every
 /// platform (`hypot` is not).
-fn length(dx: f64, dy: f64) -> f64 {
+pub(super) fn length(dx: f64, dy: f64) -> f64 {
     (dx * dx + dy * dy).sqrt()
 }
 
 /// A coordinate to the millimetre: the data is no finer, and the file stays readable.
-fn round_mm(v: f64) -> f64 {
+pub(super) fn round_mm(v: f64) -> f64 {
     (v * 1000.0).round() / 1000.0
 }
 
