@@ -1,5 +1,6 @@
 //! One world step per car (core physics + 4 wheel rays + wall sweep + track progress), and a
-//! ground ray cast alone: through rapier's query pipeline, and on the cached triangle.
+//! ground ray cast alone: through rapier's query pipeline, and on the cached triangle; and the
+//! same step and the building of the world on the largest real circuit beside the hill.
 
 use std::hint::black_box;
 
@@ -8,8 +9,9 @@ use carsim_world::{CarInput, CarOptions, World};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 
-fn world_step(c: &mut Criterion) {
-    let track = carsim_world::bundled_track("hill").expect("a bundled track");
+/// Four cars rolled for 10 s on `name`, spread over the lap at speed, with their drivers.
+fn rolling(name: &str) -> (World, Vec<carsim_world::CarId>, Vec<CentrelineFollower>) {
+    let track = carsim_world::bundled_track(name).expect("a bundled track");
     let mut world = World::new(track.clone());
     let ids: Vec<_> = (0..4)
         .map(|slot| {
@@ -36,6 +38,13 @@ fn world_step(c: &mut Criterion) {
         }
         world.step(0.01, &inputs);
     }
+    (world, ids, pilots)
+}
+
+fn world_step(c: &mut Criterion) {
+    let (mut world, ids, pilots) = rolling("hill");
+    let track = world.track().clone();
+    let mut inputs = vec![CarInput::default(); 4];
     c.bench_function("world_step_4_cars", |b| {
         b.iter(|| {
             for (k, id) in ids.iter().enumerate() {
@@ -88,5 +97,32 @@ fn world_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, world_step);
+/// The largest bundled circuit (Silverstone, 5.9 km) against the hill (2.3 km): building its
+/// world (the track's meshes, walls and trees, once per track) and a step of four cars.
+fn largest_circuit(c: &mut Criterion) {
+    for name in ["hill", "silverstone"] {
+        // Loading: the hill's file parsed and built; the circuit's CSV imported, then built.
+        c.bench_function(&format!("track_load_{name}"), |b| {
+            b.iter(|| black_box(carsim_world::bundled_track(black_box(name))))
+        });
+        let track = carsim_world::bundled_track(name).expect("a bundled track");
+        c.bench_function(&format!("world_build_{name}"), |b| {
+            b.iter(|| black_box(World::new(black_box(track.clone()))))
+        });
+    }
+    let (mut world, ids, pilots) = rolling("silverstone");
+    let track = world.track().clone();
+    let mut inputs = vec![CarInput::default(); 4];
+    c.bench_function("world_step_4_cars_silverstone", |b| {
+        b.iter(|| {
+            for (k, id) in ids.iter().enumerate() {
+                inputs[k].controls = pilots[k].drive(&track, world.car(*id).unwrap());
+            }
+            world.step(0.01, &inputs);
+            black_box(world.events().len())
+        })
+    });
+}
+
+criterion_group!(benches, world_step, largest_circuit);
 criterion_main!(benches);

@@ -26,9 +26,15 @@ impl Ctx<'_> {
         id: CarId,
         events: &mut Vec<WorldEvent>,
     ) {
-        // Far from both walls nothing can be hit: skip the sweep (the common case).
+        // Far from both walls nothing can be hit: skip the sweep (the common case). The box
+        // reaches across the road as far as its axes' spans across it; the margin covers the
+        // road's edge curving in along the car's length (0.24 m at the tightest 10 m radius).
         let tp = &wc.track_point;
-        let reach = old_box.bounding_radius() + motion.norm() + 0.5;
+        let across = Vector3::new(-tp.direction.y, tp.direction.x, 0.0);
+        let span: f64 = (0..3)
+            .map(|k| (old_box.half_extents[k] * old_box.axes[k].dot(&across)).abs())
+            .sum();
+        let reach = span + motion.norm() + 0.5;
         let on_this_road = tp.height.abs() < 3.0;
         if on_this_road && tp.lateral.abs() + reach < tp.half_width {
             return;
