@@ -42,7 +42,7 @@ fn racing_line(track: &str, file: Option<&Path>) -> Result<Option<(Vec<(f64, f64
         return Ok(None);
     };
     let line = carsim_world::parse_racing_line(circuit.racing_line, circuit.racing_line_origin)?;
-    Ok(Some((line, "the TUM racing line".to_owned())))
+    Ok(Some((line, "TUM racing line".to_owned())))
 }
 
 /// Runs `carsim laptime`.
