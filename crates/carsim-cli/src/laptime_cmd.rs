@@ -31,12 +31,18 @@ fn clock(t: f64) -> String {
     format!("{}:{:06.3}", minutes as u64, t - 60.0 * minutes)
 }
 
+/// A racing line's points (x, y, m) and where it came from, in words.
+type RacingLine = (Vec<(f64, f64)>, String);
+
 /// The racing line to estimate along: the file given, else a bundled circuit's own.
-fn racing_line(track: &str, file: Option<&Path>) -> Result<Option<(Vec<(f64, f64)>, String)>> {
+fn racing_line(track: &str, file: Option<&Path>) -> Result<Option<RacingLine>> {
     if let Some(path) = file {
         let text = carsim_world::read_track_text(path)?;
         let origin = path.display().to_string();
-        return Ok(Some((carsim_world::parse_racing_line(&text, &origin)?, origin)));
+        return Ok(Some((
+            carsim_world::parse_racing_line(&text, &origin)?,
+            origin,
+        )));
     }
     let Some(circuit) = carsim_world::bundled_circuit(track) else {
         return Ok(None);

@@ -73,8 +73,18 @@ pub fn list(files: &[std::path::PathBuf], json: bool) -> Result<()> {
         crate::json_out::print_list("tracks", "tracks", &infos)?;
         return Ok(());
     }
-    let name_width = infos.iter().map(|i| i.name.chars().count()).max().unwrap_or(4).max(4);
-    let title_width = infos.iter().map(|i| i.title.chars().count()).max().unwrap_or(5).max(5);
+    let name_width = infos
+        .iter()
+        .map(|i| i.name.chars().count())
+        .max()
+        .unwrap_or(4)
+        .max(4);
+    let title_width = infos
+        .iter()
+        .map(|i| i.title.chars().count())
+        .max()
+        .unwrap_or(5)
+        .max(5);
     println!(
         "{:<name_width$} {:<title_width$} {:>8} {:>8} {:>15} {:>9}  description",
         "name", "title", "length", "official", "elevation", "grade"

@@ -106,7 +106,10 @@ fn an_import_with_its_racing_line_is_the_bundled_circuit() {
     let said = String::from_utf8_lossy(&run.stderr);
     assert!(said.contains("laid the racing line of"), "{said}");
     let text = std::fs::read_to_string(&out).unwrap();
-    assert!(text.matches("racing_line = ").count() > 1000, "one per point");
+    assert!(
+        text.matches("racing_line = ").count() > 1000,
+        "one per point"
+    );
     // The AI drives the line; the bundled `monza` is the same import, so the same race.
     let race = |track: &str| {
         ok(&carsim(&[
@@ -119,7 +122,14 @@ fn an_import_with_its_racing_line_is_the_bundled_circuit() {
             "1",
         ]))
     };
-    let digest = |stdout: &str| stdout.rsplit("state digest ").next().unwrap().trim().to_owned();
+    let digest = |stdout: &str| {
+        stdout
+            .rsplit("state digest ")
+            .next()
+            .unwrap()
+            .trim()
+            .to_owned()
+    };
     assert_eq!(digest(&race(out_s)), digest(&race("monza")));
 }
 

@@ -77,7 +77,10 @@ fn speed_profile(track: &Track, grip: f64, braking: f64, max_speed: f64) -> Vec<
         let i = k % n;
         let next = v[(i + 1) % n];
         let lateral = next * next * curvature[(i + 1) % n] / grip;
-        let share = (1.0 - lateral * lateral).max(0.0).sqrt().max(MIN_BRAKING_SHARE);
+        let share = (1.0 - lateral * lateral)
+            .max(0.0)
+            .sqrt()
+            .max(MIN_BRAKING_SHARE);
         v[i] = v[i].min((next * next + 2.0 * braking * share * spacing).sqrt());
     }
     v
@@ -108,7 +111,11 @@ fn path_curvature(track: &Track) -> Vec<f64> {
             let (a, b, c) = (on_line(i + n - k), on_line(i), on_line(i + k));
             let cross = (b - a).perp(&(c - a));
             let sides = (b - a).norm() * (c - b).norm() * (a - c).norm();
-            if sides > 0.0 { 2.0 * cross.abs() / sides } else { 0.0 }
+            if sides > 0.0 {
+                2.0 * cross.abs() / sides
+            } else {
+                0.0
+            }
         })
         .collect()
 }

@@ -56,10 +56,7 @@ fn wall_touches_are_counted_once_each() {
         .with_player(PlayerDriver::Script(std::sync::Arc::new(script)))
         .with_time_limit(Some(12.0));
     let (_, touches) = race_counting_wall_touches("oval", config);
-    assert!(
-        (1..=4).contains(&touches[0]),
-        "{touches:?} touches counted"
-    );
+    assert!((1..=4).contains(&touches[0]), "{touches:?} touches counted");
 }
 
 #[test]

@@ -5,7 +5,10 @@ use carsim_core::{CarParams, DynoSetup, Transmission, torque_at};
 use carsim_race::quasi_steady_lap_on_line;
 
 fn carrera() -> CarParams {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/cars/carrera-992.toml");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/cars/carrera-992.toml"
+    );
     let text = std::fs::read_to_string(path).unwrap();
     CarParams::from_toml_str(&text, path).unwrap()
 }
@@ -34,7 +37,10 @@ fn the_carrera_file_has_porsches_published_figures() {
     )
     .unwrap();
     let sprint = dyno.zero_to_100_s.unwrap();
-    assert!((sprint / 4.2 - 1.0).abs() < 0.1, "0–100 km/h in {sprint:.2} s");
+    assert!(
+        (sprint / 4.2 - 1.0).abs() < 0.1,
+        "0–100 km/h in {sprint:.2} s"
+    );
     // Porsche's top speed is 293 km/h; carsim's drivetrain has no losses, so it is faster
     // (as the Boxster's 271 against 264): within 12 %.
     assert!(
@@ -47,8 +53,8 @@ fn the_carrera_file_has_porsches_published_figures() {
 #[test]
 fn with_a_track_tyres_grip_the_hockenheim_estimate_is_near_the_real_lap() {
     let circuit = carsim_world::bundled_circuit("hockenheim").unwrap();
-    let line = carsim_world::parse_racing_line(circuit.racing_line, circuit.racing_line_origin)
-        .unwrap();
+    let line =
+        carsim_world::parse_racing_line(circuit.racing_line, circuit.racing_line_origin).unwrap();
     // With carsim's tyres (μ_k 0.8) the point-mass estimate is 15 % slower than the real 1:57.6;
     // with the grip such a car shows on a skidpad (about 1.1–1.15 g sideways, 1.2 braking and
     // driving), within 5 % of it.

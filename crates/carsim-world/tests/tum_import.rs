@@ -336,13 +336,19 @@ fn a_racing_line_is_kept_as_where_it_crosses_the_road() {
             })
             .collect()
     };
-    let mut imported = import_tum(&csv_of(&circle(100.0), 5.0), "circle.csv", "Circle", None).unwrap();
+    let mut imported =
+        import_tum(&csv_of(&circle(100.0), 5.0), "circle.csv", "Circle", None).unwrap();
     let mut line = String::from("# x_m,y_m\n");
     for (x, y) in circle(103.0) {
         line.push_str(&format!("{x:.6},{y:.6}\n"));
     }
     imported.add_racing_line(&line, "line.csv").unwrap();
-    assert!(imported.changes.iter().any(|c| c.contains("racing line of line.csv")));
+    assert!(
+        imported
+            .changes
+            .iter()
+            .any(|c| c.contains("racing line of line.csv"))
+    );
     for p in &imported.file.points {
         let offset = p.racing_line.unwrap();
         // The line's chords cut inside its circle by up to 103·(1 − cos(π/126)) = 3.2 cm.
@@ -357,14 +363,16 @@ fn a_racing_line_is_kept_as_where_it_crosses_the_road() {
     assert!(text.contains("racing_line = -3."), "{}", &text[..400]);
 
     // Another circuit's racing line crosses nowhere near this road.
-    let mut imported = import_tum(&csv_of(&circle(100.0), 5.0), "circle.csv", "Circle", None).unwrap();
+    let mut imported =
+        import_tum(&csv_of(&circle(100.0), 5.0), "circle.csv", "Circle", None).unwrap();
     let far = std::fs::read_to_string(data("racelines/Monza.csv")).unwrap();
     let message = imported
         .add_racing_line(&far, "Monza.csv")
         .unwrap_err()
         .to_string();
     assert!(
-        message.contains("Monza.csv") && message.contains("does not cross the road at control point 1"),
+        message.contains("Monza.csv")
+            && message.contains("does not cross the road at control point 1"),
         "{message}"
     );
 }
@@ -385,14 +393,26 @@ fn the_bundled_circuits_carry_their_racing_lines() {
         let mut worst: f64 = 0.0;
         let mut swing: f64 = 0.0;
         for s in track.samples.iter().step_by(7) {
-            assert!(s.racing_line.abs() <= 0.5 * s.width + 1e-9, "{}", circuit.name);
+            assert!(
+                s.racing_line.abs() <= 0.5 * s.width + 1e-9,
+                "{}",
+                circuit.name
+            );
             swing = swing.max(s.racing_line.abs());
             let p = s.position.xy() + s.left * s.racing_line;
             worst = worst.max(distance_to_line(&line, p.x, p.y));
         }
         // The road's middle was moved and its corners eased, so the spline's line lies within
         // a few decimetres of the data's; the line does swing across the road.
-        assert!(worst < 0.35, "{}: {worst:.2} m from the data's racing line", circuit.name);
-        assert!(swing > 2.0, "{}: the racing line swings only {swing:.2} m", circuit.name);
+        assert!(
+            worst < 0.35,
+            "{}: {worst:.2} m from the data's racing line",
+            circuit.name
+        );
+        assert!(
+            swing > 2.0,
+            "{}: the racing line swings only {swing:.2} m",
+            circuit.name
+        );
     }
 }

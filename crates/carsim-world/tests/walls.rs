@@ -335,7 +335,10 @@ fn only_the_part_of_a_car_beside_a_wall_counts_toward_its_depth() {
     // past the wall's end, its upper-left edge crosses the end (x = 1.5) √2 − 1 m above the
     // centre; its top corner, past the end, is far higher.
     let r = std::f64::consts::SQRT_2;
-    let (c, s) = (std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2);
+    let (c, s) = (
+        std::f64::consts::FRAC_1_SQRT_2,
+        std::f64::consts::FRAC_1_SQRT_2,
+    );
     let depth_beside = 0.1;
     let centre_y = -0.25 - (r - 1.0) + depth_beside;
     let car = OrientedBox {

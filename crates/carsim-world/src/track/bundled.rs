@@ -86,7 +86,10 @@ fn circuit_track(circuit: &Circuit) -> Result<(Track, String), TrackError> {
                                  (© OpenStreetMap contributors, LGPL-3.0)"
         .to_owned();
     let text = toml::to_string(&imported.file).map_err(|e| {
-        crate::error::invalid(circuit.origin, format!("cannot write the imported track: {e}"))
+        crate::error::invalid(
+            circuit.origin,
+            format!("cannot write the imported track: {e}"),
+        )
     })?;
     let track = Track::from_toml_str(&text, circuit.origin)?;
     Ok((track, text))

@@ -38,7 +38,8 @@ impl TumImport {
             let left = (-dy / run, dx / run);
             let reach = 0.5 * here.2 + EDGE_SLACK;
             let m = line.len();
-            let window = (0..(2 * SEARCH_WINDOW).min(m)).map(|j| (last + m * SEARCH_WINDOW + j - SEARCH_WINDOW) % m);
+            let window = (0..(2 * SEARCH_WINDOW).min(m))
+                .map(|j| (last + m * SEARCH_WINDOW + j - SEARCH_WINDOW) % m);
             let found = crossing(&line, window, (here.0, here.1), left, reach)
                 .or_else(|| crossing(&line, 0..line.len(), (here.0, here.1), left, reach));
             let Some((offset, segment)) = found else {
@@ -100,7 +101,10 @@ fn crossing(
         let to_a = (a.0 - at.0, a.1 - at.1);
         let t = cross(to_a, edge) / denominator;
         let u = cross(to_a, across) / denominator;
-        if (0.0..=1.0).contains(&u) && t.abs() <= reach && best.is_none_or(|(o, _)| t.abs() < o.abs()) {
+        if (0.0..=1.0).contains(&u)
+            && t.abs() <= reach
+            && best.is_none_or(|(o, _)| t.abs() < o.abs())
+        {
             best = Some((t, j));
         }
     }
