@@ -192,3 +192,36 @@ fn laptime_reports_the_estimate_beside_the_autopilots_best_lap() {
     let monza_estimate = json["estimate_s"].as_f64().unwrap();
     assert!((120.0..200.0).contains(&monza_estimate), "{json}");
 }
+
+#[test]
+fn every_bundled_circuit_races_records_and_verifies() {
+    let d = dir("circuits-verify");
+    for name in [
+        "monza",
+        "hockenheim",
+        "nuerburgring",
+        "silverstone",
+        "spielberg",
+        "brandshatch",
+        "zandvoort",
+        "catalunya",
+    ] {
+        let file = d.join(format!("{name}.mcap"));
+        let file = file.to_str().unwrap();
+        ok(&carsim(&[
+            "race",
+            "--track",
+            name,
+            "--laps",
+            "1",
+            "--opponents",
+            "1",
+            "--record",
+            file,
+        ]));
+        let verdict: serde_json::Value =
+            serde_json::from_str(&ok(&carsim(&["replay", file, "--verify", "--json"]))).unwrap();
+        assert_eq!(verdict["status"], "verified", "{name}: {verdict}");
+        assert_eq!(verdict["finished"], true, "{name}");
+    }
+}

@@ -173,24 +173,27 @@ fn rubber_banding_shrinks_the_gap_to_a_slow_player() {
             .collect();
         player - others.iter().sum::<f64>() / others.len() as f64
     };
-    let (with, without) = (race("hill", config(true)), race("hill", config(false)));
-    let (g_with, g_without) = (gap(&with), gap(&without));
-    assert!(
-        g_without > 5.0,
-        "the slow player is well behind without help: {g_without}"
-    );
-    assert!(
-        g_with < 0.85 * g_without,
-        "rubber-banding: gap {g_with:.2} s vs {g_without:.2} s without"
-    );
-    // Yellow reacts most: it gives up the most time.
-    let slowed = |d: &str| total(&with, d) - total(&without, d);
-    assert!(
-        slowed("Yellow") > slowed("Green"),
-        "yellow {:.2} vs green {:.2}",
-        slowed("Yellow"),
-        slowed("Green")
-    );
+    // On an invented track and a real circuit alike.
+    for name in ["hill", "hockenheim"] {
+        let (with, without) = (race(name, config(true)), race(name, config(false)));
+        let (g_with, g_without) = (gap(&with), gap(&without));
+        assert!(
+            g_without > 5.0,
+            "{name}: the slow player is well behind without help: {g_without}"
+        );
+        assert!(
+            g_with < 0.85 * g_without,
+            "{name}: rubber-banding: gap {g_with:.2} s vs {g_without:.2} s without"
+        );
+        // Yellow reacts most: it gives up the most time.
+        let slowed = |d: &str| total(&with, d) - total(&without, d);
+        assert!(
+            slowed("Yellow") > slowed("Green"),
+            "{name}: yellow {:.2} vs green {:.2}",
+            slowed("Yellow"),
+            slowed("Green")
+        );
+    }
 }
 
 #[test]
