@@ -2,6 +2,8 @@
 //! three invented tracks in carsim's own format, and eight real circuits in the TUM racetrack
 //! database's format, imported when they are loaded.
 
+use std::sync::OnceLock;
+
 use crate::error::TrackError;
 use crate::track::Track;
 
@@ -73,7 +75,17 @@ fn bundled_track_with_text(name: &str) -> Option<Result<(Track, String), TrackEr
         let origin = carsim_assets::origin("tracks", name);
         return Some(Track::from_toml_str(text, &origin).map(|t| (t, (*text).to_owned())));
     }
-    bundled_circuit(name).map(circuit_track)
+    let index = BUNDLED_CIRCUITS.iter().position(|c| c.name == name)?;
+    // Imported once per process (30 ms for the largest): a thousand environments made by
+    // name share it. Only a success is kept; the data are fixed, so there is no other.
+    static IMPORTED: [OnceLock<(Track, String)>; BUNDLED_CIRCUITS.len()] =
+        [const { OnceLock::new() }; BUNDLED_CIRCUITS.len()];
+    if let Some(done) = IMPORTED[index].get() {
+        return Some(Ok(done.clone()));
+    }
+    Some(circuit_track(&BUNDLED_CIRCUITS[index]).inspect(|done| {
+        let _ = IMPORTED[index].set(done.clone());
+    }))
 }
 
 /// Imports a bundled circuit (the data are fixed, so this fails only if carsim's own checks
