@@ -62,7 +62,8 @@ mod trial;
 /// * 7: a car's depth in a wall counts only the part of the car beside the wall, between its
 ///   ends; a corner past a wall's end (the inside of a chicane) pushed a car up to 0.85 m along
 ///   the road in one step; a car inside walls is pushed out of the deepest one at a time, not
-///   out of all at once (which went twice as far at a joint); the AI plans its braking with the
+///   out of all at once (which went twice as far at a joint), and the turn along a wall never
+///   swings it into another; the AI plans its braking with the
 ///   friction circle and brakes harder for the same excess speed.
 pub const PHYSICS_VERSION: u32 = 7;
 

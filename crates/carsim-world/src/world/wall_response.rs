@@ -101,6 +101,33 @@ impl Ctx<'_> {
                 remaining -= normal3 * into_wall;
             }
         }
+        // The turn along a wall must not swing the box into another (where two walls meet at
+        // an angle): it is halved until the box is no deeper in a wall than before it, or
+        // dropped. The push-out below then sees the box as it will stand.
+        if heading != s.heading {
+            let deepest = |b: &OrientedBox| {
+                let mut depth: f64 = 0.0;
+                self.walls
+                    .for_each_penetration(b, |p| depth = depth.max(p.depth));
+                depth
+            };
+            let unturned = deepest(&start);
+            let mut turn = heading - s.heading;
+            let turned = |turn: f64| OrientedBox {
+                axes: axes(s.heading + turn, wc.slope_along, wc.slope_across),
+                ..start
+            };
+            let mut fits = false;
+            for _ in 0..4 {
+                if deepest(&turned(turn)) <= unturned + SKIN {
+                    fits = true;
+                    break;
+                }
+                turn *= 0.5;
+            }
+            heading = if fits { s.heading + turn } else { s.heading };
+            start.axes = turned(heading - s.heading).axes;
+        }
         // Push out of any wall the rotation or a rounding left the box in: out of the deepest
         // one at a time, since two walls meeting at a joint often share a way out, and pushing
         // out of both at once went twice as far as either needed.
