@@ -13,6 +13,16 @@ fn monza() -> String {
     .to_owned()
 }
 
+/// The state digest a race prints on its last line.
+fn digest(stdout: &str) -> String {
+    stdout
+        .rsplit("state digest ")
+        .next()
+        .unwrap()
+        .trim()
+        .to_owned()
+}
+
 #[test]
 fn a_tum_circuit_imports_describes_and_races() {
     let d = dir("track-import");
@@ -55,14 +65,6 @@ fn a_tum_circuit_imports_describes_and_races() {
         "--force",
     ]));
     // Raced directly from the CSV, and from the file made of it, to the same last bit.
-    let digest = |stdout: &str| {
-        stdout
-            .rsplit("state digest ")
-            .next()
-            .unwrap()
-            .trim()
-            .to_owned()
-    };
     let from_csv = ok(&carsim(&[
         "race",
         "--track",
@@ -121,14 +123,6 @@ fn an_import_with_its_racing_line_is_the_bundled_circuit() {
             "--opponents",
             "1",
         ]))
-    };
-    let digest = |stdout: &str| {
-        stdout
-            .rsplit("state digest ")
-            .next()
-            .unwrap()
-            .trim()
-            .to_owned()
     };
     assert_eq!(digest(&race(out_s)), digest(&race("monza")));
 }

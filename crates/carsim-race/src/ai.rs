@@ -141,19 +141,22 @@ fn wander_table(track: &Track, amplitude: f64, phases: [f64; 2]) -> Vec<f64> {
 
 /// The racing line's offset from the centreline at a distance along the lap, m.
 fn racing_line_at(track: &Track, distance: f64) -> f64 {
-    let f = track.wrap(distance) / track.spacing();
-    let n = track.samples.len();
-    let i = (f as usize).min(n - 1);
-    let u = f - i as f64;
-    track.samples[i].racing_line * (1.0 - u) + track.samples[(i + 1) % n].racing_line * u
+    interpolated(track, distance, |i| track.samples[i].racing_line)
 }
 
 /// A value tabulated at the track's samples, interpolated at a distance along the lap.
 fn along_lap(table: &[f64], track: &Track, distance: f64) -> f64 {
+    interpolated(track, distance, |i| table[i])
+}
+
+/// A value known at each of the track's samples (`at(i)`), interpolated at a distance along
+/// the lap.
+fn interpolated(track: &Track, distance: f64, at: impl Fn(usize) -> f64) -> f64 {
+    let n = track.samples.len();
     let f = track.wrap(distance) / track.spacing();
-    let i = (f as usize).min(table.len() - 1);
+    let i = (f as usize).min(n - 1);
     let u = f - i as f64;
-    table[i] * (1.0 - u) + table[(i + 1) % table.len()] * u
+    at(i) * (1.0 - u) + at((i + 1) % n) * u
 }
 
 impl AiDriver {

@@ -416,3 +416,16 @@ fn the_bundled_circuits_carry_their_racing_lines() {
         );
     }
 }
+
+#[test]
+fn a_bundled_track_has_the_title_a_menu_shows() {
+    assert_eq!(
+        carsim_world::bundled_title("hill").as_deref(),
+        Some("Hill Circuit")
+    );
+    assert_eq!(
+        carsim_world::bundled_title("spielberg").as_deref(),
+        Some("Red Bull Ring")
+    );
+    assert_eq!(carsim_world::bundled_title("no-such-track"), None);
+}

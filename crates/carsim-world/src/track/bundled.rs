@@ -39,9 +39,22 @@ pub fn bundled_title(name: &str) -> Option<String> {
     if let Some(circuit) = bundled_circuit(name) {
         return Some(circuit.title.to_owned());
     }
-    let (_, text) = BUNDLED_TRACKS.iter().find(|(n, _)| *n == name)?;
-    let table: toml::Table = toml::from_str(text).ok()?;
-    table.get("name")?.as_str().map(str::to_owned)
+    let index = BUNDLED_TRACKS.iter().position(|(n, _)| *n == name)?;
+    // Read once: a menu asks every frame.
+    static TITLES: OnceLock<Vec<Option<String>>> = OnceLock::new();
+    TITLES
+        .get_or_init(|| {
+            BUNDLED_TRACKS
+                .iter()
+                .map(|(_, text)| {
+                    let table: toml::Table = toml::from_str(text).ok()?;
+                    table.get("name")?.as_str().map(str::to_owned)
+                })
+                .collect()
+        })
+        .get(index)
+        .cloned()
+        .flatten()
 }
 
 /// A bundled track by name, or a track file by path, with the text it was built from (for a
