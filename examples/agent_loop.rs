@@ -15,7 +15,7 @@ struct Policy {
 
 impl Policy {
     fn act(&self, race: &Race, player: CarId) -> Controls {
-        let car = &race.world().cars()[player.0];
+        let car = &race.world().cars()[player.index()];
         let tp = car.track_point();
         let s = car.state();
         let heading_error = carsim::world::shortest_turn(

@@ -26,8 +26,9 @@ fn person(step: u64) -> Controls {
 
 /// Every car's state after every step.
 fn states(race: &Race) -> Vec<CarStateMessage> {
-    (0..race.world().cars().len())
-        .map(|k| CarStateMessage::of(race, CarId(k)))
+    race.world()
+        .car_ids()
+        .map(|car| CarStateMessage::of(race, car))
         .collect()
 }
 
@@ -49,7 +50,7 @@ fn an_external_driver_gives_the_race_a_headless_run_of_the_same_inputs_gives() {
         if matches!(live.phase(), Phase::Running | Phase::Finished)
             && live.steps() as usize > fed.len()
         {
-            fed.push(live.last_inputs()[player.0]);
+            fed.push(live.last_inputs()[player.index()]);
             live_states.push(states(&live));
         }
     }
@@ -75,9 +76,24 @@ fn controls_can_only_be_set_for_a_car_driven_from_outside() {
         .set_controls(race.player(), Controls::full_throttle())
         .unwrap_err();
     assert!(err.to_string().contains("not driven from outside"), "{err}");
-    assert!(race.set_controls(CarId(99), Controls::default()).is_err());
+    // An id another world gave out, for a car this race does not have.
+    let mut crowded = World::new(carsim::world::bundled_track("oval").unwrap());
+    let params = Arc::new(CarParams::boxster_s());
+    let mut stranger = crowded
+        .add_car(Arc::clone(&params), 0, carsim::world::CarOptions::ghost())
+        .unwrap();
+    for slot in 1..6 {
+        stranger = crowded
+            .add_car(
+                Arc::clone(&params),
+                slot,
+                carsim::world::CarOptions::ghost(),
+            )
+            .unwrap();
+    }
+    assert!(race.set_controls(stranger, Controls::default()).is_err());
     assert!(
-        race.world().car(CarId(99)).is_err(),
+        race.world().car(stranger).is_err(),
         "a bad car id is an error, not a panic"
     );
 }
@@ -108,7 +124,7 @@ fn a_fixed_step_clock_runs_exactly_the_headless_physics_at_any_frame_rate() {
         for _ in 0..tick.steps {
             race.set_controls(player, person(race.steps())).unwrap();
             race.step();
-            fed.push(race.last_inputs()[player.0]);
+            fed.push(race.last_inputs()[player.index()]);
         }
         let whole_steps = (total.as_nanos() / 10_000_000) as u64;
         assert_eq!(race.steps(), whole_steps, "after {total:?}");

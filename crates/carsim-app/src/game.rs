@@ -300,7 +300,7 @@ impl Game {
         let key = carsim_telemetry::record_key(&track.text, &self.services.params);
         let file = carsim_telemetry::ghost_path(
             records,
-            &track.statics.track().name,
+            &track.statics.track().name(),
             &self.services.params.name,
             &key,
         );

@@ -169,7 +169,7 @@ impl Session {
             Mode::Trial => {
                 let config = carsim_race::trial_config(
                     TRIAL_LAPS,
-                    track.statics.track().length,
+                    track.statics.track().length(),
                     PlayerDriver::External,
                     1,
                     0.01,
@@ -236,7 +236,7 @@ impl Session {
             .map_or(0, |d| d.as_secs());
         let name = format!(
             "play-{mode}-{}-{stamp}-{}.mcap",
-            carsim_files::slug(&self.track.statics.track().name),
+            carsim_files::slug(&self.track.statics.track().name()),
             std::process::id()
         );
         let path = dir.join(name);
@@ -247,7 +247,7 @@ impl Session {
                 File::create(&path).map_err(|e| AppError::Io(path.display().to_string(), e))?;
             let session = RecordingSession {
                 mode,
-                track_name: &self.track.statics.track().name,
+                track_name: &self.track.statics.track().name(),
                 track_text: &self.track.text,
                 format: carsim_telemetry::RecordFormat::Protobuf,
             };
@@ -347,7 +347,7 @@ impl Session {
                 Run::Trial(t) => t.race(),
             };
             if race.steps() > before {
-                self.inputs.push(race.last_inputs()[player.0]);
+                self.inputs.push(race.last_inputs()[player.index()]);
             }
             self.events.extend(race.events().iter().cloned());
             self.collect_popups();
@@ -503,7 +503,7 @@ impl Session {
                     &results,
                     &self.inputs,
                     TrialSetting {
-                        track_name: &track.name,
+                        track_name: &track.name(),
                         track_text: &self.track.text,
                         params: &self.params,
                         config: &self.config,
@@ -523,13 +523,13 @@ impl Session {
             }
         }
         let race = self.race();
-        let player = &race.world().cars()[race.player().0];
+        let player = &race.world().cars()[race.player().index()];
         SessionReport {
             mode: match self.mode {
                 Mode::Race => "race".to_owned(),
                 Mode::Trial => "trial".to_owned(),
             },
-            track: race.world().track().name.clone(),
+            track: race.world().track().name().to_owned(),
             steps: race.steps(),
             distance: player.state().distance,
             laps: player.gates().laps_completed(),

@@ -220,7 +220,7 @@ fn bottom_menu(ctx: &egui::Context, game: &Game) -> Option<(Item, bool)> {
 fn hud(ctx: &egui::Context, session: &Session, state: State, fps: f64) {
     let race = session.race();
     let player = race.player();
-    let car = &race.world().cars()[player.0];
+    let car = &race.world().cars()[player.index()];
     let s = car.state();
     // Bottom left: speed, rpm, gear, throttle, reverse.
     egui::Area::new(egui::Id::unique("instruments"))

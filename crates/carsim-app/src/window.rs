@@ -264,7 +264,7 @@ impl App {
         let mut controls = match (self.options.autodrive, self.game.session()) {
             (Some(_), Some(session)) => {
                 let race = session.race();
-                let car = &race.world().cars()[race.player().0];
+                let car = &race.world().cars()[race.player().index()];
                 CentrelineFollower::default().drive(race.world().track(), car)
             }
             _ => input::combine(&self.keyboard.controls(), &self.pads.state.controls()),
@@ -446,7 +446,7 @@ fn draw_session(
     let view = View {
         cars: &views,
         camera,
-        follow: (poses[race.player().0], heading),
+        follow: (poses[race.player().index()], heading),
         orbit: None,
     };
     let track = race.world().track();
@@ -462,7 +462,7 @@ fn draw_track_behind_menu(
     target: &mut Target,
 ) {
     let track = track.statics.track();
-    let centre = carsim_world::Pose3::from_angles(track.samples[0].position, 0.0, 0.0, 0.0);
+    let centre = carsim_world::Pose3::from_angles(track.samples()[0].position, 0.0, 0.0, 0.0);
     let view = View {
         cars: &[],
         camera,

@@ -43,8 +43,10 @@ fn drive(game: &mut Game, limit: f64, done: impl Fn(&Game) -> bool) {
     while t < limit && !done(game) {
         let controls = game.session().map_or_else(Controls::default, |s| {
             let race = s.race();
-            CentrelineFollower::default()
-                .drive(race.world().track(), &race.world().cars()[race.player().0])
+            CentrelineFollower::default().drive(
+                race.world().track(),
+                &race.world().cars()[race.player().index()],
+            )
         });
         game.frame(Duration::from_millis(50), controls, false, |_| {});
         t += 0.05;

@@ -53,12 +53,12 @@ pub fn feed(mixer: &mut Mixer, race: &Race, listener_car: CarId, sounds: &mut Ve
     for event in race.events() {
         if let RaceEvent::World(e) = event {
             match e.kind {
-                WorldEventKind::Shift(_) => mixer.shift(e.car.0),
+                WorldEventKind::Shift(_) => mixer.shift(e.car.index()),
                 WorldEventKind::WallHit { impact_speed } => {
                     let at = sounds
-                        .get(e.car.0)
+                        .get(e.car.index())
                         .map_or(listener.position, |s| s.position);
-                    mixer.crash(e.car.0, impact_speed, at);
+                    mixer.crash(e.car.index(), impact_speed, at);
                 }
                 _ => {}
             }

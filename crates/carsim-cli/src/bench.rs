@@ -76,7 +76,7 @@ fn world_steps_per_second() -> f64 {
     let start = Instant::now();
     for _ in 0..steps {
         for (k, id) in ids.iter().enumerate() {
-            inputs[k].controls = pilots[k].drive(&track, &world.cars()[id.0]);
+            inputs[k].controls = pilots[k].drive(&track, &world.cars()[id.index()]);
         }
         world.step(0.01, &inputs);
     }

@@ -57,7 +57,7 @@ pub fn run(track: &str, car: Option<&Path>, raceline: Option<&Path>, json: bool)
     let params = crate::car_report::load_params(car)?;
     let (estimate, line) = match racing_line(track, raceline)? {
         Some((points, origin)) => (
-            quasi_steady_lap_on_line(&points, track_data.friction, &params),
+            quasi_steady_lap_on_line(&points, track_data.friction(), &params),
             origin,
         ),
         None => (
@@ -73,9 +73,9 @@ pub fn run(track: &str, car: Option<&Path>, raceline: Option<&Path>, json: bool)
     let results = race.run(|_| {});
     let best = results.rows.first().and_then(|r| r.best_lap);
     let report = LapTimes {
-        track: track_data.name.clone(),
+        track: track_data.name().to_owned(),
         car: params.name.clone(),
-        length_m: track_data.length,
+        length_m: track_data.length(),
         line,
         estimate_s: estimate.lap_time,
         estimate_top_speed_kmh: estimate.top_speed * 3.6,

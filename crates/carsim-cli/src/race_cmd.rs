@@ -316,7 +316,7 @@ fn drive(
     recording: &mut Option<Recording>,
     live: &mut Option<Live>,
 ) -> RaceResults {
-    let bar = progress_bar(race.config().laps as f64 * race.world().track().length / 30.0);
+    let bar = progress_bar(race.config().laps as f64 * race.world().track().length() / 30.0);
     while race.phase() != Phase::Finished && !crate::interrupt::requested() {
         race.step();
         Recording::record(recording, race);
@@ -345,7 +345,7 @@ pub fn race(
     config.rubber_band = rubber_band;
     config.player = player(session)?;
     config.dt = session.dt;
-    let track_name = track.name.clone();
+    let track_name = track.name().to_owned();
     let mut race = Race::new(track, params.clone(), config.clone())?;
     let inputs = session_inputs(session);
     let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
@@ -529,12 +529,12 @@ pub fn trial(
     }
     let path = records_path(records)?;
     let key = carsim_telemetry::record_key(&track_text, &params);
-    let ghost_file = carsim_telemetry::ghost_path(&path, &track.name, &params.name, &key);
+    let ghost_file = carsim_telemetry::ghost_path(&path, &track.name(), &params.name, &key);
     let ghost_inputs = if ghost {
         if !ghost_file.exists() {
             bail!(
                 "no ghost yet for {} with the {}: drive a trial first (it keeps the best lap at {})",
-                track.name,
+                track.name(),
                 params.name,
                 ghost_file.display()
             );
@@ -550,7 +550,7 @@ pub fn trial(
     } else {
         None
     };
-    let track_name = track.name.clone();
+    let track_name = track.name().to_owned();
     let mut trial = Trial::new(
         track,
         params.clone(),
@@ -583,7 +583,7 @@ pub fn trial(
         Recording::record(&mut recording, trial.race());
         Live::step(&mut live, trial.race());
         if trial.race().steps() as usize > inputs.len() {
-            inputs.push(trial.race().last_inputs()[trial.race().player().0]);
+            inputs.push(trial.race().last_inputs()[trial.race().player().index()]);
         }
     }
     Live::finish(live, &trial.race().results());

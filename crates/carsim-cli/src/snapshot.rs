@@ -5,7 +5,7 @@ use std::path::Path;
 use anyhow::Result;
 use carsim_core::CarParams;
 use carsim_render::{CameraKind, Hud, HudMode, Renderer};
-use carsim_world::{CarId, CarOptions, World};
+use carsim_world::{CarOptions, World};
 
 /// Parses "WIDTHxHEIGHT".
 pub fn size(text: &str) -> Result<(u32, u32)> {
@@ -41,11 +41,12 @@ pub fn run(track: &str, camera: CameraKind, size_text: &str, hud: bool, out: &Pa
     let track = crate::tracks::load(track)?;
     let mut world = World::new(track);
     let params = std::sync::Arc::new(CarParams::boxster_s());
-    for slot in 0..4 {
+    let player_car = world.add_car(std::sync::Arc::clone(&params), 0, CarOptions::default())?;
+    for slot in 1..4 {
         world.add_car(std::sync::Arc::clone(&params), slot, CarOptions::default())?;
     }
     let renderer = Renderer::new(world.statics())?;
-    let player = world.car(CarId(0))?.state();
+    let player = world.car(player_car)?.state();
     let overlay = Hud {
         speed_kmh: player.speed * 3.6,
         rpm: player.rpm,
@@ -61,7 +62,7 @@ pub fn run(track: &str, camera: CameraKind, size_text: &str, hud: bool, out: &Pa
     let image = renderer.frame(
         &world,
         camera,
-        CarId(0),
+        player_car,
         width,
         height,
         hud.then_some(&overlay),

@@ -36,19 +36,19 @@ fn info(name: String, t: &Track) -> TrackInfo {
     TrackInfo {
         official_length_m: carsim_world::bundled_circuit(&name).map(|c| c.official_length_m),
         name,
-        title: t.name.clone(),
-        description: t.description.clone(),
-        length_m: t.length,
+        title: t.name().to_owned(),
+        description: t.description().to_owned(),
+        length_m: t.length(),
         // Adding +0.0 turns a −0.0 into 0.0 for printing.
-        elevation_min_m: t.elevation_range.0 + 0.0,
-        elevation_max_m: t.elevation_range.1,
+        elevation_min_m: t.elevation_range().0 + 0.0,
+        elevation_max_m: t.elevation_range().1,
         max_grade_percent: 100.0
-            * t.samples
+            * t.samples()
                 .iter()
                 .map(|s| s.slope.tan().abs())
                 .fold(0.0, f64::max),
-        checkpoints: t.gates.len(),
-        grid_slots: t.grid.len(),
+        checkpoints: t.gates().len(),
+        grid_slots: t.grid().len(),
     }
 }
 
@@ -157,8 +157,8 @@ pub fn import(
     let track = Track::from_file(&imported.file, &out.display().to_string())?;
     crate::status!(
         "imported {} ({:.0} m, {} points) to {}",
-        track.name,
-        track.length,
+        track.name(),
+        track.length(),
         imported.file.points.len(),
         out.display()
     );

@@ -114,7 +114,7 @@ impl EnvConfig {
     /// The simulated time after which an episode is truncated, s.
     pub fn time_limit(&self) -> f64 {
         self.max_time
-            .unwrap_or(self.laps as f64 * self.track.track().length / 10.0 + 60.0)
+            .unwrap_or(self.laps as f64 * self.track.track().length() / 10.0 + 60.0)
     }
 
     pub(crate) fn validate(&self) -> Result<(), EnvError> {

@@ -60,7 +60,7 @@ pub struct Env {
 impl std::fmt::Debug for Env {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Env")
-            .field("track", &self.config.track.track().name)
+            .field("track", &self.config.track.track().name())
             .field("time", &self.race.time())
             .finish()
     }
@@ -70,7 +70,7 @@ fn race_config(config: &EnvConfig, seed: u64) -> RaceConfig {
     let mut race = match config.mode {
         EnvMode::Trial => trial_config(
             config.laps,
-            config.track.track().length,
+            config.track.track().length(),
             PlayerDriver::External,
             seed,
             DT,
@@ -163,7 +163,7 @@ impl Env {
         let Ok(car) = world.car(self.race.player()) else {
             return;
         };
-        let length = self.config.laps as f64 * world.track().length;
+        let length = self.config.laps as f64 * world.track().length();
         observe(
             &mut self.obs,
             world.track(),

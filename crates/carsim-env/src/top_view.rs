@@ -51,7 +51,7 @@ impl Env {
                 size as f64 / 2.0 - (y - my) * scale,
             )
         };
-        for s in &track.samples {
+        for s in track.samples() {
             let (x, y) = to_px(s.position.x, s.position.y);
             disc(&mut pixels, size, x, y, s.width / 2.0 * scale, ROAD);
         }
@@ -59,7 +59,7 @@ impl Env {
         for (k, car) in world.cars().iter().enumerate().rev() {
             let p = car.position();
             let (x, y) = to_px(p.x, p.y);
-            let colour = if k == player.0 { PLAYER } else { OTHER };
+            let colour = if k == player.index() { PLAYER } else { OTHER };
             disc(
                 &mut pixels,
                 size,

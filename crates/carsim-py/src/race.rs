@@ -9,7 +9,6 @@ use std::sync::{Arc, Mutex, PoisonError};
 use carsim_core::Controls;
 use carsim_race::{Phase, PlayerDriver, RaceConfig, trial_config};
 use carsim_telemetry::{CarStateMessage, Recorder, Recording, RecordingSession};
-use carsim_world::CarId;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -252,7 +251,7 @@ impl Race {
         let params = crate::track::car(car)?;
         let config = config(
             mode,
-            statics.track().length,
+            statics.track().length(),
             laps,
             opponents,
             seed,
@@ -400,8 +399,9 @@ impl Race {
     /// driven along the track since the start).
     #[pyo3(signature = (car = 0))]
     fn car_state(&self, py: Python<'_>, car: usize) -> PyResult<Py<PyAny>> {
-        let wc = self.race.world().car(CarId(car)).map_err(value_error)?;
-        let state = to_py(py, &CarStateMessage::of(&self.race, CarId(car)))?;
+        let id = self.race.world().car_id(car).map_err(value_error)?;
+        let wc = self.race.world().car(id).map_err(value_error)?;
+        let state = to_py(py, &CarStateMessage::of(&self.race, id))?;
         let dict = state.bind(py).cast::<PyDict>()?.clone();
         dict.set_item("lateral", wc.track_point().lateral)?;
         dict.set_item("yaw_rate", wc.state().yaw_rate)?;
@@ -419,8 +419,8 @@ impl Race {
             .map(|(k, s)| {
                 let dict = PyDict::new(py);
                 dict.set_item("position", k + 1)?;
-                dict.set_item("car", s.car.0)?;
-                dict.set_item("driver", &self.race.entrants()[s.car.0].name)?;
+                dict.set_item("car", s.car.index())?;
+                dict.set_item("driver", &self.race.entrants()[s.car.index()].name)?;
                 dict.set_item("laps", s.laps)?;
                 dict.set_item("distance", s.distance)?;
                 dict.set_item("finish_time", s.finish_time)?;

@@ -37,26 +37,26 @@ impl Track {
     /// The track's display name.
     #[getter]
     fn name(&self) -> String {
-        self.statics.track().name.clone()
+        self.statics.track().name().to_owned()
     }
 
     /// Length of a lap, m.
     #[getter]
     fn length(&self) -> f64 {
-        self.statics.track().length
+        self.statics.track().length()
     }
 
     /// Number of timing gates in a lap.
     #[getter]
     fn gates(&self) -> usize {
-        self.statics.track().gates.len()
+        self.statics.track().gates().len()
     }
 
     fn __repr__(&self) -> String {
         format!(
             "Track({:?}, {:.1} m)",
-            self.statics.track().name,
-            self.statics.track().length
+            self.statics.track().name(),
+            self.statics.track().length()
         )
     }
 }

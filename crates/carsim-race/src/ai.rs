@@ -64,7 +64,7 @@ pub struct AiDriver {
 /// `√(grip / |κ|)`, lowered wherever a later curve needs braking (`v_i ≤ √(v_{i+1}² + 2·b·Δs)`),
 /// found by sweeping backward twice around the closed lap.
 fn speed_profile(track: &Track, grip: f64, braking: f64, max_speed: f64) -> Vec<f64> {
-    let n = track.samples.len();
+    let n = track.samples().len();
     let curvature = path_curvature(track);
     let mut v: Vec<f64> = curvature
         .iter()
@@ -100,10 +100,10 @@ const CURVE_CHORD: f64 = 9.0;
 /// metres (the real circuits'), it is what a car following it can take, not the kink's, which
 /// set 35 km/h corners on straights.
 fn path_curvature(track: &Track) -> Vec<f64> {
-    let n = track.samples.len();
+    let n = track.samples().len();
     let k = ((CURVE_CHORD / track.spacing()).round() as usize).clamp(1, n / 3);
     let on_line = |i: usize| {
-        let s = &track.samples[i % n];
+        let s = &track.samples()[i % n];
         s.position.xy() + s.left * (RACING_LINE_SHARE * s.racing_line)
     };
     (0..n)
@@ -124,14 +124,14 @@ fn path_curvature(track: &Track) -> Vec<f64> {
 /// and 137 m, each a whole number of times round the lap so the line has no jump at the start
 /// line, tabulated once (two sines a step were a tenth of the AI's time).
 fn wander_table(track: &Track, amplitude: f64, phases: [f64; 2]) -> Vec<f64> {
-    let waves = |wavelength: f64| (track.length / wavelength).round().max(1.0);
+    let waves = |wavelength: f64| (track.length() / wavelength).round().max(1.0);
     let (k0, k1) = (waves(310.0), waves(137.0));
     let tau = std::f64::consts::TAU;
     track
-        .samples
+        .samples()
         .iter()
         .map(|s| {
-            let x = s.distance / track.length;
+            let x = s.distance / track.length();
             amplitude
                 * (0.6 * math::sin(tau * k0 * x + phases[0])
                     + 0.4 * math::sin(tau * k1 * x + phases[1]))
@@ -141,7 +141,7 @@ fn wander_table(track: &Track, amplitude: f64, phases: [f64; 2]) -> Vec<f64> {
 
 /// The racing line's offset from the centreline at a distance along the lap, m.
 fn racing_line_at(track: &Track, distance: f64) -> f64 {
-    interpolated(track, distance, |i| track.samples[i].racing_line)
+    interpolated(track, distance, |i| track.samples()[i].racing_line)
 }
 
 /// A value tabulated at the track's samples, interpolated at a distance along the lap.
@@ -152,7 +152,7 @@ fn along_lap(table: &[f64], track: &Track, distance: f64) -> f64 {
 /// A value known at each of the track's samples (`at(i)`), interpolated at a distance along
 /// the lap.
 fn interpolated(track: &Track, distance: f64, at: impl Fn(usize) -> f64) -> f64 {
-    let n = track.samples.len();
+    let n = track.samples().len();
     let f = track.wrap(distance) / track.spacing();
     let i = (f as usize).min(n - 1);
     let u = f - i as f64;
@@ -174,7 +174,7 @@ impl AiDriver {
         ];
         let grip = personality.grip_use
             * car.tyres.kinetic_friction
-            * track.friction
+            * track.friction()
             * carsim_core::forces::G;
         let profile = speed_profile(track, grip, personality.braking, f64::INFINITY).into();
         let wander = wander_table(track, personality.wander, phases).into();

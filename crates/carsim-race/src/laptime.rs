@@ -66,12 +66,12 @@ struct Stretch {
 
 /// The estimate of a flying lap of `track`'s centre line by the car `params`.
 pub fn quasi_steady_lap(track: &Track, params: &CarParams) -> LapEstimate {
-    let samples = &track.samples;
+    let samples = &track.samples();
     let n = samples.len();
     let stretches: Vec<Stretch> = (0..n)
         .map(|k| {
             let next = if k + 1 == n {
-                track.length
+                track.length()
             } else {
                 samples[k + 1].distance
             };
@@ -82,7 +82,7 @@ pub fn quasi_steady_lap(track: &Track, params: &CarParams) -> LapEstimate {
             }
         })
         .collect();
-    estimate(&stretches, track.friction, params)
+    estimate(&stretches, track.friction(), params)
 }
 
 /// The estimate of a flying lap along the closed, flat line through `points` (x, y, m: a

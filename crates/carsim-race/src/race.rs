@@ -194,6 +194,8 @@ pub struct Race {
     keys: Vec<standings::Key>,
     /// A digest of the car parameters, so a snapshot of a race with another car is refused.
     car: u64,
+    /// The player's car, the first one added.
+    player: CarId,
 }
 
 /// A digest of car parameters: their text, hashed.
@@ -225,7 +227,7 @@ impl Race {
         let ghost = CarOptions::ghost();
         let mut player = ghost;
         player.transmission = config.player_transmission;
-        world.add_car(Arc::clone(&params), 0, player)?;
+        let player = world.add_car(Arc::clone(&params), 0, player)?;
         entrants.push(Entrant {
             name: "Player".to_owned(),
             role: Role::Player,
@@ -275,7 +277,7 @@ impl Race {
         let track = world.track();
         let deadline = config
             .time_limit
-            .unwrap_or(config.laps as f64 * track.length / 10.0 + 60.0);
+            .unwrap_or(config.laps as f64 * track.length() / 10.0 + 60.0);
         let state = RaceState {
             timers: (0..n).map(|_| LapTimer::new(track, config.laps)).collect(),
             drivers,
@@ -293,7 +295,7 @@ impl Race {
             deadline,
             digest: StateDigest::new(),
             inputs: vec![CarInput::default(); n],
-            order: (0..n).map(CarId).collect(),
+            order: world.car_ids().collect(),
         };
         let mut race = Race {
             world,
@@ -303,6 +305,7 @@ impl Race {
             state,
             events: Vec::with_capacity(64),
             car: car_digest(&params),
+            player,
         };
         race.rank();
         Ok(race)
@@ -330,7 +333,7 @@ impl Race {
 
     /// The player's car.
     pub fn player(&self) -> CarId {
-        CarId(0)
+        self.player
     }
 
     /// The ghost's car, if a ghost drives.
@@ -338,27 +341,27 @@ impl Race {
         self.entrants
             .iter()
             .position(|e| e.role == Role::Ghost)
-            .map(CarId)
+            .and_then(|index| self.world.car_id(index).ok())
     }
 
     /// The role of a car.
     pub fn role(&self, car: CarId) -> Option<Role> {
-        self.entrants.get(car.0).map(|e| e.role)
+        self.entrants.get(car.index()).map(|e| e.role)
     }
 
     /// The lap timer of a car.
     pub fn timer(&self, car: CarId) -> Option<&LapTimer> {
-        self.state.timers.get(car.0)
+        self.state.timers.get(car.index())
     }
 
     /// The timer of a car the race itself handed out (the player, the ghost).
     pub(crate) fn timer_of(&self, car: CarId) -> &LapTimer {
-        &self.state.timers[car.0]
+        &self.state.timers[car.index()]
     }
 
     /// An AI car's state (rubber-band effect and targets); `None` for other drivers.
     pub fn ai_state(&self, car: CarId) -> Option<&AiState> {
-        match self.state.drivers.get(car.0)? {
+        match self.state.drivers.get(car.index())? {
             Driver::Ai(ai) => Some(ai.state()),
             _ => None,
         }
@@ -371,7 +374,7 @@ impl Race {
 
     /// Whether a car is driven by the AI (its inputs are re-derived on replay, not recorded).
     pub fn is_ai(&self, car: CarId) -> bool {
-        matches!(self.state.drivers.get(car.0), Some(Driver::Ai(_)))
+        matches!(self.state.drivers.get(car.index()), Some(Driver::Ai(_)))
     }
 
     /// The inputs every car was driven with in the last step.
@@ -395,13 +398,16 @@ impl Race {
     /// # Errors
     /// [`RaceError::NotExternal`] for a car its own driver drives (or no car at all).
     pub fn set_controls(&mut self, car: CarId, controls: Controls) -> Result<(), RaceError> {
-        match self.state.drivers.get_mut(car.0) {
+        match self.state.drivers.get_mut(car.index()) {
             Some(Driver::External(input)) => {
                 input.controls = controls;
                 Ok(())
             }
-            Some(other) => Err(RaceError::NotExternal(car.0, other.kind())),
-            None => Err(RaceError::NotExternal(car.0, "none: there is no such car")),
+            Some(other) => Err(RaceError::NotExternal(car.index(), other.kind())),
+            None => Err(RaceError::NotExternal(
+                car.index(),
+                "none: there is no such car",
+            )),
         }
     }
 
@@ -412,13 +418,16 @@ impl Race {
     /// # Errors
     /// As [`Race::set_controls`].
     pub fn set_input(&mut self, car: CarId, input: CarInput) -> Result<(), RaceError> {
-        match self.state.drivers.get_mut(car.0) {
+        match self.state.drivers.get_mut(car.index()) {
             Some(Driver::External(held)) => {
                 *held = input;
                 Ok(())
             }
-            Some(other) => Err(RaceError::NotExternal(car.0, other.kind())),
-            None => Err(RaceError::NotExternal(car.0, "none: there is no such car")),
+            Some(other) => Err(RaceError::NotExternal(car.index(), other.kind())),
+            None => Err(RaceError::NotExternal(
+                car.index(),
+                "none: there is no such car",
+            )),
         }
     }
 
@@ -428,13 +437,16 @@ impl Race {
     /// # Errors
     /// [`RaceError::NotExternal`] for a car that is not replayed from inputs (or no car).
     pub fn take_over(&mut self, car: CarId) -> Result<(), RaceError> {
-        match self.state.drivers.get_mut(car.0) {
+        match self.state.drivers.get_mut(car.index()) {
             Some(driver @ Driver::Recorded(_)) => {
                 *driver = Driver::External(CarInput::default());
                 Ok(())
             }
-            Some(other) => Err(RaceError::NotExternal(car.0, other.kind())),
-            None => Err(RaceError::NotExternal(car.0, "none: there is no such car")),
+            Some(other) => Err(RaceError::NotExternal(car.index(), other.kind())),
+            None => Err(RaceError::NotExternal(
+                car.index(),
+                "none: there is no such car",
+            )),
         }
     }
 
@@ -444,13 +456,16 @@ impl Race {
     /// # Errors
     /// As [`Race::set_controls`].
     pub fn request_reset(&mut self, car: CarId) -> Result<(), RaceError> {
-        match self.state.drivers.get_mut(car.0) {
+        match self.state.drivers.get_mut(car.index()) {
             Some(Driver::External(input)) => {
                 input.reset = true;
                 Ok(())
             }
-            Some(other) => Err(RaceError::NotExternal(car.0, other.kind())),
-            None => Err(RaceError::NotExternal(car.0, "none: there is no such car")),
+            Some(other) => Err(RaceError::NotExternal(car.index(), other.kind())),
+            None => Err(RaceError::NotExternal(
+                car.index(),
+                "none: there is no such car",
+            )),
         }
     }
 
@@ -474,13 +489,13 @@ impl Race {
     }
 
     fn standing(&self, car: CarId) -> Standing {
-        let wc = &self.world.cars()[car.0];
+        let wc = &self.world.cars()[car.index()];
         Standing {
             car,
             laps: wc.gates().laps_completed(),
             gates: wc.gates().passages(),
             distance: wc.track_point().distance,
-            finish_time: self.state.finish[car.0],
+            finish_time: self.state.finish[car.index()],
         }
     }
 
@@ -492,18 +507,19 @@ impl Race {
             self.world
                 .cars()
                 .iter()
+                .zip(self.world.car_ids())
                 .enumerate()
-                .map(|(i, wc)| standings::Key {
+                .map(|(i, (wc, car))| standings::Key {
                     finish_time: self.state.finish[i],
                     passages: wc.gates().passages(),
                     past_gate: standings::past_gate(track, wc.gates(), wc.track_point().distance),
-                    car: CarId(i),
+                    car,
                 }),
         );
         let keys = &self.keys;
         self.state
             .order
-            .sort_unstable_by(|a, b| keys[a.0].cmp(&keys[b.0]));
+            .sort_unstable_by(|a, b| keys[a.index()].cmp(&keys[b.index()]));
     }
 
     /// Advances the race by one step; [`Race::events`] then says what happened.
@@ -525,7 +541,7 @@ impl Race {
             match event.kind {
                 WorldEventKind::Gate(_) => {}
                 WorldEventKind::Reset(_) => {
-                    self.state.resets[event.car.0] += 1;
+                    self.state.resets[event.car.index()] += 1;
                     self.events.push(RaceEvent::World(*event));
                 }
                 _ => self.events.push(RaceEvent::World(*event)),
@@ -535,8 +551,13 @@ impl Race {
         state.steps += 1;
         // Race time is counted in steps, so it carries no rounding drift from repeated sums.
         state.time = state.steps as f64 * dt;
-        for (i, wc) in self.world.cars().iter().enumerate() {
-            let car = CarId(i);
+        for ((i, wc), car) in self
+            .world
+            .cars()
+            .iter()
+            .enumerate()
+            .zip(self.world.car_ids())
+        {
             for event in self.world.events().iter().filter(|e| e.car == car) {
                 if let WorldEventKind::Gate(change) = &event.kind {
                     state.timers[i].apply(change, t0, dt, |event| {
@@ -597,7 +618,7 @@ impl Race {
 
     /// Every driver's input for this step.
     fn drive(&mut self, dt: f64) {
-        let player_speed = self.world.cars()[self.player().0].state().speed;
+        let player_speed = self.world.cars()[self.player().index()].state().speed;
         let state = &mut self.state;
         let cars = self.world.cars();
         let track = self.world.track();
@@ -670,10 +691,10 @@ impl Race {
             .iter()
             .enumerate()
             .map(|(k, s)| {
-                let timer = &self.state.timers[s.car.0];
+                let timer = &self.state.timers[s.car.index()];
                 ResultRow {
                     position: k + 1,
-                    driver: self.entrants[s.car.0].name.clone(),
+                    driver: self.entrants[s.car.index()].name.clone(),
                     finished: s.finish_time.is_some(),
                     total_time: s.finish_time,
                     best_lap: timer.best().map(|(_, t)| t),
@@ -685,12 +706,12 @@ impl Race {
                         .take(self.config.laps as usize)
                         .map(|l| l.time)
                         .collect(),
-                    resets: self.state.resets[s.car.0],
+                    resets: self.state.resets[s.car.index()],
                 }
             })
             .collect();
         RaceResults {
-            track: self.world.track().name.clone(),
+            track: self.world.track().name().to_owned(),
             laps: self.config.laps,
             seed: self.config.seed,
             rubber_band: self.config.rubber_band,

@@ -28,7 +28,7 @@ pub fn past_gate(track: &Track, gates: &GateProgress, distance: f64) -> f64 {
     if gates.passages() == 0 {
         return track.signed_gap(0.0, distance);
     }
-    let gate = &track.gates[gates.last_gate()];
+    let gate = &track.gates()[gates.last_gate()];
     track.wrap(distance - gate.distance)
 }
 

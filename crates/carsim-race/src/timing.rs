@@ -54,7 +54,7 @@ pub struct LapTimer {
 impl LapTimer {
     /// A timer for a track's gates, with room for `laps` laps (it grows if more are driven).
     pub fn new(track: &Track, laps: u32) -> Self {
-        let gate_count = track.gates.len().max(1);
+        let gate_count = track.gates().len().max(1);
         LapTimer {
             gate_count,
             passages: Vec::with_capacity(laps as usize * gate_count + 2),

@@ -77,7 +77,7 @@ impl Trial {
         ghost: Option<Arc<[CarInput]>>,
     ) -> Result<Self, RaceError> {
         let statics = track.into();
-        let config = trial_config(laps, statics.track().length, player, seed, dt, ghost);
+        let config = trial_config(laps, statics.track().length(), player, seed, dt, ghost);
         Trial::with_config(statics, params, config)
     }
 
@@ -144,8 +144,8 @@ impl Trial {
             .and_then(|g| self.race.timer_of(g).best())
             .map(|(_, t)| t);
         TrialResults {
-            track: self.race.world().track().name.clone(),
-            car: self.race.world().cars()[player.0]
+            track: self.race.world().track().name().to_owned(),
+            car: self.race.world().cars()[player.index()]
                 .car()
                 .params()
                 .name

@@ -30,7 +30,7 @@ fn race_counting_wall_touches(track: &str, config: RaceConfig) -> (RaceResults, 
             if let RaceEvent::World(e) = event
                 && matches!(e.kind, carsim_world::WorldEventKind::WallHit { .. })
             {
-                let car = e.car.0;
+                let car = e.car.index();
                 if e.time - last_hit[car] > 0.5 {
                     touches[car] += 1;
                 }
@@ -205,14 +205,19 @@ fn the_rubber_band_effect_is_part_of_each_ai_cars_state() {
         race.step();
     }
     for car in 1..4 {
-        let factor = race.ai_state(carsim_world::CarId(car)).unwrap().rubber_band;
+        let factor = race
+            .ai_state(race.world().car_id(car).unwrap())
+            .unwrap()
+            .rubber_band;
         assert!(
             factor < 1.0,
             "car {car}: factor {factor} with a slow player"
         );
     }
     assert_eq!(
-        race.ai_state(carsim_world::CarId(0)).unwrap().rubber_band,
+        race.ai_state(race.world().car_id(0).unwrap())
+            .unwrap()
+            .rubber_band,
         1.0,
         "the player's autopilot ignores itself"
     );
@@ -252,12 +257,7 @@ fn a_scripted_player_drives_through_the_same_input_shaping() {
     }
     // About 0.1 s after GO with the pedal floored, the shaped throttle has only reached 3/s × t.
     let steps = (race.time() / 0.01).round();
-    let shaped = race
-        .world()
-        .car(carsim_world::CarId(0))
-        .unwrap()
-        .state()
-        .throttle;
+    let shaped = race.world().car(race.player()).unwrap().state().throttle;
     assert!(
         (shaped - 0.03 * steps).abs() < 1e-9,
         "shaped throttle {shaped} after {steps} steps"

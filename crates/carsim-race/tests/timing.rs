@@ -102,18 +102,18 @@ fn along(
 fn a_full_lap_counts_with_the_time_the_distance_takes() {
     let track = oval();
     let (speed, dt) = (40.0, 0.01);
-    let path = along(&track, -5.0, track.length + 5.0, speed, dt, 0.0);
+    let path = along(&track, -5.0, track.length() + 5.0, speed, dt, 0.0);
     let (timer, events) = drive(&track, &path);
     assert_eq!(timer.laps_completed(), 1);
     let lap = timer.best_lap().unwrap();
     // The path runs along chords of the centreline, a hair shorter than the arc.
-    let expected = track.length / speed;
+    let expected = track.length() / speed;
     assert!(
         (lap.time - expected).abs() < 0.01,
         "lap {} vs {expected}",
         lap.time
     );
-    assert_eq!(lap.splits.len(), track.gates.len());
+    assert_eq!(lap.splits.len(), track.gates().len());
     assert!((lap.splits.iter().sum::<f64>() - lap.time).abs() < 1e-9);
     assert!(
         events
@@ -148,13 +148,13 @@ fn circling_across_the_finish_line_gains_nothing() {
 #[test]
 fn reversing_across_the_line_revokes_it_and_counts_no_lap() {
     let track = oval();
-    let mut path = along(&track, -5.0, track.length - 20.0, 40.0, 0.01, 0.0);
+    let mut path = along(&track, -5.0, track.length() - 20.0, 40.0, 0.01, 0.0);
     let t = path.last().unwrap().0;
     // Almost a lap, then over the line forward, back over it in reverse, forward again.
     path.extend(along(
         &track,
-        track.length - 20.0,
-        track.length + 5.0,
+        track.length() - 20.0,
+        track.length() + 5.0,
         40.0,
         0.01,
         t + 0.01,
@@ -162,8 +162,8 @@ fn reversing_across_the_line_revokes_it_and_counts_no_lap() {
     let t = path.last().unwrap().0;
     path.extend(along(
         &track,
-        track.length + 5.0,
-        track.length - 5.0,
+        track.length() + 5.0,
+        track.length() - 5.0,
         5.0,
         0.01,
         t + 0.01,
@@ -184,8 +184,8 @@ fn reversing_across_the_line_revokes_it_and_counts_no_lap() {
     let t = again.last().unwrap().0;
     again.extend(along(
         &track,
-        track.length - 5.0,
-        track.length + 5.0,
+        track.length() - 5.0,
+        track.length() + 5.0,
         5.0,
         0.01,
         t + 0.01,
@@ -198,7 +198,7 @@ fn reversing_across_the_line_revokes_it_and_counts_no_lap() {
 #[test]
 fn a_shortcut_that_skips_a_gate_does_not_count() {
     let track = oval();
-    let gate = track.gates[3].distance;
+    let gate = track.gates()[3].distance;
     let mut path = along(&track, -5.0, gate - 20.0, 40.0, 0.01, 0.0);
     // Jump past gate 3 outside its reach (40 m to the side), then rejoin the road.
     let t = path.last().unwrap().0;
@@ -207,7 +207,7 @@ fn a_shortcut_that_skips_a_gate_does_not_count() {
     path.extend(along(
         &track,
         gate + 20.0,
-        track.length + 30.0,
+        track.length() + 30.0,
         40.0,
         0.01,
         t + 1.5,
@@ -220,7 +220,7 @@ fn a_shortcut_that_skips_a_gate_does_not_count() {
 #[test]
 fn a_crossing_between_steps_at_top_speed_is_found_and_timed_inside_the_step() {
     let track = oval();
-    let gate = &track.gates[0];
+    let gate = &track.gates()[0];
     let dt = 0.02;
     let speed = 85.0; // 306 km/h: 1.7 m per step
     // One step from 1.2 m before the line to 0.5 m past it, 5 m off the centreline.
@@ -246,7 +246,7 @@ fn a_crossing_between_steps_at_top_speed_is_found_and_timed_inside_the_step() {
 #[test]
 fn a_gate_counts_anywhere_between_the_walls_and_not_beyond() {
     let track = oval();
-    let half = track.gates[0].half_width;
+    let half = track.gates()[0].half_width;
     for (lateral, counts) in [
         (0.0, true),
         (half - 0.3, true),

@@ -1,7 +1,7 @@
 //! A full race scene (4 cars, the whole track, the HUD) rendered and read back.
 
 use carsim_render::{CameraKind, Hud, HudMode, Renderer};
-use carsim_world::{CarId, CarOptions, World};
+use carsim_world::{CarOptions, World};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn frame(c: &mut Criterion) {
@@ -15,6 +15,7 @@ fn frame(c: &mut Criterion) {
             )
             .expect("valid");
     }
+    let first = world.car_id(0).expect("four cars");
     let Ok(renderer) = Renderer::new(world.statics()) else {
         eprintln!("SKIPPED: no graphics adapter");
         return;
@@ -38,7 +39,7 @@ fn frame(c: &mut Criterion) {
             group.bench_function(format!("{name}_{w}x{h}"), |b| {
                 b.iter(|| {
                     renderer
-                        .frame(&world, camera, CarId(0), w, h, Some(&hud))
+                        .frame(&world, camera, first, w, h, Some(&hud))
                         .expect("frame")
                 })
             });
@@ -48,7 +49,7 @@ fn frame(c: &mut Criterion) {
     // (about 160 km/h at 30 frames a second), so each pixel averages its trail.
     renderer.set_motion_blur(true);
     let views = carsim_render::car_views(&world);
-    let start = world.car(CarId(0)).expect("a car").pose();
+    let start = world.car(first).expect("a car").pose();
     for (w, h) in [(640, 360), (1280, 720)] {
         let mut k = 0u32;
         group.bench_function(format!("chase_motion_blur_{w}x{h}"), |b| {

@@ -135,9 +135,9 @@ const KERB_RED: [f32; 3] = [0.6, 0.03, 0.02];
 /// Kerbs along both edges of every corner: red and white blocks a sample long, 0.9 m wide, over
 /// the edge line, so the speed shows as they flick past.
 fn kerbs(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
-    let n = track.samples.len();
+    let n = track.samples().len();
     for i in 0..n {
-        let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
+        let (a, b) = (&track.samples()[i], &track.samples()[(i + 1) % n]);
         if a.curvature.abs().max(b.curvature.abs()) < KERB_CURVATURE {
             continue;
         }
@@ -173,23 +173,28 @@ fn jitter(k: usize, salt: u64) -> f64 {
 /// Trees beyond the terrain aprons and marker posts behind the walls, along both sides, at the
 /// spacings the track file gives (not on bridges, whose sides drop away, nor by the gantry).
 fn scenery(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
-    let apron = carsim_world::WALL_THICKNESS + track.terrain_width;
+    let apron = carsim_world::WALL_THICKNESS + track.terrain_width();
     // Where the road passes near itself (a figure eight's crossing, a hairpin), a tree beside
     // one stretch could stand on another: those are left out.
     let clear_of_roads = |p: &Vector3<f64>| {
-        track.samples.iter().all(|s| {
+        track.samples().iter().all(|s| {
             let d = Vector3::new(p.x - s.position.x, p.y - s.position.y, 0.0).norm();
             d > 0.5 * s.width + apron + 2.0
         })
     };
-    place_along(track, track.scenery.trees, 1, &mut |edge, outward, key| {
-        let reach = apron + 3.0 + 6.0 * jitter(key, 2);
-        let foot = edge + outward * reach - Vector3::z() * carsim_world::TERRAIN_DROP;
-        if clear_of_roads(&foot) {
-            tree(out, foot, 0.8 + 0.5 * jitter(key, 3), key);
-        }
-    });
-    place_along(track, track.scenery.posts, 4, &mut |edge, outward, _| {
+    place_along(
+        track,
+        track.scenery().trees,
+        1,
+        &mut |edge, outward, key| {
+            let reach = apron + 3.0 + 6.0 * jitter(key, 2);
+            let foot = edge + outward * reach - Vector3::z() * carsim_world::TERRAIN_DROP;
+            if clear_of_roads(&foot) {
+                tree(out, foot, 0.8 + 0.5 * jitter(key, 3), key);
+            }
+        },
+    );
+    place_along(track, track.scenery().posts, 4, &mut |edge, outward, _| {
         post(out, edge + outward * (carsim_world::WALL_THICKNESS + 0.6));
     });
 }
@@ -205,14 +210,14 @@ fn place_along(
     if every <= 0.0 {
         return;
     }
-    let n = track.samples.len();
-    let count = (track.length / every).floor() as usize;
+    let n = track.samples().len();
+    let count = (track.length() / every).floor() as usize;
     for k in 0..count {
         for (side_index, side) in [1.0, -1.0].into_iter().enumerate() {
             let key = 2 * k + side_index;
             let distance = (k as f64 + 0.8 * jitter(key, salt)) * every;
-            let sample = &track.samples[((distance / track.spacing()) as usize).min(n - 1)];
-            if sample.bridge || distance < 30.0 || distance > track.length - 15.0 {
+            let sample = &track.samples()[((distance / track.spacing()) as usize).min(n - 1)];
+            if sample.bridge || distance < 30.0 || distance > track.length() - 15.0 {
                 continue;
             }
             let outward = Vector3::new(sample.left.x, sample.left.y, 0.0) * side;
@@ -290,7 +295,7 @@ fn post(out: &mut Vec<Vertex>, foot: Vector3<f64>) {
 /// A gantry over the start line: a post behind each wall and a beam across the road, with a
 /// chequered band on the beam's faces.
 fn start_gantry(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
-    let line = &track.samples[0];
+    let line = &track.samples()[0];
     let forward = Vector3::new(line.direction.x, line.direction.y, 0.0);
     let left = Vector3::new(line.left.x, line.left.y, 0.0);
     let reach = 0.5 * line.width + carsim_world::WALL_THICKNESS + 0.4;
@@ -378,9 +383,9 @@ pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
         Vector3::new(x0, y1, z),
         plain,
     );
-    let n = track.samples.len();
+    let n = track.samples().len();
     for i in 0..n {
-        let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
+        let (a, b) = (&track.samples()[i], &track.samples()[(i + 1) % n]);
         // Edge lines 30 cm in from the walls, and a dashed centre line.
         for side in [1.0, -1.0] {
             let (wa, wb) = (side * (0.5 * a.width - 0.3), side * (0.5 * b.width - 0.3));
@@ -430,7 +435,7 @@ pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
         );
     }
     // The start/finish line: a chequered band across the road.
-    let line = &track.samples[0];
+    let line = &track.samples()[0];
     let half = 0.5 * line.width;
     let squares = (line.width / 1.0).round().max(2.0) as usize;
     for row in 0..2 {
@@ -455,9 +460,9 @@ pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
     scenery(track, &mut out);
     let track_end = out.len();
     // Skirts from the terrain aprons down to the plain, 150 m out: hillsides, not cliffs.
-    let apron = carsim_world::WALL_THICKNESS + track.terrain_width;
+    let apron = carsim_world::WALL_THICKNESS + track.terrain_width();
     for i in 0..n {
-        let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
+        let (a, b) = (&track.samples()[i], &track.samples()[(i + 1) % n]);
         if a.bridge || b.bridge {
             continue;
         }

@@ -9,7 +9,7 @@
 #![allow(clippy::disallowed_methods)]
 
 use carsim_render::{CameraKind, Hud, HudMode, RenderError, Renderer};
-use carsim_world::{CarId, CarOptions, World};
+use carsim_world::{CarOptions, World};
 use image::RgbaImage;
 
 const SIZE: (u32, u32) = (320, 180);
@@ -86,7 +86,7 @@ fn the_start_grid_of_every_track_shows_sky_road_the_red_player_and_the_hud() {
             .frame(
                 &world,
                 CameraKind::Chase,
-                CarId(0),
+                world.car_id(0).unwrap(),
                 SIZE.0,
                 SIZE.1,
                 Some(&hud()),
@@ -129,7 +129,14 @@ fn the_top_view_shows_the_whole_track() {
     let world = grid("figure8");
     let Some(r) = renderer(&world) else { return };
     let img = r
-        .frame(&world, CameraKind::Top, CarId(0), SIZE.0, SIZE.1, None)
+        .frame(
+            &world,
+            CameraKind::Top,
+            world.car_id(0).unwrap(),
+            SIZE.0,
+            SIZE.1,
+            None,
+        )
         .unwrap();
     let road = |p: [u8; 3]| p[0] < 90 && p[1] < 90 && p[2] < 100 && p[0].abs_diff(p[1]) < 15;
     let green = |p: [u8; 3]| {
@@ -234,7 +241,7 @@ fn a_car_casts_a_soft_shadow_beside_it() {
     let world = grid("oval");
     let Some(r) = renderer(&world) else { return };
     let views = carsim_render::car_views(&world);
-    let pose = world.car(CarId(0)).unwrap().pose();
+    let pose = world.car(world.car_id(0).unwrap()).unwrap().pose();
     let (w, h) = (640, 360);
     let aspect = f64::from(w) / f64::from(h);
     for (kind, camera, scale) in [(
@@ -278,13 +285,20 @@ fn from_above_the_cars_show_as_arrows_in_their_colours_pointing_where_they_head(
     let world = grid("hill");
     let Some(r) = renderer(&world) else { return };
     let img = r
-        .frame(&world, CameraKind::Top, CarId(0), 640, 360, None)
+        .frame(
+            &world,
+            CameraKind::Top,
+            world.car_id(0).unwrap(),
+            640,
+            360,
+            None,
+        )
         .unwrap();
     let (w, h) = (640, 360);
     let red = |p: [u8; 3]| p[0] > 120 && p[1] < 60 && p[2] < 60;
     let blue = |p: [u8; 3]| p[2] > 120 && p[0] < 60 && p[1] < 110;
     // Around the grid only (the kerbs are red too).
-    let pose = world.car(CarId(0)).unwrap().pose();
+    let pose = world.car(world.car_id(0).unwrap()).unwrap().pose();
     let camera = carsim_render::top_camera(world.track(), f64::from(w) / f64::from(h));
     let (x, y) = pixel_of(&camera, pose.position, w, h);
     let near = |c: u32, n: u32| c.saturating_sub(30)..(c + 30).min(n);
@@ -358,7 +372,7 @@ fn from_above_the_hud_never_hides_the_track() {
         let Some(r) = renderer(&world) else { return };
         for (w, h) in [(640, 360), (480, 360), (1280, 720)] {
             let shot = |hud: Option<&Hud>| {
-                r.frame(&world, CameraKind::Top, CarId(0), w, h, hud)
+                r.frame(&world, CameraKind::Top, world.car_id(0).unwrap(), w, h, hud)
                     .unwrap()
             };
             let (plain, with_hud) = (shot(None), shot(Some(&hud())));
@@ -407,8 +421,15 @@ fn trees_and_posts_stand_where_the_track_file_puts_them() {
         return;
     };
     let shot = |r: &Renderer, world: &World| {
-        r.frame(world, CameraKind::Chase, CarId(0), 640, 360, None)
-            .unwrap()
+        r.frame(
+            world,
+            CameraKind::Chase,
+            world.car_id(0).unwrap(),
+            640,
+            360,
+            None,
+        )
+        .unwrap()
     };
     let (trees, bare) = (shot(&r, &with), shot(&r_bare, &without));
     // Where the frames differ, the trees' greens stand against the sky (blue above all) and
@@ -436,7 +457,14 @@ fn the_sky_deepens_from_the_horizon_to_the_zenith() {
     let world = grid("oval");
     let Some(r) = renderer(&world) else { return };
     let img = r
-        .frame(&world, CameraKind::Chase, CarId(0), 640, 360, None)
+        .frame(
+            &world,
+            CameraKind::Chase,
+            world.car_id(0).unwrap(),
+            640,
+            360,
+            None,
+        )
         .unwrap();
     // Blue over red along the middle column: at the top, and lower down, still above the
     // horizon (about 35 % down on the oval's straight).
@@ -464,13 +492,27 @@ fn a_frame_larger_than_the_device_draws_is_refused_before_any_work() {
     let most = r.max_frame_side();
     assert!(most >= 2048, "{most}");
     for (w, h) in [(most + 1, 16), (16, most + 1), (0, 16)] {
-        match r.frame(&world, CameraKind::Chase, CarId(0), w, h, None) {
+        match r.frame(
+            &world,
+            CameraKind::Chase,
+            world.car_id(0).unwrap(),
+            w,
+            h,
+            None,
+        ) {
             Err(RenderError::Size { width, height, .. }) => assert_eq!((width, height), (w, h)),
             other => panic!("{w}×{h}: {:?}", other.map(|i| i.dimensions())),
         }
     }
     let m = r
-        .frame(&world, CameraKind::Chase, CarId(0), most + 1, 16, None)
+        .frame(
+            &world,
+            CameraKind::Chase,
+            world.car_id(0).unwrap(),
+            most + 1,
+            16,
+            None,
+        )
         .unwrap_err()
         .to_string();
     assert!(

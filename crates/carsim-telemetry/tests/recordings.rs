@@ -7,7 +7,6 @@ use carsim_core::CarParams;
 use carsim_race::{PlayerDriver, Race, RaceConfig, Trial};
 use carsim_telemetry::{CarStateMessage, EventMessage, InputMessage};
 use carsim_telemetry::{Recorder, Recording, RecordingMeta, Verdict, verify, verify_file};
-use carsim_world::CarId;
 
 mod common;
 
@@ -204,7 +203,7 @@ fn a_ghost_follows_the_recorded_positions_exactly() {
         first.step();
         let race = first.race();
         inputs.push(race.last_inputs()[0]);
-        positions.push(race.world().car(CarId(0)).unwrap().pose().position);
+        positions.push(race.world().car(race.player()).unwrap().pose().position);
     }
     let best_end = first.results().best_lap_end_step.expect("a best lap") as usize;
     inputs.truncate(best_end);
@@ -222,7 +221,7 @@ fn a_ghost_follows_the_recorded_positions_exactly() {
     let mut k = 0;
     while !second.finished() && k < best_end {
         second.step();
-        let ghost = second.race().world().car(CarId(1)).unwrap().pose().position;
+        let ghost = second.race().world().cars()[1].pose().position;
         assert_eq!(
             ghost, positions[k],
             "the ghost left the recorded line at step {k}"

@@ -24,13 +24,14 @@ fn boundary_walls_line_the_terrain_and_keep_clear_of_every_road() {
         for side in [1.0, -1.0] {
             let count = boundary.iter().filter(|w| w.side == side).count();
             assert!(
-                count * 10 >= track.samples.len() * 7,
+                count * 10 >= track.samples().len() * 7,
                 "{name}: only {count} boundary walls on side {side} of {} samples",
-                track.samples.len()
+                track.samples().len()
             );
         }
-        let edge_distance =
-            track.terrain_width + 0.5 * carsim_world::WALL_THICKNESS + carsim_world::WALL_THICKNESS;
+        let edge_distance = track.terrain_width()
+            + 0.5 * carsim_world::WALL_THICKNESS
+            + carsim_world::WALL_THICKNESS;
         for wall in &boundary {
             assert!(
                 (2.0 * wall.half_extents.z - BOUNDARY_HEIGHT - WALL_FOOTING).abs() < 1e-9,
@@ -43,7 +44,7 @@ fn boundary_walls_line_the_terrain_and_keep_clear_of_every_road() {
                 wall.centre.z - wall.half_extents.z,
                 wall.centre.z + wall.half_extents.z,
             );
-            for s in &track.samples {
+            for s in track.samples() {
                 let gap = (s.position.xy() - wall.centre.xy()).norm() - 0.5 * s.width;
                 let apart = s.position.z > top + 3.0 || s.position.z + 1.0 < bottom;
                 assert!(
@@ -58,7 +59,7 @@ fn boundary_walls_line_the_terrain_and_keep_clear_of_every_road() {
             // road point: near a chicane the apron's inner edge folds, and where the lap comes
             // back near itself another part of the road is nearer.)
             let own = track.project(&wall.centre, None);
-            let at_an_edge = track.samples.iter().any(|s| {
+            let at_an_edge = track.samples().iter().any(|s| {
                 let lateral = (s.position.xy() - wall.centre.xy()).norm() - 0.5 * s.width;
                 (lateral - edge_distance).abs() < 1.5
             });
@@ -73,7 +74,7 @@ fn boundary_walls_line_the_terrain_and_keep_clear_of_every_road() {
         }
         // None on a bridge, where there is no terrain.
         if name == "figure8" {
-            assert!(boundary.len() < 2 * track.samples.len());
+            assert!(boundary.len() < 2 * track.samples().len());
         }
     }
 }
@@ -100,7 +101,7 @@ fn a_car_driven_across_the_terrain_stops_at_its_edge_and_stays_in_the_world() {
         },
         reset: false,
     };
-    let edge = -98.0 - carsim_world::WALL_THICKNESS - track.terrain_width;
+    let edge = -98.0 - carsim_world::WALL_THICKNESS - track.terrain_width();
     let mut hits = 0;
     for step in 0..600 {
         world.step(0.01, &[throttle]);

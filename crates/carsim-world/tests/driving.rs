@@ -13,7 +13,7 @@ use common::*;
 #[test]
 fn two_laps_of_every_track_at_racing_speed() {
     for track in tracks() {
-        let name = track.name.clone();
+        let name = track.name().to_owned();
         let mut world = World::new(track.clone());
         let id = world
             .add_car(
@@ -25,8 +25,8 @@ fn two_laps_of_every_track_at_racing_speed() {
         let pilot = CentrelineFollower::default();
         let (mut over_bridge, mut under_bridge, mut top_speed) = (false, false, 0.0_f64);
         // At 55 km/h on average, at least: far below racing speed, but never a crawl.
-        let time_limit = 2.0 * track.length / 15.0;
-        while world.car(id).unwrap().progress() < 2.0 * track.length {
+        let time_limit = 2.0 * track.length() / 15.0;
+        while world.car(id).unwrap().progress() < 2.0 * track.length() {
             assert!(
                 world.time() < time_limit,
                 "{name}: two laps not done in {time_limit:.0} s"

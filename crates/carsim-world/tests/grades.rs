@@ -23,12 +23,12 @@ fn ramp(rise: f64) -> String {
 
 /// The steepest climb between neighbouring samples, worked out here from the positions.
 fn steepest_climb_between_samples(track: &Track) -> f64 {
-    let n = track.samples.len();
+    let n = track.samples().len();
     (0..n)
         .map(|k| {
             let (a, b) = (
-                track.samples[k].position,
-                track.samples[(k + 1) % n].position,
+                track.samples()[k].position,
+                track.samples()[(k + 1) % n].position,
             );
             (b.z - a.z).atan2((b.x - a.x).hypot(b.y - a.y))
         })
@@ -90,7 +90,7 @@ fn grades_beyond_what_any_car_or_this_car_can_drive_are_refused() {
 fn the_bundled_tracks_are_well_within_the_boxsters_limits() {
     for name in carsim_world::bundled_names() {
         let track = carsim_world::bundled_track(name).unwrap();
-        let limits = CarParams::boxster_s().grade_limits(track.friction);
+        let limits = CarParams::boxster_s().grade_limits(track.friction());
         let steepest = track.steepest_grades();
         assert!(steepest.uphill.angle < limits.climb, "{name}");
         assert!(steepest.downhill.angle < limits.descent, "{name}");

@@ -121,7 +121,8 @@ fn drive_near_wall(
             let at = || {
                 format!(
                     "{} d {distance:.0} side {side} {start:?} seed {seed} car {} step {step}",
-                    track.name, id.0
+                    track.name(),
+                    id.index()
                 )
             };
             // A start inside the wall is pushed out by the first step.
@@ -157,7 +158,7 @@ fn reversing_slowly_into_the_walls_never_launches_or_teleports_a_car() {
     let statics: Vec<_> = tracks().into_iter().map(TrackStatics::new).collect();
     for seed in 0..24u64 {
         for statics in &statics {
-            let length = statics.track().length;
+            let length = statics.track().length();
             let distance = (seed as f64 * 0.137 * length) % length;
             for side in [-1.0, 1.0] {
                 for start in [Start::TailToWall, Start::AlongWall, Start::Crowd] {
@@ -177,7 +178,7 @@ fn reversing_slowly_into_the_walls_never_launches_or_teleports_a_car() {
 fn cars_pushed_apart_across_a_banked_turn_stay_on_the_road() {
     let track = carsim_world::bundled_track("oval").unwrap();
     let sample = *track
-        .samples
+        .samples()
         .iter()
         .max_by(|a, b| a.bank.abs().total_cmp(&b.bank.abs()))
         .unwrap();
@@ -207,7 +208,7 @@ fn cars_pushed_apart_across_a_banked_turn_stay_on_the_road() {
             assert!(
                 height < 0.1 && car.vertical_speed() < 1.0,
                 "step {step}: car {} {height:.2} m over the road, rising at {:.2} m/s",
-                id.0,
+                id.index(),
                 car.vertical_speed()
             );
         }
@@ -261,7 +262,7 @@ fn cars_reset_onto_one_gate_pass_through_each_other_until_apart() {
             assert!(
                 !passing || moved <= car.state().ground_speed() * 0.01 + 1e-3,
                 "step {step}: car {} jumped {moved:.3} m",
-                id.0
+                id.index()
             );
         }
     }

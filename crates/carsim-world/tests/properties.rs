@@ -79,7 +79,7 @@ fn random_drive(track_index: usize, seed: u64) -> Result<usize, TestCaseError> {
             );
         }
         // A car that left the world (past the terrain's edge) is reset before it falls far.
-        let floor = world.track().elevation_range.0 - world.settings().fall_depth - 2.0;
+        let floor = world.track().elevation_range().0 - world.settings().fall_depth - 2.0;
         prop_assert!(
             p.z > floor,
             "fell off the world and was not reset at step {step}"

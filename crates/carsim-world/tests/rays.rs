@@ -139,7 +139,7 @@ fn a_hole_under_a_grounded_car_is_bridged_not_fallen_through() {
             CarOptions::default(),
         )
         .unwrap();
-    let start = track.samples[0].position;
+    let start = track.samples()[0].position;
     world
         .place_car(
             id,

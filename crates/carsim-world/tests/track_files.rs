@@ -35,9 +35,9 @@ fn message(text: &str) -> String {
 fn a_valid_square_loads() {
     let track = load(&format!("{HEADER}{}", square(200.0, [0.0; 4]))).unwrap();
     // A smooth loop through the corners of an 800 m square: within 10 % of its perimeter.
-    assert!((track.length - 800.0).abs() < 80.0, "{}", track.length);
-    assert_eq!(track.gates.len(), 8);
-    assert!(track.grid.len() >= 8);
+    assert!((track.length() - 800.0).abs() < 80.0, "{}", track.length());
+    assert_eq!(track.gates().len(), 8);
+    assert!(track.grid().len() >= 8);
 }
 
 #[test]
@@ -252,11 +252,11 @@ fn a_missing_file_is_named() {
 fn every_bundled_track_meets_its_brief() {
     let get = |n: &str| carsim_world::bundled_track(n).unwrap();
     let oval = get("oval");
-    assert_eq!(oval.elevation_range, (0.0, 0.0));
+    assert_eq!(oval.elevation_range(), (0.0, 0.0));
     let hill = get("hill");
-    let rise = hill.elevation_range.1 - hill.elevation_range.0;
+    let rise = hill.elevation_range().1 - hill.elevation_range().0;
     let grade = hill
-        .samples
+        .samples()
         .iter()
         .map(|s| s.slope.tan().abs())
         .fold(0.0, f64::max);
@@ -269,7 +269,7 @@ fn every_bundled_track_meets_its_brief() {
     let eight = get("figure8");
     // The centreline passes (0, 0) twice, at least the bridge clearance apart in height.
     let near: Vec<f64> = eight
-        .samples
+        .samples()
         .iter()
         .filter(|s| s.position.xy().norm() < 3.0)
         .map(|s| s.position.z)
@@ -284,7 +284,7 @@ fn every_bundled_track_meets_its_brief() {
         "crossing heights {near:?}"
     );
     for track in [oval, hill, eight] {
-        assert!(track.grid.len() >= 8 && track.gates.len() >= 4);
+        assert!(track.grid().len() >= 8 && track.gates().len() >= 4);
     }
 }
 
@@ -302,7 +302,7 @@ fn the_ovals_straights_stay_straight_and_its_turns_round() {
         }
     };
     let worst = oval
-        .samples
+        .samples()
         .iter()
         .map(|s| off_shape(s.position.xy()).abs())
         .fold(0.0, f64::max);
@@ -311,9 +311,9 @@ fn the_ovals_straights_stay_straight_and_its_turns_round() {
         "the centreline strays {worst:.3} m from the oval"
     );
     let length = 2.0 * 400.0 + 2.0 * std::f64::consts::PI * 90.0;
-    assert!((oval.length - length).abs() < 0.1, "{} m", oval.length);
+    assert!((oval.length() - length).abs() < 0.1, "{} m", oval.length());
     // Straight on the straights, 1/90 m round the turns, and nowhere tighter.
-    for s in &oval.samples {
+    for s in oval.samples() {
         let (x, k) = (s.position.x.abs(), s.curvature.abs());
         if x < 190.0 {
             assert!(k < 1e-4, "curvature {k} at x = {:.1}", s.position.x);
@@ -333,10 +333,10 @@ fn the_ovals_turns_are_banked_into_the_turn() {
     // Driven counter-clockwise, the oval turns left: its outside, the right edge, is the
     // higher one, so that the bank helps the tyres round (an off-camber oval pushed cars out).
     let oval = carsim_world::bundled_track("oval").unwrap();
-    let n = oval.samples.len();
+    let n = oval.samples().len();
     let mut banked = 0;
-    for (k, s) in oval.samples.iter().enumerate() {
-        let next = &oval.samples[(k + 1) % n];
+    for (k, s) in oval.samples().iter().enumerate() {
+        let next = &oval.samples()[(k + 1) % n];
         let turn = s.direction.perp(&next.direction); // > 0: turning left
         if s.bank.abs() > 1f64.to_radians() {
             banked += 1;
@@ -395,13 +395,13 @@ fn curves_tighter_than_a_car_can_follow_are_refused() {
 fn scenery_spacings_are_read_defaulted_and_checked() {
     let good = square(200.0, [0.0; 4]);
     let track = load(&format!("{HEADER}{good}")).unwrap();
-    assert_eq!(track.scenery, carsim_world::Scenery::default());
-    assert_eq!((track.scenery.trees, track.scenery.posts), (24.0, 50.0));
+    assert_eq!(track.scenery(), &carsim_world::Scenery::default());
+    assert_eq!((track.scenery().trees, track.scenery().posts), (24.0, 50.0));
     let bare = load(&format!(
         "{HEADER}{good}\n[scenery]\ntrees = 0\nposts = 12.5\n"
     ))
     .unwrap();
-    assert_eq!((bare.scenery.trees, bare.scenery.posts), (0.0, 12.5));
+    assert_eq!((bare.scenery().trees, bare.scenery().posts), (0.0, 12.5));
     for (scenery, says) in [
         (
             "trees = 1",
@@ -434,7 +434,7 @@ fn a_racing_line_off_the_road_is_refused_and_one_on_it_is_sampled() {
     );
     let track = load(&square(4.0)).unwrap();
     // At the first point, where the lap starts, and none at the others.
-    assert!((track.samples[0].racing_line - 4.0).abs() < 1e-9);
-    let half_way = track.sample_near(0.5 * track.length);
+    assert!((track.samples()[0].racing_line - 4.0).abs() < 1e-9);
+    let half_way = track.sample_near(0.5 * track.length());
     assert!(half_way.racing_line.abs() < 1e-9);
 }

@@ -77,28 +77,28 @@ fn every_circuit_keeps_its_length_edges_and_start_line() {
         let smoothed: Vec<usize> = imported.smoothed_lines.iter().map(|l| l - 2).collect();
         // The same file, written as a carsim track file, builds the same track.
         let again = Track::from_toml_str(&toml_text, "again.toml").unwrap();
-        assert_eq!(again.length.to_bits(), track.length.to_bits(), "{name}");
+        assert_eq!(again.length().to_bits(), track.length().to_bits(), "{name}");
         let own = polyline_length(&csv);
-        let error = (track.length - official) / official;
+        let error = (track.length() - official) / official;
         eprintln!(
             "{name}: {:.1} m, the CSV's polyline {own:.1} m, official {official} m ({:+.3} %)",
-            track.length,
+            track.length(),
             100.0 * error
         );
         assert!(
-            ((track.length - own) / own).abs() < 0.002,
+            ((track.length() - own) / own).abs() < 0.002,
             "{name} against its polyline"
         );
         if name == "Zandvoort" {
             // Its data are longer than the official figure before anything is done to them
             // (the database's note says 0.05–0.10 % shorter for the rest).
             assert!((own - official) / official > 0.002);
-            assert!(error.abs() < 0.0035, "{name}: {} m", track.length);
+            assert!(error.abs() < 0.0035, "{name}: {} m", track.length());
         } else {
             assert!(
                 error.abs() < 0.002,
                 "{name}: {} m against {official} m",
-                track.length
+                track.length()
             );
         }
         // Both edges where the data puts them, at 20 points round the lap.
@@ -133,7 +133,7 @@ fn every_circuit_keeps_its_length_edges_and_start_line() {
         // road to its middle.
         let (lx, ly) = left_at(&csv, 0);
         let shift = 0.5 * (csv[0][3] - csv[0][2]);
-        let start = track.samples[0].position;
+        let start = track.samples()[0].position;
         let gap = (start.x - (csv[0][0] + lx * shift)).hypot(start.y - (csv[0][1] + ly * shift));
         assert!(
             gap < 0.01,
@@ -162,16 +162,16 @@ fn a_circle_and_a_stadium_come_back_within_a_centimetre() {
         .collect();
     let imported = import_tum(&csv_of(&circle, 5.0), "circle.csv", "Circle", None).unwrap();
     let track = Track::from_file(&imported.file, "circle").unwrap();
-    for s in &track.samples {
+    for s in track.samples() {
         let off = (length(s.position.x, s.position.y) - radius).abs();
         assert!(off < 0.01, "{off} m off the circle at {} m", s.distance);
         assert!((s.width - 10.0).abs() < 1e-9);
     }
     let circumference = std::f64::consts::TAU * radius;
     assert!(
-        (track.length - circumference).abs() < 0.05,
+        (track.length() - circumference).abs() < 0.05,
         "{}",
-        track.length
+        track.length()
     );
     assert!(imported.changes.is_empty(), "{:?}", imported.changes);
 
@@ -201,15 +201,15 @@ fn a_circle_and_a_stadium_come_back_within_a_centimetre() {
             ((x.abs() - straight / 2.0).hypot(y) - r).abs()
         }
     };
-    for s in &track.samples {
+    for s in track.samples() {
         let off = off_shape(s.position.x, s.position.y);
         assert!(off < 0.01, "{off} m off the stadium at {} m", s.distance);
     }
     let perimeter = 2.0 * straight + std::f64::consts::TAU * r;
     assert!(
-        (track.length - perimeter).abs() < 0.05,
+        (track.length() - perimeter).abs() < 0.05,
         "{} against {perimeter}",
-        track.length
+        track.length()
     );
 }
 
@@ -355,7 +355,7 @@ fn a_racing_line_is_kept_as_where_it_crosses_the_road() {
         assert!((offset + 3.0).abs() < 0.04, "{offset}");
     }
     let track = Track::from_file(&imported.file, "circle").unwrap();
-    for s in &track.samples {
+    for s in track.samples() {
         assert!((s.racing_line + 3.0).abs() < 0.04, "{}", s.racing_line);
     }
     // The track file keeps it.
@@ -392,7 +392,7 @@ fn the_bundled_circuits_carry_their_racing_lines() {
             .collect();
         let mut worst: f64 = 0.0;
         let mut swing: f64 = 0.0;
-        for s in track.samples.iter().step_by(7) {
+        for s in track.samples().iter().step_by(7) {
             assert!(
                 s.racing_line.abs() <= 0.5 * s.width + 1e-9,
                 "{}",

@@ -236,7 +236,7 @@ fn the_walls_grid_casts_the_same_distances_as_rapier() {
         let track = world.track();
         let (mut hits, mut misses) = (0, 0);
         for k in 0..20_000 {
-            let (centre, _, width) = track.at_distance(next() * track.length);
+            let (centre, _, width) = track.at_distance(next() * track.length());
             let spread = if k % 10 == 0 { 400.0 } else { width };
             let origin = centre
                 + Vector3::new(
@@ -260,20 +260,20 @@ fn the_walls_grid_casts_the_same_distances_as_rapier() {
                     assert!(
                         (a - b).abs() < 1e-6,
                         "{}: ray {k} from {origin:?} along {direction:?}: grid {a}, rapier {b}",
-                        track.name
+                        track.name()
                     );
                 }
                 (None, None) => misses += 1,
                 (a, b) => panic!(
                     "{}: ray {k} from {origin:?} along {direction:?} (range {range}): grid {a:?}, rapier {b:?}",
-                    track.name
+                    track.name()
                 ),
             }
         }
         assert!(
             hits > 5_000 && misses > 1_000,
             "{}: {hits} hits, {misses} misses",
-            track.name
+            track.name()
         );
     }
 }
@@ -289,9 +289,9 @@ fn the_walls_are_continuous_along_both_edges_of_every_track() {
         let world = World::new(track);
         let (walls, track) = (world.walls(), world.track());
         let mut gaps = Vec::new();
-        let n = track.samples.len();
-        for (k, a) in track.samples.iter().enumerate() {
-            let b = &track.samples[(k + 1) % n];
+        let n = track.samples().len();
+        for (k, a) in track.samples().iter().enumerate() {
+            let b = &track.samples()[(k + 1) % n];
             let parts = ((track.spacing() / 0.25).ceil() as usize).max(1);
             // Between two samples, along the straight edge segment the walls are built on.
             for j in 0..parts {
@@ -310,7 +310,7 @@ fn the_walls_are_continuous_along_both_edges_of_every_track() {
         assert!(
             gaps.is_empty(),
             "{}: {} points with no wall beside the road, first at {:?} (distance, side)",
-            track.name,
+            track.name(),
             gaps.len(),
             gaps.first()
         );

@@ -11,7 +11,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use carsim_race::{Race, RaceResults};
-use carsim_world::CarId;
 use foxglove::schemas::{FrameTransform, Log, SceneUpdate};
 use foxglove::websocket::{ChannelView, Client, ServerListener};
 use foxglove::{Channel, Context, PartialMetadata, RawChannel, Schema, WebSocketServerHandle};
@@ -175,10 +174,10 @@ impl LiveServer {
         }
         if race.steps() > self.last_steps {
             self.last_steps = race.steps();
-            for (car, channel) in self.states.iter().enumerate() {
+            for (car, channel) in race.world().car_ids().zip(&self.states) {
                 if channel.has_sinks() {
                     self.scratch.clear();
-                    CarStateMessage::of(race, CarId(car)).write_protobuf(&mut self.scratch);
+                    CarStateMessage::of(race, car).write_protobuf(&mut self.scratch);
                     channel.log_with_meta(&self.scratch, at);
                 }
             }

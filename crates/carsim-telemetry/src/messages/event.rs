@@ -110,20 +110,20 @@ impl EventMessage {
             RaceEvent::Go => EventMessage::Go,
             RaceEvent::Timing { car, event } => match event {
                 TimingEvent::GatePassed { gate, time } => EventMessage::GatePassed {
-                    car: car.0,
+                    car: car.index(),
                     gate: *gate,
                     time: *time,
                 },
                 TimingEvent::GateRevoked { gate } => EventMessage::GateRevoked {
-                    car: car.0,
+                    car: car.index(),
                     gate: *gate,
                 },
                 TimingEvent::LapStarted { time } => EventMessage::LapStarted {
-                    car: car.0,
+                    car: car.index(),
                     time: *time,
                 },
                 TimingEvent::LapCompleted(lap) => EventMessage::LapCompleted {
-                    car: car.0,
+                    car: car.index(),
                     lap: lap.number,
                     lap_time: lap.time,
                     splits: lap.splits.clone(),
@@ -135,23 +135,23 @@ impl EventMessage {
                 time,
                 position,
             } => EventMessage::Finished {
-                car: car.0,
+                car: car.index(),
                 time: *time,
                 position: *position,
             },
             RaceEvent::World(e) => match e.kind {
                 WorldEventKind::Shift(s) => EventMessage::Shift {
-                    car: e.car.0,
+                    car: e.car.index(),
                     from: s.from.to_string(),
                     to: s.to.to_string(),
                     rpm: s.rpm_before,
                 },
                 WorldEventKind::WallHit { impact_speed } => EventMessage::WallHit {
-                    car: e.car.0,
+                    car: e.car.index(),
                     impact_speed,
                 },
                 WorldEventKind::Reset(reason) => EventMessage::Reset {
-                    car: e.car.0,
+                    car: e.car.index(),
                     reason: format!("{reason:?}"),
                 },
                 _ => return None,

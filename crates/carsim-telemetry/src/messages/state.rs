@@ -78,7 +78,7 @@ impl CarStateMessage {
     /// # Panics
     /// For a car the race does not have.
     pub fn of(race: &Race, car: CarId) -> Self {
-        let wc = &race.world().cars()[car.0];
+        let wc = &race.world().cars()[car.index()];
         let s = wc.state();
         let pose = wc.pose();
         let gates = wc.gates();

@@ -285,7 +285,7 @@ pub(crate) fn track_map<'a, 'b>(
     caption_size: u32,
     e: &dyn Fn(String) -> TelemetryError,
 ) -> Result<MapChart<'a, 'b>, TelemetryError> {
-    let (x0, x1, y0, y1) = track.samples.iter().fold(
+    let (x0, x1, y0, y1) = track.samples().iter().fold(
         (
             f64::INFINITY,
             f64::NEG_INFINITY,
@@ -327,9 +327,9 @@ pub(crate) fn track_map<'a, 'b>(
         .map_err(|x| e(x.to_string()))?;
     for side in [1.0, -1.0] {
         let edge: Vec<(f64, f64)> = track
-            .samples
+            .samples()
             .iter()
-            .chain(track.samples.first())
+            .chain(track.samples().first())
             .map(|s| {
                 let p = s.edge(side);
                 (p.x, p.y)
@@ -380,7 +380,7 @@ fn draw_map(
             )
         }))
         .map_err(|x| e(x.to_string()))?;
-    let start = &track.gates[0];
+    let start = &track.gates()[0];
     chart
         .draw_series(std::iter::once(Circle::new(
             (start.centre.x, start.centre.y),

@@ -278,12 +278,14 @@ pub(crate) fn check(
     }
     let names: Vec<String> = race.entrants().iter().map(|e| e.name.clone()).collect();
     // Cars replayed from inputs that come with the stream are fed one step at a time.
-    let fed: Vec<usize> = head
-        .input_cars
-        .iter()
-        .copied()
-        .filter(|&car| race.take_over(CarId(car)).is_ok())
-        .collect();
+    let mut fed: Vec<(usize, CarId)> = Vec::with_capacity(head.input_cars.len());
+    for &car in &head.input_cars {
+        if let Ok(id) = race.world().car_id(car)
+            && race.take_over(id).is_ok()
+        {
+            fed.push((car, id));
+        }
+    }
     let mut event_index = 0;
     let mut laps = 0;
     let mismatch_event = |recorded: Option<&EventMessage>,
@@ -320,17 +322,17 @@ pub(crate) fn check(
             }
         }
         let before = race.steps();
-        for &car in &fed {
+        for &(car, id) in &fed {
             let input = source.input(car, before)?.unwrap_or_default();
             // A car in `fed` was taken over, so it is driven from outside.
-            let _ = race.set_input(CarId(car), input);
+            let _ = race.set_input(id, input);
         }
         race.step();
         frames += 1;
         let step = race.steps();
         if step > before {
-            for (car, name) in names.iter().enumerate() {
-                let simulated = CarStateMessage::of(&race, CarId(car));
+            for ((car, name), id) in names.iter().enumerate().zip(race.world().car_ids()) {
+                let simulated = CarStateMessage::of(&race, id);
                 if let Some(verdict) = source.state(car, name, simulated)? {
                     return Ok(verdict);
                 }

@@ -10,7 +10,6 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
 use carsim_race::{Race, RaceResults};
-use carsim_world::CarId;
 use mcap::records::Metadata;
 
 use foxglove::schemas::{FrameTransform, Log, PosesInFrame, SceneUpdate};
@@ -243,7 +242,7 @@ fn carsim_channels<W: Write>(
     let cars = race.world().cars().len();
     let mut states = Vec::with_capacity(cars);
     let mut inputs = Vec::with_capacity(cars);
-    for car in 0..cars {
+    for (car, id) in race.world().car_ids().enumerate() {
         let mut meta = BTreeMap::new();
         let entrant = &race.entrants()[car];
         meta.insert("driver".to_owned(), entrant.name.clone());
@@ -256,7 +255,7 @@ fn carsim_channels<W: Write>(
                 .channel(state_schema, &state_topic(car), encoding, &meta)
                 .map_err(werr(path))?,
         );
-        inputs.push(if race.is_ai(CarId(car)) {
+        inputs.push(if race.is_ai(id) {
             None
         } else {
             Some(
@@ -649,12 +648,12 @@ impl<W: Write + Send + 'static> Recorder<W> {
         let moved = race.steps() > self.last_steps;
         if moved {
             self.last_steps = race.steps();
-            for car in 0..self.states.len() {
+            for (car, id) in race.world().car_ids().enumerate() {
                 if let Some(channel) = self.inputs[car] {
                     let message = InputMessage::of(race.steps() - 1, &race.last_inputs()[car]);
                     self.push(channel, Pending::Input(message));
                 }
-                let state = CarStateMessage::of(race, CarId(car));
+                let state = CarStateMessage::of(race, id);
                 // Only what can be read back is written: never a non-finite value (it would
                 // be JSON `null` where the schema says number).
                 if let Some((field, value)) = state.implausible() {

@@ -8,7 +8,6 @@ use std::io::Cursor;
 use carsim_core::CarParams;
 use carsim_race::{ControlsScript, PlayerDriver, Race, RaceConfig};
 use carsim_telemetry::{CarStateMessage, RecordFormat, Recorder, RecordingMeta};
-use carsim_world::CarId;
 
 pub const TRACK: &str = "oval";
 
@@ -90,8 +89,8 @@ fn record_claiming(
         recorder.record(&race).unwrap();
         if race.steps() > last {
             last = race.steps();
-            for (car, states) in live.iter_mut().enumerate() {
-                states.push(CarStateMessage::of(&race, CarId(car)));
+            for (car, states) in race.world().car_ids().zip(live.iter_mut()) {
+                states.push(CarStateMessage::of(&race, car));
             }
         }
     }

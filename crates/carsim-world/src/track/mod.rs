@@ -142,30 +142,37 @@ pub struct TrackPoint {
 }
 
 /// A loaded, validated track.
+///
+/// Its parts are read through methods ([`Track::samples`], [`Track::length`], …): everything
+/// in it was checked together when it was built, and the caches beside them are derived from
+/// them, so none of it can be changed alone. To change a track, change its [`TrackFile`] and
+/// build it again.
+///
+/// [`TrackFile`]: crate::TrackFile
 #[derive(Debug, Clone, Serialize)]
 pub struct Track {
     /// Display name.
-    pub name: String,
+    pub(crate) name: String,
     /// One line about the track.
-    pub description: String,
+    pub(crate) description: String,
     /// Wall height, m.
-    pub wall_height: f64,
+    pub(crate) wall_height: f64,
     /// Surface friction relative to dry asphalt.
-    pub friction: f64,
+    pub(crate) friction: f64,
     /// Width of the terrain apron, m.
-    pub terrain_width: f64,
+    pub(crate) terrain_width: f64,
     /// Centreline samples; sample 0 lies on the start/finish line.
-    pub samples: Vec<Sample>,
+    pub(crate) samples: Vec<Sample>,
     /// Lap length, m.
-    pub length: f64,
+    pub(crate) length: f64,
     /// Checkpoint gates, gate 0 at the start line.
-    pub gates: Vec<Gate>,
+    pub(crate) gates: Vec<Gate>,
     /// Start grid, pole position first.
-    pub grid: Vec<GridSlot>,
+    pub(crate) grid: Vec<GridSlot>,
     /// Lowest and highest centreline elevation, m.
-    pub elevation_range: (f64, f64),
+    pub(crate) elevation_range: (f64, f64),
     /// What stands beside it (drawn only).
-    pub scenery: crate::Scenery,
+    pub(crate) scenery: crate::Scenery,
     /// `curvature_max[j][i]`: the largest |curvature| of the 2^j samples from sample i on
     /// (round the lap), so the largest over any stretch takes two lookups instead of a loop
     /// over the stretch (the autopilot asks every step, over a braking distance).

@@ -6,6 +6,61 @@ use nalgebra::{Vector2, Vector3};
 use super::*;
 
 impl Track {
+    /// Display name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// One line about the track.
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+
+    /// Wall height, m.
+    pub fn wall_height(&self) -> f64 {
+        self.wall_height
+    }
+
+    /// Surface friction relative to dry asphalt.
+    pub fn friction(&self) -> f64 {
+        self.friction
+    }
+
+    /// Width of the terrain apron beside the road, m.
+    pub fn terrain_width(&self) -> f64 {
+        self.terrain_width
+    }
+
+    /// Centreline samples, evenly spaced ([`Track::spacing`] apart); sample 0 lies on the
+    /// start/finish line.
+    pub fn samples(&self) -> &[Sample] {
+        &self.samples
+    }
+
+    /// Lap length, m.
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    /// Checkpoint gates, gate 0 at the start line.
+    pub fn gates(&self) -> &[Gate] {
+        &self.gates
+    }
+
+    /// Start grid, pole position first.
+    pub fn grid(&self) -> &[GridSlot] {
+        &self.grid
+    }
+
+    /// Lowest and highest centreline elevation, m.
+    pub fn elevation_range(&self) -> (f64, f64) {
+        self.elevation_range
+    }
+
+    /// What stands beside the road (drawn only).
+    pub fn scenery(&self) -> &crate::Scenery {
+        &self.scenery
+    }
     /// The corners of the box around the centreline: lowest and highest x, y and z.
     pub fn bounds(&self) -> (Vector3<f64>, Vector3<f64>) {
         let start = (
@@ -243,5 +298,24 @@ mod tests {
         ] {
             assert_eq!(track.wrap(d).to_bits(), d.rem_euclid(l).to_bits(), "{d}");
         }
+    }
+
+    #[test]
+    fn gates_may_be_spaced_unevenly() {
+        let mut track = crate::bundled_track("oval").unwrap();
+        // Move gate 1 to a tenth of the lap (it was at 1/16) and gate 2 close behind it.
+        let l = track.length();
+        for (k, d) in [(1, 0.10 * l), (2, 0.11 * l)] {
+            let (centre, direction, width) = track.at_distance(d);
+            track.gates[k].distance = d;
+            track.gates[k].centre = centre;
+            track.gates[k].direction = direction;
+            track.gates[k].half_width = 0.5 * width;
+        }
+        assert_eq!(track.gate_before(0.05 * l), 0);
+        assert_eq!(track.gate_before(0.105 * l), 1);
+        assert_eq!(track.gate_before(0.2 * l), 2);
+        assert_eq!(track.gate_before(0.99 * l), track.gates().len() - 1);
+        assert_eq!(track.gate_before(-0.01 * l), track.gates().len() - 1);
     }
 }

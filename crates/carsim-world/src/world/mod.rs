@@ -51,18 +51,34 @@ use crate::walls::WallIndex;
 /// Standard gravity, m/s² (the same as the core's).
 const GRAVITY: f64 = carsim_core::forces::G;
 
-/// Identifies a car in a world: its index, in the order the cars were added.
+/// Identifies a car in a world. [`World::add_car`] gives it out, and [`World::car`] turns it
+/// into the car; [`World::car_id`] finds the id of the n-th car added (car numbers in
+/// recordings, Python and the CLI).
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Default,
 )]
-pub struct CarId(pub usize);
+pub struct CarId(usize);
+
+impl CarId {
+    /// The car's place in the order cars were added, from 0: its number in recordings, and its
+    /// index in per-car lists such as a race's entrants.
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
+
+impl std::fmt::Display for CarId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.0)
+    }
+}
 
 /// Why a world refused a request.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum WorldError {
     /// No car has this id.
-    #[error("there is no car {id} (the world has {cars})", id = .0.0, cars = .1)]
+    #[error("there is no car {id} (the world has {cars})", id = .0, cars = .1)]
     NoSuchCar(CarId, usize),
     /// The car's parameters are impossible.
     #[error(transparent)]
@@ -180,6 +196,20 @@ impl World {
             .cars
             .get(id.0)
             .ok_or(WorldError::NoSuchCar(id, self.state.cars.len()))
+    }
+
+    /// The id of the car added `index`-th, from 0.
+    ///
+    /// # Errors
+    /// [`WorldError::NoSuchCar`] when the world has no more than `index` cars.
+    pub fn car_id(&self, index: usize) -> Result<CarId, WorldError> {
+        let id = CarId(index);
+        self.car(id).map(|_| id)
+    }
+
+    /// The ids of all cars, in the order they were added (the order of [`World::cars`]).
+    pub fn car_ids(&self) -> impl ExactSizeIterator<Item = CarId> + use<> {
+        (0..self.state.cars.len()).map(CarId)
     }
 
     /// One car to change, and the rest of the world to change it in.
