@@ -4,7 +4,7 @@
 //! `cargo run -p carsim --release --example agent_loop`.
 
 use carsim::prelude::*;
-use carsim::race::SplitMix64;
+use carsim::race::drivers::SplitMix64;
 
 /// A tiny policy: steer toward the centreline ahead, hold a speed.
 #[derive(Debug, Clone, Copy)]
@@ -18,7 +18,7 @@ impl Policy {
         let car = &race.world().cars()[player.index()];
         let tp = car.track_point();
         let s = car.state();
-        let heading_error = carsim::world::shortest_turn(
+        let heading_error = carsim::world::pose::shortest_turn(
             s.heading,
             carsim::core::math::atan2(tp.direction.y, tp.direction.x),
         );

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use carsim::prelude::*;
-use carsim::race::{ControlsScript, SplitMix64};
+use carsim::race::drivers::{ControlsScript, SplitMix64};
 use carsim::telemetry::CarStateMessage;
 
 fn oval() -> Arc<TrackStatics> {

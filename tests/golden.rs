@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use carsim::prelude::*;
-use carsim::race::ControlsScript;
+use carsim::race::drivers::ControlsScript;
 use carsim::telemetry::{Recorder, Recording, RecordingMeta, Verdict, verify};
 use serde::{Deserialize, Serialize};
 

@@ -70,12 +70,12 @@ fn count(race: &mut Race, steps: usize) -> Counted {
         for event in race.events() {
             match event {
                 RaceEvent::Timing {
-                    event: carsim::race::TimingEvent::LapCompleted(_),
+                    event: carsim::race::timing::TimingEvent::LapCompleted(_),
                     ..
                 }
                 | RaceEvent::RaceOver => lap_done = true,
                 RaceEvent::Timing {
-                    event: carsim::race::TimingEvent::GatePassed { .. },
+                    event: carsim::race::timing::TimingEvent::GatePassed { .. },
                     ..
                 } => counted.gates += 1,
                 RaceEvent::World(e) => match e.kind {

@@ -41,11 +41,13 @@ pub enum State {
 
 /// The music of a screen: the menu's theme in the menus, the race's from the countdown on
 /// (the countdown starts it from its intro), and while paused whatever played before.
-pub fn theme_for(state: State) -> Option<carsim_audio::Theme> {
+pub fn theme_for(state: State) -> Option<carsim_audio::music::Theme> {
     match state {
-        State::Menu(_) => Some(carsim_audio::Theme::Menu),
+        State::Menu(_) => Some(carsim_audio::music::Theme::Menu),
         State::Paused => None,
-        State::Countdown | State::Racing | State::Finished => Some(carsim_audio::Theme::Race),
+        State::Countdown | State::Racing | State::Finished => {
+            Some(carsim_audio::music::Theme::Race)
+        }
     }
 }
 
@@ -297,8 +299,8 @@ impl Game {
     /// The ghost of the best lap on a track, if one is kept.
     fn ghost_for(&self, track: &TrackChoice) -> Option<Arc<[CarInput]>> {
         let records = self.services.storage.records.as_ref()?;
-        let key = carsim_telemetry::record_key(&track.text, &self.services.params);
-        let file = carsim_telemetry::ghost_path(
+        let key = carsim_telemetry::ghost::record_key(&track.text, &self.services.params);
+        let file = carsim_telemetry::ghost::ghost_path(
             records,
             &track.statics.track().name(),
             &self.services.params.name,
@@ -307,7 +309,7 @@ impl Game {
         if !file.exists() {
             return None;
         }
-        carsim_telemetry::read_ghost(&file)
+        carsim_telemetry::ghost::read_ghost(&file)
             .ok()
             .map(|(_, inputs)| Arc::from(inputs))
     }

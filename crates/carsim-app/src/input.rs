@@ -16,7 +16,7 @@
 //! zone), Start pause, Back restart, Y camera, X back on the road, the shoulder buttons shift,
 //! the D-pad and A/B in menus. Keys are all or nothing and go through the core's
 //! weighting (pedals and steering ramp, as the seed's driver does); a gamepad's pedals are
-//! analogue and go straight through (see `carsim_core::InputShaper`), its steering still
+//! analogue and go straight through (see `carsim_core::input::InputShaper`), its steering still
 //! follows the stick at the speed-dependent rate.
 
 use carsim_core::Controls;

@@ -10,9 +10,9 @@ use std::time::Duration;
 
 use carsim_core::{CarParams, Controls};
 use carsim_race::{
-    PlayerDriver, Race, RaceConfig, RaceEvent, Role, TimingEvent, Trial, TrialResults,
+    PlayerDriver, Race, RaceConfig, RaceEvent, Role, Trial, TrialResults, timing::TimingEvent,
 };
-use carsim_telemetry::{LiveServer, Recorder, RecordingSession, TrialSetting};
+use carsim_telemetry::{LiveServer, Recorder, RecordingSession, ghost::TrialSetting};
 use carsim_world::{CarId, CarInput, FixedStep, Pose3, Tick, TrackStatics, WorldEventKind};
 
 use crate::AppError;
@@ -428,7 +428,7 @@ impl Session {
         if let Some(player) = poses.first() {
             let k = 1.0 - (-elapsed.as_secs_f64() / 0.4).exp();
             self.camera_heading +=
-                carsim_world::shortest_turn(self.camera_heading, player.heading) * k;
+                carsim_world::pose::shortest_turn(self.camera_heading, player.heading) * k;
         }
         (poses, self.camera_heading)
     }
@@ -498,7 +498,7 @@ impl Session {
             let results: TrialResults = trial.results();
             if results.best_lap.is_some() {
                 let track = self.track.statics.track();
-                match carsim_telemetry::keep_best_lap(
+                match carsim_telemetry::ghost::keep_best_lap(
                     records,
                     &results,
                     &self.inputs,

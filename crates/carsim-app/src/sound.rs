@@ -3,7 +3,10 @@
 
 use std::sync::{Arc, Mutex};
 
-use carsim_audio::{CarSound, Mixer, Score, Speaker, Theme};
+use carsim_audio::{
+    CarSound, Mixer, Speaker,
+    music::{Score, Theme},
+};
 use carsim_race::Race;
 
 use crate::settings::Settings;

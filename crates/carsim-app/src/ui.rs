@@ -16,7 +16,7 @@ fn label(game: &Game, item: Item) -> String {
     let percent = |v: f64| format!("{:.0} %", v * 100.0);
     let track = game.tracks().get(game.track).cloned().unwrap_or_default();
     // A bundled track by its title ("Red Bull Ring"), a file by its path.
-    let track = carsim_world::bundled_title(&track).unwrap_or(track);
+    let track = carsim_world::track::bundled_title(&track).unwrap_or(track);
     match item {
         Item::Race => "Race".into(),
         Item::Trial => "Time trial".into(),

@@ -5,9 +5,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use carsim_audio::Theme;
+use carsim_audio::music::Theme;
 use carsim_render::{CarView, Renderer, View, livery};
-use carsim_world::CentrelineFollower;
+use carsim_world::follower::CentrelineFollower;
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
 use winit::event::{ElementState, WindowEvent};

@@ -39,7 +39,7 @@ fn frames_of_any_length_step_the_physics_as_a_headless_race_does() {
     };
     let mut session = Session::new(&setup, choice(), Arc::clone(&params), storage, None).unwrap();
     // carsim's one deterministic generator (the race's), for the frame lengths and controls.
-    let mut rng = carsim_race::SplitMix64::new(7);
+    let mut rng = carsim_race::drivers::SplitMix64::new(7);
     let mut total_ns: u64 = 0;
     let mut frames = Vec::new();
     for frame in 0..3_000 {

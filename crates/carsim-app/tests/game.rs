@@ -8,9 +8,9 @@ use std::time::Duration;
 use carsim_app::game::{Game, Item, Page, Services, State, items, theme_for};
 use carsim_app::input::Command;
 use carsim_app::{Mode, Settings, Storage};
-use carsim_audio::Theme;
+use carsim_audio::music::Theme;
 use carsim_core::{CarParams, Controls};
-use carsim_world::CentrelineFollower;
+use carsim_world::follower::CentrelineFollower;
 
 fn services(storage: Storage) -> Services {
     Services {

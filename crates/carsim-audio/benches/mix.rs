@@ -3,7 +3,7 @@
 use std::hint::black_box;
 use std::sync::Arc;
 
-use carsim_audio::{CarSound, Listener, Mixer, SAMPLE_RATE, Theme};
+use carsim_audio::{CarSound, Listener, Mixer, SAMPLE_RATE, music::Theme};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 

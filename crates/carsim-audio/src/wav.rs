@@ -6,7 +6,7 @@ use crate::dsp::SAMPLE_RATE;
 use crate::error::AudioError;
 
 /// The samples as 16-bit PCM: clipped to −1..1, rounded (the same samples give the same bytes).
-pub fn to_pcm16(samples: &[f32]) -> Vec<i16> {
+pub(crate) fn to_pcm16(samples: &[f32]) -> Vec<i16> {
     samples
         .iter()
         .map(|&s| {

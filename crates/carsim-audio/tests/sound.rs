@@ -8,8 +8,9 @@
 use std::sync::Arc;
 
 use carsim_audio::{
-    CarSound, ENGINE_BANDWIDTH, EngineVoice, Listener, MUSIC_BANDWIDTH, Mixer, MusicPlayer,
-    SAMPLE_RATE, Score, Theme, TyreVoice, squeal_level,
+    CarSound, Listener, Mixer, SAMPLE_RATE,
+    music::{MUSIC_BANDWIDTH, MusicPlayer, Score, Theme},
+    voices::{ENGINE_BANDWIDTH, EngineVoice, TyreVoice, squeal_level},
 };
 use nalgebra::Vector3;
 use rustfft::{FftPlanner, num_complex::Complex};

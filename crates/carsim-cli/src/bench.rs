@@ -8,7 +8,7 @@ use carsim_race::{Race, RaceConfig};
 use carsim_telemetry::RecordFormat;
 use std::sync::Arc;
 
-use carsim_world::{CarInput, CarOptions, CentrelineFollower, World};
+use carsim_world::{CarInput, CarOptions, World, follower::CentrelineFollower};
 use serde::Serialize;
 
 #[derive(Serialize)]

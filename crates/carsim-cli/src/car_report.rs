@@ -3,8 +3,8 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use carsim_core::dyno::{DynoReport, DynoSetup, dyno_report};
 use carsim_core::{CarParams, Transmission};
-use carsim_core::{DynoReport, DynoSetup, dyno_report};
 use serde::Serialize;
 
 /// Loads car parameters from a TOML file, or the bundled Boxster S.
@@ -12,7 +12,7 @@ pub fn load_params(path: Option<&Path>) -> Result<CarParams> {
     let Some(path) = path else {
         return Ok(CarParams::boxster_s());
     };
-    let bytes = carsim_files::read_bounded(path, carsim_core::MAX_PARAMS_TEXT_BYTES as u64)
+    let bytes = carsim_files::read_bounded(path, carsim_core::params::MAX_PARAMS_TEXT_BYTES as u64)
         .with_context(|| format!("cannot read car file {}", path.display()))?;
     let text = String::from_utf8(bytes)
         .with_context(|| format!("car file {}: not UTF-8 text", path.display()))?;

@@ -1,10 +1,13 @@
 //! `carsim laptime`: the autopilot's best flying lap beside a quasi-steady-state estimate of
-//! what the car could do, written apart from the race code (`carsim_race::quasi_steady_lap`).
+//! what the car could do, written apart from the race code (`carsim_race::laptime::quasi_steady_lap`).
 
 use std::path::Path;
 
 use anyhow::Result;
-use carsim_race::{PlayerDriver, Race, RaceConfig, quasi_steady_lap, quasi_steady_lap_on_line};
+use carsim_race::{
+    PlayerDriver, Race, RaceConfig,
+    laptime::{quasi_steady_lap, quasi_steady_lap_on_line},
+};
 use serde::Serialize;
 
 /// Laps the autopilot drives; the best of them, a flying lap, is reported.
@@ -37,17 +40,18 @@ type RacingLine = (Vec<(f64, f64)>, String);
 /// The racing line to estimate along: the file given, else a bundled circuit's own.
 fn racing_line(track: &str, file: Option<&Path>) -> Result<Option<RacingLine>> {
     if let Some(path) = file {
-        let text = carsim_world::read_track_text(path)?;
+        let text = carsim_world::track::read_track_text(path)?;
         let origin = path.display().to_string();
         return Ok(Some((
-            carsim_world::parse_racing_line(&text, &origin)?,
+            carsim_world::track::parse_racing_line(&text, &origin)?,
             origin,
         )));
     }
-    let Some(circuit) = carsim_world::bundled_circuit(track) else {
+    let Some(circuit) = carsim_world::track::bundled_circuit(track) else {
         return Ok(None);
     };
-    let line = carsim_world::parse_racing_line(circuit.racing_line, circuit.racing_line_origin)?;
+    let line =
+        carsim_world::track::parse_racing_line(circuit.racing_line, circuit.racing_line_origin)?;
     Ok(Some((line, "TUM racing line".to_owned())))
 }
 

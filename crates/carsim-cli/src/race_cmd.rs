@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 use carsim_race::{
-    ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceResults, Trial, TrialResults,
+    Phase, PlayerDriver, Race, RaceConfig, RaceResults, Trial, TrialResults,
+    drivers::ControlsScript,
 };
 use carsim_telemetry::{LiveServer, Recorder, RecordingSession};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -29,8 +30,9 @@ fn player(session: &SessionArgs) -> Result<PlayerDriver> {
             let Some(path) = &session.script else {
                 return Err(Usage("--player script needs --script FILE".into()).into());
             };
-            let bytes = carsim_files::read_bounded(path, carsim_race::MAX_SCRIPT_BYTES as u64)
-                .with_context(|| format!("cannot read controls script {}", path.display()))?;
+            let bytes =
+                carsim_files::read_bounded(path, carsim_race::drivers::MAX_SCRIPT_BYTES as u64)
+                    .with_context(|| format!("cannot read controls script {}", path.display()))?;
             let text = String::from_utf8(bytes)
                 .with_context(|| format!("controls script {}: not UTF-8 text", path.display()))?;
             Ok(PlayerDriver::Script(Arc::new(ControlsScript::parse(
@@ -49,7 +51,7 @@ fn player(session: &SessionArgs) -> Result<PlayerDriver> {
             if !(0.1..=1.0).contains(&session.skill) {
                 return Err(Usage(format!(
                     "--skill {} is out of range; it must lie between 0.1 and 1",
-                    carsim_core::Short(session.skill)
+                    carsim_core::util::Short(session.skill)
                 ))
                 .into());
             }
@@ -64,7 +66,7 @@ fn check_dt(dt: f64) -> Result<()> {
     if !(0.001..=0.05).contains(&dt) {
         return Err(Usage(format!(
             "--dt {} is out of range; the physics step must lie between 0.001 and 0.05 s",
-            carsim_core::Short(dt)
+            carsim_core::util::Short(dt)
         ))
         .into());
     }
@@ -89,7 +91,7 @@ fn time(t: Option<f64>) -> String {
         None => "—".to_owned(),
         // No race runs longer than a race's time limit allows; a stranger figure (from an
         // edited records file) is shown short rather than as hundreds of digits.
-        Some(t) if !(0.0..1e6).contains(&t) => format!("{} s", carsim_core::Short(t)),
+        Some(t) if !(0.0..1e6).contains(&t) => format!("{} s", carsim_core::util::Short(t)),
         Some(t) => format!("{}:{:06.3}", (t / 60.0).floor() as u64, t % 60.0),
     }
 }
@@ -270,7 +272,7 @@ impl Live {
         if !(0.1..=1000.0).contains(&session.live_speed) {
             return Err(crate::status::Usage(format!(
                 "--live-speed {} is out of range (0.1 to 1000)",
-                carsim_core::Short(session.live_speed)
+                carsim_core::util::Short(session.live_speed)
             ))
             .into());
         }
@@ -279,7 +281,7 @@ impl Live {
             "live on ws://127.0.0.1:{} at {}× real time: in Foxglove, Open connection → \
              Foxglove WebSocket",
             server.port(),
-            carsim_core::Short(session.live_speed)
+            carsim_core::util::Short(session.live_speed)
         );
         Ok(Some(Live {
             server,
@@ -528,8 +530,8 @@ pub fn trial(
         check_records_path(explicit)?;
     }
     let path = records_path(records)?;
-    let key = carsim_telemetry::record_key(&track_text, &params);
-    let ghost_file = carsim_telemetry::ghost_path(&path, &track.name(), &params.name, &key);
+    let key = carsim_telemetry::ghost::record_key(&track_text, &params);
+    let ghost_file = carsim_telemetry::ghost::ghost_path(&path, &track.name(), &params.name, &key);
     let ghost_inputs = if ghost {
         if !ghost_file.exists() {
             bail!(
@@ -539,7 +541,7 @@ pub fn trial(
                 ghost_file.display()
             );
         }
-        let (inputs, mismatch) = carsim_telemetry::read_ghost_for(&ghost_file, &key)?;
+        let (inputs, mismatch) = carsim_telemetry::ghost::read_ghost_for(&ghost_file, &key)?;
         if let Some(why) = mismatch {
             eprintln!(
                 "warning: {}: {why}; the ghost may leave the road",
@@ -588,11 +590,11 @@ pub fn trial(
     }
     Live::finish(live, &trial.race().results());
     let results = trial.results();
-    let kept = carsim_telemetry::keep_best_lap(
+    let kept = carsim_telemetry::ghost::keep_best_lap(
         &path,
         &results,
         &inputs,
-        carsim_telemetry::TrialSetting {
+        carsim_telemetry::ghost::TrialSetting {
             track_name: &track_name,
             track_text: &track_text,
             params: &params,

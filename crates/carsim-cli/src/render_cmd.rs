@@ -125,7 +125,7 @@ pub struct RenderArgs<'a> {
 /// The race time range to draw, s: `--from`/`--to` within the recording's `length`.
 fn time_range((from, to): (Option<f64>, Option<f64>), length: f64) -> Result<(f64, f64)> {
     let usage = |message: String| -> anyhow::Error { crate::status::Usage(message).into() };
-    let short = carsim_core::Short;
+    let short = carsim_core::util::Short;
     let from = from.unwrap_or(0.0);
     let to = to.unwrap_or(length);
     if !from.is_finite() || from < 0.0 {
@@ -217,7 +217,7 @@ fn check_request(args: &RenderArgs<'_>) -> Result<()> {
     if !(1.0..=240.0).contains(&fps) {
         return Err(crate::status::Usage(format!(
             "--fps {} is out of range (1 to 240)",
-            carsim_core::Short(fps)
+            carsim_core::util::Short(fps)
         ))
         .into());
     }

@@ -174,7 +174,7 @@ pub fn plot(path: &Path, car: usize, out: &Path) -> Result<()> {
     let rec = Recording::load(path)?;
     crate::status::warn_cut_off(path, &rec);
     must_have_car(path, &rec, car, &format!("--car {car}"))?;
-    carsim_telemetry::plot(&rec, car, out)?;
+    carsim_telemetry::plot::plot(&rec, car, out)?;
     crate::status!(
         "plotted car {car} of {} to {}",
         path.display(),
@@ -215,7 +215,7 @@ fn compare_side(spec: &str) -> Result<(PathBuf, Recording, usize, u32)> {
     let rec = Recording::load(&path)?;
     crate::status::warn_cut_off(&path, &rec);
     must_have_car(&path, &rec, car, spec)?;
-    let laps = carsim_telemetry::completed_laps(&rec, car);
+    let laps = carsim_telemetry::plot::completed_laps(&rec, car);
     let (Some(first), Some(last)) = (laps.first(), laps.last()) else {
         return Err(crate::status::Usage(format!(
             "{spec}: car {car} completed no lap in {}",
@@ -254,13 +254,13 @@ pub fn compare(a: &str, b: &str, out: &Path) -> Result<()> {
         )
     };
     let (label_a, label_b) = (label(&path_a), label(&path_b));
-    let side = |recording, label, car, lap| carsim_telemetry::LapChoice {
+    let side = |recording, label, car, lap| carsim_telemetry::plot::LapChoice {
         recording,
         label,
         car,
         lap,
     };
-    carsim_telemetry::compare(
+    carsim_telemetry::plot::compare(
         &side(&rec_a, &label_a, car_a, lap_a),
         &side(&rec_b, &label_b, car_b, lap_b),
         out,

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use anyhow::{Result, bail};
-use carsim_audio::{CarSound, Mixer, SAMPLE_RATE, Theme, chase_listener};
+use carsim_audio::{CarSound, Mixer, SAMPLE_RATE, chase_listener, music::Theme};
 use carsim_telemetry::{CarStateMessage, EventMessage, Recording};
 use nalgebra::Vector3;
 

@@ -34,7 +34,7 @@ struct TrackInfo {
 /// What `carsim tracks` says about a track.
 fn info(name: String, t: &Track) -> TrackInfo {
     TrackInfo {
-        official_length_m: carsim_world::bundled_circuit(&name).map(|c| c.official_length_m),
+        official_length_m: carsim_world::track::bundled_circuit(&name).map(|c| c.official_length_m),
         name,
         title: t.name().to_owned(),
         description: t.description().to_owned(),
@@ -123,21 +123,21 @@ pub fn import(
     out: &Path,
 ) -> Result<()> {
     let origin = file.display().to_string();
-    let text = carsim_world::read_track_text(file)?;
+    let text = carsim_world::track::read_track_text(file)?;
     let profile = elevation
-        .map(|p| carsim_world::read_track_text(p).map(|t| (t, p.display().to_string())))
+        .map(|p| carsim_world::track::read_track_text(p).map(|t| (t, p.display().to_string())))
         .transpose()?;
     let stem = file
         .file_stem()
         .map_or_else(|| origin.clone(), |s| s.to_string_lossy().into_owned());
-    let mut imported = carsim_world::import_tum(
+    let mut imported = carsim_world::track::import_tum(
         &text,
         &origin,
         name.unwrap_or(&stem),
         profile.as_ref().map(|(t, o)| (t.as_str(), o.as_str())),
     )?;
     if let Some(path) = raceline {
-        let line = carsim_world::read_track_text(path)?;
+        let line = carsim_world::track::read_track_text(path)?;
         imported.add_racing_line(&line, &path.display().to_string())?;
     }
     let toml_text = toml::to_string(&imported.file).context("cannot write the track file")?;

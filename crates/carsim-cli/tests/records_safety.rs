@@ -60,7 +60,9 @@ fn concurrent_trials_on_one_records_file_keep_every_record() {
         saved += 1;
     }
     assert_eq!(saved, 6);
-    let book = carsim_race::Records::load(&records).unwrap().records;
+    let book = carsim_race::records::Records::load(&records)
+        .unwrap()
+        .records;
     for track in ["Oval", "Figure Eight", "Hill Circuit"] {
         for car in ["Porsche Boxster S", "Second Car"] {
             assert!(
@@ -212,13 +214,17 @@ fn sessions_killed_at_any_moment_lose_nothing_that_was_saved() {
         let _ = child.kill();
         child.wait().unwrap();
 
-        let book = carsim_race::Records::load(&records)
+        let book = carsim_race::records::Records::load(&records)
             .unwrap_or_else(|e| panic!("kill {k}: the records file does not load: {e}"))
             .records;
         for record in book.records() {
-            let ghost =
-                carsim_telemetry::ghost_path(&records, &record.track, &record.car, &record.key);
-            let (meta, inputs) = carsim_telemetry::read_ghost(&ghost)
+            let ghost = carsim_telemetry::ghost::ghost_path(
+                &records,
+                &record.track,
+                &record.car,
+                &record.key,
+            );
+            let (meta, inputs) = carsim_telemetry::ghost::read_ghost(&ghost)
                 .unwrap_or_else(|e| panic!("kill {k}: the record has no readable ghost: {e}"));
             assert_eq!(meta.track, record.track, "kill {k}");
             assert!(!inputs.is_empty(), "kill {k}: an empty ghost");
@@ -428,17 +434,17 @@ fn a_full_disk_loses_neither_the_results_nor_what_was_saved() {
             );
         }
         if out.join("records.json").exists() {
-            let book = carsim_race::Records::load(&out.join("records.json"))
+            let book = carsim_race::records::Records::load(&out.join("records.json"))
                 .unwrap()
                 .records;
             for r in book.records() {
-                let ghost = carsim_telemetry::ghost_path(
+                let ghost = carsim_telemetry::ghost::ghost_path(
                     &out.join("records.json"),
                     &r.track,
                     &r.car,
                     &r.key,
                 );
-                carsim_telemetry::read_ghost(&ghost)
+                carsim_telemetry::ghost::read_ghost(&ghost)
                     .unwrap_or_else(|e| panic!("{size} B: a record without its ghost: {e}"));
             }
         }

@@ -6,7 +6,7 @@ use crate::params::TorqueSegment;
 
 /// The segment of the torque curve in force at `rpm`: the last one starting at or below it.
 #[inline]
-pub fn segment_at(curve: &[TorqueSegment], rpm: f64) -> TorqueSegment {
+pub(crate) fn segment_at(curve: &[TorqueSegment], rpm: f64) -> TorqueSegment {
     let mut found = curve.first().copied().unwrap_or(TorqueSegment {
         from_rpm: 0.0,
         b: 0.0,

@@ -96,7 +96,7 @@ pub fn shift_reference_value(p: &GearboxParams, inputs: &ShiftInputs) -> f64 {
 /// The upshift and downshift bounds at a throttle position: linear from the light-throttle
 /// to the full-throttle values, as a real gearbox's shift map holds gears longer when the
 /// driver asks for more power.
-pub fn shift_bounds(p: &GearboxParams, throttle: f64) -> (f64, f64) {
+pub(crate) fn shift_bounds(p: &GearboxParams, throttle: f64) -> (f64, f64) {
     let t = throttle.clamp(0.0, 1.0);
     let up = p.upshift_light + t * (p.upshift_full - p.upshift_light);
     let down = p.downshift_light + t * (p.downshift_full - p.downshift_light);
@@ -132,7 +132,7 @@ pub fn automatic_choice(
 }
 
 /// The next gear up in manual mode (reverse → neutral → 1st → …).
-pub fn manual_up(gear: Gear, top: u8) -> Option<Gear> {
+pub(crate) fn manual_up(gear: Gear, top: u8) -> Option<Gear> {
     match gear {
         Gear::Reverse => Some(Gear::Neutral),
         Gear::Neutral => Some(Gear::Forward(1)),
@@ -142,7 +142,7 @@ pub fn manual_up(gear: Gear, top: u8) -> Option<Gear> {
 }
 
 /// The next gear down in manual mode (… → 1st → neutral → reverse).
-pub fn manual_down(gear: Gear) -> Option<Gear> {
+pub(crate) fn manual_down(gear: Gear) -> Option<Gear> {
     match gear {
         Gear::Reverse => None,
         Gear::Neutral => Some(Gear::Reverse),

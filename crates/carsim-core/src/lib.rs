@@ -21,37 +21,54 @@
 //! assert!(state.speed * 3.6 > 80.0, "5 s of full throttle reach {:.0} km/h", state.speed * 3.6);
 //! println!("{:.1} km/h in gear {} at {:.0} rpm", state.speed * 3.6, state.gear, state.rpm);
 //! ```
+//!
+//! ## Where to start
+//!
+//! | you want | look at |
+//! |---|---|
+//! | to drive a car | [`Car`] ([`Car::step`] with [`Controls`] and the [`Ground`] under it), [`CarState`] |
+//! | the car's numbers | [`CarParams`] (TOML, validated) and its parts in [`params`] |
+//! | the gearbox | [`Gear`], [`Transmission`], the shift logic in [`gearbox`] |
+//! | the engine's torque and rpm | [`engine`] |
+//! | what a car can do on a dyno | [`dyno`] (acceleration, top speed, shift points), [`grade`] (the steepest hill it can climb) |
+//! | the forces, alone | [`forces`] (drag, rolling, slopes, lateral) |
+//! | the single-track drift model | [`drift`] |
+//! | deterministic maths | [`math`] (libm, the same bits on every platform) |
+//!
+//! The [`prelude`] has the types nearly every user of the crate names. Everything else that is
+//! public is in the modules above; the physics inside [`Car::step`] (the right-hand side, the
+//! RK4 integrator) is private, so it can change without breaking a caller.
 #![forbid(unsafe_code)]
 
 mod car;
 pub mod drift;
-mod dyno;
-mod engine;
+pub mod dyno;
+pub mod engine;
 mod error;
 mod fnv;
 pub mod forces;
-mod gearbox;
-mod grade;
-mod input;
+pub mod gearbox;
+pub mod grade;
+pub mod input;
 pub mod math;
 mod ode;
-mod params;
+pub mod params;
 mod params_check;
 
 pub use car::{Car, CarState, Ground, StepOutcome};
-pub use dyno::{
-    DYNO_STEP, DynoReport, DynoSetup, GearTopSpeed, QUARTER_MILE, ShiftPoint, dyno_report,
-};
-pub use engine::{rpm_after_shift, rpm_from_speed, speed_from_rpm, torque_at};
-pub use error::{ParamsError, Short, line_column};
-pub use fnv::Fnv1a64;
-pub use gearbox::{
-    Gear, Shift, ShiftInputs, Transmission, automatic_choice, manual_down, manual_up, shift_bounds,
-    shift_reference_value,
-};
-pub use grade::GradeLimits;
-pub use input::{Controls, InputShaper};
-pub use params::{
-    BodyParams, BrakeParams, CarParams, DrivetrainParams, EngineParams, GearboxParams, InputParams,
-    MAX_PARAMS_TEXT_BYTES, SteeringParams, TorqueSegment, TyreParams,
-};
+pub use error::ParamsError;
+pub use gearbox::{Gear, Transmission};
+pub use input::Controls;
+pub use params::CarParams;
+
+/// Small helpers the other carsim crates share: a stable hash, short quotes of text, and line
+/// and column numbers for error messages.
+pub mod util {
+    pub use crate::error::{Short, line_column};
+    pub use crate::fnv::Fnv1a64;
+}
+
+/// The types nearly every user of the crate names: `use carsim_core::prelude::*;`.
+pub mod prelude {
+    pub use crate::{Car, CarParams, CarState, Controls, Gear, Ground, Transmission};
+}

@@ -6,7 +6,7 @@
 
 mod common;
 
-use carsim_core::{Car, CarParams, Controls, Ground, InputShaper, forces};
+use carsim_core::{Car, CarParams, Controls, Ground, forces, input::InputShaper};
 use common::*;
 
 const WHEELBASE: f64 = 2.43;

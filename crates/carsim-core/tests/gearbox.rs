@@ -6,8 +6,8 @@
 
 mod common;
 
+use carsim_core::gearbox::{ShiftInputs, automatic_choice, shift_reference_value};
 use carsim_core::{Car, CarParams, Controls, Gear, Ground};
-use carsim_core::{ShiftInputs, automatic_choice, shift_reference_value};
 use common::*;
 
 #[test]

@@ -1,8 +1,8 @@
 //! The seed's weighted inputs: ramps, gradual return, the pedal flip, steering that never flips
 //! and slows with speed. Expected timings follow from the rates in the Boxster file.
 
-use carsim_core::InputParams;
-use carsim_core::{CarParams, Controls, InputShaper};
+use carsim_core::params::InputParams;
+use carsim_core::{CarParams, Controls, input::InputShaper};
 
 fn params() -> InputParams {
     CarParams::boxster_s().inputs

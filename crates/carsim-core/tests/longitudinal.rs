@@ -69,7 +69,7 @@ fn torque_curve_at_each_segment_boundary() {
         (7200.0, 226.8),
         (2000.0, 245.0),
     ] {
-        let t = carsim_core::torque_at(&curve, rpm);
+        let t = carsim_core::engine::torque_at(&curve, rpm);
         assert!(
             (t - expected).abs() < 1e-9,
             "T({rpm}) = {t}, expected {expected}"
@@ -296,7 +296,7 @@ fn reverse_drives_backward_with_every_horizontal_force_reversed() {
         .unwrap()
         .with_transmission(Transmission::Manual);
     rev.set_gear(Gear::Reverse);
-    rev.set_inputs(carsim_core::InputShaper {
+    rev.set_inputs(carsim_core::input::InputShaper {
         pedal_axis: 1.0,
         steer_axis: 0.0,
     });

@@ -76,7 +76,7 @@ fn impossible_values_name_their_field() {
         (
             "engine.torque_curve",
             Box::new(|p| {
-                p.engine.torque_curve[2] = carsim_core::TorqueSegment {
+                p.engine.torque_curve[2] = carsim_core::params::TorqueSegment {
                     from_rpm: 4600.0,
                     b: -0.2,
                     d: 1230.0,
@@ -245,6 +245,6 @@ fn toml_errors_name_origin_line_and_column() {
         "{message}"
     );
     // An absurdly large text is refused before parsing.
-    let huge = " ".repeat(carsim_core::MAX_PARAMS_TEXT_BYTES + 1);
+    let huge = " ".repeat(carsim_core::params::MAX_PARAMS_TEXT_BYTES + 1);
     assert!(CarParams::from_toml_str(&huge, "huge.toml").is_err());
 }

@@ -164,7 +164,7 @@ impl EnvConfig {
 #[non_exhaustive]
 pub enum EnvError {
     /// A setting out of range.
-    #[error("{name} = {} is out of range: expected {expected}", carsim_core::Short(*value))]
+    #[error("{name} = {} is out of range: expected {expected}", carsim_core::util::Short(*value))]
     Setting {
         /// Which.
         name: &'static str,

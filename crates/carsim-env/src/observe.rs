@@ -2,7 +2,7 @@
 
 use carsim_core::Gear;
 use carsim_core::math::{atan2, sin_cos};
-use carsim_world::{Track, WallIndex, WorldCar};
+use carsim_world::{Track, WorldCar, walls::WallIndex};
 use nalgebra::{Vector2, Vector3};
 
 /// Distances ahead along the centreline at which its curvature is observed, m.

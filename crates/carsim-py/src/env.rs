@@ -67,7 +67,7 @@ fn env_config(
     {
         return Err(value_error(format!(
             "max_time must be a number of seconds above 0 and at most 1000000, not {}",
-            carsim_core::Short(limit)
+            carsim_core::util::Short(limit)
         )));
     }
     config.max_time = max_time;

@@ -301,7 +301,7 @@ impl Race {
             if !(value.is_finite() && (low..=1.0).contains(&value)) {
                 return Err(value_error(format!(
                     "{field} must be a number from {low} to 1, not {}",
-                    carsim_core::Short(value)
+                    carsim_core::util::Short(value)
                 )));
             }
         }

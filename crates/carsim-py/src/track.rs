@@ -103,7 +103,7 @@ pub(crate) fn car(car: Option<&Bound<'_, PyAny>>) -> PyResult<CarParams> {
 fn car_file(path: &std::path::Path) -> PyResult<CarParams> {
     let named =
         |e: &dyn std::fmt::Display| carsim_error(format!("car file {}: {e}", path.display()));
-    let bytes = carsim_files::read_bounded(path, carsim_core::MAX_PARAMS_TEXT_BYTES as u64)
+    let bytes = carsim_files::read_bounded(path, carsim_core::params::MAX_PARAMS_TEXT_BYTES as u64)
         .map_err(|e| named(&e))?;
     let text = String::from_utf8(bytes).map_err(|_| named(&"not UTF-8 text"))?;
     CarParams::from_toml_str(&text, &path.display().to_string()).map_err(carsim_error)

@@ -11,7 +11,10 @@
 //!   or facing the wrong way slows down while it steers back.
 
 use carsim_core::{Controls, math};
-use carsim_world::{Pursuit, Track, WorldCar, pure_pursuit};
+use carsim_world::{
+    Track, WorldCar,
+    follower::{Pursuit, pure_pursuit},
+};
 use nalgebra::Vector2;
 use std::sync::Arc;
 

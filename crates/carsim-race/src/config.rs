@@ -26,7 +26,7 @@ pub const MAX_COUNTDOWN: f64 = 60.0;
 pub enum PlayerDriver {
     /// The race AI (the opponents' driver, with a steady personality) drives the player's car
     /// at a skill from 0.1 to 1: a headless `carsim race`'s default, and how `run_race` drives
-    /// from Python. (`carsim_world::CentrelineFollower` is a simpler baseline, not this.)
+    /// from Python. (`carsim_world::follower::CentrelineFollower` is a simpler baseline, not this.)
     Autopilot {
         /// Skill.
         skill: f64,
@@ -211,7 +211,10 @@ impl RaceConfig {
             } else {
                 Err(setting(
                     name,
-                    format!("{} is not between {lo} and {hi}", carsim_core::Short(v)),
+                    format!(
+                        "{} is not between {lo} and {hi}",
+                        carsim_core::util::Short(v)
+                    ),
                 ))
             }
         };

@@ -8,7 +8,10 @@
 
 use carsim_core::forces::{G, drag_force};
 use carsim_core::math::sin;
-use carsim_core::{CarParams, rpm_from_speed, torque_at};
+use carsim_core::{
+    CarParams,
+    engine::{rpm_from_speed, torque_at},
+};
 use carsim_world::Track;
 use serde::Serialize;
 
@@ -27,7 +30,7 @@ pub struct LapEstimate {
 
 /// The largest engine force at the wheels at speed `v`, N: the best forward gear whose engine
 /// speed is within the redline (the first gear below its idle speed).
-pub fn best_drive_force(params: &CarParams, v: f64) -> f64 {
+pub(crate) fn best_drive_force(params: &CarParams, v: f64) -> f64 {
     let engine = &params.engine;
     let drivetrain = &params.drivetrain;
     drivetrain
@@ -188,7 +191,7 @@ fn estimate(stretches: &[Stretch], friction: f64, params: &CarParams) -> LapEsti
 #[cfg(test)]
 mod tests {
     use super::*;
-    use carsim_world::{ControlPoint, TrackFile};
+    use carsim_world::track::{ControlPoint, TrackFile};
 
     fn circle(radius: f64) -> Track {
         let points = (0..120)
@@ -218,7 +221,7 @@ mod tests {
             checkpoints: 8,
             grid_spacing: 8.0,
             grid_slots: 8,
-            scenery: carsim_world::Scenery::default(),
+            scenery: carsim_world::track::Scenery::default(),
             points,
         };
         Track::from_file(&file, "circle").unwrap()
@@ -266,11 +269,11 @@ mod tests {
     #[test]
     fn the_engine_and_drag_balance_at_the_dynos_top_speed() {
         let params = CarParams::boxster_s();
-        let setup = carsim_core::DynoSetup {
+        let setup = carsim_core::dyno::DynoSetup {
             transmission: carsim_core::Transmission::Automatic,
             traction_limit: true,
         };
-        let report = carsim_core::dyno_report(&params, setup).unwrap();
+        let report = carsim_core::dyno::dyno_report(&params, setup).unwrap();
         let top = report.top_speed_kmh / 3.6;
         // Below the dyno's top speed the engine out-pulls drag and rolling friction; above it
         // (by 2 %) it no longer can.

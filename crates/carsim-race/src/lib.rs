@@ -26,19 +26,34 @@
 //! assert_eq!(race.steps(), 200);
 //! # Ok::<(), carsim_race::RaceError>(())
 //! ```
+//!
+//! ## Where to start
+//!
+//! | you want | look at |
+//! |---|---|
+//! | a race | [`Race::new`] with a [`RaceConfig`] (laps, opponents, who drives the player: [`PlayerDriver`]), then [`Race::step`] |
+//! | what happened | [`Race::events`] ([`RaceEvent`]), [`Race::standings`], [`Race::results`] |
+//! | a time trial with a ghost | [`Trial`] |
+//! | best laps kept between runs | [`records`] |
+//! | the AI and scripted drivers | [`drivers`] (the AI, its personalities, control scripts) |
+//! | lap timing alone | [`timing`] |
+//! | what a car could lap a track in | [`laptime`] (a quasi-steady estimate) |
+//! | every setting's limits | [`config`] |
+//!
+//! Every change that alters simulated results bumps [`PHYSICS_VERSION`].
 #![forbid(unsafe_code)]
 
 mod ai;
-mod config;
+pub mod config;
 mod digest;
-mod laptime;
+pub mod laptime;
 mod personality;
 mod race;
-mod records;
+pub mod records;
 mod rng;
 mod script;
 mod standings;
-mod timing;
+pub mod timing;
 mod trial;
 
 /// Version of the physics (the car, the world it drives in, and the race's drivers and
@@ -67,17 +82,24 @@ mod trial;
 ///   friction circle and brakes harder for the same excess speed.
 pub const PHYSICS_VERSION: u32 = 7;
 
-pub use ai::{AiDriver, AiState};
-pub use config::{
-    DT_RANGE, FinishGrace, LAPS_RANGE, MAX_COUNTDOWN, MAX_OPPONENTS, PlayerDriver, RaceConfig,
-    RaceError, RecordedConfig, RecordedDriver, SKILL_RANGE,
-};
-pub use laptime::{LapEstimate, best_drive_force, quasi_steady_lap, quasi_steady_lap_on_line};
-pub use personality::{Personality, opponents};
+pub use config::{LAPS_RANGE, PlayerDriver, RaceConfig, RaceError};
 pub use race::{Entrant, Phase, Race, RaceEvent, RaceResults, RaceSnapshot, ResultRow, Role};
-pub use records::{Loaded, RECORDS_LOCK_WAIT, Record, Records, RecordsError, RecordsLock};
-pub use rng::SplitMix64;
-pub use script::{ControlsScript, MAX_SCRIPT_BYTES, ScriptError};
-pub use standings::{Standing, past_gate};
-pub use timing::{Lap, LapTimer, TimingEvent};
+pub use standings::Standing;
 pub use trial::{Trial, TrialResults, trial_config};
+
+/// Who drives the cars: the AI (its driver, its state each step, the personalities of the
+/// opponents and the seeded random numbers they draw), and scripted controls.
+pub mod drivers {
+    pub use crate::ai::{AiDriver, AiState};
+    pub use crate::personality::{Personality, opponents};
+    pub use crate::rng::SplitMix64;
+    pub use crate::script::{ControlsScript, MAX_SCRIPT_BYTES, ScriptError};
+}
+
+/// The types nearly every user of the crate names: `use carsim_race::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        PHYSICS_VERSION, Phase, PlayerDriver, Race, RaceConfig, RaceError, RaceEvent, RaceResults,
+        RaceSnapshot, Role, Trial,
+    };
+}

@@ -200,7 +200,7 @@ pub struct Race {
 
 /// A digest of car parameters: their text, hashed.
 fn car_digest(params: &CarParams) -> u64 {
-    let mut hash = carsim_core::Fnv1a64::new();
+    let mut hash = carsim_core::util::Fnv1a64::new();
     hash.bytes(params.to_toml_string().as_bytes());
     hash.finish()
 }

@@ -2,7 +2,7 @@
 
 use std::cmp::Ordering;
 
-use carsim_world::{CarId, GateProgress, Track};
+use carsim_world::{CarId, Track, gates::GateProgress};
 use serde::{Deserialize, Serialize};
 
 /// One entry of the live standings.
@@ -24,7 +24,7 @@ pub struct Standing {
 /// stretch a car is, so a car just behind a gate ranks behind one just past it.
 /// Before its first passage a car is ranked by its distance to the start line (negative
 /// behind it).
-pub fn past_gate(track: &Track, gates: &GateProgress, distance: f64) -> f64 {
+pub(crate) fn past_gate(track: &Track, gates: &GateProgress, distance: f64) -> f64 {
     if gates.passages() == 0 {
         return track.signed_gap(0.0, distance);
     }

@@ -1,10 +1,10 @@
 //! Lap timing: the times of a car's gate passages, and its laps and splits.
 //!
-//! The world decides which crossings count ([`carsim_world::GateProgress`], the one rule for
+//! The world decides which crossings count ([`carsim_world::gates::GateProgress`], the one rule for
 //! progress); the timer turns each change into a time, interpolated inside the step at the
 //! fraction where the gate was crossed, and keeps the laps.
 
-use carsim_world::{GateChange, Track};
+use carsim_world::{Track, gates::GateChange};
 use serde::{Deserialize, Serialize};
 
 /// A lap and its sector splits.

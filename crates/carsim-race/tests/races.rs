@@ -3,7 +3,9 @@
 //! same seed gives the same race to the last bit.
 
 use carsim_core::CarParams;
-use carsim_race::{ControlsScript, Phase, PlayerDriver, Race, RaceConfig, RaceEvent, RaceResults};
+use carsim_race::{
+    Phase, PlayerDriver, Race, RaceConfig, RaceEvent, RaceResults, drivers::ControlsScript,
+};
 
 fn race(track: &str, config: RaceConfig) -> RaceResults {
     let track = carsim_world::bundled_track(track).unwrap();
@@ -297,7 +299,7 @@ fn script_errors_name_the_file_and_line() {
 
 #[test]
 fn a_recorded_set_up_rebuilds_the_same_config() {
-    use carsim_race::{FinishGrace, RecordedConfig};
+    use carsim_race::config::{FinishGrace, RecordedConfig};
     use std::sync::Arc;
     let inputs: Arc<[carsim_world::CarInput]> =
         Arc::from(vec![carsim_world::CarInput::default(); 3]);

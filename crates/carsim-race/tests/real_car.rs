@@ -1,8 +1,8 @@
 //! The 992 Carrera's car file (`docs/cars/carrera-992.toml`) against what Porsche publishes,
 //! and carsim's lap-time estimate for it at Hockenheim against its real lap, 1:57.6.
 
-use carsim_core::{CarParams, DynoSetup, Transmission, torque_at};
-use carsim_race::quasi_steady_lap_on_line;
+use carsim_core::{CarParams, Transmission, dyno::DynoSetup, engine::torque_at};
+use carsim_race::laptime::quasi_steady_lap_on_line;
 
 fn carrera() -> CarParams {
     let path = concat!(
@@ -28,7 +28,7 @@ fn the_carrera_file_has_porsches_published_figures() {
     }
     assert_eq!(car.drivetrain.gear_ratios.len(), 8, "PDK's eight gears");
     // 0–100 km/h in 4.2 s (Porsche, without the Sport Chrono package).
-    let dyno = carsim_core::dyno_report(
+    let dyno = carsim_core::dyno::dyno_report(
         &car,
         DynoSetup {
             transmission: Transmission::Automatic,
@@ -52,9 +52,10 @@ fn the_carrera_file_has_porsches_published_figures() {
 
 #[test]
 fn with_a_track_tyres_grip_the_hockenheim_estimate_is_near_the_real_lap() {
-    let circuit = carsim_world::bundled_circuit("hockenheim").unwrap();
+    let circuit = carsim_world::track::bundled_circuit("hockenheim").unwrap();
     let line =
-        carsim_world::parse_racing_line(circuit.racing_line, circuit.racing_line_origin).unwrap();
+        carsim_world::track::parse_racing_line(circuit.racing_line, circuit.racing_line_origin)
+            .unwrap();
     // With carsim's tyres (μ_k 0.8) the point-mass estimate is 15 % slower than the real 1:57.6;
     // with the grip such a car shows on a skidpad (about 1.1–1.15 g sideways, 1.2 braking and
     // driving), within 5 % of it.

@@ -1,6 +1,6 @@
 //! The records file: atomic saves that survive a crash, and corrupt files kept aside.
 
-use carsim_race::Records;
+use carsim_race::records::Records;
 
 /// A temporary folder, removed when dropped (also when a test fails).
 fn dir(name: &str) -> tempfile::TempDir {
@@ -144,7 +144,10 @@ fn the_lock_file_goes_when_the_lock_is_released_and_a_waiter_still_waits() {
     assert!(lock.exists());
     // A second session waits while the first holds it.
     let busy = Records::lock(&path, std::time::Duration::from_millis(50));
-    assert!(matches!(busy, Err(carsim_race::RecordsError::Busy { .. })));
+    assert!(matches!(
+        busy,
+        Err(carsim_race::records::RecordsError::Busy { .. })
+    ));
     drop(held);
     assert!(!lock.exists(), "removed on release");
     let again = Records::lock(&path, std::time::Duration::from_secs(1)).unwrap();

@@ -1,8 +1,8 @@
 //! Lap timing on synthetic paths: a lap counts only with every gate passed in order and in the
 //! right direction; crossings between steps are found and timed inside the step.
 
-use carsim_race::{Lap, LapTimer, TimingEvent};
-use carsim_world::{GateProgress, Track};
+use carsim_race::timing::{Lap, LapTimer, TimingEvent};
+use carsim_world::{Track, gates::GateProgress};
 use nalgebra::{Vector2, Vector3};
 
 /// The world's gate rule and the race's lap timer together, fed positions directly.

@@ -72,7 +72,7 @@ const MAX_BLUR_PIXELS: f32 = 40.0;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// Toward the sun (not normalised; the shader normalises it).
-pub const LIGHT: [f32; 3] = [0.35, -0.45, 0.82];
+pub(crate) const LIGHT: [f32; 3] = [0.35, -0.45, 0.82];
 
 /// A device and its queue: opened headless by [`Gpu::headless`], or a window's.
 pub(crate) struct Gpu {

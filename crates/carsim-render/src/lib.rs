@@ -4,7 +4,17 @@
 //! start line, a sky with fog toward the horizon), the cars as low-poly models posed from the
 //! simulation with wheels that spin and steer, chase and top-down cameras, and the HUD. It runs
 //! on any adapter, Mesa's software Vulkan driver (lavapipe) included, and reads frames back as
-//! images; a window can reuse it later.
+//! images, or draws into a window's surface.
+//!
+//! ## Where to start
+//!
+//! | you want | look at |
+//! |---|---|
+//! | a frame of a world | [`Renderer::new`] on the track, then [`Renderer::frame`] with a [`CameraKind`] and a [`Hud`] |
+//! | frames at a frame rate, blurred | [`Renderer::set_motion_blur`], [`View`] |
+//! | a video with its sound | [`VideoWriter`] (feature `video`) |
+//! | the cars as the renderer sees them | [`car_views`], [`CarView`], [`livery`], [`colours`] |
+//! | a camera of your own | [`cameras`] |
 #![cfg_attr(docsrs, feature(doc_cfg))]
 #![forbid(unsafe_code)]
 // Off the physics step path: the platform's floating-point functions are fine here.
@@ -21,30 +31,35 @@ mod video;
 #[cfg(feature = "video")]
 mod video_sound;
 
-pub use camera::{
-    Camera, CameraKind, bumper as bumper_camera, chase as chase_camera, top as top_camera,
-    top_extent,
-};
-pub use gpu::{LIGHT, RenderError};
+pub use camera::CameraKind;
+pub use gpu::RenderError;
 pub use hud::{Hud, HudMode, draw as draw_hud};
 pub use scene::{CarView, colours};
 #[cfg(feature = "video")]
 #[cfg_attr(docsrs, doc(cfg(feature = "video")))]
 pub use video::{MAX_VIDEO_SIZE, Soundtrack, VideoError, VideoFormat, VideoWriter};
 
-/// The colour format of headless frames.
-pub const FRAME_FORMAT: wgpu::TextureFormat = gpu::COLOUR_FORMAT;
+/// The types nearly every user of the crate names: `use carsim_render::prelude::*;`.
+pub mod prelude {
+    pub use crate::{CameraKind, Hud, HudMode, RenderError, Renderer};
+}
 
+/// The cameras themselves, for drawing from a pose of your own: [`View`] takes one.
+pub mod cameras {
+    pub use crate::camera::{Camera, bumper, chase, orbit, top, top_extent};
+}
+
+use camera::Camera;
 use carsim_world::{CarId, TrackStatics, World};
 use image::RgbaImage;
 
 /// How long a car is drawn in the top view, in pixels, where its true size would be less.
-pub const TOP_VIEW_CAR_PIXELS: f64 = 14.0;
+pub(crate) const TOP_VIEW_CAR_PIXELS: f64 = 14.0;
 
 /// How many times its size a car `length` metres long is drawn by `camera` in an image
 /// `height` pixels high: 1 in the chase view; from above, enough to make it
 /// [`TOP_VIEW_CAR_PIXELS`] long, at most 12.
-pub fn car_scale(
+pub(crate) fn car_scale(
     camera: CameraKind,
     track: &carsim_world::Track,
     length: f64,
@@ -78,7 +93,7 @@ pub struct Renderer {
 
 /// The fraction of the frame interval the motion blur's virtual shutter is open: half, as a
 /// film camera's 180° shutter, which reads as motion without smearing the picture.
-pub const MOTION_BLUR_SHUTTER: f64 = 0.5;
+pub(crate) const MOTION_BLUR_SHUTTER: f64 = 0.5;
 
 /// What the motion blur remembers of the last frame drawn: the camera's clip-from-world and
 /// each car's pose.

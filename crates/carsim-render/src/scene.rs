@@ -2,7 +2,7 @@
 //! and the cars (the roadster of `car_model`) posed from the simulation every frame.
 
 use carsim_core::CarParams;
-use carsim_world::{Pose3, SurfaceKind, TrackStatics};
+use carsim_world::{Pose3, TrackStatics, mesh::SurfaceKind};
 use nalgebra::{Matrix3, Vector3};
 
 /// A vertex: position, normal, colour (linear RGB) and where it was a frame before (for the
@@ -110,7 +110,7 @@ fn quad(
 }
 
 /// A point `lateral` metres left of the centreline at sample `s`, on the banked surface, raised by `lift`.
-fn on_road(s: &carsim_world::Sample, lateral: f64, lift: f64) -> Vector3<f64> {
+fn on_road(s: &carsim_world::track::Sample, lateral: f64, lift: f64) -> Vector3<f64> {
     let left = s.left * (lateral * s.bank.cos());
     s.position + Vector3::new(left.x, left.y, lateral * s.bank.sin() + lift)
 }
@@ -173,7 +173,7 @@ fn jitter(k: usize, salt: u64) -> f64 {
 /// Trees beyond the terrain aprons and marker posts behind the walls, along both sides, at the
 /// spacings the track file gives (not on bridges, whose sides drop away, nor by the gantry).
 fn scenery(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
-    let apron = carsim_world::WALL_THICKNESS + track.terrain_width();
+    let apron = carsim_world::track::WALL_THICKNESS + track.terrain_width();
     // Where the road passes near itself (a figure eight's crossing, a hairpin), a tree beside
     // one stretch could stand on another: those are left out.
     let clear_of_roads = |p: &Vector3<f64>| {
@@ -188,14 +188,17 @@ fn scenery(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
         1,
         &mut |edge, outward, key| {
             let reach = apron + 3.0 + 6.0 * jitter(key, 2);
-            let foot = edge + outward * reach - Vector3::z() * carsim_world::TERRAIN_DROP;
+            let foot = edge + outward * reach - Vector3::z() * carsim_world::mesh::TERRAIN_DROP;
             if clear_of_roads(&foot) {
                 tree(out, foot, 0.8 + 0.5 * jitter(key, 3), key);
             }
         },
     );
     place_along(track, track.scenery().posts, 4, &mut |edge, outward, _| {
-        post(out, edge + outward * (carsim_world::WALL_THICKNESS + 0.6));
+        post(
+            out,
+            edge + outward * (carsim_world::track::WALL_THICKNESS + 0.6),
+        );
     });
 }
 
@@ -298,7 +301,7 @@ fn start_gantry(track: &carsim_world::Track, out: &mut Vec<Vertex>) {
     let line = &track.samples()[0];
     let forward = Vector3::new(line.direction.x, line.direction.y, 0.0);
     let left = Vector3::new(line.left.x, line.left.y, 0.0);
-    let reach = 0.5 * line.width + carsim_world::WALL_THICKNESS + 0.4;
+    let reach = 0.5 * line.width + carsim_world::track::WALL_THICKNESS + 0.4;
     let base = line.position;
     let (height, beam) = (6.0, 0.8);
     let steel = [0.3, 0.3, 0.33];
@@ -460,15 +463,15 @@ pub fn track_vertices(statics: &TrackStatics) -> TrackMesh {
     scenery(track, &mut out);
     let track_end = out.len();
     // Skirts from the terrain aprons down to the plain, 150 m out: hillsides, not cliffs.
-    let apron = carsim_world::WALL_THICKNESS + track.terrain_width();
+    let apron = carsim_world::track::WALL_THICKNESS + track.terrain_width();
     for i in 0..n {
         let (a, b) = (&track.samples()[i], &track.samples()[(i + 1) % n]);
         if a.bridge || b.bridge {
             continue;
         }
         for side in [1.0, -1.0] {
-            let outer = |s: &carsim_world::Sample, reach: f64, height: Option<f64>| {
-                let p = s.beside(side, reach, carsim_world::TERRAIN_DROP);
+            let outer = |s: &carsim_world::track::Sample, reach: f64, height: Option<f64>| {
+                let p = s.beside(side, reach, carsim_world::mesh::TERRAIN_DROP);
                 Vector3::new(p.x, p.y, height.unwrap_or(p.z))
             };
             let (a0, b0) = (outer(a, apron, None), outer(b, apron, None));

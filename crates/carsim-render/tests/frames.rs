@@ -221,7 +221,7 @@ fn a_black_or_shifted_frame_fails_the_reference_comparison() {
 
 /// The pixel a world point lands on.
 fn pixel_of(
-    camera: &carsim_render::Camera,
+    camera: &carsim_render::cameras::Camera,
     p: nalgebra::Vector3<f64>,
     w: u32,
     h: u32,
@@ -246,7 +246,7 @@ fn a_car_casts_a_soft_shadow_beside_it() {
     let aspect = f64::from(w) / f64::from(h);
     for (kind, camera, scale) in [(
         CameraKind::Chase,
-        carsim_render::chase_camera(&pose, pose.heading, aspect),
+        carsim_render::cameras::chase(&pose, pose.heading, aspect),
         1.0,
     )] {
         let shot = |views: &[carsim_render::CarView]| {
@@ -299,7 +299,7 @@ fn from_above_the_cars_show_as_arrows_in_their_colours_pointing_where_they_head(
     let blue = |p: [u8; 3]| p[2] > 120 && p[0] < 60 && p[1] < 110;
     // Around the grid only (the kerbs are red too).
     let pose = world.car(world.car_id(0).unwrap()).unwrap().pose();
-    let camera = carsim_render::top_camera(world.track(), f64::from(w) / f64::from(h));
+    let camera = carsim_render::cameras::top(world.track(), f64::from(w) / f64::from(h));
     let (x, y) = pixel_of(&camera, pose.position, w, h);
     let near = |c: u32, n: u32| c.saturating_sub(30)..(c + 30).min(n);
     let (xs, ys) = (near(x, w), near(y, h));
@@ -396,7 +396,7 @@ fn from_above_the_hud_never_hides_the_track() {
 
 #[test]
 fn trees_and_posts_stand_where_the_track_file_puts_them() {
-    let text = carsim_world::BUNDLED_TRACKS
+    let text = carsim_world::track::BUNDLED_TRACKS
         .iter()
         .find(|(n, _)| *n == "oval")
         .unwrap()

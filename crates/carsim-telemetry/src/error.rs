@@ -34,7 +34,7 @@ pub enum TelemetryError {
     },
     /// The records file could not be read or saved.
     #[error(transparent)]
-    Records(#[from] carsim_race::RecordsError),
+    Records(#[from] carsim_race::records::RecordsError),
     /// A file attached to a recording (its track or car) is refused; the message names the
     /// recording and the attachment.
     #[error("{0}")]

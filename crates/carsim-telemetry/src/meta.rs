@@ -2,8 +2,8 @@
 
 use std::collections::BTreeMap;
 
-use carsim_core::Fnv1a64;
-use carsim_race::{RaceConfig, RecordedConfig};
+use carsim_core::util::Fnv1a64;
+use carsim_race::{RaceConfig, config::RecordedConfig};
 use serde::{Deserialize, Serialize};
 
 /// The session a recording comes from.
@@ -101,19 +101,19 @@ impl RecordingMeta {
     /// the ranges the command line and the race accept (a step of 1e-300 s or a countdown of
     /// 1e300 s would make a replay or a render run for ever).
     fn check(&self) -> Result<(), String> {
-        let (low, high) = carsim_race::DT_RANGE;
+        let (low, high) = carsim_race::config::DT_RANGE;
         if !(low..=high).contains(&self.dt) {
             return Err(format!(
                 "metadata: dt is {} s; recordings have steps of {low} to {high} s",
-                carsim_core::Short(self.dt)
+                carsim_core::util::Short(self.dt)
             ));
         }
         if let Some(config) = &self.config {
             if config.dt.to_bits() != self.dt.to_bits() {
                 return Err(format!(
                     "metadata: dt is {} s but the race set-up's is {} s",
-                    carsim_core::Short(self.dt),
-                    carsim_core::Short(config.dt)
+                    carsim_core::util::Short(self.dt),
+                    carsim_core::util::Short(config.dt)
                 ));
             }
             let none = Some(std::sync::Arc::from([]));

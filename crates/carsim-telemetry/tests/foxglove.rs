@@ -8,7 +8,7 @@
 use std::collections::BTreeMap;
 
 use carsim_race::RaceConfig;
-use carsim_telemetry::{CarStateMessage, RecordFormat, TRANSFORM_RATE_HZ};
+use carsim_telemetry::{CarStateMessage, RecordFormat, file_format::TRANSFORM_RATE_HZ};
 use foxglove::Decode;
 use foxglove::schemas::{FrameTransform, Log, PosesInFrame, SceneUpdate};
 

@@ -247,9 +247,9 @@ fn the_plot_is_drawn_and_not_blank() {
     let (bytes, _, _) = record(RaceConfig::default().with_laps(1).with_opponents(1));
     let rec = Recording::parse(&bytes, "test.mcap").unwrap();
     let out = std::env::temp_dir().join(format!("carsim-plot-{}.png", std::process::id()));
-    carsim_telemetry::plot(&rec, 0, &out).unwrap();
+    carsim_telemetry::plot::plot(&rec, 0, &out).unwrap();
     let image = image::open(&out).unwrap().to_rgb8();
-    assert_eq!(image.dimensions(), carsim_telemetry::PLOT_SIZE);
+    assert_eq!(image.dimensions(), carsim_telemetry::plot::PLOT_SIZE);
     let pixels: Vec<[u8; 3]> = image.pixels().map(|p| p.0).collect();
     let inked =
         pixels.iter().filter(|p| **p != [255, 255, 255]).count() as f64 / pixels.len() as f64;
@@ -743,15 +743,18 @@ fn ghosts_with_impossible_inputs_are_refused() {
         .map(|_| carsim_core::Controls::full_throttle().into())
         .collect();
     let good = dir.join("good.mcap");
-    carsim_telemetry::write_ghost(&good, &meta, track_text(), &car, &inputs).unwrap();
-    assert_eq!(carsim_telemetry::read_ghost(&good).unwrap().1, inputs);
+    carsim_telemetry::ghost::write_ghost(&good, &meta, track_text(), &car, &inputs).unwrap();
+    assert_eq!(
+        carsim_telemetry::ghost::read_ghost(&good).unwrap().1,
+        inputs
+    );
     for (step, throttle, steer) in [(3, 5.0, 0.0), (7, 1.0, 9.0), (0, f64::NAN, 0.0)] {
         let mut bad = inputs.clone();
         bad[step].controls.throttle = throttle;
         bad[step].controls.steer = steer;
         let path = dir.join(format!("bad-{step}.mcap"));
         // Refused when written…
-        let err = carsim_telemetry::write_ghost(&path, &meta, track_text(), &car, &bad)
+        let err = carsim_telemetry::ghost::write_ghost(&path, &meta, track_text(), &car, &bad)
             .unwrap_err()
             .to_string();
         assert!(err.contains(&format!("step {step}")), "{err}");
@@ -790,7 +793,9 @@ fn ghosts_with_impossible_inputs_are_refused() {
     let mut file = recorder.stop(&race).unwrap();
     std::io::Write::flush(&mut file).unwrap();
     drop(file);
-    let err = carsim_telemetry::read_ghost(&path).unwrap_err().to_string();
+    let err = carsim_telemetry::ghost::read_ghost(&path)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("fed.mcap") && err.contains("step 0"), "{err}");
     inputs.clear();
 }

@@ -4,7 +4,7 @@
 
 use std::hint::black_box;
 
-use carsim_world::CentrelineFollower;
+use carsim_world::follower::CentrelineFollower;
 use carsim_world::{CarInput, CarOptions, World};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;

@@ -52,4 +52,4 @@ pub(crate) fn invalid(origin: &str, reason: impl Into<String>) -> TrackError {
     }
 }
 
-pub(crate) use carsim_core::line_column;
+pub(crate) use carsim_core::util::line_column;

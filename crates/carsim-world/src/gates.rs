@@ -18,14 +18,18 @@ use crate::track::{Gate, Track};
 /// anywhere between the walls crosses them.
 pub const GATE_MARGIN: f64 = 1.0;
 /// A car more than this far above or below a gate passes over or under it (bridges), m.
-pub const GATE_HEIGHT: f64 = 3.0;
+pub(crate) const GATE_HEIGHT: f64 = 3.0;
 /// Moving against the track this fast for this long is driving the wrong way (m/s, s).
 const WRONG_WAY_SPEED: f64 = 2.0;
 const WRONG_WAY_TIME: f64 = 1.0;
 
 /// Where the segment p0→p1 crosses a gate: the fraction along the segment, and whether it
 /// goes forward (in the direction of travel).
-pub fn gate_crossing(gate: &Gate, p0: &Vector3<f64>, p1: &Vector3<f64>) -> Option<(f64, bool)> {
+pub(crate) fn gate_crossing(
+    gate: &Gate,
+    p0: &Vector3<f64>,
+    p1: &Vector3<f64>,
+) -> Option<(f64, bool)> {
     let left = Vector2::new(-gate.direction.y, gate.direction.x);
     let half = gate.half_width + GATE_MARGIN;
     let c = gate.centre.xy();

@@ -26,52 +26,56 @@
 //! assert!(speed > 12.0, "3 s of full throttle: {speed:.1} m/s");
 //! # Ok::<(), carsim_world::WorldError>(())
 //! ```
+//!
+//! ## Where to start
+//!
+//! | you want | look at |
+//! |---|---|
+//! | a track | [`bundled_track`] (by name), [`load_track`] (a name or a file), [`Track`] |
+//! | to write or import a track | [`track::TrackFile`], [`track::import_tum`] (TUM circuits), the limits in [`track`] |
+//! | cars on it | [`World`]: [`World::add_car`], [`World::step`] with a [`CarInput`] per car, [`World::car`] |
+//! | many worlds on one track | [`TrackStatics`] (the shared half), [`WorldState`] (the snapshot) |
+//! | what happened in a step | [`WorldEvent`] (wall hits, resets, gates, shifts) |
+//! | a steady real-time loop | [`FixedStep`] (fixed physics steps from frame times, with interpolation) |
+//! | a simple driver | [`follower`] (pure pursuit along the centreline) |
+//! | lap progress | [`gates`] |
+//! | the road's triangles and the walls | [`mesh`], [`ground`] (ray casts), [`walls`] (swept boxes) |
+//!
+//! The folders follow the same split: `track/` is the static half (files, the spline, checks,
+//! the bundled tracks), `world/` the dynamic half (cars, contact, walls, resets), and the rest
+//! the geometry between them. The [`prelude`] has the types nearly every user names.
 #![forbid(unsafe_code)]
-
-mod follower;
 
 mod clock;
 mod colliders;
 mod convert;
 mod error;
-mod gates;
-
+pub mod follower;
+pub mod gates;
 mod grid;
-mod ground;
-mod mesh;
-mod pose;
-
+pub mod ground;
+pub mod mesh;
+pub mod pose;
 mod statics;
-mod track;
-
+pub mod track;
 mod wall_grid;
-mod walls;
+pub mod walls;
 mod world;
 
 pub use clock::{FixedStep, StepError, Tick};
 pub use error::TrackError;
-pub use follower::{CentrelineFollower, Pursuit, pure_pursuit};
-pub use gates::{GATE_MARGIN, GateChange, GateProgress};
-pub use ground::{GroundHit, GroundIndex, HitSource, TriangleRef};
-pub use mesh::{
-    BOUNDARY_CLEARANCE, BOUNDARY_HEIGHT, Mesh, SurfaceKind, TERRAIN_DROP, TrackGeometry,
-    WALL_FOOTING, WallBox, build_geometry,
-};
-pub use pose::{Pose3, shortest_turn};
+pub use pose::Pose3;
 pub use statics::TrackStatics;
-pub use track::bundled::{
-    BUNDLED_CIRCUITS, BUNDLED_TRACKS, Circuit, DEFAULT_TRACK, bundled_circuit, bundled_names,
-    bundled_title, bundled_track, load_track,
-};
-pub use track::grades::{Steepest, SteepestGrades};
-pub use track::track_file::{ControlPoint, Scenery, TrackFile};
-pub use track::tum::{TumImport, import_tum, is_tum_csv, parse_racing_line};
-pub use track::{
-    BRIDGE_CLEARANCE, Gate, GridSlot, MAX_CONTROL_POINTS, MAX_LAP_LENGTH, MAX_SAMPLES,
-    MAX_TRACK_FILE_BYTES, Sample, Track, TrackPoint, WALL_THICKNESS, read_track_text,
-};
-pub use walls::{OrientedBox, Penetration, SweepHit, WallIndex, box_overlap};
+pub use track::{DEFAULT_TRACK, Track, bundled_names, bundled_track, load_track};
 pub use world::{
     CarId, CarInput, CarOptions, ContactStats, ResetReason, World, WorldCar, WorldError,
     WorldEvent, WorldEventKind, WorldSettings, WorldState,
 };
+
+/// The types nearly every user of the crate names: `use carsim_world::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        CarId, CarInput, CarOptions, FixedStep, Pose3, Tick, Track, TrackStatics, World,
+        WorldError, WorldEvent, WorldEventKind, WorldState, bundled_track,
+    };
+}

@@ -9,7 +9,7 @@ use crate::grid::SpatialGrid;
 use crate::track::{Track, WALL_THICKNESS};
 
 /// Samples per mesh chunk.
-pub const CHUNK_SAMPLES: usize = 64;
+pub(crate) const CHUNK_SAMPLES: usize = 64;
 /// How far walls reach below the road edge, m (no gap under them on bumps).
 pub const WALL_FOOTING: f64 = 0.5;
 /// Terrain lies this far below the road edge, m, so it never shows through the road.
@@ -256,7 +256,7 @@ fn boundary_walls(track: &Track) -> Vec<WallBox> {
     walls
 }
 
-/// Horizontal outward normal of a wall: the direction that points into the road.
-pub fn inward(wall: &WallBox) -> Vector2<f64> {
+/// The horizontal unit normal of a wall that points away from it, into the road.
+pub(crate) fn inward(wall: &WallBox) -> Vector2<f64> {
     -wall.axes[1].xy().normalize()
 }

@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use carsim_core::Fnv1a64;
+use carsim_core::util::Fnv1a64;
 
 use crate::ground::GroundIndex;
 use crate::mesh::{self, TrackGeometry};

@@ -5,7 +5,7 @@ mod common;
 
 use carsim_core::Controls;
 use carsim_world::ResetReason;
-use carsim_world::{BOUNDARY_CLEARANCE, BOUNDARY_HEIGHT, WALL_FOOTING};
+use carsim_world::mesh::{BOUNDARY_CLEARANCE, BOUNDARY_HEIGHT, WALL_FOOTING};
 use carsim_world::{CarInput, CarOptions, World, WorldEventKind};
 use nalgebra::Vector3;
 
@@ -30,8 +30,8 @@ fn boundary_walls_line_the_terrain_and_keep_clear_of_every_road() {
             );
         }
         let edge_distance = track.terrain_width()
-            + 0.5 * carsim_world::WALL_THICKNESS
-            + carsim_world::WALL_THICKNESS;
+            + 0.5 * carsim_world::track::WALL_THICKNESS
+            + carsim_world::track::WALL_THICKNESS;
         for wall in &boundary {
             assert!(
                 (2.0 * wall.half_extents.z - BOUNDARY_HEIGHT - WALL_FOOTING).abs() < 1e-9,
@@ -101,7 +101,7 @@ fn a_car_driven_across_the_terrain_stops_at_its_edge_and_stays_in_the_world() {
         },
         reset: false,
     };
-    let edge = -98.0 - carsim_world::WALL_THICKNESS - track.terrain_width();
+    let edge = -98.0 - carsim_world::track::WALL_THICKNESS - track.terrain_width();
     let mut hits = 0;
     for step in 0..600 {
         world.step(0.01, &[throttle]);

@@ -6,7 +6,7 @@
 
 mod common;
 
-use carsim_world::CentrelineFollower;
+use carsim_world::follower::CentrelineFollower;
 use carsim_world::{CarInput, CarOptions, World, WorldEventKind};
 use common::*;
 

@@ -2,7 +2,7 @@
 //! a car back at the last gate it was credited with, and gates need not be evenly spaced.
 
 use carsim_core::{CarParams, Controls};
-use carsim_world::{CarInput, CarOptions, GateChange, World, WorldEventKind};
+use carsim_world::{CarInput, CarOptions, World, WorldEventKind, gates::GateChange};
 use nalgebra::{Vector2, Vector3};
 
 fn oval() -> carsim_world::Track {
@@ -59,7 +59,7 @@ fn a_gate_passed_outside_the_road_is_not_credited_and_a_reset_returns_to_the_las
     ));
     // Teleport far outside the road (the terrain), just before gate 2, and roll across it.
     let heading = carsim_core::math::atan2(gate.direction.y, gate.direction.x);
-    let outside = gate.half_width + carsim_world::GATE_MARGIN + 8.0;
+    let outside = gate.half_width + carsim_world::gates::GATE_MARGIN + 8.0;
     world
         .place_car(
             id,

@@ -230,7 +230,7 @@ fn cars_reset_onto_one_gate_pass_through_each_other_until_apart() {
         .map(|&id| world.car(id).unwrap().collision_box())
         .collect();
     assert!(
-        carsim_world::box_overlap(&boxes[0], &boxes[1]).is_some_and(|p| p.depth > 1.0),
+        carsim_world::walls::box_overlap(&boxes[0], &boxes[1]).is_some_and(|p| p.depth > 1.0),
         "the resets put the cars on one spot"
     );
     assert!(
@@ -272,7 +272,7 @@ fn cars_reset_onto_one_gate_pass_through_each_other_until_apart() {
         .collect();
     for (a, b) in [(0, 1), (0, 2), (1, 2)] {
         assert!(
-            carsim_world::box_overlap(&boxes[a], &boxes[b]).is_none(),
+            carsim_world::walls::box_overlap(&boxes[a], &boxes[b]).is_none(),
             "cars {a} and {b} still overlap"
         );
     }

@@ -1,7 +1,7 @@
 //! Ground rays on triangle edges, vertices and across the seam between two meshes.
 
-use carsim_world::{GroundIndex, TriangleRef};
-use carsim_world::{Mesh, SurfaceKind};
+use carsim_world::ground::{GroundIndex, TriangleRef};
+use carsim_world::mesh::{Mesh, SurfaceKind};
 use nalgebra::Vector3;
 
 /// A 4 × 2 m sloped grid of 1 m squares (two triangles each) over [x0, x0 + 2] × [0, 2].
@@ -124,7 +124,7 @@ fn a_cached_triangle_accepts_a_ray_exactly_on_its_edge() {
 fn a_hole_under_a_grounded_car_is_bridged_not_fallen_through() {
     use carsim_world::{CarInput, CarOptions, World, WorldEventKind, WorldSettings};
     let track = carsim_world::bundled_track("oval").unwrap();
-    let mut geometry = carsim_world::build_geometry(&track);
+    let mut geometry = carsim_world::mesh::build_geometry(&track);
     // Cut one quad (two triangles, 3 m long) out of the first road chunk, 30 m past the start.
     let quad = (30.0 / track.spacing()) as usize;
     geometry.ground[0].triangles.drain(2 * quad..2 * quad + 2);

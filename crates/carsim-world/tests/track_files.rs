@@ -181,7 +181,7 @@ fn a_road_that_crosses_itself_needs_a_bridge() {
 
 #[test]
 fn a_terrain_apron_that_would_lie_over_the_road_is_refused() {
-    let oval = carsim_world::BUNDLED_TRACKS
+    let oval = carsim_world::track::BUNDLED_TRACKS
         .iter()
         .find(|(n, _)| *n == "oval")
         .unwrap()
@@ -203,7 +203,7 @@ fn a_terrain_apron_that_would_lie_over_the_road_is_refused() {
 fn absurd_sizes_are_refused_before_they_cost_memory() {
     let huge = format!(
         "{HEADER}#{}",
-        "x".repeat(carsim_world::MAX_TRACK_FILE_BYTES)
+        "x".repeat(carsim_world::track::MAX_TRACK_FILE_BYTES)
     );
     assert!(message(&huge).contains("track files are at most"));
     let mut many = String::from(HEADER);
@@ -280,7 +280,7 @@ fn every_bundled_track_meets_its_brief() {
             (a.min(z), b.max(z))
         });
     assert!(
-        hi - lo >= carsim_world::BRIDGE_CLEARANCE,
+        hi - lo >= carsim_world::track::BRIDGE_CLEARANCE,
         "crossing heights {near:?}"
     );
     for track in [oval, hill, eight] {
@@ -395,7 +395,7 @@ fn curves_tighter_than_a_car_can_follow_are_refused() {
 fn scenery_spacings_are_read_defaulted_and_checked() {
     let good = square(200.0, [0.0; 4]);
     let track = load(&format!("{HEADER}{good}")).unwrap();
-    assert_eq!(track.scenery(), &carsim_world::Scenery::default());
+    assert_eq!(track.scenery(), &carsim_world::track::Scenery::default());
     assert_eq!((track.scenery().trees, track.scenery().posts), (24.0, 50.0));
     let bare = load(&format!(
         "{HEADER}{good}\n[scenery]\ntrees = 0\nposts = 12.5\n"

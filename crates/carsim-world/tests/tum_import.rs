@@ -7,7 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
-use carsim_world::{Track, import_tum, load_track};
+use carsim_world::{Track, load_track, track::import_tum};
 
 fn data(file: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -379,7 +379,7 @@ fn a_racing_line_is_kept_as_where_it_crosses_the_road() {
 
 #[test]
 fn the_bundled_circuits_carry_their_racing_lines() {
-    for circuit in carsim_world::BUNDLED_CIRCUITS {
+    for circuit in carsim_world::track::BUNDLED_CIRCUITS {
         let track = carsim_world::bundled_track(circuit.name).unwrap();
         let line: Vec<(f64, f64)> = circuit
             .racing_line
@@ -420,12 +420,12 @@ fn the_bundled_circuits_carry_their_racing_lines() {
 #[test]
 fn a_bundled_track_has_the_title_a_menu_shows() {
     assert_eq!(
-        carsim_world::bundled_title("hill").as_deref(),
+        carsim_world::track::bundled_title("hill").as_deref(),
         Some("Hill Circuit")
     );
     assert_eq!(
-        carsim_world::bundled_title("spielberg").as_deref(),
+        carsim_world::track::bundled_title("spielberg").as_deref(),
         Some("Red Bull Ring")
     );
-    assert_eq!(carsim_world::bundled_title("no-such-track"), None);
+    assert_eq!(carsim_world::track::bundled_title("no-such-track"), None);
 }

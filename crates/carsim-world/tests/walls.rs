@@ -321,7 +321,10 @@ fn the_walls_are_continuous_along_both_edges_of_every_track() {
 /// wall: only the part of the car beside the wall counts toward its depth.
 #[test]
 fn only_the_part_of_a_car_beside_a_wall_counts_toward_its_depth() {
-    use carsim_world::{OrientedBox, WallBox, WallIndex};
+    use carsim_world::{
+        mesh::WallBox,
+        walls::{OrientedBox, WallIndex},
+    };
     // A wall 3 m long along x, its road face at y = −0.25 (the road at y < 0).
     let wall = WallBox {
         centre: Vector3::new(0.0, 0.0, 0.25),

@@ -146,7 +146,7 @@ impl Score {
         let file: ScoreFile = toml::from_str(text).map_err(|e| {
             let (line, column) = e
                 .span()
-                .map_or((1, 1), |s| carsim_core::line_column(text, s.start));
+                .map_or((1, 1), |s| carsim_core::util::line_column(text, s.start));
             bad(format!("{line}:{column}: {}", e.message()))
         })?;
         if !(file.tempo.is_finite() && (30.0..=300.0).contains(&file.tempo)) {

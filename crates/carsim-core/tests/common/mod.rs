@@ -2,7 +2,7 @@
 //! `shared/reference/boxster-s.md`, not read from the code.
 #![allow(dead_code)]
 
-use carsim_core::{Car, CarParams, Controls, Gear, Ground, InputShaper, Transmission};
+use carsim_core::{Car, CarParams, Controls, Gear, Ground, Transmission, input::InputShaper};
 
 pub const MASS: f64 = 1393.0;
 pub const AREA: f64 = 1.94;

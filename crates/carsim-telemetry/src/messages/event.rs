@@ -1,6 +1,6 @@
 //! The race's events, as recorded.
 
-use carsim_race::{RaceEvent, RaceResults, TimingEvent};
+use carsim_race::{RaceEvent, RaceResults, timing::TimingEvent};
 use carsim_world::WorldEventKind;
 use serde::{Deserialize, Serialize};
 

@@ -89,7 +89,7 @@ macro_rules! recorded_message {
             /// order, a missing one at its default, unknown ones skipped.
             ///
             /// # Errors
-            /// What is wrong with the bytes and where (see [`WireError`](crate::WireError)).
+            /// What is wrong with the bytes and where (see [`WireError`](crate::file_format::WireError)).
             pub fn read_protobuf(
                 bytes: &[u8],
             ) -> Result<Self, $crate::messages::wire::WireError> {

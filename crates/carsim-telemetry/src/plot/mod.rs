@@ -3,6 +3,8 @@
 
 pub(crate) mod compare;
 
+pub use compare::{LapChoice, compare, completed_laps};
+
 use std::path::Path;
 
 use carsim_world::Track;

@@ -286,7 +286,7 @@ impl Sink for Collect {
                             "car {k}'s state at step {} holds {field} = {}, which no car could \
                              have (the file is corrupt or crafted)",
                             state.step,
-                            carsim_core::Short(value)
+                            carsim_core::util::Short(value)
                         ),
                     ));
                 }

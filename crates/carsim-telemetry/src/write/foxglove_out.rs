@@ -11,7 +11,10 @@
 
 use carsim_core::CarParams;
 use carsim_race::{Entrant, Race};
-use carsim_world::{Pose3, SurfaceKind, TrackStatics, WallBox};
+use carsim_world::{
+    Pose3, TrackStatics,
+    mesh::{SurfaceKind, WallBox},
+};
 use foxglove::Encode;
 use foxglove::schemas::{
     Color, CubePrimitive, CylinderPrimitive, FrameTransform, Log, Point3, Pose, PosesInFrame,

@@ -663,7 +663,7 @@ impl<W: Write + Send + 'static> Recorder<W> {
                             "car {car}'s state at step {} has {field} = {}, which cannot be \
                              recorded; the recording stops here",
                             state.step,
-                            carsim_core::Short(value)
+                            carsim_core::util::Short(value)
                         ),
                     ));
                 }

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use carsim_core::CarParams;
-use carsim_race::{RaceConfig, Records, TrialResults};
+use carsim_race::{RaceConfig, TrialResults, records::Records};
 use carsim_world::CarInput;
 
 use crate::error::TelemetryError;
@@ -88,7 +88,7 @@ fn remove_stale_temporaries(records_file: &Path) {
 /// [`TelemetryError::Records`] when the records file cannot be read or saved,
 /// [`TelemetryError::WriteGhost`] when the ghost cannot be written; [`TelemetryError::Records`]
 /// also when another session holds the records file for longer than
-/// [`carsim_race::RECORDS_LOCK_WAIT`].
+/// [`carsim_race::records::RECORDS_LOCK_WAIT`].
 pub fn keep_best_lap(
     records_file: &Path,
     results: &TrialResults,
@@ -96,7 +96,7 @@ pub fn keep_best_lap(
     setting: TrialSetting<'_>,
 ) -> Result<KeptLap, TelemetryError> {
     // Held to the end: a session that ends at the same time merges its record with ours.
-    let _lock = Records::lock(records_file, carsim_race::RECORDS_LOCK_WAIT)?;
+    let _lock = Records::lock(records_file, carsim_race::records::RECORDS_LOCK_WAIT)?;
     remove_stale_temporaries(records_file);
     let loaded = Records::load(records_file)?;
     let mut book = loaded.records;

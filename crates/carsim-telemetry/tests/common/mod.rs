@@ -6,13 +6,13 @@
 use std::io::Cursor;
 
 use carsim_core::CarParams;
-use carsim_race::{ControlsScript, PlayerDriver, Race, RaceConfig};
+use carsim_race::{PlayerDriver, Race, RaceConfig, drivers::ControlsScript};
 use carsim_telemetry::{CarStateMessage, RecordFormat, Recorder, RecordingMeta};
 
 pub const TRACK: &str = "oval";
 
 pub fn track_text() -> &'static str {
-    carsim_world::BUNDLED_TRACKS
+    carsim_world::track::BUNDLED_TRACKS
         .iter()
         .find(|(n, _)| *n == TRACK)
         .unwrap()

@@ -1,7 +1,7 @@
 //! Building a track from its file: reading and validating the file, sampling the centreline
 //! from the start line, and laying out the gates and the start grid.
 
-use carsim_core::{Short, math};
+use carsim_core::{math, util::Short};
 use nalgebra::{Vector2, Vector3};
 
 use super::spline;
@@ -35,7 +35,10 @@ fn curvature_table(samples: &[Sample]) -> Vec<Vec<f64>> {
 const MIN_SCENERY_SPACING: f64 = 5.0;
 
 /// Checks a track's scenery: each spacing 0 (none) or from 5 m to 10 km.
-fn scenery(origin: &str, scenery: &crate::Scenery) -> Result<crate::Scenery, TrackError> {
+fn scenery(
+    origin: &str,
+    scenery: &crate::track::Scenery,
+) -> Result<crate::track::Scenery, TrackError> {
     for (what, spacing) in [
         ("scenery.trees", scenery.trees),
         ("scenery.posts", scenery.posts),

@@ -1,7 +1,7 @@
 //! The checks a built track must pass to be drivable: no terrain over the road, no curve
 //! tighter than a car can follow, and no crossing without a bridge.
 
-use carsim_core::{Short, math};
+use carsim_core::{math, util::Short};
 use nalgebra::Vector3;
 
 use super::*;

@@ -3,7 +3,7 @@
 //! car racing on it can climb from rest or hold still on (the track and the car, when the car
 //! is added). A car that stops, or is reset, on a steeper stretch would be stuck there.
 
-use carsim_core::{CarParams, Short, math};
+use carsim_core::{CarParams, math, util::Short};
 
 use crate::error::{TrackError, invalid};
 use crate::track::Track;

@@ -4,7 +4,8 @@
 //! The track's static half lives here: the file format (`track_file`), the spline through
 //! its control points (`spline`), building and checking a track from a file (`build`,
 //! `checks`, `grades`), the questions timing and drivers ask of it (`queries`), and the
-//! tracks that ship with carsim (`bundled`).
+//! tracks that ship with carsim (`bundled`). What a user needs of them is re-exported here,
+//! with the limits a track file must keep to.
 
 use carsim_core::math;
 use nalgebra::{Vector2, Vector3};
@@ -20,6 +21,14 @@ pub(crate) mod spline;
 pub(crate) mod track_file;
 pub(crate) mod tum;
 mod tum_racing_line;
+
+pub use bundled::{
+    BUNDLED_CIRCUITS, BUNDLED_TRACKS, Circuit, DEFAULT_TRACK, bundled_circuit, bundled_names,
+    bundled_title, bundled_track, load_track,
+};
+pub use grades::{Steepest, SteepestGrades};
+pub use track_file::{ControlPoint, Scenery, TrackFile};
+pub use tum::{TumImport, import_tum, is_tum_csv, parse_racing_line};
 
 /// The largest track file accepted, bytes.
 pub const MAX_TRACK_FILE_BYTES: usize = 1 << 20;
@@ -148,7 +157,7 @@ pub struct TrackPoint {
 /// them, so none of it can be changed alone. To change a track, change its [`TrackFile`] and
 /// build it again.
 ///
-/// [`TrackFile`]: crate::TrackFile
+/// [`TrackFile`]: crate::track::TrackFile
 #[derive(Debug, Clone, Serialize)]
 pub struct Track {
     /// Display name.
@@ -172,7 +181,7 @@ pub struct Track {
     /// Lowest and highest centreline elevation, m.
     pub(crate) elevation_range: (f64, f64),
     /// What stands beside it (drawn only).
-    pub(crate) scenery: crate::Scenery,
+    pub(crate) scenery: crate::track::Scenery,
     /// `curvature_max[j][i]`: the largest |curvature| of the 2^j samples from sample i on
     /// (round the lap), so the largest over any stretch takes two lookups instead of a loop
     /// over the stretch (the autopilot asks every step, over a braking distance).

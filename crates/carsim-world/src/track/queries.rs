@@ -58,7 +58,7 @@ impl Track {
     }
 
     /// What stands beside the road (drawn only).
-    pub fn scenery(&self) -> &crate::Scenery {
+    pub fn scenery(&self) -> &crate::track::Scenery {
         &self.scenery
     }
     /// The corners of the box around the centreline: lowest and highest x, y and z.

@@ -1,6 +1,6 @@
 //! What a world step reports.
 
-use carsim_core::Shift;
+use carsim_core::gearbox::Shift;
 use serde::{Deserialize, Serialize};
 
 use super::CarId;
@@ -47,7 +47,7 @@ pub enum WorldEventKind {
     Shift(Shift),
     /// The car was put back on the track.
     Reset(ResetReason),
-    /// The car's gate count changed (see [`crate::GateProgress`]).
+    /// The car's gate count changed (see [`crate::gates::GateProgress`]).
     Gate(GateChange),
 }
 
