@@ -3,12 +3,11 @@
 use std::time::Instant;
 
 use anyhow::Result;
-use carsim_core::{Car, CarParams, Controls, Ground};
+use carsim_core::CarParams;
+use carsim_core::workload::RollingCar;
 use carsim_race::{Race, RaceConfig};
 use carsim_telemetry::RecordFormat;
-use std::sync::Arc;
-
-use carsim_world::{CarInput, CarOptions, World, follower::CentrelineFollower};
+use carsim_world::workload::FollowerField;
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -37,50 +36,28 @@ fn stat(name: &'static str, unit: &'static str, mut values: Vec<f64>) -> Stat {
     }
 }
 
+/// Steps of the car alone (the workload of `carsim-core`'s benchmark).
 fn core_steps_per_second() -> f64 {
-    let mut car = Car::new(CarParams::boxster_s()).expect("the bundled car is valid");
-    let controls = Controls {
-        throttle: 0.8,
-        steer: 0.1,
-        ..Controls::default()
-    };
-    let ground = Ground::sloped(0.03);
+    let mut rolling = RollingCar::new();
     let steps = 2_000_000;
     let start = Instant::now();
     for _ in 0..steps {
-        car.step(0.01, &controls, &ground);
+        rolling.step();
     }
-    std::hint::black_box(car.state());
+    std::hint::black_box(rolling.car.state());
     steps as f64 / start.elapsed().as_secs_f64()
 }
 
+/// Car-steps of four cars in a world on the hill (the workload of `carsim-world`'s benchmark).
 fn world_steps_per_second() -> f64 {
     let track = carsim_world::bundled_track("hill").expect("a bundled track");
-    let mut world = World::new(track.clone());
-    let params = Arc::new(CarParams::boxster_s());
-    let ids: Vec<_> = (0..4)
-        .map(|s| {
-            world
-                .add_car(Arc::clone(&params), s, CarOptions::ghost())
-                .expect("valid")
-        })
-        .collect();
-    let pilots: Vec<CentrelineFollower> = (0..4)
-        .map(|k| CentrelineFollower {
-            lane: 1.5 * k as f64 - 2.0,
-            ..CentrelineFollower::default()
-        })
-        .collect();
-    let mut inputs = vec![CarInput::default(); 4];
+    let mut field = FollowerField::rolling(track, 4).expect("the hill has four grid slots");
     let steps = 50_000;
     let start = Instant::now();
     for _ in 0..steps {
-        for (k, id) in ids.iter().enumerate() {
-            inputs[k].controls = pilots[k].drive(&track, &world.cars()[id.index()]);
-        }
-        world.step(0.01, &inputs);
+        field.step();
     }
-    (steps * ids.len()) as f64 / start.elapsed().as_secs_f64()
+    (steps * field.cars().len()) as f64 / start.elapsed().as_secs_f64()
 }
 
 /// The default race unrecorded: its real-time factor and the seconds it took.

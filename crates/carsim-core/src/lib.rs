@@ -34,6 +34,7 @@
 //! | the forces, alone | [`forces`] (drag, rolling, slopes, lateral) |
 //! | the single-track drift model | [`drift`] |
 //! | deterministic maths | [`math`] (libm, the same bits on every platform) |
+//! | the workload carsim's benchmarks time | [`workload`] |
 //!
 //! The [`prelude`] has the types nearly every user of the crate names. Everything else that is
 //! public is in the modules above; the physics inside [`Car::step`] (the right-hand side, the
@@ -54,6 +55,7 @@ pub mod math;
 mod ode;
 pub mod params;
 mod params_check;
+pub mod workload;
 
 pub use car::{Car, CarState, Ground, StepOutcome};
 pub use error::ParamsError;

@@ -12,27 +12,88 @@ use pyo3::types::PyDict;
 use crate::errors::{env_error, value_error};
 use crate::track::{resolve, resolve_name};
 
-/// The set-up from Python's arguments.
-#[allow(clippy::too_many_arguments)]
-fn env_config(
-    track: Option<&Bound<'_, PyAny>>,
-    mode: &str,
+/// The keyword arguments `Env` and `VecEnv` share, at their defaults until given.
+struct EnvOptions<'py> {
+    mode: String,
     laps: u32,
     opponents: usize,
     rubber_band: bool,
     frame_skip: i64,
     max_time: Option<f64>,
-    shaping: &str,
+    shaping: String,
     ray_range: f64,
     reward: Option<HashMap<String, f64>>,
-    car: Option<&Bound<'_, PyAny>>,
-) -> PyResult<EnvConfig> {
+    car: Option<Bound<'py, PyAny>>,
+}
+
+impl<'py> EnvOptions<'py> {
+    /// The options from the keyword arguments of `caller` (named in errors, as Python does).
+    fn from_kwargs(caller: &str, kwargs: Option<&Bound<'py, PyDict>>) -> PyResult<Self> {
+        let mut options = EnvOptions {
+            mode: "race".to_owned(),
+            laps: 1,
+            opponents: 0,
+            rubber_band: true,
+            frame_skip: 2,
+            max_time: None,
+            shaping: "analog".to_owned(),
+            ray_range: 100.0,
+            reward: None,
+            car: None,
+        };
+        for (key, value) in kwargs.into_iter().flat_map(|kwargs| kwargs.iter()) {
+            let key: String = key.extract()?;
+            // A value of the wrong kind keeps its exception type (TypeError, OverflowError) and
+            // names the keyword, as Python's own argument errors do.
+            let typed = |e: PyErr| {
+                let py = value.py();
+                PyErr::from_type(
+                    e.get_type(py),
+                    format!("{caller}() argument '{key}': {}", e.value(py)),
+                )
+            };
+            match key.as_str() {
+                "mode" => options.mode = value.extract().map_err(typed)?,
+                "laps" => options.laps = value.extract().map_err(typed)?,
+                "opponents" => options.opponents = value.extract().map_err(typed)?,
+                "rubber_band" => options.rubber_band = value.extract().map_err(typed)?,
+                "frame_skip" => options.frame_skip = value.extract().map_err(typed)?,
+                "max_time" => options.max_time = value.extract().map_err(typed)?,
+                "shaping" => options.shaping = value.extract().map_err(typed)?,
+                "ray_range" => options.ray_range = value.extract().map_err(typed)?,
+                "reward" => options.reward = value.extract().map_err(typed)?,
+                "car" => options.car = (!value.is_none()).then_some(value),
+                _ => {
+                    return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                        "{caller}() got an unexpected keyword argument '{key}'"
+                    )));
+                }
+            }
+        }
+        Ok(options)
+    }
+}
+
+/// The set-up from Python's arguments.
+fn env_config(track: Option<&Bound<'_, PyAny>>, options: EnvOptions<'_>) -> PyResult<EnvConfig> {
+    let EnvOptions {
+        mode,
+        laps,
+        opponents,
+        rubber_band,
+        frame_skip,
+        max_time,
+        shaping,
+        ray_range,
+        reward,
+        car,
+    } = options;
     let (statics, _, _) = match track {
         Some(t) => resolve(t)?,
         None => resolve_name("oval")?,
     };
     let mut config = EnvConfig::new(statics);
-    config.mode = match mode {
+    config.mode = match mode.as_str() {
         "race" => EnvMode::Race,
         "trial" => EnvMode::Trial,
         other => {
@@ -41,7 +102,7 @@ fn env_config(
             )));
         }
     };
-    config.shaping = match shaping {
+    config.shaping = match shaping.as_str() {
         "analog" => Shaping::Analog,
         "keys" => Shaping::Keys,
         other => {
@@ -72,7 +133,7 @@ fn env_config(
     }
     config.max_time = max_time;
     config.ray_range = ray_range;
-    config.params = Arc::new(crate::track::car(car)?);
+    config.params = Arc::new(crate::track::car(car.as_ref())?);
     let mut weights = Reward::default();
     for (key, value) in reward.unwrap_or_default() {
         match key.as_str() {
@@ -119,36 +180,12 @@ pub(crate) struct Env {
 impl Env {
     /// An environment on `track` (default the oval).
     #[new]
-    #[pyo3(signature = (track = None, *, mode = "race", laps = 1, opponents = 0,
-        rubber_band = true, frame_skip = 2, max_time = None, shaping = "analog",
-        ray_range = 100.0, reward = None, car = None))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (track = None, **options))]
     fn new(
         track: Option<&Bound<'_, PyAny>>,
-        mode: &str,
-        laps: u32,
-        opponents: usize,
-        rubber_band: bool,
-        frame_skip: i64,
-        max_time: Option<f64>,
-        shaping: &str,
-        ray_range: f64,
-        reward: Option<HashMap<String, f64>>,
-        car: Option<&Bound<'_, PyAny>>,
+        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let config = env_config(
-            track,
-            mode,
-            laps,
-            opponents,
-            rubber_band,
-            frame_skip,
-            max_time,
-            shaping,
-            ray_range,
-            reward,
-            car,
-        )?;
+        let config = env_config(track, EnvOptions::from_kwargs("Env", options)?)?;
         Ok(Env {
             env: carsim_env::Env::new(config).map_err(env_error)?,
             #[cfg(feature = "pixels")]
@@ -277,37 +314,13 @@ pub(crate) struct VecEnv {
 impl VecEnv {
     /// `num_envs` environments on `track`, sharing its static data; same arguments as `Env`.
     #[new]
-    #[pyo3(signature = (num_envs, track = None, *, mode = "race", laps = 1, opponents = 0,
-        rubber_band = true, frame_skip = 2, max_time = None, shaping = "analog",
-        ray_range = 100.0, reward = None, car = None))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (num_envs, track = None, **options))]
     fn new(
         num_envs: i64,
         track: Option<&Bound<'_, PyAny>>,
-        mode: &str,
-        laps: u32,
-        opponents: usize,
-        rubber_band: bool,
-        frame_skip: i64,
-        max_time: Option<f64>,
-        shaping: &str,
-        ray_range: f64,
-        reward: Option<HashMap<String, f64>>,
-        car: Option<&Bound<'_, PyAny>>,
+        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let config = env_config(
-            track,
-            mode,
-            laps,
-            opponents,
-            rubber_band,
-            frame_skip,
-            max_time,
-            shaping,
-            ray_range,
-            reward,
-            car,
-        )?;
+        let config = env_config(track, EnvOptions::from_kwargs("VecEnv", options)?)?;
         let num_envs = usize::try_from(num_envs)
             .ok()
             .filter(|n| (1..=carsim_env::MAX_ENVS).contains(n))

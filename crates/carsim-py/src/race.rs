@@ -244,42 +244,23 @@ impl Race {
         force: bool,
         record_format: &str,
     ) -> PyResult<Self> {
-        let (statics, name, text) = match track {
-            Some(t) => resolve(t)?,
-            None => resolve_name(carsim_world::DEFAULT_TRACK)?,
-        };
-        let params = crate::track::car(car)?;
-        let config = config(
-            mode,
-            statics.track().length(),
-            laps,
-            opponents,
-            seed,
-            rubber_band,
-            player_driver(player, skill)?,
-            countdown,
-        )?;
-        let race = carsim_race::Race::new(statics, Arc::new(params.clone()), config.clone())
-            .map_err(race_error)?;
-        let inputs = inputs_of(track, car);
-        let recording = record
-            .map(|path| {
-                open_recording(
-                    path,
-                    force,
-                    &inputs,
-                    mode,
-                    &name,
-                    &text,
-                    &race,
-                    record_format,
-                )
-            })
-            .transpose()?;
-        Ok(Race {
-            race,
-            recording: Mutex::new(recording),
-        })
+        Race::open(
+            track,
+            RaceOptions {
+                laps,
+                opponents,
+                seed,
+                rubber_band,
+                mode,
+                player,
+                skill,
+                countdown,
+                car,
+                record,
+                force,
+                record_format,
+            },
+        )
     }
 
     /// The player's controls from now on: steer −1..1 (positive to the left), throttle and
@@ -490,6 +471,80 @@ impl Race {
     }
 }
 
+impl Race {
+    /// A race set up with `options` (what the keyword arguments of `Race`, `run_race` and
+    /// `run_trial` say).
+    fn open(track: Option<&Bound<'_, PyAny>>, options: RaceOptions<'_, '_>) -> PyResult<Self> {
+        let RaceOptions {
+            laps,
+            opponents,
+            seed,
+            rubber_band,
+            mode,
+            player,
+            skill,
+            countdown,
+            car,
+            record,
+            force,
+            record_format,
+        } = options;
+        let (statics, name, text) = match track {
+            Some(t) => resolve(t)?,
+            None => resolve_name(carsim_world::DEFAULT_TRACK)?,
+        };
+        let params = crate::track::car(car)?;
+        let config = config(
+            mode,
+            statics.track().length(),
+            laps,
+            opponents,
+            seed,
+            rubber_band,
+            player_driver(player, skill)?,
+            countdown,
+        )?;
+        let race = carsim_race::Race::new(statics, Arc::new(params.clone()), config.clone())
+            .map_err(race_error)?;
+        let inputs = inputs_of(track, car);
+        let recording = record
+            .map(|path| {
+                open_recording(
+                    path,
+                    force,
+                    &inputs,
+                    mode,
+                    &name,
+                    &text,
+                    &race,
+                    record_format,
+                )
+            })
+            .transpose()?;
+        Ok(Race {
+            race,
+            recording: Mutex::new(recording),
+        })
+    }
+}
+
+/// What a race is set up with: the keyword arguments of `Race`, of which `run_race` and
+/// `run_trial` take some and fix the rest.
+struct RaceOptions<'a, 'py> {
+    laps: u32,
+    opponents: usize,
+    seed: u64,
+    rubber_band: bool,
+    mode: &'a str,
+    player: &'a str,
+    skill: f64,
+    countdown: Option<f64>,
+    car: Option<&'a Bound<'py, PyAny>>,
+    record: Option<&'a str>,
+    force: bool,
+    record_format: &'a str,
+}
+
 /// Runs a race headless to its end (the player's car driven by the autopilot) and returns
 /// the results; `record` a path to record it to MCAP. Same arguments as `Race`.
 #[pyfunction]
@@ -509,21 +564,21 @@ pub(crate) fn run_race(
     force: bool,
     record_format: &str,
 ) -> PyResult<Py<PyAny>> {
-    let mut race = Race::new(
-        track,
+    let options = RaceOptions {
         laps,
         opponents,
         seed,
         rubber_band,
-        "race",
-        "autopilot",
+        mode: "race",
+        player: "autopilot",
         skill,
-        None,
+        countdown: None,
         car,
         record,
         force,
         record_format,
-    )?;
+    };
+    let mut race = Race::open(track, options)?;
     finish(py, &mut race)
 }
 
@@ -543,21 +598,21 @@ pub(crate) fn run_trial(
     force: bool,
     record_format: &str,
 ) -> PyResult<Py<PyAny>> {
-    let mut race = Race::new(
-        track,
+    let options = RaceOptions {
         laps,
-        0,
+        opponents: 0,
         seed,
-        false,
-        "trial",
-        "autopilot",
+        rubber_band: false,
+        mode: "trial",
+        player: "autopilot",
         skill,
-        None,
+        countdown: None,
         car,
         record,
         force,
         record_format,
-    )?;
+    };
+    let mut race = Race::open(track, options)?;
     finish(py, &mut race)
 }
 

@@ -4,59 +4,29 @@
 
 use std::hint::black_box;
 
-use carsim_world::follower::CentrelineFollower;
-use carsim_world::{CarInput, CarOptions, World};
+use carsim_world::World;
+use carsim_world::workload::FollowerField;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 
-/// Four cars rolled for 10 s on `name`, spread over the lap at speed, with their drivers.
-fn rolling(name: &str) -> (World, Vec<carsim_world::CarId>, Vec<CentrelineFollower>) {
+/// Four cars rolled for 10 s on `name` (the workload `carsim bench` times too).
+fn rolling(name: &str) -> FollowerField {
     let track = carsim_world::bundled_track(name).expect("a bundled track");
-    let mut world = World::new(track.clone());
-    let ids: Vec<_> = (0..4)
-        .map(|slot| {
-            world
-                .add_car(
-                    carsim_core::CarParams::boxster_s(),
-                    slot,
-                    CarOptions::ghost(),
-                )
-                .expect("valid car")
-        })
-        .collect();
-    let pilots: Vec<CentrelineFollower> = (0..4)
-        .map(|k| CentrelineFollower {
-            lane: 1.5 * k as f64 - 2.0,
-            ..CentrelineFollower::default()
-        })
-        .collect();
-    let mut inputs = vec![CarInput::default(); 4];
-    // Roll for 10 s so the cars are at speed, spread over the lap.
-    for _ in 0..1000 {
-        for (k, id) in ids.iter().enumerate() {
-            inputs[k].controls = pilots[k].drive(&track, world.car(*id).unwrap());
-        }
-        world.step(0.01, &inputs);
-    }
-    (world, ids, pilots)
+    FollowerField::rolling(track, 4).expect("four grid slots")
 }
 
 fn world_step(c: &mut Criterion) {
-    let (mut world, ids, pilots) = rolling("hill");
-    let track = world.track().clone();
-    let mut inputs = vec![CarInput::default(); 4];
+    let mut field = rolling("hill");
     c.bench_function("world_step_4_cars", |b| {
         b.iter(|| {
-            for (k, id) in ids.iter().enumerate() {
-                inputs[k].controls = pilots[k].drive(&track, world.car(*id).unwrap());
-            }
-            world.step(0.01, &inputs);
-            black_box(world.events().len())
+            field.step();
+            black_box(field.world().events().len())
         })
     });
 
+    let world = field.world();
     let ground = world.ground();
-    let p = world.car(ids[0]).unwrap().pose().position;
+    let p = world.car(field.cars()[0]).unwrap().pose().position;
     let origin = Vector3::new(p.x, p.y, p.z + 1.0);
     let down = Vector3::new(0.0, 0.0, -1.0);
     let cached = ground
@@ -110,16 +80,11 @@ fn largest_circuit(c: &mut Criterion) {
             b.iter(|| black_box(World::new(black_box(track.clone()))))
         });
     }
-    let (mut world, ids, pilots) = rolling("silverstone");
-    let track = world.track().clone();
-    let mut inputs = vec![CarInput::default(); 4];
+    let mut field = rolling("silverstone");
     c.bench_function("world_step_4_cars_silverstone", |b| {
         b.iter(|| {
-            for (k, id) in ids.iter().enumerate() {
-                inputs[k].controls = pilots[k].drive(&track, world.car(*id).unwrap());
-            }
-            world.step(0.01, &inputs);
-            black_box(world.events().len())
+            field.step();
+            black_box(field.world().events().len())
         })
     });
 }

@@ -40,6 +40,7 @@
 //! | a simple driver | [`follower`] (pure pursuit along the centreline) |
 //! | lap progress | [`gates`] |
 //! | the road's triangles and the walls | [`mesh`], [`ground`] (ray casts), [`walls`] (swept boxes) |
+//! | the workload carsim's benchmarks time | [`workload`] |
 //!
 //! The folders follow the same split: `track/` is the static half (files, the spline, checks,
 //! the bundled tracks), `world/` the dynamic half (cars, contact, walls, resets), and the rest
@@ -60,6 +61,7 @@ mod statics;
 pub mod track;
 mod wall_grid;
 pub mod walls;
+pub mod workload;
 mod world;
 
 pub use clock::{FixedStep, StepError, Tick};
