@@ -34,7 +34,7 @@ fn wav(path: &std::path::Path) -> (u16, u32, u16, usize, i16) {
 fn the_demo_is_a_minute_of_stereo_sound() {
     let d = dir("audio-demo");
     let out = d.join("demo.wav");
-    let run = carsim(&["audio", "--demo", out.to_str().unwrap()]);
+    let run = cli("audio --demo").arg(out.to_str().unwrap()).run();
     assert!(
         run.status.success(),
         "{}",
@@ -52,25 +52,16 @@ fn the_demo_is_a_minute_of_stereo_sound() {
 fn a_recording_gets_its_soundtrack_and_the_same_one_every_time() {
     let d = dir("audio-render");
     let file = d.join("race.mcap");
-    ok(&carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--track",
-        "oval",
-        "--opponents",
-        "1",
-        "--record",
-        file.to_str().unwrap(),
-    ]));
+    ok(&cli("race --laps 1 --track oval --opponents 1 --record")
+        .arg(file.to_str().unwrap())
+        .run());
     let (a, b) = (d.join("a.wav"), d.join("b.wav"));
     for out in [&a, &b] {
-        ok(&carsim(&[
-            "render",
-            file.to_str().unwrap(),
-            "--audio",
-            out.to_str().unwrap(),
-        ]));
+        ok(&cli("render")
+            .arg(file.to_str().unwrap())
+            .words("--audio")
+            .arg(out.to_str().unwrap())
+            .run());
     }
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     let (channels, _, _, frames, peak) = wav(&a);

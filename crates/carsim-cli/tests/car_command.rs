@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::carsim;
+use common::{carsim, cli};
 
 #[test]
 fn the_car_report_is_printed_as_json_with_every_figure() {
@@ -43,11 +43,11 @@ fn a_broken_car_file_is_reported_with_file_line_and_column() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("broken.toml");
     std::fs::write(&path, "name = \"x\"\n[body]\nmass = = 3\n").unwrap();
-    let out = carsim(&["car", "--params", path.to_str().unwrap()]);
+    let out = cli("car --params").arg(path.to_str().unwrap()).run();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains(&format!("{}:3:8", path.display())), "{err}");
-    let missing = carsim(&["car", "--params", "/nonexistent/car.toml"]);
+    let missing = cli("car --params /nonexistent/car.toml").run();
     assert!(
         String::from_utf8_lossy(&missing.stderr)
             .contains("cannot read car file /nonexistent/car.toml")

@@ -12,16 +12,12 @@ use common::*;
 fn recorded_race(dir: &std::path::Path, opponents: u8) -> String {
     let rec = dir.join("race.mcap").to_str().unwrap().to_owned();
     let opponents = opponents.to_string();
-    ok(&carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        &opponents,
-        "--record",
-        &rec,
-        "-q",
-    ]));
+    ok(&cli("race --laps 1 --opponents")
+        .arg(&opponents)
+        .words("--record")
+        .arg(&rec)
+        .words("-q")
+        .run());
     rec
 }
 
@@ -94,16 +90,10 @@ fn a_script_alone_means_the_script_drives() {
     let dir = dir("script-alone");
     let script = dir.join("drive.csv");
     std::fs::write(&script, "time,throttle,brake,steer\n0,1,0,0\n").unwrap();
-    let out = carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "0",
-        "--script",
-        script.to_str().unwrap(),
-        "--json",
-    ]);
+    let out = cli("race --laps 1 --opponents 0 --script")
+        .arg(script.to_str().unwrap())
+        .words("--json")
+        .run();
     let json: serde_json::Value = serde_json::from_str(&ok(&out)).unwrap();
     assert_eq!(json["rows"].as_array().unwrap().len(), 1);
 }
@@ -119,27 +109,24 @@ fn status_lines_go_to_stderr_and_quiet_silences_them() {
     let dir = dir("quiet");
     let rec = dir.join("race.mcap");
     let rec = rec.to_str().unwrap();
-    let loud = carsim(&["race", "--laps", "1", "--opponents", "1", "--record", rec]);
+    let loud = cli("race --laps 1 --opponents 1 --record").arg(rec).run();
     let table = ok(&loud);
     assert!(table.contains("Player"), "results on stdout: {table}");
     assert!(!table.contains("recorded to"), "{table}");
     assert!(stderr(&loud).contains("recorded to"), "{}", stderr(&loud));
-    let quiet = carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "1",
-        "--record",
-        rec,
-        "--force",
-        "--quiet",
-    ]);
+    let quiet = cli("race --laps 1 --opponents 1 --record")
+        .arg(rec)
+        .words("--force --quiet")
+        .run();
     assert!(ok(&quiet).contains("Player"));
     assert_eq!(stderr(&quiet), "");
     // `plot` says what it wrote on stderr; its stdout stays empty for pipes.
     let png = dir.join("p.png");
-    let plotted = carsim(&["plot", rec, "-o", png.to_str().unwrap()]);
+    let plotted = cli("plot")
+        .arg(rec)
+        .words("-o")
+        .arg(png.to_str().unwrap())
+        .run();
     assert_eq!(ok(&plotted), "");
     assert!(stderr(&plotted).contains("plotted"), "{}", stderr(&plotted));
 }
@@ -178,7 +165,10 @@ fn a_recording_of_another_physics_version_exits_with_3() {
     let mut file = recorder.stop(&race).unwrap();
     std::io::Write::flush(&mut file).unwrap();
     drop(file);
-    let out = carsim(&["replay", path.to_str().unwrap(), "--verify"]);
+    let out = cli("replay")
+        .arg(path.to_str().unwrap())
+        .words("--verify")
+        .run();
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
     assert!(stderr(&out).contains("physics version"), "{}", stderr(&out));
 }
@@ -214,7 +204,11 @@ fn plot_names_the_recording_and_its_cars_when_the_car_is_not_there() {
     let rec = recorded_race(&dir, 1);
     let rec = rec.as_str();
     let png = dir.join("p.png");
-    let out = carsim(&["plot", rec, "--car", "9", "-o", png.to_str().unwrap()]);
+    let out = cli("plot")
+        .arg(rec)
+        .words("--car 9 -o")
+        .arg(png.to_str().unwrap())
+        .run();
     assert_eq!(out.status.code(), Some(2));
     let said = stderr(&out);
     assert!(said.contains("race.mcap has cars 0 to 1"), "{said}");
@@ -222,7 +216,11 @@ fn plot_names_the_recording_and_its_cars_when_the_car_is_not_there() {
         !said.contains("p.png"),
         "the message is about the recording: {said}"
     );
-    let out = carsim(&["plot", rec, "-o", dir.join("plot").to_str().unwrap()]);
+    let out = cli("plot")
+        .arg(rec)
+        .words("-o")
+        .arg(dir.join("plot").to_str().unwrap())
+        .run();
     assert_eq!(out.status.code(), Some(2));
     assert!(
         stderr(&out).contains("must end in .png"),
@@ -238,12 +236,12 @@ fn replay_prints_flat_json_with_and_without_verify() {
     let rec = recorded_race(&dir, 1);
     let rec = rec.as_str();
     let summary: serde_json::Value =
-        serde_json::from_str(&ok(&carsim(&["replay", rec, "--json"]))).unwrap();
+        serde_json::from_str(&ok(&cli("replay").arg(rec).words("--json").run())).unwrap();
     assert_eq!(summary["cars"], 2);
     assert_eq!(summary["mode"], "race");
     assert_eq!(summary["physics_version"], carsim_race::PHYSICS_VERSION);
     let verdict: serde_json::Value =
-        serde_json::from_str(&ok(&carsim(&["replay", rec, "--verify", "--json"]))).unwrap();
+        serde_json::from_str(&ok(&cli("replay").arg(rec).words("--verify --json").run())).unwrap();
     assert_eq!(verdict["status"], "verified");
     assert_eq!(verdict["cars"], 2);
     assert_eq!(verdict["finished"], true);
@@ -265,15 +263,9 @@ fn a_track_named_with_escape_sequences_is_printed_escaped() {
     assert_ne!(evil, text);
     let track = dir.join("evil.toml");
     std::fs::write(&track, evil).unwrap();
-    let out = carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "0",
-        "--track",
-        track.to_str().unwrap(),
-    ]);
+    let out = cli("race --laps 1 --opponents 0 --track")
+        .arg(track.to_str().unwrap())
+        .run();
     let table = ok(&out);
     assert!(
         !table.contains('\u{1b}') && !table.contains('\r'),
@@ -302,17 +294,11 @@ fn a_recording_never_replaces_an_input_or_a_foreign_file() {
     std::fs::write(&track, &oval).unwrap();
     let t = track.to_str().unwrap();
     // The track of the same command.
-    let out = carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "0",
-        "--track",
-        t,
-        "--record",
-        t,
-    ]);
+    let out = cli("race --laps 1 --opponents 0 --track")
+        .arg(t)
+        .words("--record")
+        .arg(t)
+        .run();
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(
         stderr(&out).contains("input of this command"),
@@ -323,29 +309,17 @@ fn a_recording_never_replaces_an_input_or_a_foreign_file() {
     // The records file of the same trial, also spelled another way.
     let records = dir.join("records.json");
     let r = records.to_str().unwrap();
-    ok(&carsim(&[
-        "trial",
-        "--laps",
-        "1",
-        "--track",
-        "oval",
-        "--records",
-        r,
-        "-q",
-    ]));
+    ok(&cli("trial --laps 1 --track oval --records")
+        .arg(r)
+        .words("-q")
+        .run());
     let kept = std::fs::read(&records).unwrap();
     let other_spelling = format!("{}/./records.json", dir.display());
-    let out = carsim(&[
-        "trial",
-        "--laps",
-        "1",
-        "--track",
-        "oval",
-        "--records",
-        r,
-        "--record",
-        &other_spelling,
-    ]);
+    let out = cli("trial --laps 1 --track oval --records")
+        .arg(r)
+        .words("--record")
+        .arg(&other_spelling)
+        .run();
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert_eq!(std::fs::read(&records).unwrap(), kept);
     // A file that is not a recording: refused, and not replaced even with --force.
@@ -368,28 +342,14 @@ fn a_recording_never_replaces_an_input_or_a_foreign_file() {
     // name beside it.
     let recording = dir.join("kept.mcap");
     let k = recording.to_str().unwrap();
-    ok(&carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "0",
-        "--record",
-        k,
-        "-q",
-    ]));
+    ok(&cli("race --laps 1 --opponents 0 --record")
+        .arg(k)
+        .words("-q")
+        .run());
     let first = std::fs::read(&recording).unwrap();
-    let out = carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "0",
-        "--seed",
-        "2",
-        "--record",
-        k,
-    ]);
+    let out = cli("race --laps 1 --opponents 0 --seed 2 --record")
+        .arg(k)
+        .run();
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(
         stderr(&out).contains("add --force") && stderr(&out).contains("kept-2.mcap"),
@@ -397,30 +357,13 @@ fn a_recording_never_replaces_an_input_or_a_foreign_file() {
         stderr(&out)
     );
     assert_eq!(std::fs::read(&recording).unwrap(), first);
-    ok(&carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "0",
-        "--seed",
-        "2",
-        "--record",
-        k,
-        "--force",
-        "-q",
-    ]));
+    ok(&cli("race --laps 1 --opponents 0 --seed 2 --record")
+        .arg(k)
+        .words("--force -q")
+        .run());
     assert_ne!(std::fs::read(&recording).unwrap(), first);
     // Not a regular file.
-    let out = carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "0",
-        "--record",
-        "/dev/null",
-    ]);
+    let out = cli("race --laps 1 --opponents 0 --record /dev/null").run();
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     // Default names never replace an earlier recording.
     let data = dir.join("data");
@@ -458,15 +401,9 @@ fn a_records_file_that_cannot_be_saved_loses_no_lap_times() {
     let blocker = dir.join("not-a-folder");
     std::fs::write(&blocker, "a file").unwrap();
     let records = blocker.join("records.json");
-    let out = carsim(&[
-        "trial",
-        "--laps",
-        "1",
-        "--track",
-        "oval",
-        "--records",
-        records.to_str().unwrap(),
-    ]);
+    let out = cli("trial --laps 1 --track oval --records")
+        .arg(records.to_str().unwrap())
+        .run();
     assert_eq!(out.status.code(), Some(1));
     let table = String::from_utf8_lossy(&out.stdout);
     assert!(
@@ -535,7 +472,7 @@ fn devices_fifos_and_junk_are_refused_without_reading_them() {
 
 #[test]
 fn results_export_as_csv() {
-    let out = carsim(&["race", "--laps", "2", "--opponents", "2", "--csv"]);
+    let out = cli("race --laps 2 --opponents 2 --csv").run();
     let text = ok(&out);
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(
@@ -552,7 +489,7 @@ fn results_export_as_csv() {
         // The total includes the run from the grid to the line, before the first lap.
         assert!(total >= laps && total < laps + 5.0, "{line}");
     }
-    assert_eq!(carsim(&["race", "--csv", "--json"]).status.code(), Some(2));
+    assert_eq!(cli("race --csv --json").run().status.code(), Some(2));
 }
 
 #[test]
@@ -561,11 +498,20 @@ fn a_plot_is_written_whole_or_not_at_all() {
     let rec = recorded_race(&dir, 0);
     let rec = rec.as_str();
     let png = dir.join("p.png");
-    ok(&carsim(&["plot", rec, "-o", png.to_str().unwrap(), "-q"]));
+    ok(&cli("plot")
+        .arg(rec)
+        .words("-o")
+        .arg(png.to_str().unwrap())
+        .words("-q")
+        .run());
     assert!(image::open(&png).is_ok());
     // Into a folder that does not exist: an error, and nothing left behind.
     let nowhere = dir.join("missing").join("p.png");
-    let out = carsim(&["plot", rec, "-o", nowhere.to_str().unwrap()]);
+    let out = cli("plot")
+        .arg(rec)
+        .words("-o")
+        .arg(nowhere.to_str().unwrap())
+        .run();
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     let names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()

@@ -49,7 +49,10 @@ fn ctrl_c_stops_a_live_race_and_keeps_its_recording_up_to_there() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(left, ["cut.mcap"]);
-    let verified = carsim(&["replay", file.to_str().unwrap(), "--verify", "--json"]);
+    let verified = cli("replay")
+        .arg(file.to_str().unwrap())
+        .words("--verify --json")
+        .run();
     let verdict: serde_json::Value = serde_json::from_slice(&verified.stdout).unwrap();
     assert_eq!(verdict["status"], "verified", "{verdict}");
     assert_eq!(verdict["finished"], false, "{verdict}");

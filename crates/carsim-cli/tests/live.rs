@@ -179,16 +179,16 @@ fn a_live_race_is_watched_by_a_client_that_leaves_without_harming_it() {
 fn a_port_in_use_is_named() {
     let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let port = listener.local_addr().unwrap().port().to_string();
-    let out = carsim(&["race", "--laps", "1", "--live", &port]);
+    let out = cli("race --laps 1 --live").arg(&port).run();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(
         err.contains(&format!("cannot serve the race live on 127.0.0.1:{port}")),
         "{err}"
     );
-    let out = carsim(&["race", "--laps", "1", "--live-speed", "2"]);
+    let out = cli("race --laps 1 --live-speed 2").run();
     assert_eq!(out.status.code(), Some(2), "--live-speed needs --live");
-    let out = carsim(&["race", "--laps", "1", "--live", "0", "--live-speed", "0"]);
+    let out = cli("race --laps 1 --live 0 --live-speed 0").run();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--live-speed 0 is out of range"));
 }

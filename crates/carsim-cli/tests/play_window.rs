@@ -358,7 +358,10 @@ fn a_person_drives_a_race_in_the_window_with_real_key_events() {
     assert!(inputs.iter().any(|i| i.controls.throttle == 1.0));
     assert!(inputs.iter().filter(|i| i.controls.steer > 0.5).count() > 20);
     // And it re-simulates bit for bit.
-    let out = common::carsim(&["replay", recording.to_str().unwrap(), "--verify"]);
+    let out = common::cli("replay")
+        .arg(recording.to_str().unwrap())
+        .words("--verify")
+        .run();
     let said = common::ok(&out);
     assert!(said.contains("verified"), "{said}");
 }

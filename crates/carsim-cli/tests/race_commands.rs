@@ -23,39 +23,30 @@ fn the_same_seed_gives_identical_results_in_two_processes() {
     assert_eq!(a, b);
     let json: serde_json::Value = serde_json::from_str(&a).unwrap();
     assert_eq!(json["rows"].as_array().unwrap().len(), 4);
-    let other = ok(&carsim(&[
-        "race", "--json", "--seed", "8", "--laps", "1", "--track", "oval",
-    ]));
+    let other = ok(&cli("race --json --seed 8 --laps 1 --track oval").run());
     let other: serde_json::Value = serde_json::from_str(&other).unwrap();
     assert_ne!(json["state_digest"], other["state_digest"]);
 }
 
 #[test]
 fn race_options_are_honoured_and_bad_ones_explained() {
-    let json: serde_json::Value = serde_json::from_str(&ok(&carsim(&[
-        "race",
-        "--json",
-        "--laps",
-        "1",
-        "--opponents",
-        "0",
-        "--no-rubber-band",
-        "--track",
-        "figure8",
-    ])))
+    let json: serde_json::Value = serde_json::from_str(&ok(&cli(
+        "race --json --laps 1 --opponents 0 --no-rubber-band --track figure8",
+    )
+    .run()))
     .unwrap();
     assert_eq!(json["rows"].as_array().unwrap().len(), 1);
     assert_eq!(json["rubber_band"], false);
     assert_eq!(json["track"], "Figure Eight");
-    let bad = carsim(&["race", "--track", "moon"]);
+    let bad = cli("race --track moon").run();
     assert!(!bad.status.success());
     assert!(
         String::from_utf8_lossy(&bad.stderr)
             .contains("no bundled track or track file named \"moon\"")
     );
-    let bad = carsim(&["race", "--opponents", "9"]);
+    let bad = cli("race --opponents 9").run();
     assert!(!bad.status.success());
-    let bad = carsim(&["race", "--player", "script"]);
+    let bad = cli("race --player script").run();
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--player script needs --script FILE"));
 }
 
@@ -171,7 +162,7 @@ fn tracks_are_listed_with_length_and_elevation() {
 #[test]
 fn bench_reports_median_min_and_max() {
     let json: serde_json::Value =
-        serde_json::from_str(&ok(&carsim(&["bench", "--runs", "1", "--json"]))).unwrap();
+        serde_json::from_str(&ok(&cli("bench --runs 1 --json").run())).unwrap();
     assert_eq!(json["kind"], "bench");
     let stats = json["benchmarks"].as_array().unwrap();
     assert_eq!(

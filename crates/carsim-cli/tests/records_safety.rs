@@ -153,16 +153,9 @@ fn temporary_files_of_killed_sessions_are_cleaned_up() {
     for f in stale.iter().chain(&mine) {
         std::fs::write(f, "left over").unwrap();
     }
-    let out = carsim(&[
-        "trial",
-        "--laps",
-        "1",
-        "--track",
-        "oval",
-        "-q",
-        "--records",
-        records.to_str().unwrap(),
-    ]);
+    let out = cli("trial --laps 1 --track oval -q --records")
+        .arg(records.to_str().unwrap())
+        .run();
     ok(&out);
     for f in &stale {
         assert!(!f.exists(), "{} is still there", f.display());

@@ -47,23 +47,13 @@ fn the_frames_of_a_recording_are_rendered() {
     let dir = common::dir("render");
     std::fs::create_dir_all(&dir).unwrap();
     let file = std::path::PathBuf::from(common::recorded_oval_race(&dir));
-    let carsim = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_carsim"))
-            .args(args)
-            .output()
-            .unwrap()
-    };
     let frames = dir.join("frames");
-    let run = carsim(&[
-        "render",
-        file.to_str().unwrap(),
-        "--out",
-        frames.to_str().unwrap(),
-        "--fps",
-        "2",
-        "--size",
-        "160x90",
-    ]);
+    let run = common::cli("render")
+        .arg(file.to_str().unwrap())
+        .words("--out")
+        .arg(frames.to_str().unwrap())
+        .words("--fps 2 --size 160x90")
+        .run();
     let err = String::from_utf8_lossy(&run.stderr);
     if !run.status.success()
         && err.contains("no graphics adapter")
@@ -81,16 +71,12 @@ fn the_frames_of_a_recording_are_rendered() {
     // Rendered again into the used folder at a lower rate: only this render's frames remain,
     // and files that are not frames stay.
     std::fs::write(frames.join("notes.txt"), "mine").unwrap();
-    let again = carsim(&[
-        "render",
-        file.to_str().unwrap(),
-        "--out",
-        frames.to_str().unwrap(),
-        "--fps",
-        "1",
-        "--size",
-        "160x90",
-    ]);
+    let again = common::cli("render")
+        .arg(file.to_str().unwrap())
+        .words("--out")
+        .arg(frames.to_str().unwrap())
+        .words("--fps 1 --size 160x90")
+        .run();
     assert!(
         again.status.success(),
         "{}",

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{carsim, dir, ok};
+use common::{cli, dir, ok};
 
 fn monza() -> String {
     concat!(
@@ -28,7 +28,11 @@ fn a_tum_circuit_imports_describes_and_races() {
     let d = dir("track-import");
     let out = d.join("monza.toml");
     let out_s = out.to_str().unwrap();
-    let run = carsim(&["track", "import", &monza(), "--name", "Monza", "-o", out_s]);
+    let run = cli("track import")
+        .arg(&monza())
+        .words("--name Monza -o")
+        .arg(out_s)
+        .run();
     ok(&run);
     let said = String::from_utf8_lossy(&run.stderr);
     assert!(
@@ -43,8 +47,12 @@ fn a_tum_circuit_imports_describes_and_races() {
     );
     assert!(text.contains("name = \"Monza\""));
     // Described like the bundled tracks, the TOML and the CSV alike: 5.793 km officially.
-    let json: serde_json::Value =
-        serde_json::from_str(&ok(&carsim(&["tracks", out_s, &monza(), "--json"]))).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&ok(&cli("tracks")
+        .arg(out_s)
+        .arg(&monza())
+        .words("--json")
+        .run()))
+    .unwrap();
     let tracks = json["tracks"].as_array().unwrap();
     assert_eq!(tracks.len(), 2);
     for t in tracks {
@@ -53,36 +61,28 @@ fn a_tum_circuit_imports_describes_and_races() {
         assert_eq!(t["title"], "Monza");
     }
     // Not replaced without --force (exit 2, a usage error), replaced with it.
-    let again = carsim(&["track", "import", &monza(), "-o", out_s]);
+    let again = cli("track import")
+        .arg(&monza())
+        .words("-o")
+        .arg(out_s)
+        .run();
     assert_eq!(again.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
-    ok(&carsim(&[
-        "track",
-        "import",
-        &monza(),
-        "-o",
-        out_s,
-        "--force",
-    ]));
+    ok(&cli("track import")
+        .arg(&monza())
+        .words("-o")
+        .arg(out_s)
+        .words("--force")
+        .run());
     // Raced directly from the CSV, and from the file made of it, to the same last bit.
-    let from_csv = ok(&carsim(&[
-        "race",
-        "--track",
-        &monza(),
-        "--laps",
-        "1",
-        "--opponents",
-        "1",
-    ]));
-    let from_toml = ok(&carsim(&[
-        "race",
-        "--track",
-        out_s,
-        "--laps",
-        "1",
-        "--opponents",
-        "1",
-    ]));
+    let from_csv = ok(&cli("race --track")
+        .arg(&monza())
+        .words("--laps 1 --opponents 1")
+        .run());
+    let from_toml = ok(&cli("race --track")
+        .arg(out_s)
+        .words("--laps 1 --opponents 1")
+        .run());
     assert!(from_csv.contains("Monza"), "{from_csv}");
     assert_eq!(digest(&from_csv), digest(&from_toml));
 }
@@ -93,17 +93,13 @@ fn an_import_with_its_racing_line_is_the_bundled_circuit() {
     let out = d.join("monza.toml");
     let out_s = out.to_str().unwrap();
     let raceline = monza().replace("/tracks/Monza.csv", "/racelines/Monza.csv");
-    let run = carsim(&[
-        "track",
-        "import",
-        &monza(),
-        "--raceline",
-        &raceline,
-        "--name",
-        "Monza",
-        "-o",
-        out_s,
-    ]);
+    let run = cli("track import")
+        .arg(&monza())
+        .words("--raceline")
+        .arg(&raceline)
+        .words("--name Monza -o")
+        .arg(out_s)
+        .run();
     ok(&run);
     let said = String::from_utf8_lossy(&run.stderr);
     assert!(said.contains("laid the racing line of"), "{said}");
@@ -114,15 +110,10 @@ fn an_import_with_its_racing_line_is_the_bundled_circuit() {
     );
     // The AI drives the line; the bundled `monza` is the same import, so the same race.
     let race = |track: &str| {
-        ok(&carsim(&[
-            "race",
-            "--track",
-            track,
-            "--laps",
-            "1",
-            "--opponents",
-            "1",
-        ]))
+        ok(&cli("race --track")
+            .arg(track)
+            .words("--laps 1 --opponents 1")
+            .run())
     };
     assert_eq!(digest(&race(out_s)), digest(&race("monza")));
 }
@@ -134,13 +125,11 @@ fn a_bad_tum_csv_is_refused_naming_the_file_and_line() {
     let good = std::fs::read_to_string(monza()).unwrap();
     std::fs::write(&bad, good.replacen(",", ";", 8)).unwrap();
     let out = d.join("bad.toml");
-    let run = carsim(&[
-        "track",
-        "import",
-        bad.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let run = cli("track import")
+        .arg(bad.to_str().unwrap())
+        .words("-o")
+        .arg(out.to_str().unwrap())
+        .run();
     assert_eq!(run.status.code(), Some(1));
     let said = String::from_utf8_lossy(&run.stderr);
     assert!(
@@ -148,7 +137,7 @@ fn a_bad_tum_csv_is_refused_naming_the_file_and_line() {
         "{said}"
     );
     assert!(!out.exists(), "nothing is written");
-    let race = carsim(&["race", "--track", bad.to_str().unwrap()]);
+    let race = cli("race --track").arg(bad.to_str().unwrap()).run();
     assert!(!race.status.success());
     assert!(String::from_utf8_lossy(&race.stderr).contains("bad.csv"));
 }
@@ -156,7 +145,7 @@ fn a_bad_tum_csv_is_refused_naming_the_file_and_line() {
 #[test]
 fn laptime_reports_the_estimate_beside_the_autopilots_best_lap() {
     let json: serde_json::Value =
-        serde_json::from_str(&ok(&carsim(&["laptime", "--track", "oval", "--json"]))).unwrap();
+        serde_json::from_str(&ok(&cli("laptime --track oval --json").run())).unwrap();
     assert_eq!(json["kind"], "laptime");
     let estimate = json["estimate_s"].as_f64().unwrap();
     let best = json["autopilot_best_lap_s"].as_f64().unwrap();
@@ -173,14 +162,12 @@ fn laptime_reports_the_estimate_beside_the_autopilots_best_lap() {
         env!("CARGO_MANIFEST_DIR"),
         "/../../assets/tracks/tum/racelines/Monza.csv"
     );
-    let json: serde_json::Value = serde_json::from_str(&ok(&carsim(&[
-        "laptime",
-        "--track",
-        &monza(),
-        "--raceline",
-        line,
-        "--json",
-    ])))
+    let json: serde_json::Value = serde_json::from_str(&ok(&cli("laptime --track")
+        .arg(&monza())
+        .words("--raceline")
+        .arg(line)
+        .words("--json")
+        .run()))
     .unwrap();
     assert!(json["line"].as_str().unwrap().ends_with("Monza.csv"));
     let monza_estimate = json["estimate_s"].as_f64().unwrap();
@@ -202,19 +189,14 @@ fn every_bundled_circuit_races_records_and_verifies() {
     ] {
         let file = d.join(format!("{name}.mcap"));
         let file = file.to_str().unwrap();
-        ok(&carsim(&[
-            "race",
-            "--track",
-            name,
-            "--laps",
-            "1",
-            "--opponents",
-            "1",
-            "--record",
-            file,
-        ]));
+        ok(&cli("race --track")
+            .arg(name)
+            .words("--laps 1 --opponents 1 --record")
+            .arg(file)
+            .run());
         let verdict: serde_json::Value =
-            serde_json::from_str(&ok(&carsim(&["replay", file, "--verify", "--json"]))).unwrap();
+            serde_json::from_str(&ok(&cli("replay").arg(file).words("--verify --json").run()))
+                .unwrap();
         assert_eq!(verdict["status"], "verified", "{name}: {verdict}");
         assert_eq!(verdict["finished"], true, "{name}");
     }

@@ -337,6 +337,9 @@ fn a_video_carries_the_soundtrack_in_time_with_its_frames() {
     render(&args);
     assert!(decode_sound(&mute).is_none());
     assert_eq!(decode_mp4(&mute).0.len(), 40);
-    let out = carsim(&["render", &file, "--gif", "g.gif", "--no-sound"]);
+    let out = cli("render")
+        .arg(&file)
+        .words("--gif g.gif --no-sound")
+        .run();
     assert_eq!(out.status.code(), Some(2));
 }

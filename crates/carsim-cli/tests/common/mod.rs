@@ -12,21 +12,41 @@ pub fn carsim(args: &[&str]) -> Output {
         .expect("the carsim binary runs")
 }
 
+/// A `carsim` command line built up in words, as a person types it:
+/// `cli("race --laps 1 --record").arg(&file).words("--json").run()`.
+pub struct Cli(Command);
+
+/// A command line starting with the whitespace-separated `words`.
+pub fn cli(words: &str) -> Cli {
+    Cli(Command::new(env!("CARGO_BIN_EXE_carsim"))).words(words)
+}
+
+impl Cli {
+    /// More arguments, separated by whitespace.
+    pub fn words(mut self, words: &str) -> Cli {
+        self.0.args(words.split_whitespace());
+        self
+    }
+
+    /// One argument as it is (a path, or text with spaces).
+    pub fn arg(mut self, arg: impl AsRef<std::ffi::OsStr>) -> Cli {
+        self.0.arg(arg);
+        self
+    }
+
+    /// Runs it to the end.
+    pub fn run(mut self) -> Output {
+        self.0.output().expect("the carsim binary runs")
+    }
+}
+
 /// A 1-lap race on the oval against one opponent, recorded into `d`; the file's path.
 pub fn recorded_oval_race(d: &std::path::Path) -> String {
     let file = d.join("r.mcap");
     let file_s = file.to_str().unwrap().to_owned();
-    ok(&carsim(&[
-        "race",
-        "--laps",
-        "1",
-        "--opponents",
-        "1",
-        "--track",
-        "oval",
-        "--record",
-        &file_s,
-    ]));
+    ok(&cli("race --laps 1 --opponents 1 --track oval --record")
+        .arg(&file_s)
+        .run());
     file_s
 }
 
