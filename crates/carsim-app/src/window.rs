@@ -448,6 +448,7 @@ fn draw_session(
         camera,
         follow: (poses[race.player().index()], heading),
         orbit: None,
+        room_for_hud: true,
     };
     let track = race.world().track();
     renderer.draw(&mut target.encoder, &target.view, target.size, track, &view);
@@ -468,6 +469,7 @@ fn draw_track_behind_menu(
         camera,
         follow: (centre, 0.0),
         orbit: Some(orbit),
+        room_for_hud: false,
     };
     renderer.draw(&mut target.encoder, &target.view, target.size, track, &view);
 }

@@ -76,24 +76,12 @@ impl<'py> EnvOptions<'py> {
 
 /// The set-up from Python's arguments.
 fn env_config(track: Option<&Bound<'_, PyAny>>, options: EnvOptions<'_>) -> PyResult<EnvConfig> {
-    let EnvOptions {
-        mode,
-        laps,
-        opponents,
-        rubber_band,
-        frame_skip,
-        max_time,
-        shaping,
-        ray_range,
-        reward,
-        car,
-    } = options;
     let (statics, _, _) = match track {
         Some(t) => resolve(t)?,
         None => resolve_name("oval")?,
     };
     let mut config = EnvConfig::new(statics);
-    config.mode = match mode.as_str() {
+    config.mode = match options.mode.as_str() {
         "race" => EnvMode::Race,
         "trial" => EnvMode::Trial,
         other => {
@@ -102,7 +90,7 @@ fn env_config(track: Option<&Bound<'_, PyAny>>, options: EnvOptions<'_>) -> PyRe
             )));
         }
     };
-    config.shaping = match shaping.as_str() {
+    config.shaping = match options.shaping.as_str() {
         "analog" => Shaping::Analog,
         "keys" => Shaping::Keys,
         other => {
@@ -111,19 +99,20 @@ fn env_config(track: Option<&Bound<'_, PyAny>>, options: EnvOptions<'_>) -> PyRe
             )));
         }
     };
-    config.laps = laps;
-    config.opponents = opponents;
-    config.rubber_band = rubber_band;
+    config.laps = options.laps;
+    config.opponents = options.opponents;
+    config.rubber_band = options.rubber_band;
     // Checked here so the message names the keyword a Python user passed.
-    config.frame_skip = u32::try_from(frame_skip)
+    config.frame_skip = u32::try_from(options.frame_skip)
         .ok()
         .filter(|k| (1..=1000).contains(k))
         .ok_or_else(|| {
             value_error(format!(
-                "frame_skip must be a whole number of physics steps from 1 to 1000, not {frame_skip}"
+                "frame_skip must be a whole number of physics steps from 1 to 1000, not {}",
+                options.frame_skip
             ))
         })?;
-    if let Some(limit) = max_time
+    if let Some(limit) = options.max_time
         && !(limit.is_finite() && limit > 0.0 && limit <= 1e6)
     {
         return Err(value_error(format!(
@@ -131,11 +120,11 @@ fn env_config(track: Option<&Bound<'_, PyAny>>, options: EnvOptions<'_>) -> PyRe
             carsim_core::util::Short(limit)
         )));
     }
-    config.max_time = max_time;
-    config.ray_range = ray_range;
-    config.params = Arc::new(crate::track::car(car.as_ref())?);
+    config.max_time = options.max_time;
+    config.ray_range = options.ray_range;
+    config.params = Arc::new(crate::track::car(options.car.as_ref())?);
     let mut weights = Reward::default();
-    for (key, value) in reward.unwrap_or_default() {
+    for (key, value) in options.reward.unwrap_or_default() {
         match key.as_str() {
             "progress" => weights.progress = value,
             "time" => weights.time = value,
@@ -249,15 +238,28 @@ impl Env {
         self.env.config().time_limit()
     }
 
-    /// What the chase camera sees now, `(height, width, 3)` uint8 RGB, rendered by
-    /// carsim-render (the first call opens a graphics device: any GPU, or Mesa's lavapipe).
+    /// What a camera sees now (`"chase"`, `"bumper"` or `"top"`, the whole track from
+    /// above filling the frame), `(height, width, 3)` uint8 RGB, rendered by carsim-render (the first call opens
+    /// a graphics device: any GPU, or Mesa's lavapipe).
     #[cfg(feature = "pixels")]
+    #[pyo3(signature = (width, height, camera = "chase"))]
     fn pixels<'py>(
         &mut self,
         py: Python<'py>,
         width: u32,
         height: u32,
+        camera: &str,
     ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        let camera = match camera {
+            "chase" => carsim_render::CameraKind::Chase,
+            "bumper" => carsim_render::CameraKind::Bumper,
+            "top" => carsim_render::CameraKind::Top,
+            other => {
+                return Err(value_error(format!(
+                    "camera must be \"chase\", \"bumper\" or \"top\", not {other:?}"
+                )));
+            }
+        };
         if !(8..=4096).contains(&width) || !(8..=4096).contains(&height) {
             return Err(value_error(format!(
                 "a frame of {width}×{height} pixels: each side must be 8 to 4096"
@@ -274,16 +276,12 @@ impl Env {
         }
         let renderer = slot.as_ref().expect("opened above");
         let race = self.env.race();
-        let image = renderer
-            .frame(
-                race.world(),
-                carsim_render::CameraKind::Chase,
-                race.player(),
-                width,
-                height,
-                None,
-            )
-            .map_err(crate::errors::carsim_error)?;
+        let image = match camera {
+            // The whole track filling the frame (no HUD is drawn, so none is made room for).
+            carsim_render::CameraKind::Top => renderer.top_view(race.world(), width, height),
+            _ => renderer.frame(race.world(), camera, race.player(), width, height, None),
+        }
+        .map_err(crate::errors::carsim_error)?;
         let rgb: Vec<u8> = image
             .into_raw()
             .chunks_exact(4)

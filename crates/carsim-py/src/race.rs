@@ -475,49 +475,36 @@ impl Race {
     /// A race set up with `options` (what the keyword arguments of `Race`, `run_race` and
     /// `run_trial` say).
     fn open(track: Option<&Bound<'_, PyAny>>, options: RaceOptions<'_, '_>) -> PyResult<Self> {
-        let RaceOptions {
-            laps,
-            opponents,
-            seed,
-            rubber_band,
-            mode,
-            player,
-            skill,
-            countdown,
-            car,
-            record,
-            force,
-            record_format,
-        } = options;
         let (statics, name, text) = match track {
             Some(t) => resolve(t)?,
             None => resolve_name(carsim_world::DEFAULT_TRACK)?,
         };
-        let params = crate::track::car(car)?;
+        let params = crate::track::car(options.car)?;
         let config = config(
-            mode,
+            options.mode,
             statics.track().length(),
-            laps,
-            opponents,
-            seed,
-            rubber_band,
-            player_driver(player, skill)?,
-            countdown,
+            options.laps,
+            options.opponents,
+            options.seed,
+            options.rubber_band,
+            player_driver(options.player, options.skill)?,
+            options.countdown,
         )?;
         let race = carsim_race::Race::new(statics, Arc::new(params.clone()), config.clone())
             .map_err(race_error)?;
-        let inputs = inputs_of(track, car);
-        let recording = record
+        let inputs = inputs_of(track, options.car);
+        let recording = options
+            .record
             .map(|path| {
                 open_recording(
                     path,
-                    force,
+                    options.force,
                     &inputs,
-                    mode,
+                    options.mode,
                     &name,
                     &text,
                     &race,
-                    record_format,
+                    options.record_format,
                 )
             })
             .transpose()?;

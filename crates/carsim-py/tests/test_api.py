@@ -231,6 +231,26 @@ def test_sizes_and_settings_out_of_range_say_so_in_python_words():
         carsim.Env("oval", frame_skip=-1)
 
 
+def test_env_and_vecenv_take_their_keywords_as_a_python_function_does():
+    for make, name in [(lambda **kw: carsim.Env("oval", **kw), "Env"),
+                       (lambda **kw: carsim.VecEnv(2, "oval", **kw), "VecEnv")]:
+        with pytest.raises(TypeError, match=rf"{name}\(\) got an unexpected keyword argument 'lapz'"):
+            make(lapz=2)
+        with pytest.raises(TypeError, match=rf"{name}\(\) argument 'laps'"):
+            make(laps="two")
+        with pytest.raises(OverflowError, match="'opponents'"):
+            make(opponents=-1)
+        with pytest.raises(ValueError, match="mode must be"):
+            make(mode="drift")
+    with pytest.raises(TypeError):
+        carsim.Env("oval", "race")  # the options are keywords only
+    # One set of options, two kinds of environment: the same first observation.
+    options = dict(mode="trial", laps=2, frame_skip=3, ray_range=50.0, reward={"time": 0.5})
+    one = carsim.Env("oval", **options).reset(7)
+    many = carsim.VecEnv(2, "oval", **options).reset(7)
+    assert np.array_equal(many[0], one)
+
+
 def test_a_snapshot_of_a_race_with_another_car_is_refused():
     heavy = carsim.Race("oval", opponents=0, car={"body.mass": 1500})
     light = carsim.Race("oval", opponents=0)

@@ -2,6 +2,8 @@
 the same environments stepped one by one, and an episode driven to the finish."""
 
 import math
+import os
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -27,7 +29,34 @@ def driver(obs):
 def test_gymnasiums_checker_passes(env_id):
     env = gym.make(env_id, render_mode="rgb_array")
     check_env(env.unwrapped, skip_render_check=False)
-    frame = env.unwrapped.render()
+
+
+def test_rgb_array_is_the_renderers_top_view_of_the_whole_track():
+    env = gym.make("carsim/Race-v0", render_mode="rgb_array")
+    env.reset(seed=1)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        frame = env.unwrapped.render()
+    if caught:
+        if os.environ.get("CARSIM_REQUIRE_GPU") == "1":
+            pytest.fail(f"render() fell back to the drawing: {caught[0].message}")
+        pytest.skip(f"no graphics adapter: {caught[0].message}")
+    assert frame.shape == (256, 256, 3) and frame.dtype == np.uint8
+    assert np.array_equal(frame, env.unwrapped._env.pixels(256, 256, camera="top"))
+    pixels = frame.astype(int)
+    r, g, b = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    road = (r < 90) & (g < 90) & (b < 100) & (np.abs(r - g) < 15)
+    grass = (g > r + 20) & (g > b + 20)
+    red = (r > 120) & (g < 60) & (b < 60)
+    # The oval (980 m by 200 m) spans the square frame: its ends lie in the outer tenths.
+    assert road[:, :25].sum() > 40 and road[:, -25:].sum() > 40
+    assert grass.mean() > 0.5 and red.sum() > 4
+
+
+def test_without_a_renderer_rgb_array_is_a_plain_drawing_of_the_road_and_the_cars():
+    env = RaceEnv("oval", render_mode="rgb_array")
+    env.reset(seed=1)
+    frame = env._env.top_view(256)
     assert frame.shape == (256, 256, 3) and frame.dtype == np.uint8
     # The road (grey) and the player's car (red) are in the picture.
     grey = (np.abs(frame.astype(int) - [92, 92, 96]).sum(axis=2) < 6).mean()

@@ -16,6 +16,8 @@ def _params(node):
     if a.vararg:
         names.append("*" + a.vararg.arg)
     names += [p.arg for p in a.kwonlyargs]
+    if a.kwarg:
+        names.append("**" + a.kwarg.arg)
     return [n for n in names if n != "self"]
 
 
@@ -24,17 +26,21 @@ def _runtime_params(obj):
     for p in inspect.signature(obj).parameters.values():
         if p.name == "self":
             continue
-        out.append(("*" + p.name) if p.kind is p.VAR_POSITIONAL else p.name)
+        prefix = {p.VAR_POSITIONAL: "*", p.VAR_KEYWORD: "**"}.get(p.kind, "")
+        out.append(prefix + p.name)
     return out
 
 
 def test_the_stubs_name_what_the_module_has_with_the_same_parameters():
     tree = ast.parse(STUB.read_text())
-    stubbed = set()
+    stubbed, typed_dicts = set(), set()
     for node in tree.body:
         if isinstance(node, ast.FunctionDef):
             stubbed.add(node.name)
             assert _params(node) == _runtime_params(getattr(native, node.name)), node.name
+        elif isinstance(node, ast.ClassDef) and any(getattr(b, "id", None) == "TypedDict" for b in node.bases):
+            # A shape for type checkers only (the keyword arguments a class takes), not in the module.
+            typed_dicts.add(node.name)
         elif isinstance(node, ast.ClassDef):
             stubbed.add(node.name)
             cls = getattr(native, node.name)
@@ -53,3 +59,4 @@ def test_the_stubs_name_what_the_module_has_with_the_same_parameters():
             stubbed.add(node.target.id)
     public = {n for n in dir(native) if not n.startswith("_")}
     assert stubbed == public, (sorted(public - stubbed), sorted(stubbed - public))
+    assert typed_dicts == {"EnvOptions"}

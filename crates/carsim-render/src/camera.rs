@@ -97,14 +97,15 @@ pub fn orbit(track: &Track, angle: f64, aspect: f64) -> Camera {
     )
 }
 
-/// The whole track from above, north up.
-pub fn top(track: &Track, aspect: f64) -> Camera {
+/// The whole track from above, north up; with `room_for_hud`, in the part of the frame the HUD
+/// leaves free.
+pub fn top(track: &Track, aspect: f64, room_for_hud: bool) -> Camera {
     let (lo, hi) = track.bounds();
     let fovy = 50_f64.to_radians();
-    let extent = top_extent(track, aspect);
+    let extent = top_extent(track, aspect, room_for_hud);
     let height = extent / (0.5 * fovy).tan();
     // The track's middle goes to the middle of the part of the frame the HUD leaves free.
-    let (left, top) = crate::hud::free_from_above(aspect);
+    let (left, top) = free_part(aspect, room_for_hud);
     let middle = (lo + hi) * 0.5;
     let centre = Vector3::new(
         middle.x - left * extent * aspect,
@@ -130,13 +131,23 @@ pub fn top(track: &Track, aspect: f64) -> Camera {
 }
 
 /// Half the height of the ground the top view shows, m: enough for the whole track and a
-/// margin to fit in the part of the frame the HUD leaves free, so the HUD never hides it.
-pub fn top_extent(track: &Track, aspect: f64) -> f64 {
+/// margin, with `room_for_hud` to fit in the part of the frame the HUD leaves free, so the HUD
+/// never hides it.
+pub fn top_extent(track: &Track, aspect: f64, room_for_hud: bool) -> f64 {
     let (lo, hi) = track.bounds();
-    let (left, top) = crate::hud::free_from_above(aspect);
+    let (left, top) = free_part(aspect, room_for_hud);
     let half_x = 0.5 * (hi.x - lo.x) + 40.0;
     let half_y = 0.5 * (hi.y - lo.y) + 40.0;
     (half_x / (aspect * (1.0 - left))).max(half_y / (1.0 - top))
+}
+
+/// The fractions of the frame's width and height kept clear on the left and at the top.
+fn free_part(aspect: f64, room_for_hud: bool) -> (f64, f64) {
+    if room_for_hud {
+        crate::hud::free_from_above(aspect)
+    } else {
+        (0.0, 0.0)
+    }
 }
 
 impl CameraKind {

@@ -65,11 +65,13 @@ pub(crate) fn car_scale(
     length: f64,
     height: u32,
     aspect: f64,
+    room_for_hud: bool,
 ) -> f64 {
     match camera {
         CameraKind::Chase | CameraKind::Bumper => 1.0,
         CameraKind::Top => {
-            let pixels_per_metre = f64::from(height) / (2.0 * camera::top_extent(track, aspect));
+            let extent = camera::top_extent(track, aspect, room_for_hud);
+            let pixels_per_metre = f64::from(height) / (2.0 * extent);
             (TOP_VIEW_CAR_PIXELS / (length * pixels_per_metre)).clamp(1.0, 12.0)
         }
     }
@@ -121,6 +123,9 @@ pub struct View<'a> {
     pub follow: (carsim_world::Pose3, f64),
     /// Instead of the camera: circle the track, this angle round it, rad (a menu's background).
     pub orbit: Option<f64>,
+    /// Whether a HUD will be drawn over the frame: the top view then fits the track into the
+    /// part the HUD leaves free.
+    pub room_for_hud: bool,
 }
 
 /// The colour of livery `k` (0 the player's red, then blue, green, yellow… as in the seed).
@@ -259,7 +264,9 @@ impl Renderer {
     }
 
     /// One frame of cars given as views (a replay): the chase camera follows `chase.0` from the
-    /// direction `chase.1` (eased by the caller, so the camera lags the car's turns).
+    /// direction `chase.1` (eased by the caller, so the camera lags the car's turns). The top
+    /// view leaves the HUD's corners free, drawn or not, so that frames with and without it
+    /// show the track alike.
     ///
     /// # Errors
     /// [`RenderError::Size`] for a frame larger than the device draws (or empty);
@@ -275,6 +282,50 @@ impl Renderer {
         height: u32,
         hud: Option<&Hud>,
     ) -> Result<RgbaImage, RenderError> {
+        let view = View {
+            cars: views,
+            camera,
+            follow: chase,
+            orbit: None,
+            room_for_hud: true,
+        };
+        self.headless_frame(track, &view, width, height, hud)
+    }
+
+    /// The whole track and its cars from above, filling the frame, with no HUD: a picture of
+    /// the race for a report, or for a learning environment's `render()`.
+    ///
+    /// # Errors
+    /// As [`Renderer::frame_of`].
+    pub fn top_view(
+        &self,
+        world: &World,
+        width: u32,
+        height: u32,
+    ) -> Result<RgbaImage, RenderError> {
+        let views = car_views(world);
+        let origin =
+            carsim_world::Pose3::from_angles(world.track().samples()[0].position, 0.0, 0.0, 0.0);
+        let view = View {
+            cars: &views,
+            camera: CameraKind::Top,
+            follow: (origin, 0.0),
+            orbit: None,
+            room_for_hud: false,
+        };
+        self.headless_frame(world.track(), &view, width, height, None)
+    }
+
+    /// A frame of `view` drawn off screen and read back, the HUD drawn over it if given.
+    fn headless_frame(
+        &self,
+        track: &carsim_world::Track,
+        view: &View<'_>,
+        width: u32,
+        height: u32,
+        hud: Option<&Hud>,
+    ) -> Result<RgbaImage, RenderError> {
+        let camera = view.camera;
         let most = self.max_frame_side();
         if width == 0 || height == 0 || width > most || height > most {
             return Err(RenderError::Size {
@@ -284,15 +335,9 @@ impl Renderer {
                 adapter: self.adapter().to_owned(),
             });
         }
-        let view = View {
-            cars: views,
-            camera,
-            follow: chase,
-            orbit: None,
-        };
-        let (car_buffer, shadow_buffer, cam, counts) = self.prepare(track, &view, width, height);
+        let (car_buffer, shadow_buffer, cam, counts) = self.prepare(track, view, width, height);
         let buffers = self.buffers(camera, &cam, &car_buffer, counts.0);
-        let (previous_view_proj, shutter) = self.remember(&cam, &view);
+        let (previous_view_proj, shutter) = self.remember(&cam, view);
         let draw = gpu::Draw {
             camera: &cam,
             previous_view_proj,
@@ -382,12 +427,19 @@ impl Renderer {
             (Some(angle), _) => camera::orbit(track, angle, aspect),
             (None, CameraKind::Chase) => camera::chase(&view.follow.0, view.follow.1, aspect),
             (None, CameraKind::Bumper) => camera::bumper(&view.follow.0, aspect),
-            (None, CameraKind::Top) => camera::top(track, aspect),
+            (None, CameraKind::Top) => camera::top(track, aspect, view.room_for_hud),
         };
         // From above, a car true to size is a few pixels: it is drawn larger, as a marker
         // about `TOP_VIEW_CAR_PIXELS` long.
         let marker = view.cars.first().map_or(1.0, |v| {
-            car_scale(view.camera, track, v.size[0], height, aspect)
+            car_scale(
+                view.camera,
+                track,
+                v.size[0],
+                height,
+                aspect,
+                view.room_for_hud,
+            )
         });
         let (mut cars, mut shadows) = (Vec::new(), Vec::new());
         let before = self.previous_poses();

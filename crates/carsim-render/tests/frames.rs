@@ -281,6 +281,47 @@ fn a_car_casts_a_soft_shadow_beside_it() {
 }
 
 #[test]
+fn a_top_view_picture_fills_the_frame_where_a_hud_frame_leaves_its_corners_free() {
+    let world = grid("oval");
+    let Some(r) = renderer(&world) else { return };
+    let road = |p: [u8; 3]| p[0] < 90 && p[1] < 90 && p[2] < 100 && p[0].abs_diff(p[1]) < 15;
+    let red = |p: [u8; 3]| p[0] > 120 && p[1] < 60 && p[2] < 60;
+    let n = 256;
+    let picture = r.top_view(&world, n, n).unwrap();
+    // The oval is 980 m long and 200 m wide: in a square frame it spans the width (its ends
+    // within the outer tenths), and the middle of the frame is the infield, not road.
+    let (tenth, last_tenth) = (0..n / 10, n - n / 10..n);
+    assert!(
+        count(&picture, tenth.clone(), 0..n, road) > 40,
+        "the oval's west end is missing"
+    );
+    assert!(
+        count(&picture, last_tenth, 0..n, road) > 40,
+        "the oval's east end is missing"
+    );
+    assert!(
+        count(&picture, 0..n, 0..n, red) > 4,
+        "the player's car is missing"
+    );
+    // Framed to leave the HUD room (the replay frames), the left half of a square stays grass.
+    let views = carsim_render::car_views(&world);
+    let pose = world.car(world.car_id(0).unwrap()).unwrap().pose();
+    let framed = r
+        .frame_of(
+            world.track(),
+            &views,
+            CameraKind::Top,
+            (pose, 0.0),
+            n,
+            n,
+            None,
+        )
+        .unwrap();
+    assert_eq!(count(&framed, tenth, 0..n, road), 0);
+    assert!(count(&framed, n / 2..n, 0..n, road) > 80);
+}
+
+#[test]
 fn from_above_the_cars_show_as_arrows_in_their_colours_pointing_where_they_head() {
     let world = grid("hill");
     let Some(r) = renderer(&world) else { return };
@@ -299,7 +340,7 @@ fn from_above_the_cars_show_as_arrows_in_their_colours_pointing_where_they_head(
     let blue = |p: [u8; 3]| p[2] > 120 && p[0] < 60 && p[1] < 110;
     // Around the grid only (the kerbs are red too).
     let pose = world.car(world.car_id(0).unwrap()).unwrap().pose();
-    let camera = carsim_render::cameras::top(world.track(), f64::from(w) / f64::from(h));
+    let camera = carsim_render::cameras::top(world.track(), f64::from(w) / f64::from(h), false);
     let (x, y) = pixel_of(&camera, pose.position, w, h);
     let near = |c: u32, n: u32| c.saturating_sub(30)..(c + 30).min(n);
     let (xs, ys) = (near(x, w), near(y, h));

@@ -3,6 +3,8 @@ entry points are re-exported by ``carsim``; see docs/python.md."""
 
 from typing import Any, Literal
 
+from typing_extensions import TypedDict, Unpack
+
 import numpy as np
 import numpy.typing as npt
 
@@ -78,23 +80,27 @@ class Race:
     def __enter__(self) -> Race: ...
     def __exit__(self, *_args: object) -> bool: ...
 
+class EnvOptions(TypedDict, total=False):
+    """The keyword arguments of `Env` and `VecEnv`; each left out takes its default."""
+
+    mode: Literal["race", "trial"]  # "race"
+    laps: int  # 1
+    opponents: int  # 0
+    rubber_band: bool  # True
+    frame_skip: int  # 2 physics steps an action
+    max_time: float | None  # None: the race's own time limit
+    shaping: Literal["analog", "keys"]  # "analog"
+    ray_range: float  # 100.0 m
+    reward: dict[str, float] | None  # None: the default weights
+    car: str | dict[str, float] | None  # None: the Boxster S
+
 class Env:
     """One learning environment (`carsim.gym.RaceEnv` wraps it for Gymnasium)."""
 
     def __init__(
         self,
         track: Track | str | None = None,
-        *,
-        mode: Literal["race", "trial"] = "race",
-        laps: int = 1,
-        opponents: int = 0,
-        rubber_band: bool = True,
-        frame_skip: int = 2,
-        max_time: float | None = None,
-        shaping: Literal["analog", "keys"] = "analog",
-        ray_range: float = 100.0,
-        reward: dict[str, float] | None = None,
-        car: str | dict[str, float] | None = None,
+        **options: Unpack[EnvOptions],
     ) -> None: ...
     def reset(self, seed: int) -> npt.NDArray[np.float32]: ...
     def step(
@@ -108,7 +114,9 @@ class Env:
         """The player's x, y, z (m), heading (rad) and speed (m/s)."""
     @property
     def time_limit(self) -> float: ...
-    def pixels(self, width: int, height: int) -> npt.NDArray[np.uint8]: ...
+    def pixels(
+        self, width: int, height: int, camera: Literal["chase", "bumper", "top"] = "chase"
+    ) -> npt.NDArray[np.uint8]: ...
     def top_view(self, size: int) -> npt.NDArray[np.uint8]: ...
 
 class VecEnv:
@@ -118,17 +126,7 @@ class VecEnv:
         self,
         num_envs: int,
         track: Track | str | None = None,
-        *,
-        mode: Literal["race", "trial"] = "race",
-        laps: int = 1,
-        opponents: int = 0,
-        rubber_band: bool = True,
-        frame_skip: int = 2,
-        max_time: float | None = None,
-        shaping: Literal["analog", "keys"] = "analog",
-        ray_range: float = 100.0,
-        reward: dict[str, float] | None = None,
-        car: str | dict[str, float] | None = None,
+        **options: Unpack[EnvOptions],
     ) -> None: ...
     @property
     def num_envs(self) -> int: ...

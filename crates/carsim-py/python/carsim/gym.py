@@ -47,6 +47,8 @@ The same seed and actions give the same observations bit for bit.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import gymnasium as gym
 from gymnasium import spaces
@@ -82,7 +84,9 @@ class RaceEnv(gym.Env):
     ``obs_type="pixels"`` observes instead what the chase camera sees, ``pixel_size``
     (width, height, default CarRacing's 96 x 96) uint8 RGB rendered by carsim-render (any GPU,
     or Mesa's lavapipe without one); the state vector is then in ``info["state"]``.
-    ``render_mode="rgb_array"`` gives a top view of the track and the cars as an RGB array.
+    ``render_mode="rgb_array"`` gives the renderer's top view of the whole track and the cars
+    (``render_size`` pixels square) as an RGB array; where no graphics adapter exists, a plain
+    drawing of the road and the cars (with a warning, once).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
@@ -113,6 +117,7 @@ class RaceEnv(gym.Env):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, not {render_mode!r}")
         self.render_mode = render_mode
         self.render_size = int(render_size)
+        self._render_with_renderer = True
         self._env = _carsim.Env(
             track,
             mode=mode,
@@ -153,6 +158,21 @@ class RaceEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
+        if self._render_with_renderer:
+            try:
+                return self._env.pixels(self.render_size, self.render_size, camera="top")
+            except AttributeError:
+                # A build without the renderer (carsim-py's "pixels" feature off).
+                self._render_with_renderer = False
+            except _carsim.CarsimError as e:
+                if not str(e).startswith("no graphics adapter"):
+                    raise
+                self._render_with_renderer = False
+                warnings.warn(
+                    f"render(): {e}; drawing a plain top view instead",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
         return self._env.top_view(self.render_size)
 
 
