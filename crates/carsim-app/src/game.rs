@@ -302,7 +302,7 @@ impl Game {
         let key = carsim_telemetry::ghost::record_key(&track.text, &self.services.params);
         let file = carsim_telemetry::ghost::ghost_path(
             records,
-            &track.statics.track().name(),
+            track.statics.track().name(),
             &self.services.params.name,
             &key,
         );

@@ -236,7 +236,7 @@ impl Session {
             .map_or(0, |d| d.as_secs());
         let name = format!(
             "play-{mode}-{}-{stamp}-{}.mcap",
-            carsim_files::slug(&self.track.statics.track().name()),
+            carsim_files::slug(self.track.statics.track().name()),
             std::process::id()
         );
         let path = dir.join(name);
@@ -247,7 +247,7 @@ impl Session {
                 File::create(&path).map_err(|e| AppError::Io(path.display().to_string(), e))?;
             let session = RecordingSession {
                 mode,
-                track_name: &self.track.statics.track().name(),
+                track_name: self.track.statics.track().name(),
                 track_text: &self.track.text,
                 format: carsim_telemetry::RecordFormat::Protobuf,
             };
@@ -503,7 +503,7 @@ impl Session {
                     &results,
                     &self.inputs,
                     TrialSetting {
-                        track_name: &track.name(),
+                        track_name: track.name(),
                         track_text: &self.track.text,
                         params: &self.params,
                         config: &self.config,

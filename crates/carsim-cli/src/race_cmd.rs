@@ -531,7 +531,7 @@ pub fn trial(
     }
     let path = records_path(records)?;
     let key = carsim_telemetry::ghost::record_key(&track_text, &params);
-    let ghost_file = carsim_telemetry::ghost::ghost_path(&path, &track.name(), &params.name, &key);
+    let ghost_file = carsim_telemetry::ghost::ghost_path(&path, track.name(), &params.name, &key);
     let ghost_inputs = if ghost {
         if !ghost_file.exists() {
             bail!(

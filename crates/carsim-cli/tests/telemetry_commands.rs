@@ -127,7 +127,7 @@ fn two_laps_compare_in_one_png_and_a_lap_not_driven_is_named() {
     // The player's fastest lap against Blue's second.
     let said = ok(&cli("compare")
         .arg(file_s)
-        .arg(&format!("{file_s}:1:2"))
+        .arg(format!("{file_s}:1:2"))
         .words("-o")
         .arg(png_s)
         .run());
@@ -140,7 +140,7 @@ fn two_laps_compare_in_one_png_and_a_lap_not_driven_is_named() {
     // A lap that was not driven, and a car that was not there, are named with what there is.
     let out = cli("compare")
         .arg(file_s)
-        .arg(&format!("{file_s}:1:3"))
+        .arg(format!("{file_s}:1:3"))
         .words("-o")
         .arg(png_s)
         .words("--force")
@@ -153,7 +153,7 @@ fn two_laps_compare_in_one_png_and_a_lap_not_driven_is_named() {
     );
     let out = cli("compare")
         .arg(file_s)
-        .arg(&format!("{file_s}:5"))
+        .arg(format!("{file_s}:5"))
         .words("-o")
         .arg(png_s)
         .words("--force")

@@ -29,7 +29,7 @@ fn a_tum_circuit_imports_describes_and_races() {
     let out = d.join("monza.toml");
     let out_s = out.to_str().unwrap();
     let run = cli("track import")
-        .arg(&monza())
+        .arg(monza())
         .words("--name Monza -o")
         .arg(out_s)
         .run();
@@ -49,7 +49,7 @@ fn a_tum_circuit_imports_describes_and_races() {
     // Described like the bundled tracks, the TOML and the CSV alike: 5.793 km officially.
     let json: serde_json::Value = serde_json::from_str(&ok(&cli("tracks")
         .arg(out_s)
-        .arg(&monza())
+        .arg(monza())
         .words("--json")
         .run()))
     .unwrap();
@@ -62,21 +62,21 @@ fn a_tum_circuit_imports_describes_and_races() {
     }
     // Not replaced without --force (exit 2, a usage error), replaced with it.
     let again = cli("track import")
-        .arg(&monza())
+        .arg(monza())
         .words("-o")
         .arg(out_s)
         .run();
     assert_eq!(again.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
     ok(&cli("track import")
-        .arg(&monza())
+        .arg(monza())
         .words("-o")
         .arg(out_s)
         .words("--force")
         .run());
     // Raced directly from the CSV, and from the file made of it, to the same last bit.
     let from_csv = ok(&cli("race --track")
-        .arg(&monza())
+        .arg(monza())
         .words("--laps 1 --opponents 1")
         .run());
     let from_toml = ok(&cli("race --track")
@@ -94,7 +94,7 @@ fn an_import_with_its_racing_line_is_the_bundled_circuit() {
     let out_s = out.to_str().unwrap();
     let raceline = monza().replace("/tracks/Monza.csv", "/racelines/Monza.csv");
     let run = cli("track import")
-        .arg(&monza())
+        .arg(monza())
         .words("--raceline")
         .arg(&raceline)
         .words("--name Monza -o")
@@ -163,7 +163,7 @@ fn laptime_reports_the_estimate_beside_the_autopilots_best_lap() {
         "/../../assets/tracks/tum/racelines/Monza.csv"
     );
     let json: serde_json::Value = serde_json::from_str(&ok(&cli("laptime --track")
-        .arg(&monza())
+        .arg(monza())
         .words("--raceline")
         .arg(line)
         .words("--json")
