@@ -1,4 +1,12 @@
 //! The `carsim` command: a thin layer that parses flags, calls the carsim crates and prints.
+//!
+//! This file holds the flags (clap) and sends each command to its file: `race_cmd.rs`
+//! (`race`, `trial`), `replay_cmd.rs` (`replay`, `plot`, `compare`), `render_cmd.rs`
+//! (`render`: frames, videos, their sound in `soundtrack.rs`), `snapshot.rs`, `play_cmd.rs`,
+//! `tracks.rs` (`tracks`, `track import`), `car_report.rs` (`car`), `laptime_cmd.rs`, `bench.rs`.
+//! What every command shares: `status.rs` (exit codes and messages, cargo's conventions),
+//! `outputs.rs` and `record_path.rs` (the paths it writes), `json_out.rs`, `interrupt.rs`
+//! (Ctrl-C ends a recording cleanly).
 
 // Off the physics step path: the platform's floating-point functions are fine here.
 #![allow(clippy::disallowed_methods)]

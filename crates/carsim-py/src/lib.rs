@@ -2,6 +2,12 @@
 //! environments for Python. The package `carsim` (in `python/`) wraps it: `carsim.gym` holds
 //! the Gymnasium environments, `carsim.distributed` the Ray sweeps. All logic is the Rust
 //! crates'; this crate only converts.
+//!
+//! Where things are: `race.rs` (`Race`, `run_race`, `run_trial`, `verify`, `summary`), `env.rs`
+//! (`Env`, `VecEnv` and the keywords they share), `track.rs` (`Track`, `tracks`, car
+//! overrides), `drift.rs` (the drift model's right-hand side, for the reference check),
+//! `convert.rs` (Rust values to Python's plain shapes), `errors.rs` (which Python exception
+//! each error becomes). The Python side is `python/carsim/` with its type stubs.
 
 mod convert;
 mod drift;

@@ -340,7 +340,7 @@ fn from_above_the_cars_show_as_arrows_in_their_colours_pointing_where_they_head(
     let blue = |p: [u8; 3]| p[2] > 120 && p[0] < 60 && p[1] < 110;
     // Around the grid only (the kerbs are red too).
     let pose = world.car(world.car_id(0).unwrap()).unwrap().pose();
-    let camera = carsim_render::cameras::top(world.track(), f64::from(w) / f64::from(h), false);
+    let camera = carsim_render::cameras::top(world.track(), f64::from(w) / f64::from(h), true);
     let (x, y) = pixel_of(&camera, pose.position, w, h);
     let near = |c: u32, n: u32| c.saturating_sub(30)..(c + 30).min(n);
     let (xs, ys) = (near(x, w), near(y, h));

@@ -90,15 +90,12 @@ struct ProstInputs {
     analog: bool,
 }
 
-/// xorshift64*: a reproducible stream of test values.
-struct Values(u64);
+/// A reproducible stream of test values, from carsim's own generator.
+struct Values(carsim_race::drivers::SplitMix64);
 
 impl Values {
     fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        self.0.next_u64()
     }
 
     /// A double: often one of the awkward ones (±0, subnormals, the extremes), otherwise any
@@ -205,7 +202,7 @@ fn state_bits(s: &CarStateMessage) -> Vec<(&'static str, u64)> {
 
 #[test]
 fn every_field_round_trips_bit_for_bit_and_prost_reads_the_same_values() {
-    let mut values = Values(0x9E37_79B9_7F4A_7C15);
+    let mut values = Values(carsim_race::drivers::SplitMix64::new(0x9E37_79B9_7F4A_7C15));
     let mut bytes = Vec::new();
     for _ in 0..20_000 {
         let state = values.state();
@@ -269,7 +266,7 @@ fn every_field_round_trips_bit_for_bit_and_prost_reads_the_same_values() {
 
 #[test]
 fn a_negative_zero_keeps_its_sign_where_a_proto3_writer_would_drop_it() {
-    let mut values = Values(7);
+    let mut values = Values(carsim_race::drivers::SplitMix64::new(7));
     let state = CarStateMessage {
         heading: -0.0,
         speed: 0.0,
