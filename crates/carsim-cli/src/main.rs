@@ -196,59 +196,8 @@ impl From<CameraArg> for carsim_render::CameraKind {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Drive in a window: race three AI cars or a time trial with the keyboard or a gamepad.
-    Play {
-        /// Start on this track: a bundled name (see `carsim tracks`) or a track file.
-        #[arg(long, value_name = "NAME|FILE")]
-        track: Option<String>,
-        /// Start this mode at once instead of the main menu.
-        #[arg(long, value_enum)]
-        mode: Option<ModeArg>,
-        /// Laps of a race.
-        #[arg(long, default_value_t = 3, value_parser = laps_parser())]
-        laps: u32,
-        /// AI opponents of a race, 0 to 7.
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(0..=7))]
-        opponents: u8,
-        /// Turn rubber-banding off.
-        #[arg(long)]
-        no_rubber_band: bool,
-        /// Window size, WIDTHxHEIGHT.
-        #[arg(long, default_value = "1280x720", value_name = "WxH")]
-        size: String,
-        /// Full screen (borderless, on the current monitor).
-        #[arg(long)]
-        fullscreen: bool,
-        /// Do not record sessions (they go to carsim/recordings/ in the user's data directory).
-        #[arg(long)]
-        no_record: bool,
-        /// The folder for recordings.
-        #[arg(long, value_name = "DIR")]
-        recordings: Option<PathBuf>,
-        /// The records file of time trials (default: carsim/records.json in the user's data directory).
-        #[arg(long, value_name = "PATH")]
-        records: Option<PathBuf>,
-        /// The settings file (default: carsim/settings.json in the user's data directory).
-        #[arg(long, value_name = "PATH", conflicts_with = "no_settings")]
-        settings: Option<PathBuf>,
-        /// Serve each race or trial live on the Foxglove WebSocket protocol on 127.0.0.1:PORT
-        /// (8765 when no port is given). Watch it in Foxglove: Open connection → Foxglove
-        /// WebSocket → ws://127.0.0.1:PORT.
-        #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8765")]
-        live: Option<u16>,
-        /// Draw without motion blur (it is on by default).
-        #[arg(long)]
-        no_motion_blur: bool,
-        /// Neither read nor write a settings file.
-        #[arg(long)]
-        no_settings: bool,
-        /// Benchmark and demo: the autopilot drives the player's car for this many seconds of
-        /// racing, without vsync, then the game ends (use with --mode).
-        #[arg(long, value_name = "SECONDS")]
-        autodrive: Option<f64>,
-        /// Write what the game did (sessions, laps, frame rate) as JSON to FILE when it ends.
-        #[arg(long, value_name = "FILE")]
-        report: Option<PathBuf>,
-    },
+    Play(PlayFlags),
+
     /// Run a race headless against AI ghost racers and print the results.
     #[command(
         after_long_help = "Examples:\n  carsim race                                  3 laps of the hill against 3 AI cars\n  carsim race --track oval --laps 5 --seed 7   another track, laps and grid\n  carsim race --script drive.csv --opponents 0 your own controls (CSV: time,throttle,brake,steer)\n  carsim race --record --json | jq .rows       record to MCAP, results as JSON"
@@ -393,50 +342,8 @@ H.264, plays in a browser\n  carsim render race.mcap --gif start.gif --to 15 --s
 carsim render race.mcap --out frames --audio race.wav --from 60 --to 90"
     )]
     #[command(group(clap::ArgGroup::new("output").required(true).multiple(true).args(["out", "audio", "video", "gif"])))]
-    Render {
-        /// The MCAP recording.
-        file: PathBuf,
-        /// The folder for the frames (frame-NNNNN.png; earlier frames there are removed).
-        #[arg(long, value_name = "DIR")]
-        out: Option<PathBuf>,
-        /// A video: H.264 in MP4 with the soundtrack in AAC, encoded as the frames are drawn
-        /// (nothing else to install).
-        #[arg(long, value_name = "MP4")]
-        video: Option<PathBuf>,
-        /// An animated GIF, for short clips (see --from and --to).
-        #[arg(long, value_name = "GIF")]
-        gif: Option<PathBuf>,
-        /// Begin at this race time, s (0 is GO, as on the plot's time axis; the soundtrack
-        /// stays whole).
-        #[arg(long, value_name = "S")]
-        from: Option<f64>,
-        /// End at this race time, s.
-        #[arg(long, value_name = "S")]
-        to: Option<f64>,
-        /// The soundtrack: engines, tyres, crashes and the race theme (16-bit stereo WAV, 48 kHz).
-        #[arg(long, value_name = "WAV")]
-        audio: Option<PathBuf>,
-        /// Frames per second of race time.
-        #[arg(long, default_value_t = 30.0)]
-        fps: f64,
-        /// Image size, WIDTHxHEIGHT.
-        #[arg(long, default_value = "1280x720", value_name = "WxH")]
-        size: String,
-        /// The camera: chase (behind the player) or top (the whole track).
-        #[arg(long, value_enum, default_value_t = CameraArg::Chase)]
-        camera: CameraArg,
-        /// Draw without motion blur (it is on by default: each frame is blurred along the
-        /// motion since the one before, as a film camera's half-open shutter would).
-        #[arg(long)]
-        no_motion_blur: bool,
-        /// A video without its soundtrack.
-        #[arg(long, requires = "video")]
-        no_sound: bool,
-        /// Replace each output (video, GIF, WAV) if it exists and is of its kind (a file of another kind, a
-        /// device or a folder is never replaced).
-        #[arg(long)]
-        force: bool,
-    },
+    Render(RenderFlags),
+
     /// Write carsim's sounds: `--demo` renders the engine through the gears, a passing car,
     /// crashes, tyres and the race theme.
     Audio {
@@ -512,6 +419,158 @@ carsim render race.mcap --out frames --audio race.wav --from 60 --to 90"
     },
 }
 
+/// The flags of `carsim play`.
+#[derive(Debug, Args)]
+struct PlayFlags {
+    /// Start on this track: a bundled name (see `carsim tracks`) or a track file.
+    #[arg(long, value_name = "NAME|FILE")]
+    track: Option<String>,
+    /// Start this mode at once instead of the main menu.
+    #[arg(long, value_enum)]
+    mode: Option<ModeArg>,
+    /// Laps of a race.
+    #[arg(long, default_value_t = 3, value_parser = laps_parser())]
+    laps: u32,
+    /// AI opponents of a race, 0 to 7.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(0..=7))]
+    opponents: u8,
+    /// Turn rubber-banding off.
+    #[arg(long)]
+    no_rubber_band: bool,
+    /// Window size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_name = "WxH")]
+    size: String,
+    /// Full screen (borderless, on the current monitor).
+    #[arg(long)]
+    fullscreen: bool,
+    /// Do not record sessions (they go to carsim/recordings/ in the user's data directory).
+    #[arg(long)]
+    no_record: bool,
+    /// The folder for recordings.
+    #[arg(long, value_name = "DIR")]
+    recordings: Option<PathBuf>,
+    /// The records file of time trials (default: carsim/records.json in the user's data directory).
+    #[arg(long, value_name = "PATH")]
+    records: Option<PathBuf>,
+    /// The settings file (default: carsim/settings.json in the user's data directory).
+    #[arg(long, value_name = "PATH", conflicts_with = "no_settings")]
+    settings: Option<PathBuf>,
+    /// Serve each race or trial live on the Foxglove WebSocket protocol on 127.0.0.1:PORT
+    /// (8765 when no port is given). Watch it in Foxglove: Open connection → Foxglove
+    /// WebSocket → ws://127.0.0.1:PORT.
+    #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8765")]
+    live: Option<u16>,
+    /// Draw without motion blur (it is on by default).
+    #[arg(long)]
+    no_motion_blur: bool,
+    /// Neither read nor write a settings file.
+    #[arg(long)]
+    no_settings: bool,
+    /// Benchmark and demo: the autopilot drives the player's car for this many seconds of
+    /// racing, without vsync, then the game ends (use with --mode).
+    #[arg(long, value_name = "SECONDS")]
+    autodrive: Option<f64>,
+    /// Write what the game did (sessions, laps, frame rate) as JSON to FILE when it ends.
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
+}
+
+impl PlayFlags {
+    /// The game's options, the window size checked.
+    fn into_args(self) -> Result<play_cmd::PlayArgs> {
+        Ok(play_cmd::PlayArgs {
+            options: carsim_app::PlayOptions {
+                track: self.track,
+                mode: self.mode.map(|m| match m {
+                    ModeArg::Race => carsim_app::Mode::Race,
+                    ModeArg::Trial => carsim_app::Mode::Trial,
+                }),
+                laps: self.laps,
+                opponents: usize::from(self.opponents),
+                rubber_band: !self.no_rubber_band,
+                size: snapshot::window_size(&self.size)?,
+                fullscreen: self.fullscreen,
+                record: !self.no_record,
+                records: self.records,
+                recordings: self.recordings,
+                settings: self.settings,
+                no_settings: self.no_settings,
+                live: self.live,
+                motion_blur: !self.no_motion_blur,
+                autodrive: self.autodrive,
+            },
+            report: self.report,
+        })
+    }
+}
+
+/// The flags of `carsim render`.
+#[derive(Debug, Args)]
+struct RenderFlags {
+    /// The MCAP recording.
+    file: PathBuf,
+    /// The folder for the frames (frame-NNNNN.png; earlier frames there are removed).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// A video: H.264 in MP4 with the soundtrack in AAC, encoded as the frames are drawn
+    /// (nothing else to install).
+    #[arg(long, value_name = "MP4")]
+    video: Option<PathBuf>,
+    /// An animated GIF, for short clips (see --from and --to).
+    #[arg(long, value_name = "GIF")]
+    gif: Option<PathBuf>,
+    /// Begin at this race time, s (0 is GO, as on the plot's time axis; the soundtrack
+    /// stays whole).
+    #[arg(long, value_name = "S")]
+    from: Option<f64>,
+    /// End at this race time, s.
+    #[arg(long, value_name = "S")]
+    to: Option<f64>,
+    /// The soundtrack: engines, tyres, crashes and the race theme (16-bit stereo WAV, 48 kHz).
+    #[arg(long, value_name = "WAV")]
+    audio: Option<PathBuf>,
+    /// Frames per second of race time.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_name = "WxH")]
+    size: String,
+    /// The camera: chase (behind the player) or top (the whole track).
+    #[arg(long, value_enum, default_value_t = CameraArg::Chase)]
+    camera: CameraArg,
+    /// Draw without motion blur (it is on by default: each frame is blurred along the
+    /// motion since the one before, as a film camera's half-open shutter would).
+    #[arg(long)]
+    no_motion_blur: bool,
+    /// A video without its soundtrack.
+    #[arg(long, requires = "video")]
+    no_sound: bool,
+    /// Replace each output (video, GIF, WAV) if it exists and is of its kind (a file of another kind, a
+    /// device or a folder is never replaced).
+    #[arg(long)]
+    force: bool,
+}
+
+impl RenderFlags {
+    /// Renders what the flags ask for.
+    fn run(&self) -> Result<()> {
+        render_cmd::run(&render_cmd::RenderArgs {
+            file: &self.file,
+            out: self.out.as_deref(),
+            video: self.video.as_deref(),
+            gif: self.gif.as_deref(),
+            range: (self.from, self.to),
+            audio: self.audio.as_deref(),
+            fps: self.fps,
+            size: snapshot::size(&self.size)?,
+            camera: self.camera.into(),
+            motion_blur: !self.no_motion_blur,
+            video_sound: !self.no_sound,
+            force: self.force,
+        })
+    }
+}
+
 fn main() -> ExitCode {
     status::die_quietly_on_closed_pipe();
     status::give_graphics_a_runtime_dir();
@@ -536,46 +595,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Some(Command::Play {
-            track,
-            mode,
-            laps,
-            opponents,
-            no_rubber_band,
-            size,
-            fullscreen,
-            no_record,
-            recordings,
-            records,
-            settings,
-            no_settings,
-            live,
-            no_motion_blur,
-            autodrive,
-            report,
-        }) => play_cmd::run(play_cmd::PlayArgs {
-            options: carsim_app::PlayOptions {
-                track,
-                mode: mode.map(|m| match m {
-                    ModeArg::Race => carsim_app::Mode::Race,
-                    ModeArg::Trial => carsim_app::Mode::Trial,
-                }),
-                laps,
-                opponents: usize::from(opponents),
-                rubber_band: !no_rubber_band,
-                size: snapshot::window_size(&size)?,
-                fullscreen,
-                record: !no_record,
-                records,
-                recordings,
-                settings,
-                no_settings,
-                live,
-                motion_blur: !no_motion_blur,
-                autodrive,
-            },
-            report,
-        }),
+        Some(Command::Play(flags)) => play_cmd::run(flags.into_args()?),
         Some(Command::Race {
             session,
             opponents,
@@ -627,34 +647,7 @@ fn run(cli: Cli) -> Result<()> {
             )?;
             snapshot::run(&track, camera.into(), &size, !no_hud, &out)
         }
-        Some(Command::Render {
-            file,
-            out,
-            video,
-            gif,
-            from,
-            to,
-            audio,
-            fps,
-            size,
-            camera,
-            no_motion_blur,
-            no_sound,
-            force,
-        }) => render_cmd::run(&render_cmd::RenderArgs {
-            file: &file,
-            out: out.as_deref(),
-            video: video.as_deref(),
-            gif: gif.as_deref(),
-            range: (from, to),
-            audio: audio.as_deref(),
-            fps,
-            size: snapshot::size(&size)?,
-            camera: camera.into(),
-            motion_blur: !no_motion_blur,
-            video_sound: !no_sound,
-            force,
-        }),
+        Some(Command::Render(flags)) => flags.run(),
         Some(Command::Audio { demo, force }) => {
             outputs::CommandOutputs::new(&[], force).claim("--demo", &demo, Kind::Wav)?;
             let samples = carsim_audio::render_demo()?;

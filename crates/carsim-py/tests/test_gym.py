@@ -3,6 +3,8 @@ the same environments stepped one by one, and an episode driven to the finish.""
 
 import math
 import os
+import subprocess
+import sys
 import warnings
 
 import gymnasium as gym
@@ -62,6 +64,19 @@ def test_without_a_renderer_rgb_array_is_a_plain_drawing_of_the_road_and_the_car
     grey = (np.abs(frame.astype(int) - [92, 92, 96]).sum(axis=2) < 6).mean()
     red = (np.abs(frame.astype(int) - [230, 40, 30]).sum(axis=2) < 6).sum()
     assert 0.05 < grey < 0.6 and red > 4
+
+
+def test_gymnasium_makes_the_env_by_module_and_id_without_importing_carsim_first():
+    code = (
+        "import gymnasium, sys\n"
+        "assert 'carsim' not in sys.modules\n"
+        "env = gymnasium.make('carsim.gym:carsim/Race-v0', opponents=1)\n"
+        "obs, _ = env.reset(seed=1)\n"
+        "print(len(obs), type(env.unwrapped).__name__)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == [str(len(carsim.OBS_FIELDS)), "RaceEnv"]
 
 
 def test_the_observation_is_what_the_docs_say():
