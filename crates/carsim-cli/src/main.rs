@@ -519,14 +519,15 @@ struct RenderFlags {
     /// An animated GIF, for short clips (see --from and --to).
     #[arg(long, value_name = "GIF")]
     gif: Option<PathBuf>,
-    /// Begin at this race time, s (0 is GO, as on the plot's time axis; the soundtrack
-    /// stays whole).
-    #[arg(long, value_name = "S")]
+    /// Begin at this race time, s: 0 is GO, as on the plot's time axis; below 0 the
+    /// countdown (from -3 in a race), its numbers drawn big.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     from: Option<f64>,
     /// End at this race time, s.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     to: Option<f64>,
-    /// The soundtrack: engines, tyres, crashes and the race theme (16-bit stereo WAV, 48 kHz).
+    /// The soundtrack: engines, tyres, crashes and the race theme (16-bit stereo WAV, 48 kHz):
+    /// the whole run with its countdown, or with --from/--to the range the video shows.
     #[arg(long, value_name = "WAV")]
     audio: Option<PathBuf>,
     /// Frames per second of race time.

@@ -122,17 +122,30 @@ pub struct RenderArgs<'a> {
     pub force: bool,
 }
 
-/// The race time range to draw, s: `--from`/`--to` within the recording's `length`.
-fn time_range((from, to): (Option<f64>, Option<f64>), length: f64) -> Result<(f64, f64)> {
+/// The race time range to draw, s from GO: `--from`/`--to` within the recording, which holds
+/// `countdown` seconds before GO and `length` after.
+fn time_range(
+    (from, to): (Option<f64>, Option<f64>),
+    countdown: f64,
+    length: f64,
+) -> Result<(f64, f64)> {
     let usage = |message: String| -> anyhow::Error { crate::status::Usage(message).into() };
     let short = carsim_core::util::Short;
     let from = from.unwrap_or(0.0);
     let to = to.unwrap_or(length);
-    if !from.is_finite() || from < 0.0 {
-        return Err(usage(format!(
-            "--from {} must be 0 or more seconds",
-            short(from)
-        )));
+    if !from.is_finite() || from < -countdown {
+        return Err(usage(if countdown > 0.0 {
+            format!(
+                "--from {} is before the countdown, which starts at -{} s",
+                short(from),
+                short(countdown)
+            )
+        } else {
+            format!(
+                "--from {} must be 0 or more seconds (the recording has no countdown)",
+                short(from)
+            )
+        }));
     }
     if from >= length {
         return Err(usage(format!(
@@ -157,6 +170,13 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
     check_request(args)?;
     let rec = Recording::load(file)?;
     crate::status::warn_cut_off(file, &rec);
+    // Everything that can be refused is read before any file is made.
+    let steps = rec.states.iter().map(Vec::len).min().unwrap_or(0);
+    if steps == 0 {
+        bail!("{}: the recording holds no car states", file.display());
+    }
+    let go = crate::soundtrack::go_time(&rec);
+    let (from, to) = time_range(args.range, go, steps as f64 * rec.meta.dt)?;
     let sound = if args.audio.is_some() || (args.video.is_some() && args.video_sound) {
         crate::soundtrack::render(&rec)
             .with_context(|| format!("{}: cannot make its soundtrack", file.display()))?
@@ -164,10 +184,17 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
         Vec::new()
     };
     if let Some(wav) = args.audio {
-        carsim_audio::write_wav(wav, &sound)?;
+        // The whole soundtrack, countdown included; with --from or --to, the range the video
+        // shows.
+        let kept = if args.range == (None, None) {
+            &sound[..]
+        } else {
+            soundtrack_between(&sound, go + from, go + to)
+        };
+        carsim_audio::write_wav(wav, kept)?;
         crate::status!(
             "{:.1} s of sound of {} written to {}",
-            sound.len() as f64 / 2.0 / f64::from(carsim_audio::SAMPLE_RATE),
+            kept.len() as f64 / 2.0 / f64::from(carsim_audio::SAMPLE_RATE),
             file.display(),
             wav.display()
         );
@@ -175,14 +202,8 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
     if args.out.is_none() && args.video.is_none() && args.gif.is_none() {
         return Ok(());
     }
-    // Everything that can be refused is read before any file is made.
     let track = Track::from_toml_str(&rec.track_toml, &format!("{}:track.toml", file.display()))?;
     let params = CarParams::from_toml_str(&rec.car_toml, &format!("{}:car.toml", file.display()))?;
-    let steps = rec.states.iter().map(Vec::len).min().unwrap_or(0);
-    if steps == 0 {
-        bail!("{}: the recording holds no car states", file.display());
-    }
-    let (from, to) = time_range(args.range, steps as f64 * rec.meta.dt)?;
     let mut videos = open_videos(args, &rec, &sound, from)?;
     if let Some(out) = args.out {
         prepare_frames_folder(out)?;
@@ -265,10 +286,9 @@ fn open_videos<'a>(
     if let Some(path) = args.video {
         let video = if args.video_sound {
             // The soundtrack begins with the countdown; the video at `from` after GO.
-            let rate = f64::from(carsim_audio::SAMPLE_RATE);
-            let first = ((crate::soundtrack::go_time(rec) + from) * rate).round() as usize;
+            let start = crate::soundtrack::go_time(rec) + from;
             let sound = Soundtrack {
-                samples: sound.get(2 * first..).unwrap_or_default().to_vec(),
+                samples: soundtrack_between(sound, start, f64::INFINITY).to_vec(),
                 sample_rate: carsim_audio::SAMPLE_RATE,
             };
             VideoWriter::with_soundtrack(path, size.0, size.1, fps, &sound)?
@@ -281,6 +301,14 @@ fn open_videos<'a>(
         videos.push((VideoWriter::create(path, size.0, size.1, fps)?, path));
     }
     Ok(videos)
+}
+
+/// The interleaved stereo `sound` from `start` to `end` seconds after its first sample.
+fn soundtrack_between(sound: &[f32], start: f64, end: f64) -> &[f32] {
+    let rate = f64::from(carsim_audio::SAMPLE_RATE);
+    let frames = sound.len() / 2;
+    let at = |t: f64| ((t.max(0.0) * rate).round() as usize).min(frames);
+    &sound[2 * at(start)..2 * at(end.max(start))]
 }
 
 /// Makes the PNG frames' folder, removing the frames of an earlier render from it.
@@ -316,8 +344,10 @@ fn draw_frames(
         ProgressStyle::with_template("{spinner} frame {pos}/{len} [{bar:30}] {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let step_at =
-        |frame: usize| (((from + frame as f64 / fps) / dt).round() as usize).min(steps - 1);
+    let time_at = |frame: usize| from + frame as f64 / fps;
+    // Before GO (the countdown) the cars stand where the first step left them, on the grid.
+    let step_at = |frame: usize| ((time_at(frame).max(0.0) / dt).round() as usize).min(steps - 1);
+    let counted_down = crate::soundtrack::go_time(rec) > 0.0;
     // Wheel rotation follows the distance each car has rolled.
     let mut rolled = vec![0.0; rec.states.len()];
     let mut step_done = 0;
@@ -351,7 +381,10 @@ fn draw_frames(
         // The chase camera eases toward the car's heading with a 0.4 s time constant.
         camera_heading +=
             angle_between(camera_heading, player.heading) * (1.0 - (-1.0 / (fps * 0.4)).exp());
-        let hud = hud_of(rec, player, &lap_clock);
+        let mut hud = hud_of(rec, player, &lap_clock);
+        if counted_down {
+            hud.banner = carsim_render::countdown_banner(time_at(frame));
+        }
         let image = renderer.frame_of(
             statics.track(),
             &views,
@@ -404,6 +437,7 @@ fn hud_of(rec: &Recording, player: &CarStateMessage, lap_clock: &LapClock) -> Hu
         gear: player.gear_label.to_string(),
         throttle: player.throttle,
         mode,
+        banner: None,
     }
 }
 

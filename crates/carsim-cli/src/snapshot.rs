@@ -48,6 +48,7 @@ pub fn run(track: &str, camera: CameraKind, size_text: &str, hud: bool, out: &Pa
     let renderer = Renderer::new(world.statics())?;
     let player = world.car(player_car)?.state();
     let overlay = Hud {
+        banner: None,
         speed_kmh: player.speed * 3.6,
         rpm: player.rpm,
         gear: player.gear.to_string(),

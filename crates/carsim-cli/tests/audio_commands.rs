@@ -74,3 +74,41 @@ fn a_recording_gets_its_soundtrack_and_the_same_one_every_time() {
     let neither = carsim(&["render", file.to_str().unwrap()]);
     assert_eq!(neither.status.code(), Some(2));
 }
+
+#[test]
+fn a_range_of_a_recording_gets_the_soundtrack_of_that_range_alone() {
+    let d = dir("audio-range");
+    let file = d.join("race.mcap");
+    ok(&cli("race --laps 1 --track oval --opponents 1 --record")
+        .arg(file.to_str().unwrap())
+        .run());
+    let (whole, part, countdown) = (d.join("whole.wav"), d.join("part.wav"), d.join("go.wav"));
+    let render = |out: &std::path::Path, range: &str| {
+        ok(&cli("render")
+            .arg(file.to_str().unwrap())
+            .words("--audio")
+            .arg(out.to_str().unwrap())
+            .words(range)
+            .run())
+    };
+    render(&whole, "");
+    render(&part, "--from 10 --to 12.5");
+    render(&countdown, "--from -3 --to 1");
+    let samples = |path: &std::path::Path| {
+        let bytes = std::fs::read(path).unwrap();
+        bytes[44..]
+            .chunks_exact(2)
+            .map(|b| i16::from_le_bytes([b[0], b[1]]))
+            .collect::<Vec<_>>()
+    };
+    let (whole, part, countdown) = (samples(&whole), samples(&part), samples(&countdown));
+    // The whole soundtrack starts 3 s before GO (the countdown): 10 s after GO is 13 s in,
+    // 48,000 stereo frames a second.
+    let (rate, stereo) = (48_000, 2);
+    assert_eq!(part.len(), stereo * rate * 5 / 2, "2.5 s of sound");
+    assert_eq!(
+        part[..],
+        whole[stereo * rate * 13..stereo * (rate * 13 + rate * 5 / 2)]
+    );
+    assert_eq!(countdown[..], whole[..stereo * rate * 4]);
+}

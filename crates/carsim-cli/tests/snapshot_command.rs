@@ -95,6 +95,60 @@ fn the_frames_of_a_recording_are_rendered() {
     assert!(names.contains(&"notes.txt".to_owned()));
 }
 
+#[test]
+fn a_render_may_begin_in_the_countdown_and_shows_its_numbers_then_go() {
+    let dir = common::dir("render-countdown");
+    let file = std::path::PathBuf::from(common::recorded_oval_race(&dir));
+    let frames = dir.join("frames");
+    let run = common::cli("render")
+        .arg(file.to_str().unwrap())
+        .words("--out")
+        .arg(frames.to_str().unwrap())
+        .words("--from -3 --to 2 --fps 1 --size 320x180")
+        .run();
+    let err = String::from_utf8_lossy(&run.stderr);
+    if !run.status.success()
+        && err.contains("no graphics adapter")
+        && std::env::var("CARSIM_REQUIRE_GPU").as_deref() != Ok("1")
+    {
+        eprintln!("SKIPPED: no graphics adapter");
+        return;
+    }
+    assert!(run.status.success(), "{err}");
+    // The banner's yellow, in the middle of the frame (the HUD's corners are white on grey).
+    let banner = |k: usize| {
+        let img = image::open(frames.join(format!("frame-{k:05}.png")))
+            .unwrap()
+            .to_rgb8();
+        let mut mask = Vec::new();
+        for y in 20..100 {
+            for x in 80..240 {
+                let p = img.get_pixel(x, y).0;
+                mask.push(p[0] > 200 && p[1] > 160 && p[1] < 235 && p[2] < 120);
+            }
+        }
+        mask
+    };
+    // Frames at -3, -2, -1, 0 and 1 s: "3", "2", "1", "GO!", then nothing.
+    let shown: Vec<Vec<bool>> = (0..5).map(banner).collect();
+    let lit = |m: &Vec<bool>| m.iter().filter(|&&b| b).count();
+    for (k, m) in shown.iter().enumerate().take(4) {
+        assert!(lit(m) > 100, "frame {k}: {} banner pixels", lit(m));
+    }
+    assert_eq!(lit(&shown[4]), 0, "a second after GO the banner is gone");
+    assert_ne!(shown[0], shown[1], "3 and 2 look alike");
+    assert_ne!(shown[2], shown[3], "1 and GO! look alike");
+    // Before the countdown there is nothing to draw.
+    let early = common::cli("render")
+        .arg(file.to_str().unwrap())
+        .words("--out")
+        .arg(frames.to_str().unwrap())
+        .words("--from -3.5")
+        .run();
+    assert_eq!(early.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&early.stderr).contains("before the countdown"));
+}
+
 fn snapshot_with(env: &[(&str, &str)]) -> std::process::Output {
     let out = std::env::temp_dir().join(format!(
         "carsim-shot-env-{}-{}.png",

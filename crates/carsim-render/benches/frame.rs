@@ -21,6 +21,7 @@ fn frame(c: &mut Criterion) {
         return;
     };
     let hud = Hud {
+        banner: None,
         speed_kmh: 123.0,
         rpm: 5400.0,
         gear: "3".into(),

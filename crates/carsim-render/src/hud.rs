@@ -43,6 +43,21 @@ pub struct Hud {
     pub throttle: f64,
     /// The top corner.
     pub mode: HudMode,
+    /// A word in large letters in the middle of the frame: the countdown's "3", "2", "1",
+    /// then "GO!".
+    pub banner: Option<String>,
+}
+
+/// What the middle of the frame says `time` seconds from GO (negative in the countdown): the
+/// whole seconds left, then "GO!" for a second, then nothing.
+pub fn countdown_banner(time: f64) -> Option<String> {
+    if time < 0.0 {
+        Some(format!("{}", (-time).ceil().max(1.0) as u32))
+    } else if time < 1.0 {
+        Some("GO!".to_owned())
+    } else {
+        None
+    }
 }
 
 fn lap_time(t: f64) -> String {
@@ -65,6 +80,14 @@ fn panel(img: &mut RgbaImage, x0: i64, y0: i64, w: i64, h: i64) {
             blend(img, x, y, [10, 12, 16], 0.6);
         }
     }
+}
+
+/// The width `s` takes at `size`.
+fn text_width(font: &FontRef<'_>, size: f32, s: &str) -> f32 {
+    let scaled = font.as_scaled(PxScale::from(size));
+    s.chars()
+        .map(|ch| scaled.h_advance(scaled.glyph_id(ch)))
+        .sum()
 }
 
 /// Draws `text` with its top-left at (x, y); returns its width.
@@ -221,5 +244,19 @@ pub fn draw(img: &mut RgbaImage, hud: &Hud) {
             white,
             line,
         );
+    }
+    if let Some(banner) = &hud.banner {
+        // Sized by the frame's height, centred, a third of the way down (over the road ahead).
+        let size = h / 4.0;
+        let width = text_width(&font, size, banner);
+        let (bx, by) = (0.5 * (w - width), 0.33 * h - 0.5 * size);
+        panel(
+            img,
+            (bx - pad * 2.0) as i64,
+            (by - pad) as i64,
+            (width + pad * 4.0) as i64,
+            (size * 1.25 + pad * 2.0) as i64,
+        );
+        text(img, &font, size, bx, by, [255, 214, 64], banner);
     }
 }

@@ -33,7 +33,7 @@ mod video_sound;
 
 pub use camera::CameraKind;
 pub use gpu::RenderError;
-pub use hud::{Hud, HudMode, draw as draw_hud};
+pub use hud::{Hud, HudMode, countdown_banner, draw as draw_hud};
 pub use scene::{CarView, colours};
 #[cfg(feature = "video")]
 #[cfg_attr(docsrs, doc(cfg(feature = "video")))]

@@ -30,6 +30,7 @@ fn grid(track: &str) -> World {
 
 fn hud() -> Hud {
     Hud {
+        banner: None,
         speed_kmh: 0.0,
         rpm: 1000.0,
         gear: "1".into(),

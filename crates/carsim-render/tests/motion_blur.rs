@@ -208,6 +208,7 @@ fn the_hud_is_never_blurred() {
     let statics = oval();
     let Some(r) = renderer(&statics) else { return };
     let hud = Hud {
+        banner: None,
         speed_kmh: 250.0,
         rpm: 7000.0,
         gear: "6".into(),
