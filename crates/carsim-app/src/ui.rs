@@ -311,18 +311,14 @@ fn hud(ctx: &egui::Context, session: &Session, state: State, fps: f64) {
                     );
                 });
         });
-    // The countdown, big in the middle; GO for a second after the start.
+    // The countdown, big in the middle; GO for a second after the start (as rendered videos
+    // show it).
     let shown = match race.phase() {
-        Phase::Countdown(left) => Some(format!("{}", left.ceil().max(1.0) as u32)),
-        Phase::Running if race.time() < 1.0 => Some("GO!".to_owned()),
-        _ => None,
+        Phase::Finished => None,
+        _ => carsim_render::countdown_banner(race.time()),
     };
     if let Some(text) = shown.filter(|_| state != State::Paused) {
-        egui::Area::new(egui::Id::unique("countdown"))
-            .anchor(Align2::CENTER_CENTER, [0.0, -60.0])
-            .show(ctx, |ui| {
-                ui.label(RichText::new(text).size(96.0).strong().color(ACCENT));
-            });
+        countdown(ctx, text);
     }
     if !session.popups().is_empty() {
         egui::Area::new(egui::Id::unique("popups"))
@@ -413,4 +409,51 @@ fn results(ctx: &egui::Context, session: &Session) {
 /// pointer resting over a button does not take the selection from the keys.
 fn pointer_moved(ui: &egui::Ui) -> bool {
     ui.ctx().input(|i| i.pointer.delta() != egui::Vec2::ZERO)
+}
+
+/// The countdown's word, big in the middle of the screen, on one line; its rectangle.
+fn countdown(ctx: &egui::Context, text: String) -> egui::Rect {
+    egui::Area::new(egui::Id::unique("countdown"))
+        .anchor(Align2::CENTER_CENTER, [0.0, -60.0])
+        .show(ctx, |ui| {
+            // An area is as wide as its content was last frame: without `extend`, a word wider
+            // than the one before ("GO!" after "1") wrapped a letter to a line.
+            ui.add(egui::Label::new(RichText::new(text).size(96.0).strong().color(ACCENT)).extend())
+        })
+        .inner
+        .rect
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The countdown's rectangle on a 1280×720 screen, after `words` were shown one frame each.
+    fn shown(words: &[&str]) -> egui::Rect {
+        let ctx = egui::Context::default();
+        let input = || egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(1280.0, 720.0),
+            )),
+            ..egui::RawInput::default()
+        };
+        let mut rect = egui::Rect::NOTHING;
+        for word in words {
+            let mut output =
+                ctx.run_ui(input(), |ui| rect = countdown(ui.ctx(), (*word).to_owned()));
+            // No renderer here to take the font atlas.
+            output.textures_delta.clear();
+        }
+        rect
+    }
+
+    #[test]
+    fn go_is_written_on_one_line_after_the_narrower_numbers() {
+        let go = shown(&["3", "2", "1", "GO!"]);
+        let one = shown(&["1"]);
+        // 96-point letters: one line is about 110 px high; "GO!" wrapped was three of them.
+        assert!(go.height() < 1.5 * one.height(), "{go:?} against {one:?}");
+        assert!(go.width() > 2.0 * one.width(), "{go:?} against {one:?}");
+    }
 }
