@@ -260,9 +260,16 @@ impl Game {
         self.setup.mode = mode;
         self.setup.manual = self.settings.manual_gearbox;
         let track = self.track_choice()?;
-        let ghost = match mode {
-            Mode::Trial if self.setup.ghost => self.ghost_for(&track),
-            _ => None,
+        let (ghost, ghost_notice) = match mode {
+            Mode::Trial if self.setup.ghost => match self.ghost_for(&track) {
+                Ok(Some(ghost)) => (Some(ghost), None),
+                Ok(None) => (
+                    None,
+                    Some("No ghost on this track yet: your best lap becomes one".to_owned()),
+                ),
+                Err(why) => (None, Some(format!("The ghost could not be read: {why}"))),
+            },
+            _ => (None, None),
         };
         let storage = Storage {
             recordings: self
@@ -274,13 +281,16 @@ impl Game {
             records: self.services.storage.records.clone(),
             live: self.services.storage.live,
         };
-        let session = Session::new(
+        let mut session = Session::new(
             &self.setup,
             track,
             Arc::clone(&self.services.params),
             storage,
             ghost,
         )?;
+        if let Some(notice) = ghost_notice {
+            session.announce(notice);
+        }
         // With port 0 the system picked a free port: say which, or no viewer can find it.
         if self.services.storage.live == Some(0)
             && let Some(port) = session.live_port()
@@ -296,9 +306,11 @@ impl Game {
         Ok(())
     }
 
-    /// The ghost of the best lap on a track, if one is kept.
-    fn ghost_for(&self, track: &TrackChoice) -> Option<Arc<[CarInput]>> {
-        let records = self.services.storage.records.as_ref()?;
+    /// The ghost of the best lap on a track, if one is kept; why not, if it cannot be read.
+    fn ghost_for(&self, track: &TrackChoice) -> Result<Option<Arc<[CarInput]>>, String> {
+        let Some(records) = self.services.storage.records.as_ref() else {
+            return Ok(None);
+        };
         let key = carsim_telemetry::ghost::record_key(&track.text, &self.services.params);
         let file = carsim_telemetry::ghost::ghost_path(
             records,
@@ -307,11 +319,11 @@ impl Game {
             &key,
         );
         if !file.exists() {
-            return None;
+            return Ok(None);
         }
         carsim_telemetry::ghost::read_ghost(&file)
-            .ok()
-            .map(|(_, inputs)| Arc::from(inputs))
+            .map(|(_, inputs)| Some(Arc::from(inputs)))
+            .map_err(|e| e.to_string())
     }
 
     fn end_session(&mut self) {
@@ -356,8 +368,15 @@ impl Game {
                 State::Paused => self.resume(),
                 _ => {}
             },
+            // The results' buttons stand in a row: Left and Right move along it too.
             Command::Up if count > 0 => self.selected = (self.selected + count - 1) % count,
+            Command::Left if state == State::Finished && count > 0 => {
+                self.selected = (self.selected + count - 1) % count;
+            }
             Command::Down if count > 0 => self.selected = (self.selected + 1) % count,
+            Command::Right if state == State::Finished && count > 0 => {
+                self.selected = (self.selected + 1) % count;
+            }
             Command::Left => self.change(-1),
             Command::Right => self.change(1),
             Command::Select => {

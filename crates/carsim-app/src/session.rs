@@ -22,6 +22,8 @@ use crate::AppError;
 pub const MAX_STEPS_PER_FRAME: u32 = 25;
 /// How long a lap pop-up shows, s.
 const POPUP_SECONDS: f64 = 3.5;
+/// How long a notice at the start of a session stays, s of race time.
+const NOTICE_SECONDS: f64 = 5.0;
 /// A time trial runs until the player stops it: as many laps as a race may have.
 const TRIAL_LAPS: u32 = carsim_race::LAPS_RANGE.1;
 
@@ -360,6 +362,16 @@ impl Session {
         let now = self.race().time();
         self.popups.retain(|p| p.until > now);
         tick
+    }
+
+    /// Says `text` in a pop-up for the first seconds of the session.
+    pub fn announce(&mut self, text: String) {
+        let now = self.race().time().max(0.0);
+        self.popups.push(Popup {
+            text,
+            until: now + NOTICE_SECONDS,
+            good: false,
+        });
     }
 
     fn collect_popups(&mut self) {

@@ -25,8 +25,11 @@ fn label(game: &Game, item: Item) -> String {
         Item::Track => format!("Track: ‹ {track} ›"),
         Item::Laps => format!("Laps: ‹ {} ›", game.setup.laps),
         Item::Opponents => format!("Opponents: ‹ {} ›", game.setup.opponents),
-        Item::RubberBand => format!("Rubber-banding: {}", on(game.setup.rubber_band)),
-        Item::Ghost => format!("Race the ghost of the best lap: {}", on(game.setup.ghost)),
+        Item::RubberBand => format!("Rubber-banding: ‹ {} ›", on(game.setup.rubber_band)),
+        Item::Ghost => format!(
+            "Race the ghost of the best lap: ‹ {} ›",
+            on(game.setup.ghost)
+        ),
         Item::Start => "Start".into(),
         Item::Back => "Back".into(),
         Item::Music => format!("Music volume: ‹ {} ›", percent(game.settings.music_volume)),
@@ -34,21 +37,38 @@ fn label(game: &Game, item: Item) -> String {
             "Effects volume: ‹ {} ›",
             percent(game.settings.effects_volume)
         ),
-        Item::Mute => format!("Mute: {}", on(game.settings.muted)),
+        Item::Mute => format!("Mute: ‹ {} ›", on(game.settings.muted)),
         Item::Camera => format!("Camera: ‹ {} ›", game.settings.camera),
         Item::Gearbox => format!(
-            "Gearbox: {}",
+            "Gearbox: ‹ {} ›",
             if game.settings.manual_gearbox {
                 "manual (Q/E)"
             } else {
                 "automatic"
             }
         ),
-        Item::Record => format!("Record sessions: {}", on(game.settings.record_sessions)),
+        Item::Record => format!("Record sessions: ‹ {} ›", on(game.settings.record_sessions)),
         Item::Resume => "Resume".into(),
         Item::Restart => "Restart".into(),
         Item::MainMenu => "Main menu".into(),
     }
+}
+
+/// The keys and buttons, a phrase a line, so that no phrase is broken across lines.
+const KEY_HELP: &[&str] = &[
+    "Keys: W/Up throttle · S/Down brake, reverse at a standstill",
+    "A/Left, D/Right steer · Q/E shift (manual gearbox)",
+    "Space restart · Esc pause · C camera · R back on the road",
+    "Gamepad: triggers pedals · left stick steer · shoulder buttons shift",
+    "Start pause · Back restart · Y camera · X back on the road",
+];
+
+/// Buttons look the same under the mouse: the keyboard's selection (the accent) is the only
+/// highlight, and a mouse that moves over a button selects it.
+fn without_hover_highlight(ui: &mut egui::Ui) {
+    let visuals = ui.visuals_mut();
+    visuals.widgets.hovered = visuals.widgets.inactive;
+    visuals.widgets.active = visuals.widgets.inactive;
 }
 
 /// Draws the menu of the current state; returns an item clicked.
@@ -60,27 +80,33 @@ fn menu(
 ) -> Option<(Item, bool)> {
     let state = game.state();
     let mut clicked = None;
-    egui::Area::new(egui::Id::unique("menu"))
+    // One area a page: an area keeps last frame's size to place itself, so a shared one put
+    // the main menu where the taller Settings page had been, for a frame.
+    egui::Area::new(egui::Id::unique(title))
         .anchor(Align2::CENTER_CENTER, [0.0, 0.0])
         .show(ctx, |ui| {
+            without_hover_highlight(ui);
             egui::Frame::new()
                 .fill(PANEL)
                 .corner_radius(10.0)
                 .inner_margin(24.0)
                 .show(ui, |ui| {
                     ui.vertical_centered(|ui| {
-                        ui.label(RichText::new(title).size(34.0).strong().color(Color32::WHITE));
+                        ui.label(
+                            RichText::new(title)
+                                .size(34.0)
+                                .strong()
+                                .color(Color32::WHITE),
+                        );
                         if let Some(s) = subtitle {
                             ui.label(RichText::new(s).size(15.0).color(Color32::LIGHT_GRAY));
                         }
                         ui.add_space(14.0);
                         for &item in items(state) {
                             let selected = game.selected() == Some(item);
-                            let text = RichText::new(label(game, item)).size(20.0).color(if selected {
-                                ACCENT
-                            } else {
-                                Color32::WHITE
-                            });
+                            let text = RichText::new(label(game, item))
+                                .size(20.0)
+                                .color(if selected { ACCENT } else { Color32::WHITE });
                             let button = egui::Button::new(text)
                                 .min_size([360.0, 34.0].into())
                                 .stroke(if selected {
@@ -98,24 +124,27 @@ fn menu(
                         }
                         if state == State::Menu(Page::Settings) {
                             ui.add_space(10.0);
-                            ui.label(
-                                RichText::new(
-                                    "Keys: W/Up throttle · S/Down brake (reverse at a standstill) · A/Left D/Right steer\n\
-                                     Space restart · Esc pause · C camera · Q/E shift (manual) · R back on the road\n\
-                                     Gamepad: triggers pedals · left stick steer · Start pause · Back restart\n\
-                                     Y camera · X back on the road · shoulder buttons shift",
-                                )
-                                .size(13.0)
-                                .color(Color32::LIGHT_GRAY),
-                            );
-                        } else {
-                            ui.add_space(8.0);
-                            ui.label(
-                                RichText::new("Up/Down choose · Left/Right change · Enter select · Esc back")
-                                    .size(13.0)
-                                    .color(Color32::GRAY),
-                            );
+                            for line in KEY_HELP {
+                                ui.add(
+                                    egui::Label::new(
+                                        RichText::new(*line).size(13.0).color(Color32::LIGHT_GRAY),
+                                    )
+                                    .extend(),
+                                );
+                            }
                         }
+                        ui.add_space(8.0);
+                        ui.label(
+                            RichText::new(if state == State::Paused {
+                                "Up/Down choose · Enter select · Esc resume"
+                            } else if state == State::Menu(Page::Main) {
+                                "Up/Down choose · Enter select"
+                            } else {
+                                "Up/Down choose · Left/Right change · Enter select · Esc back"
+                            })
+                            .size(13.0)
+                            .color(Color32::GRAY),
+                        );
                         if let Some(message) = &game.message {
                             ui.add_space(8.0);
                             ui.label(RichText::new(message).size(14.0).color(Color32::LIGHT_RED));
@@ -197,6 +226,7 @@ fn bottom_menu(ctx: &egui::Context, game: &Game) -> Option<(Item, bool)> {
     egui::Area::new(egui::Id::unique("after"))
         .anchor(Align2::CENTER_BOTTOM, [0.0, -30.0])
         .show(ctx, |ui| {
+            without_hover_highlight(ui);
             ui.horizontal(|ui| {
                 for &item in items(State::Finished) {
                     let selected = game.selected() == Some(item);
@@ -211,6 +241,13 @@ fn bottom_menu(ctx: &egui::Context, game: &Game) -> Option<(Item, bool)> {
                         clicked = Some((item, true));
                     }
                 }
+            });
+            ui.vertical_centered(|ui| {
+                ui.label(
+                    RichText::new("Left/Right choose · Enter select · Esc main menu")
+                        .size(13.0)
+                        .color(Color32::GRAY),
+                );
             });
         });
     clicked

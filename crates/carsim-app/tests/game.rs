@@ -201,6 +201,13 @@ fn a_race_goes_countdown_racing_paused_racing_finished_menu() {
     let results = game.session().unwrap().race().results();
     assert_eq!(results.rows.len(), 2);
     assert!(results.rows.iter().any(|r| r.total_time.is_some()));
+    // The results' buttons stand in a row: Left and Right move along it, round its ends.
+    assert_eq!(game.selected(), Some(Item::Restart));
+    game.command(Command::Right);
+    assert_eq!(game.selected(), Some(Item::MainMenu));
+    game.command(Command::Left);
+    game.command(Command::Left);
+    assert_eq!(game.selected(), Some(Item::Quit));
     choose(&mut game, Item::MainMenu);
     assert_eq!(game.state(), State::Menu(Page::Main));
     assert_eq!(game.reports.len(), 1);
@@ -293,6 +300,14 @@ fn a_trial_keeps_its_best_lap_and_the_next_one_races_its_ghost() {
     choose(&mut game, Item::Start);
     assert_eq!(game.session().unwrap().mode(), Mode::Trial);
     assert_eq!(game.session().unwrap().ghost(), None, "no ghost yet");
+    assert!(
+        game.session()
+            .unwrap()
+            .popups()
+            .iter()
+            .any(|p| p.text.contains("No ghost")),
+        "racing the ghost where there is none is said"
+    );
     // One lap and a bit.
     drive(&mut game, 200.0, |g| {
         let s = g.session().unwrap();
@@ -328,6 +343,15 @@ fn a_trial_keeps_its_best_lap_and_the_next_one_races_its_ghost() {
     choose(&mut game, Item::Trial);
     choose(&mut game, Item::Start);
     assert!(game.session().unwrap().ghost().is_some());
+    let notices = |game: &Game| {
+        game.session()
+            .unwrap()
+            .popups()
+            .iter()
+            .filter(|p| p.text.contains("ghost"))
+            .count()
+    };
+    assert_eq!(notices(&game), 0, "a ghost that races needs no notice");
     // With the ghost turned off, none.
     game.command(Command::Pause);
     choose(&mut game, Item::MainMenu);
@@ -337,6 +361,7 @@ fn a_trial_keeps_its_best_lap_and_the_next_one_races_its_ghost() {
     game.command(Command::Select);
     choose(&mut game, Item::Start);
     assert_eq!(game.session().unwrap().ghost(), None);
+    assert_eq!(notices(&game), 0, "nor does a trial without one asked for");
     game.shut_down();
 }
 
