@@ -1,5 +1,6 @@
 //! Cameras: a chase camera behind the player and a view of the whole track from above.
 
+use carsim_world::walls::WallIndex;
 use carsim_world::{Pose3, Track};
 use nalgebra::{Matrix4, Perspective3, Point3, Vector3};
 
@@ -63,6 +64,44 @@ pub fn chase(pose: &Pose3, smoothed_heading: f64, aspect: f64) -> Camera {
         55_f64.to_radians(),
         (0.3, 3000.0),
     )
+}
+
+/// How near a wall the chase camera comes, m: its near plane (0.3 m) must not reach into it.
+const WALL_CLEARANCE: f64 = 0.5;
+
+/// The chase camera kept on the car's side of the walls: where a wall stands between the car
+/// and the place behind it (after a crash, or with the car's back to a wall), the camera
+/// comes forward to just in front of the wall, so it never looks at the car through one.
+pub fn chase_inside(pose: &Pose3, smoothed_heading: f64, aspect: f64, walls: &WallIndex) -> Camera {
+    let camera = chase(pose, smoothed_heading, aspect);
+    // Level with the walls (half a metre up, lower than any), from the car toward the place
+    // under the camera: a wall hit on the way means the camera would stand beyond it.
+    let low = pose.position + Vector3::new(0.0, 0.0, 0.5);
+    let across = Vector3::new(camera.eye.x - low.x, camera.eye.y - low.y, 0.0);
+    let distance = across.norm();
+    if distance < 1e-9 {
+        return camera;
+    }
+    match walls.cast_ray(&low, &(across / distance), distance + WALL_CLEARANCE) {
+        Some(hit) => {
+            // Forward along the line from the car's roof to the camera, so the car stays in
+            // view from the same angle, until the camera is this side of the wall.
+            let roof = pose.position + Vector3::new(0.0, 0.0, 1.2);
+            let share = ((hit - WALL_CLEARANCE) / distance).clamp(0.0, 1.0);
+            let eye = roof + (camera.eye - roof) * share;
+            let behind = Vector3::new(smoothed_heading.cos(), smoothed_heading.sin(), 0.0);
+            let target = pose.position + behind * 6.0 + Vector3::new(0.0, 0.0, 0.8);
+            look(
+                eye,
+                target,
+                Vector3::z(),
+                aspect,
+                55_f64.to_radians(),
+                (0.3, 3000.0),
+            )
+        }
+        None => camera,
+    }
 }
 
 /// The bumper camera: on the car's nose, a metre up, looking along its axes (the road's pitch

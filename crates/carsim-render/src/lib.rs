@@ -46,7 +46,7 @@ pub mod prelude {
 
 /// The cameras themselves, for drawing from a pose of your own: [`View`] takes one.
 pub mod cameras {
-    pub use crate::camera::{Camera, bumper, chase, orbit, top, top_extent};
+    pub use crate::camera::{Camera, bumper, chase, chase_inside, orbit, top, top_extent};
 }
 
 use camera::Camera;
@@ -91,6 +91,8 @@ pub struct Renderer {
     track_vertices: u32,
     skirts_start: u32,
     cells: Vec<culling::Cell>,
+    /// The track's walls, which the chase camera stays inside.
+    statics: std::sync::Arc<TrackStatics>,
 }
 
 /// The fraction of the frame interval the motion blur's virtual shutter is open: half, as a
@@ -159,7 +161,7 @@ impl Renderer {
     /// # Errors
     /// [`RenderError::NoAdapter`] without any graphics adapter (it names the package to
     /// install); [`RenderError::Device`] when the device cannot be opened.
-    pub fn new(statics: &TrackStatics) -> Result<Self, RenderError> {
+    pub fn new(statics: &std::sync::Arc<TrackStatics>) -> Result<Self, RenderError> {
         Ok(Renderer::build(
             gpu::Gpu::headless()?,
             gpu::COLOUR_FORMAT,
@@ -174,7 +176,7 @@ impl Renderer {
         queue: wgpu::Queue,
         format: wgpu::TextureFormat,
         adapter: String,
-        statics: &TrackStatics,
+        statics: &std::sync::Arc<TrackStatics>,
     ) -> Self {
         let gpu = gpu::Gpu {
             device,
@@ -184,7 +186,11 @@ impl Renderer {
         Renderer::build(gpu, format, statics)
     }
 
-    fn build(gpu: gpu::Gpu, format: wgpu::TextureFormat, statics: &TrackStatics) -> Self {
+    fn build(
+        gpu: gpu::Gpu,
+        format: wgpu::TextureFormat,
+        statics: &std::sync::Arc<TrackStatics>,
+    ) -> Self {
         let mesh = scene::track_vertices(statics);
         let pipelines = gpu::Pipelines::new(&gpu.device, format);
         let track = gpu.upload(&mesh.vertices);
@@ -198,6 +204,7 @@ impl Renderer {
             track_vertices: mesh.vertices.len() as u32,
             skirts_start: mesh.skirts_start,
             cells: mesh.cells,
+            statics: std::sync::Arc::clone(statics),
             gpu,
         }
     }
@@ -425,7 +432,9 @@ impl Renderer {
         let aspect = width as f64 / height.max(1) as f64;
         let cam = match (view.orbit, view.camera) {
             (Some(angle), _) => camera::orbit(track, angle, aspect),
-            (None, CameraKind::Chase) => camera::chase(&view.follow.0, view.follow.1, aspect),
+            (None, CameraKind::Chase) => {
+                camera::chase_inside(&view.follow.0, view.follow.1, aspect, self.statics.walls())
+            }
             (None, CameraKind::Bumper) => camera::bumper(&view.follow.0, aspect),
             (None, CameraKind::Top) => camera::top(track, aspect, view.room_for_hud),
         };

@@ -282,6 +282,49 @@ fn a_car_casts_a_soft_shadow_beside_it() {
 }
 
 #[test]
+fn the_chase_camera_stays_inside_the_walls_when_the_car_backs_onto_one() {
+    // A car 2 m from the oval's left wall on the start straight, its back to the wall.
+    let track = carsim_world::bundled_track("oval").unwrap();
+    let sample = track.samples()[40];
+    let position = sample.position
+        + nalgebra::Vector3::new(sample.left.x, sample.left.y, 0.0) * (0.5 * sample.width - 2.0);
+    let away_from_wall = (-sample.left.y).atan2(-sample.left.x);
+    let mut world = World::new(track);
+    let car = world
+        .add_car_at(
+            carsim_core::CarParams::boxster_s(),
+            position,
+            away_from_wall,
+            CarOptions::default(),
+        )
+        .unwrap();
+    let pose = world.car(car).unwrap().pose();
+    let walls = world.statics().walls();
+    let left = |p: &nalgebra::Vector3<f64>| (p - sample.position).xy().dot(&sample.left);
+    // 8.5 m behind the car is 6.5 m beyond the wall; kept inside, the camera is on the road.
+    let free = carsim_render::cameras::chase(&pose, pose.heading, 16.0 / 9.0);
+    let kept = carsim_render::cameras::chase_inside(&pose, pose.heading, 16.0 / 9.0, walls);
+    let wall_at = 0.5 * sample.width;
+    assert!(left(&free.eye) > wall_at + 5.0, "{}", left(&free.eye));
+    assert!(
+        left(&kept.eye) < wall_at && left(&kept.eye) > left(&pose.position),
+        "the camera at {:.2} m, the wall at {wall_at:.2} m, the car at {:.2} m",
+        left(&kept.eye),
+        left(&pose.position)
+    );
+    // And in a frame: the red car, close in front of the camera, not the grey of a wall's back.
+    let Some(r) = renderer(&world) else { return };
+    let img = r
+        .frame(&world, CameraKind::Chase, car, 320, 180, None)
+        .unwrap();
+    let red = |p: [u8; 3]| p[0] > 120 && p[1] < 60 && p[2] < 60;
+    assert!(
+        count(&img, 100..220, 90..180, red) > 600,
+        "the car is hidden"
+    );
+}
+
+#[test]
 fn a_top_view_picture_fills_the_frame_where_a_hud_frame_leaves_its_corners_free() {
     let world = grid("oval");
     let Some(r) = renderer(&world) else { return };

@@ -17,7 +17,7 @@ fn oval() -> std::sync::Arc<TrackStatics> {
     TrackStatics::new(carsim_world::bundled_track("oval").unwrap())
 }
 
-fn renderer(statics: &TrackStatics) -> Option<Renderer> {
+fn renderer(statics: &std::sync::Arc<TrackStatics>) -> Option<Renderer> {
     match Renderer::new(statics) {
         Ok(r) => Some(r),
         Err(RenderError::NoAdapter(why))
