@@ -17,6 +17,7 @@
 // fine here.
 #![allow(clippy::disallowed_methods)]
 
+mod frame_times;
 pub mod game;
 pub mod input;
 pub mod pad;
@@ -29,6 +30,7 @@ mod window;
 use std::path::PathBuf;
 use std::sync::Arc;
 
+pub use frame_times::FrameTimeSummary;
 pub use session::{
     MAX_STEPS_PER_FRAME, Mode, Popup, Session, SessionReport, Setup, Storage, TrackChoice, lap_time,
 };
@@ -134,6 +136,8 @@ pub struct PlayReport {
     pub racing_frames: u64,
     /// Mean frames per second while racing.
     pub racing_fps: f64,
+    /// How long the frames took while racing: median, 95th and 99th percentiles, the longest.
+    pub racing_frame_times: Option<FrameTimeSummary>,
     /// The adapter drawing.
     pub adapter: Option<String>,
     /// Whether sound reached a device.
@@ -216,6 +220,7 @@ pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
         } else {
             0.0
         },
+        racing_frame_times: app.racing_frame_times.summary(),
         adapter: app.adapter.clone(),
         audible: app.audible,
         sessions: std::mem::take(&mut app.game.reports),

@@ -61,6 +61,7 @@ pub(crate) struct App {
     /// Frames drawn while racing, and over how long.
     pub(crate) racing_frames: u64,
     pub(crate) racing_time: Duration,
+    pub(crate) racing_frame_times: crate::frame_times::FrameTimes,
     pub(crate) frames: u64,
     fps: f64,
     settings_path: Option<PathBuf>,
@@ -98,6 +99,7 @@ impl App {
             racing_since: None,
             racing_frames: 0,
             racing_time: Duration::ZERO,
+            racing_frame_times: crate::frame_times::FrameTimes::new(),
             frames: 0,
             fps: 0.0,
             settings_path,
@@ -287,6 +289,7 @@ impl App {
         if state == State::Racing {
             self.racing_frames += 1;
             self.racing_time += elapsed;
+            self.racing_frame_times.add(elapsed);
             let since = *self.racing_since.get_or_insert(now);
             if let Some(limit) = self.options.autodrive
                 && (now - since).as_secs_f64() >= limit

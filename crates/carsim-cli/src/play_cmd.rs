@@ -59,6 +59,12 @@ fn print_report(report: &PlayReport) {
             report.racing_fps,
             report.adapter.as_deref().unwrap_or("an unknown adapter")
         );
+        if let Some(t) = &report.racing_frame_times {
+            eprintln!(
+                "frame times while racing: median {:.1} ms, 95th percentile {:.1} ms, 99th {:.1} ms, longest {:.1} ms",
+                t.median_ms, t.p95_ms, t.p99_ms, t.longest_ms
+            );
+        }
     }
 }
 

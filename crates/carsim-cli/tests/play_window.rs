@@ -342,6 +342,16 @@ fn a_person_drives_a_race_in_the_window_with_real_key_events() {
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     let sessions = report["sessions"].as_array().unwrap();
     assert_eq!(sessions.len(), 1, "{report}");
+    // The frame times while racing, as a distribution.
+    let times = &report["racing_frame_times"];
+    let ms = |key: &str| times[key].as_f64().unwrap_or(f64::NAN);
+    assert!(
+        ms("median_ms") > 0.0
+            && ms("median_ms") <= ms("p95_ms")
+            && ms("p95_ms") <= ms("p99_ms")
+            && ms("p99_ms") <= ms("longest_ms") + 0.1,
+        "{times}"
+    );
     assert_eq!(sessions[0]["mode"], "race");
     let distance = sessions[0]["distance"].as_f64().unwrap();
     assert!(distance > 15.0, "the car moved: {distance} m");
