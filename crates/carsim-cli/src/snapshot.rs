@@ -60,14 +60,19 @@ pub fn run(track: &str, camera: CameraKind, size_text: &str, hud: bool, out: &Pa
             cars: 4,
         },
     };
-    let image = renderer.frame(
-        &world,
-        camera,
-        player_car,
-        width,
-        height,
-        hud.then_some(&overlay),
-    )?;
+    let image = if camera == CameraKind::Top && !hud {
+        // No HUD to make room for: the track fills the frame.
+        renderer.top_view(&world, width, height)?
+    } else {
+        renderer.frame(
+            &world,
+            camera,
+            player_car,
+            width,
+            height,
+            hud.then_some(&overlay),
+        )?
+    };
     crate::status::save_png(&image, out, true)?;
     crate::status!(
         "{}: {width}×{height} on {}",

@@ -296,13 +296,10 @@ fn a_video_carries_the_soundtrack_in_time_with_its_frames() {
     let (sound, duration) = decode_sound(&video).expect("a sound track");
     // 4 s of sound in whole AAC frames of 1024 samples: 188 of them.
     assert_eq!(duration, 188 * 1024);
-    // The WAV begins with the countdown, so the video's first frame (10 s after GO) is
-    // `countdown` + 10 s into it.
-    let rec = carsim_telemetry::Recording::load(std::path::Path::new(&file)).unwrap();
-    let countdown = rec.meta.config.as_ref().unwrap().countdown;
+    // The WAV of a range is the range the video shows: both begin 10 s after GO.
     let whole = wav_samples(&wav);
-    let first = 2 * ((countdown + 10.0) * 48_000.0).round() as usize;
-    let expected = &whole[first..first + 2 * 4 * 48_000];
+    assert_eq!(whole.len(), 2 * 4 * 48_000, "4 s of stereo sound");
+    let expected = &whole[..];
     // The encoder's first 2048 samples hold no sound yet; from there on, the track is the
     // soundtrack of the same moments, up to compression.
     let heard = &sound[2 * 2048..];
