@@ -17,7 +17,7 @@ pub(crate) struct FrameTimes {
     longest: Duration,
 }
 
-/// What [`FrameTimes`] says, ms (each to the bin's upper edge, 0.1 ms).
+/// How long the frames took, ms (each figure to 0.1 ms, rounded up).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct FrameTimeSummary {
     /// Half the frames took at most this long.
