@@ -42,17 +42,14 @@ fn a_snapshot_of_the_start_grid_is_written_or_the_missing_driver_explained() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("is not WIDTHxHEIGHT"));
 }
 
-#[test]
-fn the_frames_of_a_recording_are_rendered() {
-    let dir = common::dir("render");
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = std::path::PathBuf::from(common::recorded_oval_race(&dir));
-    let frames = dir.join("frames");
+/// Renders `file`'s frames into `frames` with the options `words`: false where no graphics
+/// adapter exists (a skip, or a failure with `CARSIM_REQUIRE_GPU=1`).
+fn render_frames(file: &std::path::Path, frames: &std::path::Path, words: &str) -> bool {
     let run = common::cli("render")
-        .arg(file.to_str().unwrap())
+        .arg(file)
         .words("--out")
-        .arg(frames.to_str().unwrap())
-        .words("--fps 2 --size 160x90")
+        .arg(frames)
+        .words(words)
         .run();
     let err = String::from_utf8_lossy(&run.stderr);
     if !run.status.success()
@@ -60,9 +57,21 @@ fn the_frames_of_a_recording_are_rendered() {
         && std::env::var("CARSIM_REQUIRE_GPU").as_deref() != Ok("1")
     {
         eprintln!("SKIPPED: no graphics adapter");
-        return;
+        return false;
     }
     assert!(run.status.success(), "{err}");
+    true
+}
+
+#[test]
+fn the_frames_of_a_recording_are_rendered() {
+    let dir = common::dir("render");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = std::path::PathBuf::from(common::recorded_oval_race(&dir));
+    let frames = dir.join("frames");
+    if !render_frames(&file, &frames, "--fps 2 --size 160x90") {
+        return;
+    }
     let count = std::fs::read_dir(&frames).unwrap().count();
     // Two frames per second of the recorded race (a lap of the oval takes about 48 s).
     assert!((80..140).contains(&count), "{count} frames");
@@ -100,21 +109,9 @@ fn a_render_may_begin_in_the_countdown_and_shows_its_numbers_then_go() {
     let dir = common::dir("render-countdown");
     let file = std::path::PathBuf::from(common::recorded_oval_race(&dir));
     let frames = dir.join("frames");
-    let run = common::cli("render")
-        .arg(file.to_str().unwrap())
-        .words("--out")
-        .arg(frames.to_str().unwrap())
-        .words("--from -3 --to 2 --fps 1 --size 320x180")
-        .run();
-    let err = String::from_utf8_lossy(&run.stderr);
-    if !run.status.success()
-        && err.contains("no graphics adapter")
-        && std::env::var("CARSIM_REQUIRE_GPU").as_deref() != Ok("1")
-    {
-        eprintln!("SKIPPED: no graphics adapter");
+    if !render_frames(&file, &frames, "--from -3 --to 2 --fps 1 --size 320x180") {
         return;
     }
-    assert!(run.status.success(), "{err}");
     // The banner's yellow, in the middle of the frame (the HUD's corners are white on grey).
     let banner = |k: usize| {
         let img = image::open(frames.join(format!("frame-{k:05}.png")))

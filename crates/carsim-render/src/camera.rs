@@ -55,6 +55,12 @@ fn look(
 pub fn chase(pose: &Pose3, smoothed_heading: f64, aspect: f64) -> Camera {
     let behind = Vector3::new(smoothed_heading.cos(), smoothed_heading.sin(), 0.0);
     let eye = pose.position - behind * 8.5 + Vector3::new(0.0, 0.0, 3.2);
+    chase_from(eye, pose, smoothed_heading, aspect)
+}
+
+/// A chase camera at `eye`, looking a little ahead of the car at `pose`.
+fn chase_from(eye: Vector3<f64>, pose: &Pose3, smoothed_heading: f64, aspect: f64) -> Camera {
+    let behind = Vector3::new(smoothed_heading.cos(), smoothed_heading.sin(), 0.0);
     let target = pose.position + behind * 6.0 + Vector3::new(0.0, 0.0, 0.8);
     look(
         eye,
@@ -88,16 +94,11 @@ pub fn chase_inside(pose: &Pose3, smoothed_heading: f64, aspect: f64, walls: &Wa
             // view from the same angle, until the camera is this side of the wall.
             let roof = pose.position + Vector3::new(0.0, 0.0, 1.2);
             let share = ((hit - WALL_CLEARANCE) / distance).clamp(0.0, 1.0);
-            let eye = roof + (camera.eye - roof) * share;
-            let behind = Vector3::new(smoothed_heading.cos(), smoothed_heading.sin(), 0.0);
-            let target = pose.position + behind * 6.0 + Vector3::new(0.0, 0.0, 0.8);
-            look(
-                eye,
-                target,
-                Vector3::z(),
+            chase_from(
+                roof + (camera.eye - roof) * share,
+                pose,
+                smoothed_heading,
                 aspect,
-                55_f64.to_radians(),
-                (0.3, 3000.0),
             )
         }
         None => camera,
