@@ -33,19 +33,16 @@ pub(crate) struct FootprintGrid {
 
 impl FootprintGrid {
     /// Buckets the footprints into cells about `cell` metres wide (wider where the area would
-    /// need more than a million cells). The footprints are gone through twice (once for the
-    /// grid's extent), so they need not be stored.
-    pub(crate) fn new(footprints: impl Iterator<Item = Footprint> + Clone, cell: f64) -> Self {
+    /// need more than a million cells). A thing's number is its place in `footprints`.
+    pub(crate) fn new(footprints: &[Footprint], cell: f64) -> Self {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        let mut count = 0;
-        for f in footprints.clone() {
-            count += 1;
+        for f in footprints {
             for i in 0..2 {
                 lo[i] = lo[i].min(f.lo[i]);
                 hi[i] = hi[i].max(f.hi[i]);
             }
         }
-        if count == 0 {
+        if footprints.is_empty() {
             (lo, hi) = ([0.0; 2], [1.0; 2]);
         }
         let mut cell = cell;
@@ -61,17 +58,21 @@ impl FootprintGrid {
             items: Vec::new(),
             ranges: Vec::new(),
         };
-        let ranges = footprints.map(|f| grid.cell_range(f.lo, f.hi)).collect();
-        grid.ranges = ranges;
+        grid.ranges = footprints
+            .iter()
+            .map(|f| grid.cell_range(f.lo, f.hi))
+            .collect();
         // A counting sort. Count each cell's things two places on (counts[k + 2]), so that
         // after the running sum counts[k + 1] is where cell k starts; filling moves it on to
-        // where the cell ends, which is where cell k + 1 starts.
+        // where the cell ends, which is where cell k + 1 starts. A thing's cells in one row
+        // are neighbours in `counts`, so each row is one slice.
         let cells = grid.size[0] * grid.size[1];
         let mut counts = vec![0u32; cells + 2];
         for &[x0, x1, y0, y1] in &grid.ranges {
             for y in y0..=y1 {
-                for x in x0..=x1 {
-                    counts[grid.cell_index(x, y) + 2] += 1;
+                let row = grid.cell_index(0, y) + 2;
+                for count in &mut counts[row + x0 as usize..=row + x1 as usize] {
+                    *count += 1;
                 }
             }
         }
@@ -81,8 +82,8 @@ impl FootprintGrid {
         let mut items = vec![0u32; counts[cells + 1] as usize];
         for (n, &[x0, x1, y0, y1]) in grid.ranges.iter().enumerate() {
             for y in y0..=y1 {
-                for x in x0..=x1 {
-                    let slot = &mut counts[grid.cell_index(x, y) + 1];
+                let row = grid.cell_index(0, y) + 1;
+                for slot in &mut counts[row + x0 as usize..=row + x1 as usize] {
                     items[*slot as usize] = n as u32;
                     *slot += 1;
                 }
@@ -224,7 +225,7 @@ mod tests {
     fn a_rectangle_finds_each_thing_it_shares_a_cell_with_once() {
         // Ten squares along x, 3 m wide, 5 m apart, in 8 m cells: some span two cells.
         let things: Vec<_> = (0..10).map(|k| square(5.0 * k as f64, 0.0, 3.0)).collect();
-        let grid = FootprintGrid::new(things.iter().copied(), 8.0);
+        let grid = FootprintGrid::new(&things, 8.0);
         let mut found = Vec::new();
         grid.for_each_near([0.0, 0.0], [49.0, 1.0], |n| found.push(n));
         found.sort_unstable();
@@ -245,7 +246,7 @@ mod tests {
         let things: Vec<_> = (0..10)
             .map(|k| square(8.0 * k as f64 + 1.0, 1.0, 2.0))
             .collect();
-        let grid = FootprintGrid::new(things.iter().copied(), 8.0);
+        let grid = FootprintGrid::new(&things, 8.0);
         let mut seen = Vec::new();
         // Along x at y = 2, from x = 0.5: the grid starts at x = 1, so the cells' exits are at
         // 8.5, 16.5, … m.
@@ -270,7 +271,7 @@ mod tests {
         let things: Vec<_> = (0..10)
             .map(|k| square(8.0 * k as f64 + 1.0, 1.0, 2.0))
             .collect();
-        let grid = FootprintGrid::new(things.iter().copied(), 8.0);
+        let grid = FootprintGrid::new(&things, 8.0);
         let mut visits = 0;
         let mut count = |_: &[u32], _: f64| {
             visits += 1;

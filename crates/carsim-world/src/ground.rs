@@ -14,7 +14,7 @@ use rapier3d::geometry::{ColliderBuilder, Ray};
 use crate::colliders::StaticColliders;
 
 use crate::convert::{to_glam, to_na};
-use crate::ground_grid::TriangleGrid;
+use crate::ground_grid::{self, TriangleGrid};
 use crate::mesh::{Mesh, SurfaceKind};
 
 /// Barycentric slack of the cached-triangle test: about a micrometre on a 3 m triangle.
@@ -139,17 +139,24 @@ impl GroundIndex {
             .into_iter()
             .filter(|m| !m.triangles.is_empty())
             .collect();
+        // Each triangle's corners are read once, for its facet and its footprint.
+        let total = meshes.iter().map(|m| m.triangles.len()).sum();
+        let mut footprints = Vec::with_capacity(total);
         let corners = meshes
             .iter()
             .map(|mesh| {
                 mesh.triangles
                     .iter()
-                    .map(|t| Facet::new(t.map(|k| mesh.vertices[k as usize])))
+                    .map(|t| {
+                        let at = ground_grid::corners(mesh, t);
+                        footprints.push(ground_grid::footprint(&at));
+                        Facet::new(at)
+                    })
                     .collect()
             })
             .collect();
         GroundIndex {
-            grid: TriangleGrid::new(&meshes),
+            grid: TriangleGrid::new(&meshes, &footprints),
             meshes,
             corners,
             colliders: OnceLock::new(),

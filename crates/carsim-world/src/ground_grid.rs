@@ -38,29 +38,29 @@ pub(crate) struct TriangleGrid {
 }
 
 /// The corners of a mesh's triangle.
-fn corners(mesh: &Mesh, triangle: &[u32; 3]) -> [Vector3<f64>; 3] {
+pub(crate) fn corners(mesh: &Mesh, triangle: &[u32; 3]) -> [Vector3<f64>; 3] {
     triangle.map(|k| mesh.vertices[k as usize])
 }
 
+/// A triangle's extent seen from above, with the slack.
+pub(crate) fn footprint([a, b, c]: &[Vector3<f64>; 3]) -> Footprint {
+    Footprint {
+        lo: [a.x.min(b.x).min(c.x) - SLACK, a.y.min(b.y).min(c.y) - SLACK],
+        hi: [a.x.max(b.x).max(c.x) + SLACK, a.y.max(b.y).max(c.y) + SLACK],
+    }
+}
+
 impl TriangleGrid {
-    /// The grid over the meshes' triangles; [`TriangleGrid::cast`] must be given the same
-    /// meshes.
-    pub(crate) fn new(meshes: &[Mesh]) -> Self {
+    /// The grid over the meshes' triangles, given their [`footprint`]s in the meshes' order;
+    /// [`TriangleGrid::cast`] must be given the same meshes.
+    pub(crate) fn new(meshes: &[Mesh], footprints: &[Footprint]) -> Self {
         let mut starts = Vec::with_capacity(meshes.len());
         let mut count = 0;
         for mesh in meshes {
             starts.push(count);
             count += mesh.triangles.len() as u32;
         }
-        let footprints = meshes.iter().flat_map(|mesh| {
-            mesh.triangles.iter().map(|t| {
-                let [a, b, c] = corners(mesh, t);
-                Footprint {
-                    lo: [a.x.min(b.x).min(c.x) - SLACK, a.y.min(b.y).min(c.y) - SLACK],
-                    hi: [a.x.max(b.x).max(c.x) + SLACK, a.y.max(b.y).max(c.y) + SLACK],
-                }
-            })
-        });
+        debug_assert_eq!(count as usize, footprints.len(), "one footprint a triangle");
         TriangleGrid {
             grid: FootprintGrid::new(footprints, CELL),
             starts,

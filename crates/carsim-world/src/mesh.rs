@@ -68,18 +68,19 @@ pub struct TrackGeometry {
 /// Builds the geometry of a track.
 pub fn build_geometry(track: &Track) -> TrackGeometry {
     let n = track.samples.len();
+    let edges = RoadEdges::new(track);
     let mut ground = Vec::new();
     let chunk_starts: Vec<usize> = (0..n).step_by(CHUNK_SAMPLES).collect();
     for &start in &chunk_starts {
         let end = (start + CHUNK_SAMPLES).min(n);
-        ground.push(ribbon(track, start, end, SurfaceKind::Road, |s| {
-            (s.edge(-1.0), s.edge(1.0))
+        ground.push(ribbon(track, start, end, SurfaceKind::Road, |k| {
+            (edges.edge(k, -1.0), edges.edge(k, 1.0))
         }));
     }
     for side in [1.0, -1.0] {
         for &start in &chunk_starts {
             let end = (start + CHUNK_SAMPLES).min(n);
-            let mesh = runoff_ribbon(track, start, end, side);
+            let mesh = runoff_ribbon(track, &edges, start, end, side);
             if !mesh.triangles.is_empty() {
                 ground.push(mesh);
             }
@@ -88,7 +89,7 @@ pub fn build_geometry(track: &Track) -> TrackGeometry {
     for side in [1.0, -1.0] {
         for &start in &chunk_starts {
             let end = (start + CHUNK_SAMPLES).min(n);
-            let mesh = terrain_ribbon(track, start, end, side);
+            let mesh = terrain_ribbon(track, &edges, start, end, side);
             if !mesh.triangles.is_empty() {
                 ground.push(mesh);
             }
@@ -97,11 +98,45 @@ pub fn build_geometry(track: &Track) -> TrackGeometry {
     let mut walls = Vec::with_capacity(4 * n);
     for side in [1.0, -1.0] {
         for i in 0..n {
-            walls.push(wall_box(track, i, side, WallLine::Road));
+            walls.push(wall_box(track, &edges, i, side, WallLine::Road));
         }
     }
-    walls.extend(boundary_walls(track));
+    walls.extend(boundary_walls(track, &edges));
     TrackGeometry { ground, walls }
+}
+
+/// Each sample's road edges, worked out once: the meshes and walls start from them many
+/// times over, and each costs a sine and a cosine of the bank. The points are those of
+/// [`Sample::edge`](crate::track::Sample::edge), [`Sample::beside`](crate::track::Sample::beside)
+/// and [`Sample::beyond_wall`](crate::track::Sample::beyond_wall), to the bit.
+struct RoadEdges<'a> {
+    track: &'a Track,
+    /// Left edge, then right, per sample.
+    at: Vec<[Vector3<f64>; 2]>,
+}
+
+impl<'a> RoadEdges<'a> {
+    fn new(track: &'a Track) -> Self {
+        let at = track
+            .samples
+            .iter()
+            .map(|s| [s.edge(1.0), s.edge(-1.0)])
+            .collect();
+        RoadEdges { track, at }
+    }
+
+    fn edge(&self, k: usize, side: f64) -> Vector3<f64> {
+        self.at[k][usize::from(side <= 0.0)]
+    }
+
+    fn beside(&self, k: usize, side: f64, out: f64, drop: f64) -> Vector3<f64> {
+        self.track.samples[k].beside_edge(self.edge(k, side), side, out, drop)
+    }
+
+    fn beyond_wall(&self, k: usize, side: f64, out: f64, drop: f64) -> Vector3<f64> {
+        let s = &self.track.samples[k];
+        self.beside(k, side, s.runoff(side) + WALL_THICKNESS + out, drop)
+    }
 }
 
 /// The surface kind of a track's run-off meshes.
@@ -114,7 +149,7 @@ fn runoff_kind(track: &Track) -> SurfaceKind {
 
 /// The run-off on one side: from the road's edge, level with it, out to its wall. Only where
 /// there is some.
-fn runoff_ribbon(track: &Track, start: usize, end: usize, side: f64) -> Mesh {
+fn runoff_ribbon(track: &Track, edges: &RoadEdges, start: usize, end: usize, side: f64) -> Mesh {
     let n = track.samples.len();
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
@@ -124,11 +159,12 @@ fn runoff_ribbon(track: &Track, start: usize, end: usize, side: f64) -> Mesh {
             continue;
         }
         let base = vertices.len() as u32;
+        let next = (k + 1) % n;
         vertices.extend([
-            a.edge(side),
-            a.beside(side, a.runoff(side), 0.0),
-            b.edge(side),
-            b.beside(side, b.runoff(side), 0.0),
+            edges.edge(k, side),
+            edges.beside(k, side, a.runoff(side), 0.0),
+            edges.edge(next, side),
+            edges.beside(next, side, b.runoff(side), 0.0),
         ]);
         push_quad(&mut triangles, base, side);
     }
@@ -158,13 +194,13 @@ fn ribbon(
     start: usize,
     end: usize,
     kind: SurfaceKind,
-    edges: impl Fn(&crate::track::Sample) -> (Vector3<f64>, Vector3<f64>),
+    edges: impl Fn(usize) -> (Vector3<f64>, Vector3<f64>),
 ) -> Mesh {
     let n = track.samples.len();
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
     for k in start..=end {
-        let (right, left) = edges(&track.samples[k % n]);
+        let (right, left) = edges(k % n);
         vertices.push(right);
         vertices.push(left);
     }
@@ -181,14 +217,14 @@ fn ribbon(
 }
 
 /// The apron on one side, skipping bridge samples.
-fn terrain_ribbon(track: &Track, start: usize, end: usize, side: f64) -> Mesh {
+fn terrain_ribbon(track: &Track, edges: &RoadEdges, start: usize, end: usize, side: f64) -> Mesh {
     let n = track.samples.len();
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
     let width = track.terrain_width;
     let corner = |k: usize, outer: bool| {
         let out = if outer { width } else { 0.0 };
-        track.samples[k % n].beyond_wall(side, out, TERRAIN_DROP)
+        edges.beyond_wall(k % n, side, out, TERRAIN_DROP)
     };
     if width <= 0.0 {
         return Mesh {
@@ -228,17 +264,20 @@ enum WallLine {
 }
 
 /// The wall from sample `i` to the next on one side.
-fn wall_box(track: &Track, i: usize, side: f64, line: WallLine) -> WallBox {
+fn wall_box(track: &Track, edges: &RoadEdges, i: usize, side: f64, line: WallLine) -> WallBox {
     let n = track.samples.len();
     let (a, b) = (&track.samples[i], &track.samples[(i + 1) % n]);
     let boundary = line == WallLine::Boundary;
     // A road's wall stands level with the road's edge at the end of its run-off; a boundary
     // wall stands on the terrain, which lies a little below the road's edge.
-    let foot = |s: &crate::track::Sample| match line {
-        WallLine::Road => s.beside(side, s.runoff(side), 0.0),
-        WallLine::Boundary => s.beyond_wall(side, track.terrain_width, TERRAIN_DROP),
+    let foot = |k: usize| {
+        let s = &track.samples[k];
+        match line {
+            WallLine::Road => edges.beside(k, side, s.runoff(side), 0.0),
+            WallLine::Boundary => edges.beyond_wall(k, side, track.terrain_width, TERRAIN_DROP),
+        }
     };
-    let (ea, eb) = (foot(a), foot(b));
+    let (ea, eb) = (foot(i), foot((i + 1) % n));
     let along = (eb - ea).normalize();
     let out2 = (a.left + b.left).normalize() * side;
     let outward = Vector3::new(out2.x, out2.y, 0.0);
@@ -271,7 +310,7 @@ fn wall_box(track: &Track, i: usize, side: f64, line: WallLine) -> WallBox {
 /// itself (inside a curve tighter than the terrain is wide), or where a wall would stand within
 /// [`BOUNDARY_CLEARANCE`] of any road or its run-off at its level: they must never be in
 /// anyone's way.
-fn boundary_walls(track: &Track) -> Vec<WallBox> {
+fn boundary_walls(track: &Track, edges: &RoadEdges) -> Vec<WallBox> {
     let n = track.samples.len();
     if track.terrain_width <= 0.0 || n < 3 {
         return Vec::new();
@@ -280,14 +319,18 @@ fn boundary_walls(track: &Track) -> Vec<WallBox> {
     // Only samples whose reach overlaps a wall's footprint can block it, so the grid of their
     // reaches leaves a wall a handful to check (most walls none).
     let reach = |s: &crate::track::Sample| 0.5 * s.width + widest_runoff(s) + BOUNDARY_CLEARANCE;
-    let reaches = track.samples.iter().map(|s| {
-        let r = reach(s);
-        Footprint {
-            lo: [s.position.x - r, s.position.y - r],
-            hi: [s.position.x + r, s.position.y + r],
-        }
-    });
-    let grid = FootprintGrid::new(reaches, 16.0);
+    let reaches: Vec<Footprint> = track
+        .samples
+        .iter()
+        .map(|s| {
+            let r = reach(s);
+            Footprint {
+                lo: [s.position.x - r, s.position.y - r],
+                hi: [s.position.x + r, s.position.y + r],
+            }
+        })
+        .collect();
+    let grid = FootprintGrid::new(&reaches, 16.0);
     let clear_of_roads = |wall: &WallBox| {
         let along = Vector2::new(wall.axes[0].x, wall.axes[0].y);
         let half_length = wall.half_extents.x * along.norm();
@@ -326,7 +369,7 @@ fn boundary_walls(track: &Track) -> Vec<WallBox> {
             if a.bridge || b.bridge {
                 continue;
             }
-            let wall = wall_box(track, i, side, WallLine::Boundary);
+            let wall = wall_box(track, edges, i, side, WallLine::Boundary);
             let forward = Vector2::new(wall.axes[0].x, wall.axes[0].y);
             let folded = forward.dot(&(a.direction + b.direction)) <= 0.0;
             if !folded && clear_of_roads(&wall) {

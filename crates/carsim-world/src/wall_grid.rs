@@ -49,7 +49,7 @@ pub(crate) fn ray_box(
 impl WallGrid {
     pub(crate) fn new(boxes: &[WallBox]) -> Self {
         WallGrid {
-            grid: FootprintGrid::new(boxes.iter().map(footprint), CELL),
+            grid: FootprintGrid::new(&boxes.iter().map(footprint).collect::<Vec<_>>(), CELL),
         }
     }
 

@@ -110,7 +110,18 @@ impl Sample {
     /// A point `out` metres horizontally beyond the road edge on one side, `drop` below it:
     /// where the run-off and the walls are built.
     pub fn beside(&self, side: f64, out: f64, drop: f64) -> Vector3<f64> {
-        let edge = self.edge(side);
+        self.beside_edge(self.edge(side), side, out, drop)
+    }
+
+    /// [`Sample::beside`] from the road's edge on that side, already worked out (meshing a
+    /// track asks for the same edge many times, and each costs a sine and a cosine).
+    pub(crate) fn beside_edge(
+        &self,
+        edge: Vector3<f64>,
+        side: f64,
+        out: f64,
+        drop: f64,
+    ) -> Vector3<f64> {
         let out = self.left * (side * out);
         Vector3::new(edge.x + out.x, edge.y + out.y, edge.z - drop)
     }
