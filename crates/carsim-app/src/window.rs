@@ -462,6 +462,7 @@ fn draw_session(
                 livery(entrant.livery)
             };
             CarView::new(car.car().params(), *pose, colour, s.wheel_angle, s.distance)
+                .braking(s.brake)
         })
         .collect();
     let view = View {

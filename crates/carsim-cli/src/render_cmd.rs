@@ -375,6 +375,7 @@ fn draw_frames(
                     s.wheel_angle,
                     rolled[car],
                 )
+                .braking(s.brake)
             })
             .collect();
         let player = &rec.states[0][step];

@@ -9,8 +9,13 @@ use crate::scene::{CarView, Vertex, colours};
 
 /// Headlights.
 const HEADLIGHT: [f32; 3] = [1.0, 0.95, 0.78];
-/// Tail lights.
-const TAIL_LIGHT: [f32; 3] = [0.9, 0.03, 0.02];
+/// Tail lights, unlit: a dark red lens.
+const TAIL_LIGHT: [f32; 3] = [0.42, 0.03, 0.02];
+/// Brake lights, lit: brighter than any lighting can make a surface (the shader scales a
+/// colour by 0.4–1 for the sun), so they glow a saturated red in shade and sun alike.
+const BRAKE_LIGHT: [f32; 3] = [2.6, 0.12, 0.06];
+// Even in shade (0.4 of its colour) it is brighter than the screen shows (1.0), and red.
+const _: () = assert!(BRAKE_LIGHT[0] * 0.4 >= 1.0 && BRAKE_LIGHT[1] < 0.2 * BRAKE_LIGHT[0]);
 /// Rims.
 const RIM: [f32; 3] = [0.62, 0.63, 0.66];
 /// Seats and the cockpit's floor.
@@ -262,7 +267,11 @@ pub(crate) fn roadster(car: &CarView, out: &mut Vec<Vertex>) {
                 0.14 * k,
                 0.045 * k,
             ),
-            TAIL_LIGHT,
+            if car.brake_lights {
+                BRAKE_LIGHT
+            } else {
+                TAIL_LIGHT
+            },
             &centre,
         );
     }
@@ -448,5 +457,29 @@ mod tests {
         assert!(moved(true) > 100, "the front wheels turn");
         assert_eq!(moved(false), 0, "nothing at the back moves");
         assert!(car.wheel_radius > 0.3);
+    }
+
+    #[test]
+    fn the_tail_lights_glow_when_braking_and_nothing_else_changes() {
+        let (car, coasting) = model(0.0);
+        let mut braking = Vec::new();
+        roadster(&car.braking(0.5), &mut braking);
+        let mut feathered = Vec::new();
+        roadster(&car.braking(0.01), &mut feathered);
+        assert_eq!(feathered, coasting, "a pedal barely touched lights nothing");
+        assert_eq!(braking.len(), coasting.len());
+        let lit: Vec<_> = braking.iter().filter(|v| v.colour == BRAKE_LIGHT).collect();
+        assert_eq!(lit.len(), 12, "both tail-light quads lit");
+        assert!(
+            lit.iter().all(|v| f64::from(v.position[0]) < 0.0),
+            "at the tail"
+        );
+        assert!(!coasting.iter().any(|v| v.colour == BRAKE_LIGHT));
+        let changed = braking
+            .iter()
+            .zip(&coasting)
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(changed, 12, "only the tail lights' colour changes");
     }
 }

@@ -34,7 +34,7 @@ mod video_sound;
 pub use camera::CameraKind;
 pub use gpu::RenderError;
 pub use hud::{Hud, HudMode, countdown_banner, draw as draw_hud};
-pub use scene::{CarView, colours};
+pub use scene::{BRAKE_LIGHT_PEDAL, CarView, colours};
 #[cfg(feature = "video")]
 #[cfg_attr(docsrs, doc(cfg(feature = "video")))]
 pub use video::{MAX_VIDEO_SIZE, Soundtrack, VideoError, VideoFormat, VideoWriter};
@@ -165,7 +165,7 @@ pub fn livery(k: usize) -> [f32; 3] {
 }
 
 /// How each car of a world looks: colours by grid order (the player red, then blue, green,
-/// yellow as in the seed), wheels turned and spun from the state.
+/// yellow as in the seed), wheels turned and spun and brake lights lit from the state.
 pub fn car_views(world: &World) -> Vec<CarView> {
     world
         .cars()
@@ -180,6 +180,7 @@ pub fn car_views(world: &World) -> Vec<CarView> {
                 s.wheel_angle,
                 s.distance,
             )
+            .braking(s.brake)
         })
         .collect()
 }

@@ -536,7 +536,13 @@ pub struct CarView {
     pub wheel_radius: f64,
     /// Its pose a frame before, for the motion blur (`None`: it did not move).
     pub previous: Option<Pose3>,
+    /// Whether its brake lights are lit (see [`CarView::braking`]).
+    pub brake_lights: bool,
 }
+
+/// The brake pedal past which the brake lights come on (of 0..1): the switch on a real pedal
+/// closes within its first few millimetres, before the brakes bite.
+pub const BRAKE_LIGHT_PEDAL: f64 = 0.02;
 
 impl CarView {
     /// A car of these parameters at a pose, in a colour, its front wheels turned by
@@ -558,6 +564,16 @@ impl CarView {
             track_width: params.body.track_width,
             wheel_radius: params.tyres.wheel_radius,
             previous: None,
+            brake_lights: false,
+        }
+    }
+
+    /// The same car with its brake lights lit when `brake` (the brake pedal, 0..1, as in
+    /// the car's state) is past [`BRAKE_LIGHT_PEDAL`].
+    pub fn braking(self, brake: f64) -> CarView {
+        CarView {
+            brake_lights: brake > BRAKE_LIGHT_PEDAL,
+            ..self
         }
     }
 

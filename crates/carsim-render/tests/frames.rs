@@ -749,3 +749,71 @@ fn a_lower_render_scale_draws_the_same_picture_softer() {
         "back at full scale, the frame is the full-scale frame again"
     );
 }
+
+/// From behind, a braking car's tail lights glow a saturated red that an unlit lens, or
+/// anything else on the oval, never shows; the lit pixels sit at the car's tail.
+#[test]
+fn the_brake_lights_light_when_the_car_brakes() {
+    let world = grid("oval");
+    let Some(r) = renderer(&world) else { return };
+    let pose = world.car(world.car_id(0).unwrap()).unwrap().pose();
+    // A blue car, so that its body's red cannot be taken for a light.
+    let car = carsim_render::CarView {
+        colour: [0.1, 0.2, 0.8],
+        ..carsim_render::car_views(&world)[0]
+    };
+    let (w, h) = (640, 360);
+    let shot = |brake: f64| {
+        r.frame_of(
+            world.track(),
+            &[car.braking(brake)],
+            CameraKind::Chase,
+            (pose, pose.heading),
+            w,
+            h,
+            None,
+        )
+        .unwrap()
+    };
+    let glowing = |p: [u8; 3]| p[0] >= 240 && p[1] < 100 && p[2] < 100;
+    let (coasting, braking) = (shot(0.0), shot(0.6));
+    assert_eq!(
+        count(&coasting, 0..w, 0..h, glowing),
+        0,
+        "nothing glows red without the brakes"
+    );
+    let lit = count(&braking, 0..w, 0..h, glowing);
+    assert!(
+        lit >= 30,
+        "{lit} glowing pixels: the brake lights are not lit"
+    );
+    // Every glowing pixel lies between the tail's two corners, as seen by the camera.
+    let camera = carsim_render::cameras::chase_clear(
+        &pose,
+        pose.heading,
+        f64::from(w) / f64::from(h),
+        world.walls(),
+        &[],
+    );
+    let [forward, left, up] = pose.axes;
+    let tail = |side: f64, z: f64| {
+        pose.position - forward * (0.5 * car.size[0]) + left * (side * 0.5 * car.size[1]) + up * z
+    };
+    let corners = [
+        pixel_of(&camera, tail(1.0, 0.0), w, h),
+        pixel_of(&camera, tail(-1.0, car.size[2]), w, h),
+    ];
+    let (x0, x1) = (
+        corners[0].0.min(corners[1].0),
+        corners[0].0.max(corners[1].0),
+    );
+    let (y0, y1) = (
+        corners[0].1.min(corners[1].1),
+        corners[0].1.max(corners[1].1),
+    );
+    assert_eq!(
+        count(&braking, x0..x1 + 1, y0..y1 + 1, glowing),
+        lit,
+        "glowing pixels outside the tail ({x0}..{x1}, {y0}..{y1})"
+    );
+}
