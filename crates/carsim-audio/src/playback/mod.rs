@@ -130,7 +130,7 @@ mod linux {
                 let (counters, stop) = (Arc::clone(&counters), Arc::clone(&stop));
                 std::thread::Builder::new()
                     .name("carsim-sound".to_owned())
-                    .spawn(move || pump(&mut pcm, &mixer, BLOCK, &counters, &stop))
+                    .spawn(move || pump(&mut pcm, &mixer, (BLOCK, SAMPLE_RATE), &counters, &stop))
                     .map_err(|e| AudioError::NoDevice(format!("no playback thread: {e}")))?
             };
             Ok(Output {
