@@ -463,6 +463,11 @@ fn draw_session(
             };
             CarView::new(car.car().params(), *pose, colour, s.wheel_angle, s.distance)
                 .braking(s.brake)
+                .marking(carsim_render::tyre_marks(
+                    s.lateral_slip,
+                    s.wheelspin,
+                    s.grounded,
+                ))
         })
         .collect();
     let view = View {

@@ -376,6 +376,11 @@ fn draw_frames(
                     rolled[car],
                 )
                 .braking(s.brake)
+                .marking(carsim_render::tyre_marks(
+                    s.lateral_slip,
+                    s.wheelspin,
+                    s.grounded,
+                ))
             })
             .collect();
         let player = &rec.states[0][step];

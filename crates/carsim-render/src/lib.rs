@@ -13,7 +13,7 @@
 //! | a frame of a world | [`Renderer::new`] on the track, then [`Renderer::frame`] with a [`CameraKind`] and a [`Hud`] |
 //! | frames at a frame rate, blurred | [`Renderer::set_motion_blur`], [`View`] |
 //! | a video with its sound | [`VideoWriter`] (feature `video`) |
-//! | the cars as the renderer sees them | [`car_views`], [`CarView`], [`livery`], [`colours`] |
+//! | the cars as the renderer sees them | [`car_views`], [`CarView`], [`livery`], [`colours`], [`tyre_marks`] |
 //! | a camera of your own | [`cameras`] |
 #![cfg_attr(docsrs, feature(doc_cfg))]
 #![forbid(unsafe_code)]
@@ -26,6 +26,7 @@ mod culling;
 mod gpu;
 mod hud;
 mod scene;
+mod skid_marks;
 #[cfg(feature = "video")]
 mod video;
 #[cfg(feature = "video")]
@@ -35,6 +36,7 @@ pub use camera::CameraKind;
 pub use gpu::RenderError;
 pub use hud::{Hud, HudMode, countdown_banner, draw as draw_hud};
 pub use scene::{BRAKE_LIGHT_PEDAL, CarView, colours};
+pub use skid_marks::tyre_marks;
 #[cfg(feature = "video")]
 #[cfg_attr(docsrs, doc(cfg(feature = "video")))]
 pub use video::{MAX_VIDEO_SIZE, Soundtrack, VideoError, VideoFormat, VideoWriter};
@@ -92,6 +94,8 @@ pub struct Renderer {
     /// The scene's size as a fraction of the frame's (1: full size).
     render_scale: std::cell::Cell<f64>,
     motion: std::cell::RefCell<Motion>,
+    /// The skid marks laid frame after frame.
+    skid_marks: std::cell::RefCell<skid_marks::SkidMarks>,
     track: wgpu::Buffer,
     track_vertices: u32,
     skirts_start: u32,
@@ -165,7 +169,8 @@ pub fn livery(k: usize) -> [f32; 3] {
 }
 
 /// How each car of a world looks: colours by grid order (the player red, then blue, green,
-/// yellow as in the seed), wheels turned and spun and brake lights lit from the state.
+/// yellow as in the seed), wheels turned and spun, brake lights lit and tyres marking the road
+/// from the state.
 pub fn car_views(world: &World) -> Vec<CarView> {
     world
         .cars()
@@ -181,6 +186,7 @@ pub fn car_views(world: &World) -> Vec<CarView> {
                 s.distance,
             )
             .braking(s.brake)
+            .marking(tyre_marks(s.lateral_slip, s.wheelspin, s.grounded))
         })
         .collect()
 }
@@ -231,6 +237,7 @@ impl Renderer {
             window_scene: std::cell::RefCell::new(None),
             render_scale: std::cell::Cell::new(1.0),
             motion: std::cell::RefCell::new(Motion::default()),
+            skid_marks: std::cell::RefCell::new(skid_marks::SkidMarks::default()),
             track,
             track_vertices: mesh.vertices.len() as u32,
             skirts_start: mesh.skirts_start,
@@ -278,6 +285,7 @@ impl Renderer {
     /// camera), where the motion since the last frame is not motion.
     pub fn forget_motion(&self) {
         self.motion.borrow_mut().previous = None;
+        self.skid_marks.borrow_mut().break_lines();
     }
 
     /// The adapter in use.
@@ -516,6 +524,12 @@ impl Renderer {
             )
         });
         let (mut cars, mut shadows) = (Vec::new(), Vec::new());
+        // From above cars are markers, larger than life: their tyres lay no marks there.
+        if view.camera != CameraKind::Top || view.orbit.is_some() {
+            let mut marks = self.skid_marks.borrow_mut();
+            marks.lay(view.cars);
+            marks.vertices(&mut shadows);
+        }
         let before = self.previous_poses();
         for (k, car) in view.cars.iter().enumerate() {
             let car = car.scaled(marker);

@@ -538,6 +538,10 @@ pub struct CarView {
     pub previous: Option<Pose3>,
     /// Whether its brake lights are lit (see [`CarView::braking`]).
     pub brake_lights: bool,
+    /// How strongly its front and rear tyres mark the road, 0..1 (see
+    /// [`tyre_marks`](crate::tyre_marks)): a renderer drawing frame after frame lays skid
+    /// marks behind the wheels while this is above 0.
+    pub tyre_marks: [f64; 2],
 }
 
 /// The brake pedal past which the brake lights come on (of 0..1): the switch on a real pedal
@@ -565,7 +569,14 @@ impl CarView {
             wheel_radius: params.tyres.wheel_radius,
             previous: None,
             brake_lights: false,
+            tyre_marks: [0.0; 2],
         }
+    }
+
+    /// The same car, its front and rear tyres marking the road this strongly (0..1; see
+    /// [`tyre_marks`](crate::tyre_marks), which gives them from a car's state).
+    pub fn marking(self, tyre_marks: [f64; 2]) -> CarView {
+        CarView { tyre_marks, ..self }
     }
 
     /// The same car with its brake lights lit when `brake` (the brake pedal, 0..1, as in

@@ -817,3 +817,90 @@ fn the_brake_lights_light_when_the_car_brakes() {
         "glowing pixels outside the tail ({x0}..{x1}, {y0}..{y1})"
     );
 }
+
+/// A car sliding down the oval's straight leaves two dark lines behind it, under its wheels
+/// and not between them; the same drive without a slide leaves the road as a fresh renderer
+/// draws it.
+#[test]
+fn a_sliding_car_leaves_skid_marks_under_its_wheels() {
+    let world = grid("oval");
+    let Some(marking) = renderer(&world) else {
+        return;
+    };
+    let Some(clean) = renderer(&world) else {
+        return;
+    };
+    let start = world.car(world.car_id(0).unwrap()).unwrap().pose();
+    let car = carsim_render::car_views(&world)[0];
+    let (w, h) = (640, 360);
+    let drive = |r: &Renderer, marks: [f64; 2]| {
+        let mut last = None;
+        for k in 0..10 {
+            let mut pose = start;
+            pose.position += pose.axes[0] * f64::from(k);
+            let view = carsim_render::CarView { pose, ..car }.marking(marks);
+            let frame = r
+                .frame_of(
+                    world.track(),
+                    &[view],
+                    CameraKind::Chase,
+                    (pose, pose.heading),
+                    w,
+                    h,
+                    None,
+                )
+                .unwrap();
+            last = Some((frame, pose));
+        }
+        last.unwrap()
+    };
+    let (marked, pose) = drive(&marking, [1.0, 1.0]);
+    let (unmarked, _) = drive(&clean, [0.0, 0.0]);
+    // Without a slide nothing was laid: the last frame is what a fresh renderer draws.
+    let Some(fresh) = renderer(&world) else {
+        return;
+    };
+    let view = carsim_render::CarView { pose, ..car };
+    let single = fresh
+        .frame_of(
+            world.track(),
+            &[view],
+            CameraKind::Chase,
+            (pose, pose.heading),
+            w,
+            h,
+            None,
+        )
+        .unwrap();
+    assert_eq!(unmarked, single, "no slide, no marks");
+    let camera = carsim_render::cameras::chase_clear(
+        &pose,
+        pose.heading,
+        f64::from(w) / f64::from(h),
+        world.walls(),
+        &[],
+    );
+    let [forward, left, _] = pose.axes;
+    let luminance = |img: &RgbaImage, (x, y): (u32, u32)| {
+        let p = img.get_pixel(x, y);
+        u32::from(p[0]) + u32::from(p[1]) + u32::from(p[2])
+    };
+    // 3 m behind the rear axle: under each rear wheel's line, and on the car's middle line.
+    let behind = pose.position - forward * (0.5 * car.wheelbase + 3.0);
+    for side in [1.0, -1.0] {
+        let at = pixel_of(
+            &camera,
+            behind + left * (side * 0.5 * car.track_width),
+            w,
+            h,
+        );
+        let (dark, road) = (luminance(&marked, at), luminance(&unmarked, at));
+        assert!(
+            dark * 10 < road * 7,
+            "side {side}: pixel {at:?} is {dark} with marks and {road} without"
+        );
+    }
+    let middle = pixel_of(&camera, behind, w, h);
+    let (a, b) = (luminance(&marked, middle), luminance(&unmarked, middle));
+    assert!(a.abs_diff(b) <= 6, "between the wheels: {a} against {b}");
+}
