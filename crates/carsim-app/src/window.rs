@@ -456,18 +456,21 @@ fn draw_session(
         .zip(race.entrants())
         .map(|((car, pose), entrant)| {
             let s = car.state();
-            let colour = if entrant.role == carsim_race::Role::Ghost {
+            let ghost = entrant.role == carsim_race::Role::Ghost;
+            let colour = if ghost {
                 livery(7)
             } else {
                 livery(entrant.livery)
             };
+            // A ghost is a lap driven before: it leaves no marks and no smoke.
+            let marks = if ghost {
+                [0.0; 2]
+            } else {
+                carsim_render::tyre_marks(s.lateral_slip, s.wheelspin, s.grounded)
+            };
             CarView::new(car.car().params(), *pose, colour, s.wheel_angle, s.distance)
                 .braking(s.brake)
-                .marking(carsim_render::tyre_marks(
-                    s.lateral_slip,
-                    s.wheelspin,
-                    s.grounded,
-                ))
+                .marking(marks)
         })
         .collect();
     let view = View {
@@ -478,6 +481,7 @@ fn draw_session(
         room_for_hud: true,
     };
     let track = race.world().track();
+    renderer.set_time(race.world().time());
     renderer.draw(&mut target.encoder, &target.view, target.size, track, &view);
 }
 

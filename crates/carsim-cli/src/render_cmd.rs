@@ -391,6 +391,7 @@ fn draw_frames(
         if counted_down {
             hud.banner = carsim_render::countdown_banner(time_at(frame));
         }
+        renderer.set_time(time_at(frame));
         let image = renderer.frame_of(
             statics.track(),
             &views,

@@ -27,6 +27,7 @@ mod gpu;
 mod hud;
 mod scene;
 mod skid_marks;
+mod tyre_smoke;
 #[cfg(feature = "video")]
 mod video;
 #[cfg(feature = "video")]
@@ -96,6 +97,11 @@ pub struct Renderer {
     motion: std::cell::RefCell<Motion>,
     /// The skid marks laid frame after frame.
     skid_marks: std::cell::RefCell<skid_marks::SkidMarks>,
+    /// The tyre smoke in the air.
+    smoke: std::cell::RefCell<tyre_smoke::TyreSmoke>,
+    /// The scene's time the caller set for the next frame, and the last frame's, s.
+    time: std::cell::Cell<Option<f64>>,
+    drawn_time: std::cell::Cell<Option<f64>>,
     track: wgpu::Buffer,
     track_vertices: u32,
     skirts_start: u32,
@@ -238,6 +244,9 @@ impl Renderer {
             render_scale: std::cell::Cell::new(1.0),
             motion: std::cell::RefCell::new(Motion::default()),
             skid_marks: std::cell::RefCell::new(skid_marks::SkidMarks::default()),
+            smoke: std::cell::RefCell::new(tyre_smoke::TyreSmoke::default()),
+            time: std::cell::Cell::new(None),
+            drawn_time: std::cell::Cell::new(None),
             track,
             track_vertices: mesh.vertices.len() as u32,
             skirts_start: mesh.skirts_start,
@@ -274,6 +283,22 @@ impl Renderer {
         let scale = self.render_scale.get();
         let side = |n: u32| ((f64::from(n) * scale).round() as u32).clamp(1, n.max(1));
         (side(size.0), side(size.1))
+    }
+
+    /// Sets the time of the scene the next frames show, s (a race's clock): what evolves
+    /// over time, the tyre smoke, ages by it, and stands still while it does (a paused game).
+    /// Until it is set, each frame counts as 1/30 s.
+    pub fn set_time(&self, seconds: f64) {
+        self.time.set(seconds.is_finite().then_some(seconds));
+    }
+
+    /// How much time the frame being prepared shows since the last one, s.
+    fn frame_time(&self) -> f64 {
+        let now = self.time.get();
+        match (now, self.drawn_time.replace(now)) {
+            (Some(now), Some(before)) => now - before,
+            _ => tyre_smoke::FRAME_TIME,
+        }
     }
 
     /// Whether the motion blur is on.
@@ -529,6 +554,9 @@ impl Renderer {
             let mut marks = self.skid_marks.borrow_mut();
             marks.lay(view.cars);
             marks.vertices(&mut shadows);
+            let mut smoke = self.smoke.borrow_mut();
+            smoke.advance(view.cars, self.frame_time());
+            smoke.vertices(&cam.eye, &mut shadows);
         }
         let before = self.previous_poses();
         for (k, car) in view.cars.iter().enumerate() {

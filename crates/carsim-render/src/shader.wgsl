@@ -113,12 +113,13 @@ fn fs_sky(v: SkyOut) -> FragmentOut {
     return out;
 }
 
-// Blob shadows: black, with the alpha the vertex carries in its colour's first channel. Their
+// Blob shadows, skid marks and tyre smoke: the alpha the vertex carries in its colour's first
+// channel, the grey in its second (0, black, for shadows and marks). Their
 // motion is not written (the pipeline masks it): the ground's stays.
 @fragment
 fn fs_shadow(v: VertexOut) -> FragmentOut {
     var out: FragmentOut;
-    out.colour = vec4<f32>(0.0, 0.0, 0.0, v.colour.x);
+    out.colour = vec4<f32>(vec3<f32>(v.colour.y), v.colour.x);
     out.motion = vec2<f32>(0.0, 0.0);
     return out;
 }

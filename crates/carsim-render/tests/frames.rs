@@ -819,8 +819,8 @@ fn the_brake_lights_light_when_the_car_brakes() {
 }
 
 /// A car sliding down the oval's straight leaves two dark lines behind it, under its wheels
-/// and not between them; the same drive without a slide leaves the road as a fresh renderer
-/// draws it.
+/// and not between them, which stay when it grips again; the same drive without a slide
+/// leaves the road as a fresh renderer draws it.
 #[test]
 fn a_sliding_car_leaves_skid_marks_under_its_wheels() {
     let world = grid("oval");
@@ -833,11 +833,15 @@ fn a_sliding_car_leaves_skid_marks_under_its_wheels() {
     let start = world.car(world.car_id(0).unwrap()).unwrap().pose();
     let car = carsim_render::car_views(&world)[0];
     let (w, h) = (640, 360);
+    // Ten frames sliding 1 m a frame, then two seconds standing with the tyres gripping (so
+    // that the tyre smoke of the slide has cleared and only the marks remain).
     let drive = |r: &Renderer, marks: [f64; 2]| {
         let mut last = None;
-        for k in 0..10 {
+        for k in 0..70 {
+            r.set_time(f64::from(k) / 30.0);
             let mut pose = start;
-            pose.position += pose.axes[0] * f64::from(k);
+            pose.position += pose.axes[0] * f64::from(k.min(9));
+            let marks = if k < 10 { marks } else { [0.0; 2] };
             let view = carsim_render::CarView { pose, ..car }.marking(marks);
             let frame = r
                 .frame_of(
@@ -903,4 +907,86 @@ fn a_sliding_car_leaves_skid_marks_under_its_wheels() {
     let middle = pixel_of(&camera, behind, w, h);
     let (a, b) = (luminance(&marked, middle), luminance(&unmarked, middle));
     assert!(a.abs_diff(b) <= 6, "between the wheels: {a} against {b}");
+}
+
+/// A car spinning its rear tyres leaves grey smoke over them, which clears within seconds of
+/// the tyres gripping again; nothing else in the frame changes.
+#[test]
+fn spinning_tyres_smoke_and_the_smoke_clears() {
+    let world = grid("oval");
+    let (Some(smoking), Some(cleared)) = (renderer(&world), renderer(&world)) else {
+        return;
+    };
+    let start = world.car(world.car_id(0).unwrap()).unwrap().pose();
+    let car = carsim_render::car_views(&world)[0];
+    let (w, h) = (640, 360);
+    let wheelspin = carsim_render::tyre_marks(0.0, true, true);
+    let at = |k: usize| {
+        let mut pose = start;
+        pose.position += pose.axes[0] * (0.5 * k.min(9) as f64);
+        pose
+    };
+    let frame = |r: &Renderer, k: usize, marks: [f64; 2]| {
+        r.set_time(k as f64 / 30.0);
+        let pose = at(k);
+        let view = carsim_render::CarView { pose, ..car }.marking(marks);
+        r.frame_of(
+            world.track(),
+            &[view],
+            CameraKind::Chase,
+            (pose, pose.heading),
+            w,
+            h,
+            None,
+        )
+        .unwrap()
+    };
+    let mut smoky = None;
+    for k in 0..10 {
+        smoky = Some(frame(&smoking, k, wheelspin));
+        frame(&cleared, k, wheelspin);
+    }
+    let smoky = smoky.unwrap();
+    // Two seconds standing, the tyres gripping: the smoke has gone, the marks stay.
+    let mut clear = None;
+    for k in 10..70 {
+        clear = Some(frame(&cleared, k, [0.0; 2]));
+    }
+    let clear = clear.unwrap();
+    let pose = at(9);
+    let camera = carsim_render::cameras::chase_clear(
+        &pose,
+        pose.heading,
+        f64::from(w) / f64::from(h),
+        world.walls(),
+        &[],
+    );
+    let [forward, left, up] = pose.axes;
+    let rear = pose.position - forward * (0.5 * car.wheelbase);
+    let (mut lo, mut hi) = ((w, h), (0, 0));
+    for (x, y, z) in [
+        (-6.0, -3.0, 0.0),
+        (1.0, 3.0, 3.0),
+        (-6.0, 3.0, 3.0),
+        (1.0, -3.0, 0.0),
+    ] {
+        for zz in [0.0, z] {
+            let (px, py) = pixel_of(&camera, rear + forward * x + left * y + up * zz, w, h);
+            lo = (lo.0.min(px), lo.1.min(py));
+            hi = (hi.0.max(px), hi.1.max(py));
+        }
+    }
+    let sum = |p: &image::Rgba<u8>| i32::from(p[0]) + i32::from(p[1]) + i32::from(p[2]);
+    let (mut lighter, mut outside) = (0, 0);
+    for (x, y, p) in smoky.enumerate_pixels() {
+        let q = clear.get_pixel(x, y);
+        if p != q && !(lo.0..=hi.0).contains(&x) | !(lo.1..=hi.1).contains(&y) {
+            outside += 1;
+        }
+        if sum(p) > sum(q) + 30 {
+            lighter += 1;
+        }
+    }
+    assert!(lighter >= 100, "{lighter} pixels lighter with smoke");
+    assert_eq!(outside, 0, "changes beyond the car's rear ({lo:?}..{hi:?})");
 }
