@@ -1,8 +1,8 @@
-//! The picture's quality, adapted to the machine: at "auto", the frame times choose the render
-//! scale (the share of the window's width and height the scene is drawn at before it is scaled
-//! up; the HUD and menus stay sharp) and, at the last step, the motion blur. A software
-//! renderer on two cores draws a 1280×720 frame with motion blur at 10–13 frames a second,
-//! where half the scale draws a quarter of the pixels.
+//! The picture's quality, adapted to the machine: at "auto", the frame times choose whether
+//! the motion blur is on and then the render scale (the share of the window's width and height
+//! the scene is drawn at before it is scaled up; the HUD and menus stay sharp). A software
+//! renderer on two cores draws a 1280×720 frame with motion blur at 18–22 frames a second and
+//! without it at about 30.
 
 use std::time::Duration;
 
@@ -54,27 +54,28 @@ pub struct QualityLevel {
     pub motion_blur: bool,
 }
 
-/// The steps, best first. Each costs about 0.7 of the one before in pixels drawn.
-pub const LEVELS: [QualityLevel; 6] = [
+/// The steps, best first: the motion blur goes first, at full scale, then the scale comes
+/// down. Measured under Xvfb on lavapipe (1280×720, two cores), the blur took a third of the
+/// frame (52.5 ms against 32.8 without), while half scale without blur (24–30 FPS) was no
+/// faster than full scale without it (27–35 FPS): below full scale the scene is drawn
+/// offscreen and scaled up, which costs about what the smaller scene saves there. The
+/// smaller scales stay for machines whose frame is bound by the pixels it shades.
+pub const LEVELS: [QualityLevel; 5] = [
     QualityLevel {
         render_scale: 1.0,
         motion_blur: true,
     },
     QualityLevel {
+        render_scale: 1.0,
+        motion_blur: false,
+    },
+    QualityLevel {
         render_scale: 0.85,
-        motion_blur: true,
+        motion_blur: false,
     },
     QualityLevel {
         render_scale: 0.7,
-        motion_blur: true,
-    },
-    QualityLevel {
-        render_scale: 0.6,
-        motion_blur: true,
-    },
-    QualityLevel {
-        render_scale: 0.5,
-        motion_blur: true,
+        motion_blur: false,
     },
     QualityLevel {
         render_scale: 0.5,
@@ -95,6 +96,8 @@ const SETTLE: usize = 10;
 const HEADROOM: f64 = 0.75;
 /// After a step up had to be taken back, that step is not tried again for this many windows.
 const BACKOFF_WINDOWS: u32 = 40;
+/// A step down pays if the frames after it take less than this share of those before it.
+const PAID: f64 = 0.95;
 
 /// Chooses the quality level from frame times.
 #[derive(Debug, Clone)]
@@ -109,6 +112,13 @@ pub struct QualityController {
     /// passed.
     ceiling: usize,
     backoff: u32,
+    /// The last step taken down, from which level and at what median (s), until the first
+    /// window at the new level says whether it paid.
+    last_drop: Option<(usize, f64)>,
+    /// Levels worse than this one (higher indices) are not tried until `floor_backoff`
+    /// windows have passed: going down to them made the frames no faster.
+    floor: usize,
+    floor_backoff: u32,
     lowest: usize,
 }
 
@@ -129,6 +139,9 @@ impl QualityController {
             last_raise: None,
             ceiling: 0,
             backoff: 0,
+            last_drop: None,
+            floor: LEVELS.len() - 1,
+            floor_backoff: 0,
             lowest: level,
         }
     }
@@ -171,9 +184,25 @@ impl QualityController {
         if self.backoff == 0 {
             self.ceiling = 0;
         }
+        self.floor_backoff = self.floor_backoff.saturating_sub(1);
+        if self.floor_backoff == 0 {
+            self.floor = LEVELS.len() - 1;
+        }
         let target = TARGET_FRAME.as_secs_f64();
         let before = self.level;
-        if median > target && self.level + 1 < LEVELS.len() {
+        // A step down that made the frames no faster (where the scene's pixels are not what
+        // limits the frame, a smaller scale only adds the pass that scales it up) is taken
+        // back, and nothing below it is tried for a while.
+        if let Some((from, was)) = self.last_drop.take()
+            && median >= PAID * was
+        {
+            self.level = from;
+            self.floor = from;
+            self.floor_backoff = BACKOFF_WINDOWS;
+            self.settle = SETTLE;
+            return true;
+        }
+        if median > target && self.level < self.floor {
             // A step up that proves too slow is not tried again for a while: no see-saw.
             if self.last_raise == Some(self.level) {
                 self.ceiling = self.level + 1;
@@ -182,10 +211,12 @@ impl QualityController {
             // Straight to the first step that should fit, judged by the pixels it saves, so a
             // slow machine is not left slow for a step a second.
             let current = cost(self.level);
-            self.level = (self.level + 1..LEVELS.len())
+            let from = self.level;
+            self.level = (self.level + 1..=self.floor)
                 .find(|&l| median * cost(l) / current <= target)
-                .unwrap_or(LEVELS.len() - 1);
+                .unwrap_or(self.floor);
             self.last_raise = None;
+            self.last_drop = Some((from, median));
         } else if self.level > self.ceiling {
             let up = self.level - 1;
             if median * cost(up) / cost(self.level) < HEADROOM * target {
@@ -201,12 +232,13 @@ impl QualityController {
     }
 }
 
-/// A level's cost relative to full quality: the pixels drawn (the blur pass runs at every
-/// level, at the window's size, so it is counted at a fixed share).
+/// A level's cost relative to full quality, from the frame's parts measured on lavapipe: a
+/// fixed 30 % (the HUD, presenting, the CPU's work), 32 % that scales with the pixels the
+/// scene shades, and 38 % for the motion blur.
 fn cost(level: usize) -> f64 {
     let l = LEVELS[level];
-    let blur = if l.motion_blur { 0.35 } else { 0.1 };
-    0.65 * l.render_scale * l.render_scale + blur
+    let blur = if l.motion_blur { 0.38 } else { 0.0 };
+    0.3 + 0.32 * l.render_scale * l.render_scale + blur
 }
 
 #[cfg(test)]
@@ -261,6 +293,43 @@ mod tests {
         assert!(
             controller.lowest().render_scale < 1.0,
             "it remembers how low it went"
+        );
+    }
+
+    #[test]
+    fn where_only_the_blur_is_too_much_the_blur_goes_and_full_scale_stays() {
+        // 45 ms a frame at full quality (lavapipe's 18–22 FPS): without the blur 28 ms fit.
+        let mut controller = QualityController::new(Quality::Auto);
+        let levels = run(&mut controller, 1.35, 600);
+        assert_eq!(controller.level(), LEVELS[1], "{levels:?}");
+        assert_eq!(controller.level().render_scale, 1.0);
+        assert!(!controller.level().motion_blur);
+        assert_eq!(changes(&levels), 1, "one step, taken once");
+    }
+
+    /// A machine whose frame is not bound by the scene's pixels (lavapipe under Xvfb: the
+    /// blur costs, the scale does not pay): without the blur it is a little too slow at any
+    /// scale, and a smaller one only adds the pass that scales it up.
+    #[test]
+    fn where_a_smaller_scale_does_not_pay_the_full_scale_is_kept() {
+        let mut controller = QualityController::new(Quality::Auto);
+        let mut levels = Vec::new();
+        for _ in 0..3_000 {
+            let l = controller.level();
+            let ms = match (l.motion_blur, l.render_scale < 1.0) {
+                (true, _) => 52.5,
+                (false, false) => 34.0,
+                (false, true) => 35.0,
+            };
+            controller.frame(Duration::from_secs_f64(ms / 1e3));
+            levels.push(LEVELS.iter().position(|x| *x == l).unwrap());
+        }
+        let at_full = levels[500..].iter().filter(|&&l| l == 1).count();
+        assert!(
+            at_full * 10 >= (levels.len() - 500) * 9,
+            "full scale without blur {at_full} of {} frames: {:?}",
+            levels.len() - 500,
+            &levels[500..700]
         );
     }
 

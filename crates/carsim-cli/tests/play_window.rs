@@ -353,13 +353,14 @@ fn a_person_drives_a_race_in_the_window_with_real_key_events() {
         "{times}"
     );
     // Quality auto (the default): where the racing frames were slower than 30 a second, it
-    // drew the scene at a lower scale than full.
+    // lowered the quality: the motion blur off (its first step) or the scale below full.
     assert_eq!(report["quality"], "auto", "{report}");
     if ms("median_ms") > 34.0 && report["racing_frames"].as_u64().unwrap_or(0) >= 60 {
         let lowest = report["lowest_render_scale"].as_f64().unwrap();
+        let blur = report["motion_blur"].as_bool().unwrap();
         assert!(
-            lowest < 1.0,
-            "frames of {} ms, yet the scale stayed at {lowest}",
+            lowest < 1.0 || !blur,
+            "frames of {} ms, yet the scale stayed at {lowest} with the blur on",
             ms("median_ms")
         );
     }
