@@ -573,6 +573,19 @@ impl CarView {
         }
     }
 
+    /// Each wheel (front left, front right, rear left, rear right): the point `height` metres
+    /// over its tyre's contact with the road, and how strongly that tyre marks the road.
+    pub(crate) fn wheels_at(&self, height: f64) -> [(Vector3<f64>, f64); 4] {
+        let [forward, left, up] = self.pose.axes;
+        let (x, y) = (0.5 * self.wheelbase, 0.5 * self.track_width);
+        [(x, y), (x, -y), (-x, y), (-x, -y)].map(|(fx, fy)| {
+            (
+                self.pose.position + forward * fx + left * fy + up * height,
+                self.tyre_marks[usize::from(fx < 0.0)],
+            )
+        })
+    }
+
     /// The same car, its front and rear tyres marking the road this strongly (0..1; see
     /// [`tyre_marks`](crate::tyre_marks), which gives them from a car's state).
     pub fn marking(self, tyre_marks: [f64; 2]) -> CarView {

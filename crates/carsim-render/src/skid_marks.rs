@@ -61,27 +61,13 @@ pub(crate) struct SkidMarks {
     ends: Vec<[Option<Vector3<f64>>; 4]>,
 }
 
-/// A car's wheels' contact points (front left, front right, rear left, rear right), lifted
-/// over the road, and whether each is at the front.
-fn contacts(car: &CarView) -> [(Vector3<f64>, bool); 4] {
-    let [forward, left, up] = car.pose.axes;
-    let (x, y) = (0.5 * car.wheelbase, 0.5 * car.track_width);
-    [(x, y), (x, -y), (-x, y), (-x, -y)].map(|(fx, fy)| {
-        (
-            car.pose.position + forward * fx + left * fy + up * LIFT,
-            fx > 0.0,
-        )
-    })
-}
-
 impl SkidMarks {
     /// Lays what the cars' tyres mark since the last call.
     pub(crate) fn lay(&mut self, cars: &[CarView]) {
         self.ends.resize(cars.len(), [None; 4]);
         for (car, ends) in cars.iter().zip(&mut self.ends) {
             let up = car.pose.axes[2];
-            for ((contact, front), end) in contacts(car).into_iter().zip(ends.iter_mut()) {
-                let strength = car.tyre_marks[usize::from(!front)];
+            for ((contact, strength), end) in car.wheels_at(LIFT).into_iter().zip(ends.iter_mut()) {
                 // NaN marks nothing, as 0 does.
                 if strength.is_nan() || strength <= 0.0 {
                     *end = None;

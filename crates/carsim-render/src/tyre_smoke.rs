@@ -60,16 +60,12 @@ impl TyreSmoke {
         self.puffs.retain(|p| p.age < LIFE);
         self.last.resize(cars.len(), [None; 4]);
         for (car, last) in cars.iter().zip(&mut self.last) {
-            let [forward, left, up] = car.pose.axes;
-            let (x, y) = (0.5 * car.wheelbase, 0.5 * car.track_width);
-            let wheels = [(x, y), (x, -y), (-x, y), (-x, -y)];
-            for ((fx, fy), last) in wheels.into_iter().zip(last.iter_mut()) {
-                let strength = car.tyre_marks[usize::from(fx < 0.0)];
+            let hubs = car.wheels_at(car.wheel_radius);
+            for ((at, strength), last) in hubs.into_iter().zip(last.iter_mut()) {
                 if strength.is_nan() || strength < SMOKES_FROM {
                     *last = None;
                     continue;
                 }
-                let at = car.pose.position + forward * fx + left * fy + up * car.wheel_radius;
                 let due = last.is_none_or(|l| (at - l).norm() >= PUFF_EVERY);
                 if due && dt > 0.0 {
                     self.puffs.push(Puff {
