@@ -8,9 +8,12 @@
 //!                     │    ╲          ▼ │                   │
 //!                     └─────── Paused ──┘ ◀─────────────────┘
 //! Space (restart) starts the current mode again from any of them.
+//!
+//! Menu ──Replays──▶ (a recording) ──Watch──▶ Theatre ──Esc──▶ Menu
 //! ```
 
 use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -21,6 +24,7 @@ use carsim_world::{CarInput, TrackStatics};
 
 use crate::AppError;
 use crate::input::Command;
+use crate::replay::{ReplayScene, Theatre, TheatreCommand};
 use crate::session::{Mode, Session, SessionReport, Setup, Storage, TrackChoice};
 use crate::settings::Settings;
 
@@ -37,6 +41,8 @@ pub enum State {
     Paused,
     /// The race is over: the standings.
     Finished,
+    /// Watching a recording in the replay theatre.
+    Theatre,
 }
 
 /// The music of a screen: the menu's theme in the menus, the race's from the countdown on
@@ -45,7 +51,7 @@ pub fn theme_for(state: State) -> Option<carsim_audio::music::Theme> {
     match state {
         State::Menu(_) => Some(carsim_audio::music::Theme::Menu),
         State::Paused => None,
-        State::Countdown | State::Racing | State::Finished => {
+        State::Countdown | State::Racing | State::Finished | State::Theatre => {
             Some(carsim_audio::music::Theme::Race)
         }
     }
@@ -60,6 +66,8 @@ pub enum Page {
     Race,
     /// A time trial's set-up.
     Trial,
+    /// The recordings to watch.
+    Replays,
     /// Sound, camera, gearbox, recording, the keys.
     Settings,
 }
@@ -71,6 +79,8 @@ pub enum Item {
     Race,
     /// Main: open the trial page.
     Trial,
+    /// Main: open the recordings to watch.
+    Replays,
     /// Main: open the settings.
     Settings,
     /// Quit the game.
@@ -85,6 +95,10 @@ pub enum Item {
     RubberBand,
     /// Trial: race the ghost.
     Ghost,
+    /// Replays: the recording.
+    Recording,
+    /// Replays: watch it.
+    Watch,
     /// Set-up: go.
     Start,
     /// Back to the main page.
@@ -115,15 +129,16 @@ pub enum Item {
 pub fn items(state: State) -> &'static [Item] {
     use Item::*;
     match state {
-        State::Menu(Page::Main) => &[Race, Trial, Settings, Quit],
+        State::Menu(Page::Main) => &[Race, Trial, Replays, Settings, Quit],
         State::Menu(Page::Race) => &[Track, Laps, Opponents, RubberBand, Start, Back],
         State::Menu(Page::Trial) => &[Track, Ghost, Start, Back],
+        State::Menu(Page::Replays) => &[Recording, Watch, Back],
         State::Menu(Page::Settings) => {
             &[Music, Effects, Mute, Camera, Gearbox, Record, Quality, Back]
         }
         State::Paused => &[Resume, Restart, MainMenu, Quit],
         State::Finished => &[Restart, MainMenu, Quit],
-        State::Countdown | State::Racing => &[],
+        State::Countdown | State::Racing | State::Theatre => &[],
     }
 }
 
@@ -135,6 +150,8 @@ pub struct Services {
     pub params: Arc<CarParams>,
     /// Where sessions keep things.
     pub storage: Storage,
+    /// The folder whose recordings the Replays menu lists (recording on or off).
+    pub replays: Option<PathBuf>,
 }
 
 /// The game.
@@ -157,7 +174,17 @@ pub struct Game {
     /// What went wrong and should be shown (a track that would not load).
     pub message: Option<String>,
     settings_changed: bool,
+    /// The recording being watched, with its track as the renderer knows tracks.
+    theatre: Option<(Theatre, TrackChoice)>,
+    /// The recordings the Replays menu lists (newest first), and the one chosen.
+    recordings: Vec<PathBuf>,
+    recording: usize,
+    /// Where the last recording watched was left, for the report.
+    pub last_replay: Option<crate::ReplayReport>,
 }
+
+/// The most recordings the Replays menu lists (the newest).
+const MAX_LISTED_RECORDINGS: usize = 500;
 
 impl Game {
     /// The game on its main menu.
@@ -184,11 +211,18 @@ impl Game {
             reports: Vec::new(),
             message: None,
             settings_changed: false,
+            theatre: None,
+            recordings: Vec::new(),
+            recording: 0,
+            last_replay: None,
         }
     }
 
     /// What the player sees now.
     pub fn state(&self) -> State {
+        if self.theatre.is_some() {
+            return State::Theatre;
+        }
         match &self.session {
             None => State::Menu(self.menu),
             Some(_) if self.paused => State::Paused,
@@ -214,6 +248,91 @@ impl Game {
     /// The session playing, to draw it.
     pub fn session_mut(&mut self) -> Option<&mut Session> {
         self.session.as_mut()
+    }
+
+    /// The replay theatre, while a recording is watched.
+    pub fn theatre(&self) -> Option<&Theatre> {
+        self.theatre.as_ref().map(|(t, _)| t)
+    }
+
+    /// The replay theatre, to play it on and draw it.
+    pub fn theatre_mut(&mut self) -> Option<&mut Theatre> {
+        self.theatre.as_mut().map(|(t, _)| t)
+    }
+
+    /// The track of the recording watched.
+    pub fn theatre_track(&self) -> Option<&TrackChoice> {
+        self.theatre.as_ref().map(|(_, t)| t)
+    }
+
+    /// The recordings the Replays menu lists, newest first.
+    pub fn recordings(&self) -> &[PathBuf] {
+        &self.recordings
+    }
+
+    /// The recording chosen in the Replays menu.
+    pub fn chosen_recording(&self) -> Option<&Path> {
+        self.recordings.get(self.recording).map(PathBuf::as_path)
+    }
+
+    /// Opens a recording in the replay theatre (ending any session).
+    ///
+    /// # Errors
+    /// The file is not a recording carsim can show.
+    pub fn watch(&mut self, path: &Path) -> Result<(), AppError> {
+        let scene = ReplayScene::open(path)?;
+        self.show_replay(scene, path);
+        Ok(())
+    }
+
+    /// Shows a recording read already (from `path`) in the replay theatre, ending any session.
+    pub fn show_replay(&mut self, scene: ReplayScene, path: &Path) {
+        if let Some(cut_off) = scene.cut_off() {
+            self.message = Some(format!(
+                "{}: {cut_off}; it plays up to the cut",
+                path.display()
+            ));
+        }
+        self.end_session();
+        self.close_theatre();
+        let track = TrackChoice {
+            // Its own name: the renderer is made for this recording's track, which may differ
+            // from a bundled track of the same name.
+            name: format!("{} (replay)", path.display()),
+            statics: std::sync::Arc::clone(scene.statics()),
+            text: scene.recording().track_toml.clone(),
+        };
+        self.theatre = Some((Theatre::new(scene), track));
+        self.last_replay = None;
+        self.paused = false;
+        self.selected = 0;
+    }
+
+    /// Does what a viewer asks of the theatre.
+    pub fn theatre_command(&mut self, command: TheatreCommand) {
+        if let Some(theatre) = self.theatre_mut() {
+            theatre.command(command);
+        }
+    }
+
+    fn close_theatre(&mut self) {
+        if let Some((theatre, _)) = self.theatre.take() {
+            self.last_replay = Some(crate::ReplayReport::of(&theatre));
+        }
+    }
+
+    /// Lists the recordings folder for the Replays menu, newest first.
+    fn list_recordings(&mut self) {
+        let chosen = self.chosen_recording().map(Path::to_path_buf);
+        self.recordings = self
+            .services
+            .replays
+            .as_deref()
+            .map(list_recordings)
+            .unwrap_or_default();
+        self.recording = chosen
+            .and_then(|c| self.recordings.iter().position(|r| *r == c))
+            .unwrap_or(0);
     }
 
     /// Whether the player asked to quit.
@@ -339,6 +458,7 @@ impl Game {
     /// Ends the session playing (the window closes): its recording and records are kept.
     pub fn shut_down(&mut self) {
         self.end_session();
+        self.close_theatre();
         self.quit = true;
     }
 
@@ -353,6 +473,10 @@ impl Game {
     /// Does what a key or button asks.
     pub fn command(&mut self, command: Command) {
         let state = self.state();
+        if state == State::Theatre {
+            self.command_in_theatre(command);
+            return;
+        }
         let count = items(state).len();
         match command {
             Command::Restart if self.session.is_some() => self.restart(),
@@ -365,6 +489,7 @@ impl Game {
                 State::Menu(Page::Main) => {}
                 State::Menu(_) => self.open(Page::Main),
                 State::Finished => self.open_main_menu(),
+                State::Theatre => {}
             },
             Command::Back => match state {
                 State::Menu(Page::Main) => {}
@@ -401,7 +526,32 @@ impl Game {
         }
     }
 
+    /// A key or button in the theatre: Esc or Back leave it for the Replays menu; the menu
+    /// keys and buttons play, pause, scrub and change the speed, so that a gamepad works too.
+    fn command_in_theatre(&mut self, command: Command) {
+        let asked = match command {
+            Command::Pause | Command::Back => {
+                self.close_theatre();
+                self.open(Page::Replays);
+                return;
+            }
+            Command::Restart | Command::Select => TheatreCommand::PlayPause,
+            Command::Left => TheatreCommand::Scrub(-crate::replay::SCRUB_SECONDS),
+            Command::Right => TheatreCommand::Scrub(crate::replay::SCRUB_SECONDS),
+            Command::Up => TheatreCommand::Speed(1),
+            Command::Down => TheatreCommand::Speed(-1),
+            Command::Camera => TheatreCommand::Camera,
+            Command::ShiftUp => TheatreCommand::Follow(1),
+            Command::ShiftDown => TheatreCommand::Follow(-1),
+            Command::Reset => return,
+        };
+        self.theatre_command(asked);
+    }
+
     fn open(&mut self, page: Page) {
+        if page == Page::Replays {
+            self.list_recordings();
+        }
         self.menu = page;
         self.selected = 0;
     }
@@ -431,6 +581,24 @@ impl Game {
             Item::Race => self.open(Page::Race),
             Item::Trial => self.open(Page::Trial),
             Item::Settings => self.open(Page::Settings),
+            Item::Replays => self.open(Page::Replays),
+            Item::Watch => match self.chosen_recording().map(Path::to_path_buf) {
+                Some(path) => {
+                    if let Err(e) = self.watch(&path) {
+                        self.message = Some(e.to_string());
+                    }
+                }
+                None => {
+                    self.message = Some(match &self.services.replays {
+                        Some(folder) => format!(
+                            "No recordings in {} yet: every race and trial played is recorded \
+                             there",
+                            folder.display()
+                        ),
+                        None => "No recordings folder (no data directory was found)".to_owned(),
+                    })
+                }
+            },
             Item::Quit => self.shut_down(),
             Item::Start => {
                 let mode = if self.menu == Page::Trial {
@@ -475,6 +643,10 @@ impl Game {
                 self.setup.opponents = step(self.setup.opponents as u32, 0, 7) as usize
             }
             Item::RubberBand => self.setup.rubber_band = !self.setup.rubber_band,
+            Item::Recording => {
+                let n = self.recordings.len().max(1) as i64;
+                self.recording = (self.recording as i64 + i64::from(by)).rem_euclid(n) as usize;
+            }
             Item::Ghost => self.setup.ghost = !self.setup.ghost,
             Item::Music => self.settings.music_volume = volume(self.settings.music_volume),
             Item::Effects => self.settings.effects_volume = volume(self.settings.effects_volume),
@@ -537,4 +709,28 @@ impl Game {
             _ => 1.0,
         }
     }
+}
+
+/// The recordings (`.mcap`) in `folder`, newest first, at most [`MAX_LISTED_RECORDINGS`]; none
+/// when the folder cannot be read (it does not exist before the first recording).
+fn list_recordings(folder: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return Vec::new();
+    };
+    let mut found: Vec<(std::time::SystemTime, PathBuf)> = entries
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "mcap") && p.is_file())
+        .map(|p| {
+            let modified = p
+                .metadata()
+                .and_then(|m| m.modified())
+                .unwrap_or(std::time::UNIX_EPOCH);
+            (modified, p)
+        })
+        .collect();
+    // Newest first; the same time by name, so the order is stable.
+    found.sort_by(|a, b| b.0.cmp(&a.0).then_with(|| a.1.cmp(&b.1)));
+    found.truncate(MAX_LISTED_RECORDINGS);
+    found.into_iter().map(|(_, p)| p).collect()
 }

@@ -88,6 +88,30 @@ pub fn key(code: KeyCode) -> (Option<Hold>, Option<Command>) {
     }
 }
 
+/// What a key does in the replay theatre beyond the commands every screen has (Space plays
+/// and pauses there, the arrows scrub and change the speed, C the camera, Q/E the car, Esc
+/// leaves). Held, the free camera's keys repeat.
+pub fn theatre_key(code: KeyCode) -> Option<crate::replay::TheatreCommand> {
+    use crate::replay::TheatreCommand::*;
+    use KeyCode::*;
+    /// How far one press turns or tilts the free camera, rad.
+    const TURN: f64 = 0.08;
+    Some(match code {
+        Comma => Step(-1),
+        Period => Step(1),
+        Home => SeekShare(0.0),
+        End => SeekShare(1.0),
+        Tab => Follow(1),
+        KeyJ => Turn(TURN, 0.0),
+        KeyL => Turn(-TURN, 0.0),
+        KeyI => Turn(0.0, TURN),
+        KeyK => Turn(0.0, -TURN),
+        Equal | NumpadAdd => Zoom(0.85),
+        Minus | NumpadSubtract => Zoom(1.0 / 0.85),
+        _ => return None,
+    })
+}
+
 /// A gamepad's button, by its place on the pad (the Linux kernel's gamepad names:
 /// `Documentation/input/gamepad.rst`). On an Xbox pad South is A, East B, West X and North Y;
 /// on a PlayStation pad South is cross, East circle, West square and North triangle.

@@ -9,6 +9,7 @@
 //!
 //! * [`game`]: the state machine (menus, countdown, racing, pause, results), no window needed;
 //! * [`input`]: keys and gamepad buttons to controls and commands;
+//! * [`replay`]: recordings played back (the replay theatre, and what `carsim render` draws);
 //! * [`pad`]: the gamepads, read from the Linux kernel's evdev devices (the `evdev` crate;
 //!   [`pad::decode`] is what their bytes and bits mean, without I/O);
 //! * `session`: a race or trial being played (stepping, recording, records and ghosts);
@@ -22,9 +23,11 @@ pub mod game;
 pub mod input;
 pub mod pad;
 mod quality;
+pub mod replay;
 mod session;
 mod settings;
 mod sound;
+mod theatre_ui;
 mod ui;
 mod window;
 
@@ -66,6 +69,9 @@ pub enum AppError {
     /// A recording could not be started.
     #[error(transparent)]
     Recording(#[from] carsim_telemetry::TelemetryError),
+    /// A recording could not be replayed.
+    #[error(transparent)]
+    Replay(#[from] replay::ReplayError),
     /// A file or folder could not be made.
     #[error("{0}: {1}")]
     Io(String, #[source] std::io::Error),
@@ -107,6 +113,8 @@ pub struct PlayOptions {
     /// A benchmark: the autopilot drives the player for this many seconds of racing, without
     /// vsync, then the game ends.
     pub autodrive: Option<f64>,
+    /// Open this recording in the replay theatre instead of the main menu.
+    pub replay: Option<PathBuf>,
 }
 
 impl Default for PlayOptions {
@@ -128,6 +136,7 @@ impl Default for PlayOptions {
             motion_blur: true,
             quality: None,
             autodrive: None,
+            replay: None,
         }
     }
 }
@@ -154,12 +163,52 @@ pub struct PlayReport {
     pub lowest_render_scale: f64,
     /// Whether the motion blur was on at the end (the player's choice, and the quality's).
     pub motion_blur: bool,
+    /// Whether the cars cast shadows from the sun at the end (the quality's choice).
+    pub sun_shadows: bool,
     /// Whether sound reached a device.
     pub audible: bool,
     /// The sessions played.
     pub sessions: Vec<SessionReport>,
     /// What was said about missing devices and unsaved files.
     pub notices: Vec<String>,
+    /// Where the last recording watched in the replay theatre was left.
+    pub replay: Option<ReplayReport>,
+}
+
+/// Where a recording watched in the replay theatre was left when it closed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ReplayReport {
+    /// The playhead, s after GO.
+    pub time: f64,
+    /// The recorded step shown (1 after the first physics step).
+    pub step: u64,
+    /// Whether it was paused.
+    pub paused: bool,
+    /// The speed, × real time.
+    pub speed: f64,
+    /// The camera.
+    pub camera: String,
+    /// The car followed (0 the player's).
+    pub followed: usize,
+    /// Whether the playhead was at the recording's end.
+    pub at_end: bool,
+    /// What the recording lost, when it was cut off.
+    pub cut_off: Option<String>,
+}
+
+impl ReplayReport {
+    fn of(theatre: &replay::Theatre) -> Self {
+        ReplayReport {
+            time: theatre.time(),
+            step: theatre.recorded_step(),
+            paused: theatre.paused(),
+            speed: theatre.speed(),
+            camera: theatre.camera().name().to_owned(),
+            followed: theatre.followed(),
+            at_end: theatre.at_end(),
+            cut_off: theatre.scene().cut_off().map(str::to_owned),
+        }
+    }
 }
 
 /// Opens the window and plays until the player quits.
@@ -181,6 +230,12 @@ pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
     if let Some(w) = warning {
         eprintln!("carsim play: {w}");
     }
+    // A recording to watch is read before the window opens: a file that is not one is said
+    // at once, display or not.
+    let replay = match &options.replay {
+        Some(path) => Some((replay::ReplayScene::open(path)?, path.clone())),
+        None => None,
+    };
     // After the settings, so that what is wrong with the files given is said in any case.
     let event_loop = winit::event_loop::EventLoop::new()
         .map_err(|e| AppError::NoDisplay(without_source_location(&e.to_string())))?;
@@ -192,6 +247,10 @@ pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
     if !tracks.contains(&first) {
         tracks.insert(0, first.clone());
     }
+    let replays = options
+        .recordings
+        .clone()
+        .or_else(|| data.as_ref().map(|d| d.join("recordings")));
     let storage = Storage {
         recordings: if options.record {
             options
@@ -211,8 +270,12 @@ pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
         tracks,
         params: Arc::new(carsim_core::CarParams::boxster_s()),
         storage,
+        replays,
     };
     let mut game = game::Game::new(services, settings);
+    if let Some((scene, path)) = replay {
+        game.show_replay(scene, &path);
+    }
     game.track = game.tracks().iter().position(|t| *t == first).unwrap_or(0);
     game.setup.laps = options.laps;
     game.setup.opponents = options.opponents;
@@ -241,9 +304,11 @@ pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
         render_scale: app.quality.level().render_scale,
         lowest_render_scale: app.quality.lowest().render_scale,
         motion_blur: motion_blur && app.quality.level().motion_blur,
+        sun_shadows: app.quality.level().sun_shadows,
         audible: app.audible,
         sessions: std::mem::take(&mut app.game.reports),
         notices: app.printed.clone(),
+        replay: app.game.last_replay.clone(),
     })
 }
 

@@ -45,43 +45,41 @@ impl Quality {
     }
 }
 
-/// One step of quality: the render scale and whether the motion blur may be on.
+/// One step of quality: the render scale, whether the motion blur may be on, and whether the
+/// cars cast shadows from the sun.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct QualityLevel {
     /// The scene's share of the window's width and height.
     pub render_scale: f64,
     /// Whether the motion blur may be on (it still follows the player's own setting).
     pub motion_blur: bool,
+    /// Whether the cars' shadows come from the sun's shadow map (otherwise a blob under each).
+    pub sun_shadows: bool,
 }
 
-/// The steps, best first: the motion blur goes first, at full scale, then the scale comes
-/// down. Measured under Xvfb on lavapipe (1280×720, two cores), the blur took a third of the
-/// frame (52.5 ms against 32.8 without), while half scale without blur (24–30 FPS) was no
-/// faster than full scale without it (27–35 FPS): below full scale the scene is drawn
-/// offscreen and scaled up, which costs about what the smaller scene saves there. The
-/// smaller scales stay for machines whose frame is bound by the pixels it shades.
-pub const LEVELS: [QualityLevel; 5] = [
-    QualityLevel {
-        render_scale: 1.0,
-        motion_blur: true,
-    },
-    QualityLevel {
-        render_scale: 1.0,
-        motion_blur: false,
-    },
-    QualityLevel {
-        render_scale: 0.85,
-        motion_blur: false,
-    },
-    QualityLevel {
-        render_scale: 0.7,
-        motion_blur: false,
-    },
-    QualityLevel {
-        render_scale: 0.5,
-        motion_blur: false,
-    },
+/// The steps, best first: the motion blur goes first, at full scale, then the sun's shadows,
+/// then the scale comes down. Measured under Xvfb on lavapipe (1280×720, two cores), the blur
+/// took a third of the frame (52.5 ms against 32.8 without) and the shadow map about a tenth
+/// (3 ms), while half scale without blur (24–30 FPS) was no faster than full scale without it
+/// (27–35 FPS): below full scale the scene is drawn offscreen and scaled up, which costs
+/// about what the smaller scene saves there. The smaller scales stay for machines whose frame
+/// is bound by the pixels it shades.
+pub const LEVELS: [QualityLevel; 6] = [
+    level(1.0, true, true),
+    level(1.0, false, true),
+    level(1.0, false, false),
+    level(0.85, false, false),
+    level(0.7, false, false),
+    level(0.5, false, false),
 ];
+
+const fn level(render_scale: f64, motion_blur: bool, sun_shadows: bool) -> QualityLevel {
+    QualityLevel {
+        render_scale,
+        motion_blur,
+        sun_shadows,
+    }
+}
 
 /// The frame time aimed at: 30 frames a second.
 pub const TARGET_FRAME: Duration = Duration::from_micros(33_333);
@@ -232,13 +230,15 @@ impl QualityController {
     }
 }
 
-/// A level's cost relative to full quality, from the frame's parts measured on lavapipe: a
-/// fixed 30 % (the HUD, presenting, the CPU's work), 32 % that scales with the pixels the
-/// scene shades, and 38 % for the motion blur.
+/// A level's cost, from the frame's parts measured on lavapipe as shares of a frame with the
+/// blur and without shadows: a fixed 30 % (the HUD, presenting, the CPU's work), 32 % that
+/// scales with the pixels the scene shades, 38 % for the motion blur and 8 % for the sun's
+/// shadow map.
 fn cost(level: usize) -> f64 {
     let l = LEVELS[level];
     let blur = if l.motion_blur { 0.38 } else { 0.0 };
-    0.3 + 0.32 * l.render_scale * l.render_scale + blur
+    let shadows = if l.sun_shadows { 0.08 } else { 0.0 };
+    0.3 + 0.32 * l.render_scale * l.render_scale + blur + shadows
 }
 
 #[cfg(test)]
@@ -307,6 +307,18 @@ mod tests {
         assert_eq!(changes(&levels), 1, "one step, taken once");
     }
 
+    #[test]
+    fn where_the_blur_alone_is_not_enough_the_shadows_go_next_at_full_scale() {
+        // Without the blur 35 ms a frame, a little too slow; without the shadows too, 31 ms.
+        let mut controller = QualityController::new(Quality::Auto);
+        let levels = run(&mut controller, 1.65, 600);
+        let settled = controller.level();
+        assert_eq!(settled, LEVELS[2], "{levels:?}");
+        assert!(!settled.motion_blur && !settled.sun_shadows);
+        assert_eq!(settled.render_scale, 1.0);
+        assert_eq!(changes(&levels[200..]), 0);
+    }
+
     /// A machine whose frame is not bound by the scene's pixels (lavapipe under Xvfb: the
     /// blur costs, the scale does not pay): without the blur it is a little too slow at any
     /// scale, and a smaller one only adds the pass that scales it up.
@@ -324,7 +336,12 @@ mod tests {
             controller.frame(Duration::from_secs_f64(ms / 1e3));
             levels.push(LEVELS.iter().position(|x| *x == l).unwrap());
         }
-        let at_full = levels[500..].iter().filter(|&&l| l == 1).count();
+        // Full scale without the blur, with or without the shadows (which this machine's
+        // frames do not tell apart).
+        let at_full = levels[500..]
+            .iter()
+            .filter(|&&l| LEVELS[l].render_scale == 1.0 && !LEVELS[l].motion_blur)
+            .count();
         assert!(
             at_full * 10 >= (levels.len() - 500) * 9,
             "full scale without blur {at_full} of {} frames: {:?}",

@@ -94,6 +94,41 @@ impl Sound {
         }
     }
 
+    /// The recording watched at the theatre's playhead, heard from behind the followed car
+    /// (silent while paused), with the gear changes and crashes the playhead passed.
+    pub fn replay(
+        &mut self,
+        theatre: &crate::replay::Theatre,
+        events: &[carsim_telemetry::EventMessage],
+    ) {
+        use carsim_telemetry::EventMessage;
+        let scene = theatre.scene();
+        let step = theatre.step();
+        let cars = if theatre.paused() {
+            Vec::new()
+        } else {
+            scene.sounds(step)
+        };
+        let followed = crate::replay::car_sound(scene.state(theatre.followed(), step));
+        let heading = scene.state(theatre.followed(), step).heading;
+        self.with(|m| {
+            m.update(
+                &cars,
+                carsim_audio::chase_listener(followed.position, heading, followed.velocity),
+            );
+            for event in events {
+                match *event {
+                    EventMessage::Shift { car, .. } => m.shift(car),
+                    EventMessage::WallHit { car, impact_speed } => {
+                        let at = cars.get(car).map_or(followed.position, |c| c.position);
+                        m.crash(car, impact_speed, at);
+                    }
+                    _ => {}
+                }
+            }
+        });
+    }
+
     /// No cars (the menus): their engines fall silent.
     pub fn no_cars(&mut self) {
         self.with(|m| m.update(&[], carsim_audio::Listener::default()));

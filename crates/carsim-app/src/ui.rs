@@ -7,8 +7,8 @@ use egui::{Align2, Color32, FontId, RichText, Stroke};
 use crate::game::{Game, Item, Page, State, items};
 use crate::session::{Mode, Session, lap_time};
 
-const PANEL: Color32 = Color32::from_rgba_premultiplied(8, 10, 14, 225);
-const ACCENT: Color32 = Color32::from_rgb(255, 196, 40);
+pub(crate) const PANEL: Color32 = Color32::from_rgba_premultiplied(8, 10, 14, 225);
+pub(crate) const ACCENT: Color32 = Color32::from_rgb(255, 196, 40);
 
 /// The label of a menu item, with its current value.
 fn label(game: &Game, item: Item) -> String {
@@ -21,6 +21,26 @@ fn label(game: &Game, item: Item) -> String {
         Item::Race => "Race".into(),
         Item::Trial => "Time trial".into(),
         Item::Settings => "Settings".into(),
+        Item::Replays => "Replays".into(),
+        Item::Recording => {
+            let name = game
+                .chosen_recording()
+                .and_then(|p| p.file_name())
+                .map_or_else(
+                    || "none yet".to_owned(),
+                    |n| n.to_string_lossy().into_owned(),
+                );
+            let count = game.recordings().len();
+            if count > 1 {
+                format!(
+                    "Recording: ‹ {name} › ({} of {count})",
+                    game_recording_number(game)
+                )
+            } else {
+                format!("Recording: {name}")
+            }
+        }
+        Item::Watch => "Watch".into(),
         Item::Quit => "Quit".into(),
         Item::Track => format!("Track: ‹ {track} ›"),
         Item::Laps => format!("Laps: ‹ {} ›", game.setup.laps),
@@ -53,6 +73,15 @@ fn label(game: &Game, item: Item) -> String {
         Item::Restart => "Restart".into(),
         Item::MainMenu => "Main menu".into(),
     }
+}
+
+/// Which of the listed recordings is chosen, counting from 1.
+fn game_recording_number(game: &Game) -> usize {
+    let chosen = game.chosen_recording();
+    game.recordings()
+        .iter()
+        .position(|r| Some(r.as_path()) == chosen)
+        .map_or(1, |k| k + 1)
 }
 
 /// The keys and buttons, a phrase a line, so that no phrase is broken across lines.
@@ -157,15 +186,17 @@ fn menu(
 }
 
 /// Draws everything egui shows for the game's state; returns a menu item clicked (and whether
-/// it was a click, or only the mouse over it).
+/// it was a click, or only the mouse over it), and in the theatre the share of the recording
+/// its timeline was clicked or dragged to.
 pub fn draw(
     ctx: &egui::Context,
     game: &Game,
     fps: f64,
     notices: &[String],
-) -> Option<(Item, bool)> {
+) -> (Option<(Item, bool)>, Option<f64>) {
     let state = game.state();
     let mut clicked = None;
+    let mut seek = None;
     if let Some(session) = game.session() {
         hud(ctx, session, state, fps);
     }
@@ -195,6 +226,19 @@ pub fn draw(
             )
         }
         State::Menu(Page::Settings) => clicked = menu(ctx, game, "Settings", None),
+        State::Menu(Page::Replays) => {
+            clicked = menu(
+                ctx,
+                game,
+                "Replays",
+                Some("every race and trial played, newest first"),
+            )
+        }
+        State::Theatre => {
+            if let Some(theatre) = game.theatre() {
+                seek = crate::theatre_ui::draw(ctx, theatre);
+            }
+        }
         State::Paused => clicked = menu(ctx, game, "Paused", None),
         State::Finished => {
             if let Some(session) = game.session() {
@@ -219,7 +263,7 @@ pub fn draw(
                     });
             });
     }
-    clicked
+    (clicked, seek)
 }
 
 fn bottom_menu(ctx: &egui::Context, game: &Game) -> Option<(Item, bool)> {
@@ -260,48 +304,21 @@ fn hud(ctx: &egui::Context, session: &Session, state: State, fps: f64) {
     let player = race.player();
     let car = &race.world().cars()[player.index()];
     let s = car.state();
-    // Bottom left: speed, rpm, gear, throttle, reverse.
-    egui::Area::new(egui::Id::unique("instruments"))
-        .anchor(Align2::LEFT_BOTTOM, [16.0, -16.0])
-        .show(ctx, |ui| {
-            egui::Frame::new()
-                .fill(PANEL)
-                .corner_radius(8.0)
-                .inner_margin(12.0)
-                .show(ui, |ui| {
-                    ui.label(
-                        RichText::new(format!("{:>3.0} km/h", s.speed.abs() * 3.6))
-                            .font(FontId::monospace(30.0))
-                            .color(Color32::WHITE),
-                    );
-                    let gear = match s.gear {
-                        carsim_core::Gear::Reverse => "R".to_owned(),
-                        carsim_core::Gear::Neutral => "N".to_owned(),
-                        carsim_core::Gear::Forward(n) => n.to_string(),
-                    };
-                    ui.label(
-                        RichText::new(format!("gear {gear}   {:>5.0} rpm", s.rpm))
-                            .font(FontId::monospace(16.0))
-                            .color(Color32::LIGHT_GRAY),
-                    );
-                    let redline = car.car().params().engine.redline_rpm;
-                    bar(
-                        ui,
-                        "rpm",
-                        (s.rpm / redline) as f32,
-                        Color32::from_rgb(240, 90, 60),
-                    );
-                    bar(
-                        ui,
-                        "throttle",
-                        s.throttle as f32,
-                        Color32::from_rgb(80, 200, 90),
-                    );
-                    if s.gear == carsim_core::Gear::Reverse {
-                        ui.label(RichText::new("REVERSE").size(16.0).strong().color(ACCENT));
-                    }
-                });
-        });
+    let gear = match s.gear {
+        carsim_core::Gear::Reverse => "R".to_owned(),
+        carsim_core::Gear::Neutral => "N".to_owned(),
+        carsim_core::Gear::Forward(n) => n.to_string(),
+    };
+    instruments(
+        ctx,
+        Instruments {
+            speed_kmh: s.speed.abs() * 3.6,
+            gear: &gear,
+            rpm: s.rpm,
+            redline: car.car().params().engine.redline_rpm,
+            throttle: s.throttle,
+        },
+    );
     // Top right: the mode's panel.
     egui::Area::new(egui::Id::unique("mode"))
         .anchor(Align2::RIGHT_TOP, [-16.0, 16.0])
@@ -384,6 +401,55 @@ fn hud(ctx: &egui::Context, session: &Session, state: State, fps: f64) {
     }
 }
 
+/// What the instrument panel shows.
+pub(crate) struct Instruments<'a> {
+    pub(crate) speed_kmh: f64,
+    pub(crate) gear: &'a str,
+    pub(crate) rpm: f64,
+    pub(crate) redline: f64,
+    pub(crate) throttle: f64,
+}
+
+/// The seed's instrument panel, bottom left: speed, gear and rpm, the rpm and throttle bars,
+/// and REVERSE in reverse.
+pub(crate) fn instruments(ctx: &egui::Context, shown: Instruments<'_>) {
+    egui::Area::new(egui::Id::unique("instruments"))
+        .anchor(Align2::LEFT_BOTTOM, [16.0, -16.0])
+        .show(ctx, |ui| {
+            egui::Frame::new()
+                .fill(PANEL)
+                .corner_radius(8.0)
+                .inner_margin(12.0)
+                .show(ui, |ui| {
+                    ui.label(
+                        RichText::new(format!("{:>3.0} km/h", shown.speed_kmh))
+                            .font(FontId::monospace(30.0))
+                            .color(Color32::WHITE),
+                    );
+                    ui.label(
+                        RichText::new(format!("gear {}   {:>5.0} rpm", shown.gear, shown.rpm))
+                            .font(FontId::monospace(16.0))
+                            .color(Color32::LIGHT_GRAY),
+                    );
+                    bar(
+                        ui,
+                        "rpm",
+                        (shown.rpm / shown.redline) as f32,
+                        Color32::from_rgb(240, 90, 60),
+                    );
+                    bar(
+                        ui,
+                        "throttle",
+                        shown.throttle as f32,
+                        Color32::from_rgb(80, 200, 90),
+                    );
+                    if shown.gear == "R" {
+                        ui.label(RichText::new("REVERSE").size(16.0).strong().color(ACCENT));
+                    }
+                });
+        });
+}
+
 fn bar(ui: &mut egui::Ui, name: &str, value: f32, colour: Color32) {
     let (rect, _) = ui.allocate_exact_size([220.0, 10.0].into(), egui::Sense::hover());
     let painter = ui.painter();
@@ -450,7 +516,7 @@ fn pointer_moved(ui: &egui::Ui) -> bool {
 }
 
 /// The countdown's word, big in the middle of the screen, on one line; its rectangle.
-fn countdown(ctx: &egui::Context, text: String) -> egui::Rect {
+pub(crate) fn countdown(ctx: &egui::Context, text: String) -> egui::Rect {
     egui::Area::new(egui::Id::unique("countdown"))
         .anchor(Align2::CENTER_CENTER, [0.0, -60.0])
         .show(ctx, |ui| {

@@ -290,7 +290,16 @@ impl App {
                 self.pads.rumble(h);
             }
         }
+        if let Some(theatre) = self.game.theatre_mut() {
+            theatre.advance(elapsed.as_secs_f64());
+            let events = theatre.take_events();
+            self.sound.replay(theatre, &events);
+        }
         self.music(state);
+        // The quality adapts to the frames of a race and of a replay.
+        if state == State::Theatre {
+            self.quality.frame(elapsed);
+        }
         // Frame rate, while racing.
         if state == State::Racing {
             self.racing_frames += 1;
@@ -357,10 +366,12 @@ impl App {
             encoder: gfx.device.create_command_encoder(&Default::default()),
             size,
         };
-        // The scene: the session's cars, or the chosen track circled behind the menu.
-        let track = match self.game.session() {
-            Some(s) => Ok(s.track().clone()),
-            None => self.game.track_choice(),
+        // The scene: the recording watched, the session's cars, or the chosen track circled
+        // behind the menu.
+        let track = match (self.game.theatre_track(), self.game.session()) {
+            (Some(t), _) => Ok(t.clone()),
+            (None, Some(s)) => Ok(s.track().clone()),
+            (None, None) => self.game.track_choice(),
         };
         if let Ok(track) = track {
             let level = self.quality.level();
@@ -368,6 +379,7 @@ impl App {
             renderer_for(gfx, &track, blur);
             if let Some((_, renderer)) = &gfx.renderer {
                 renderer.set_render_scale(level.render_scale);
+                renderer.set_sun_shadows(level.sun_shadows);
                 if renderer.motion_blur() != blur {
                     renderer.set_motion_blur(blur);
                 }
@@ -382,13 +394,12 @@ impl App {
                     renderer.forget_motion();
                 }
                 self.last_shot = Some(shot);
-                match self.game.session_mut() {
-                    Some(session) => {
-                        draw_session(renderer, session, camera, &mut target, (elapsed, alpha))
-                    }
-                    None => {
-                        draw_track_behind_menu(renderer, &track, camera, self.orbit, &mut target)
-                    }
+                if let Some(theatre) = self.game.theatre_mut() {
+                    draw_theatre(renderer, theatre, &mut target, elapsed);
+                } else if let Some(session) = self.game.session_mut() {
+                    draw_session(renderer, session, camera, &mut target, (elapsed, alpha));
+                } else {
+                    draw_track_behind_menu(renderer, &track, camera, self.orbit, &mut target);
                 }
             }
         }
@@ -396,10 +407,15 @@ impl App {
         self.notices
             .retain(|(_, at)| (now - *at).as_secs_f64() < NOTICE_SECONDS);
         let notices: Vec<String> = self.notices.iter().map(|(m, _)| m.clone()).collect();
-        let (clicked, extra) = draw_menus_and_hud(gfx, &self.game, self.fps, &notices, &mut target);
+        let (clicked, seek, extra) =
+            draw_menus_and_hud(gfx, &self.game, self.fps, &notices, &mut target);
         gfx.queue
             .submit(extra.into_iter().chain([target.encoder.finish()]));
         gfx.queue.present(frame);
+        if let Some(share) = seek {
+            self.game
+                .theatre_command(crate::replay::TheatreCommand::SeekShare(share));
+        }
         if let Some((item, click)) = clicked {
             if click {
                 self.game.activate(item);
@@ -478,10 +494,37 @@ fn draw_session(
         camera,
         follow: (poses[race.player().index()], heading),
         orbit: None,
+        shot: None,
         room_for_hud: true,
     };
     let track = race.world().track();
     renderer.set_time(race.world().time());
+    renderer.draw(&mut target.encoder, &target.view, target.size, track, &view);
+}
+
+/// The recording watched, at the theatre's playhead, by the theatre's camera.
+fn draw_theatre(
+    renderer: &Renderer,
+    theatre: &mut crate::replay::Theatre,
+    target: &mut Target,
+    elapsed: Duration,
+) {
+    let frame = theatre.frame(elapsed.as_secs_f64());
+    if frame.jumped {
+        renderer.cut_to_another_moment();
+    } else if frame.cut {
+        renderer.forget_motion();
+    }
+    let view = View {
+        cars: &frame.cars,
+        camera: frame.camera,
+        follow: frame.follow,
+        orbit: None,
+        shot: frame.shot,
+        room_for_hud: true,
+    };
+    renderer.set_time(theatre.time());
+    let track = theatre.scene().statics().track();
     renderer.draw(&mut target.encoder, &target.view, target.size, track, &view);
 }
 
@@ -500,6 +543,7 @@ fn draw_track_behind_menu(
         camera,
         follow: (centre, 0.0),
         orbit: Some(orbit),
+        shot: None,
         room_for_hud: false,
     };
     renderer.draw(&mut target.encoder, &target.view, target.size, track, &view);
@@ -513,11 +557,16 @@ fn draw_menus_and_hud(
     fps: f64,
     notices: &[String],
     target: &mut Target,
-) -> (Option<(crate::game::Item, bool)>, Vec<wgpu::CommandBuffer>) {
+) -> (
+    Option<(crate::game::Item, bool)>,
+    Option<f64>,
+    Vec<wgpu::CommandBuffer>,
+) {
     let raw = gfx.egui_state.take_egui_input(&gfx.window);
     let mut clicked = None;
+    let mut seek = None;
     let output = gfx.egui.run_ui(raw, |ui| {
-        clicked = crate::ui::draw(ui.ctx(), game, fps, notices);
+        (clicked, seek) = crate::ui::draw(ui.ctx(), game, fps, notices);
     });
     gfx.egui_state
         .handle_platform_output(&gfx.window, output.platform_output);
@@ -567,7 +616,7 @@ fn draw_menus_and_hud(
     }
     // Applied: egui checks (in debug builds) that no texture change is dropped unseen.
     textures.clear();
-    (clicked, extra)
+    (clicked, seek, extra)
 }
 
 impl ApplicationHandler for App {
@@ -617,8 +666,16 @@ impl ApplicationHandler for App {
                 let PhysicalKey::Code(code) = event.physical_key else {
                     return;
                 };
-                let (hold, command) = input::key(code);
                 let down = event.state == ElementState::Pressed;
+                if self.game.state() == State::Theatre
+                    && let Some(asked) = input::theatre_key(code)
+                {
+                    if down {
+                        self.game.theatre_command(asked);
+                    }
+                    return;
+                }
+                let (hold, command) = input::key(code);
                 if let Some(h) = hold
                     && !event.repeat
                 {

@@ -16,6 +16,7 @@ fn services(storage: Storage) -> Services {
     Services {
         tracks: vec!["oval".to_owned(), "hill".to_owned()],
         params: Arc::new(CarParams::boxster_s()),
+        replays: storage.recordings.clone(),
         storage,
     }
 }
@@ -84,6 +85,7 @@ fn the_main_menu_opens_the_pages_and_escape_comes_back() {
     for (item, page) in [
         (Item::Race, Page::Race),
         (Item::Trial, Page::Trial),
+        (Item::Replays, Page::Replays),
         (Item::Settings, Page::Settings),
     ] {
         choose(&mut game, item);
@@ -372,6 +374,7 @@ fn a_missing_track_file_is_a_message_not_a_crash() {
             tracks: vec!["/no/such/track.toml".to_owned()],
             params: Arc::new(CarParams::boxster_s()),
             storage: Storage::default(),
+            replays: None,
         },
         Settings::default(),
     );
@@ -450,4 +453,65 @@ fn a_live_session_on_a_port_in_use_runs_unserved_and_says_why() {
         "{:?}",
         game.reports[0].problems
     );
+}
+
+#[test]
+fn the_replays_menu_lists_the_recordings_and_watches_one_in_the_theatre() {
+    use carsim_app::replay::TheatreCamera;
+    let folder = temp_dir("replays");
+    let dir = folder.path();
+    let mut game = trial_game(dir);
+    // No recording yet: Watch says where they will be.
+    choose(&mut game, Item::Replays);
+    assert_eq!(game.state(), State::Menu(Page::Replays));
+    assert!(game.recordings().is_empty());
+    choose(&mut game, Item::Watch);
+    let message = game.message.take().expect("a message");
+    assert!(message.contains("No recordings"), "{message}");
+    game.command(Command::Pause);
+    // A race of a few seconds, recorded, then stopped from the pause menu.
+    game.setup.laps = 1;
+    game.setup.opponents = 1;
+    start_race(&mut game);
+    drive(&mut game, 6.0, |_| false);
+    game.command(Command::Pause);
+    choose(&mut game, Item::MainMenu);
+    let recorded = game.reports[0]
+        .recording
+        .clone()
+        .expect("the race was recorded");
+    choose(&mut game, Item::Replays);
+    assert_eq!(game.recordings().len(), 1);
+    assert_eq!(
+        game.chosen_recording().unwrap().to_string_lossy(),
+        recorded,
+        "the recording just made is listed"
+    );
+    choose(&mut game, Item::Watch);
+    assert_eq!(game.state(), State::Theatre);
+    assert_eq!(theme_for(State::Theatre), Some(Theme::Race));
+    let start = game.theatre().unwrap().time();
+    assert!(start < 0.0, "it starts with the countdown");
+    // The menu keys play, pause, scrub, change the speed, the camera and the car followed.
+    game.command(Command::Right);
+    assert!((game.theatre().unwrap().time() - (start + 5.0)).abs() < 1e-9);
+    game.command(Command::Restart); // Space
+    assert!(game.theatre().unwrap().paused());
+    game.command(Command::Up);
+    assert_eq!(game.theatre().unwrap().speed(), 2.0);
+    game.command(Command::Camera);
+    assert_eq!(game.theatre().unwrap().camera(), TheatreCamera::Bumper);
+    game.command(Command::ShiftUp);
+    assert_eq!(game.theatre().unwrap().followed(), 1);
+    // Esc leaves for the Replays menu, and the report says where the replay was left.
+    game.command(Command::Pause);
+    assert_eq!(game.state(), State::Menu(Page::Replays));
+    let left = game.last_replay.clone().expect("a replay report");
+    assert!(left.paused && left.camera == "bumper" && left.followed == 1);
+    // A file that is not a recording is a message naming it, not a crash.
+    let bogus = dir.join("recordings").join("bogus.mcap");
+    std::fs::write(&bogus, b"not a recording").unwrap();
+    let err = game.watch(&bogus).unwrap_err().to_string();
+    assert!(err.contains("bogus.mcap"), "{err}");
+    assert_eq!(game.state(), State::Menu(Page::Replays));
 }

@@ -217,6 +217,34 @@ impl From<CameraArg> for carsim_render::CameraKind {
     }
 }
 
+/// A camera of `carsim render`: the replay theatre's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum RenderCameraArg {
+    /// Behind the player's car.
+    Chase,
+    /// On its front bumper.
+    Bumper,
+    /// The whole track from above.
+    Top,
+    /// Circling the car, from behind and to its left.
+    Free,
+    /// Television cameras beside the track, cutting to the next as the car passes.
+    Trackside,
+}
+
+impl From<RenderCameraArg> for carsim_app::replay::TheatreCamera {
+    fn from(c: RenderCameraArg) -> Self {
+        use carsim_app::replay::TheatreCamera;
+        match c {
+            RenderCameraArg::Chase => TheatreCamera::Chase,
+            RenderCameraArg::Bumper => TheatreCamera::Bumper,
+            RenderCameraArg::Top => TheatreCamera::Top,
+            RenderCameraArg::Free => TheatreCamera::Free,
+            RenderCameraArg::Trackside => TheatreCamera::Trackside,
+        }
+    }
+}
+
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Drive in a window: race three AI cars or a time trial with the keyboard or a gamepad.
@@ -503,6 +531,11 @@ struct PlayFlags {
     /// Write what the game did (sessions, laps, frame rate) as JSON to FILE when it ends.
     #[arg(long, value_name = "FILE")]
     report: Option<PathBuf>,
+    /// Watch this recording in the replay theatre (also in the main menu: Replays): play and
+    /// pause, scrub, half to 4× speed, frame steps, any car in the chase, bumper, top, free
+    /// and trackside cameras, with its HUD, standings and sound.
+    #[arg(long, value_name = "FILE.mcap", conflicts_with_all = ["mode", "autodrive"])]
+    replay: Option<PathBuf>,
 }
 
 impl PlayFlags {
@@ -529,6 +562,7 @@ impl PlayFlags {
                 motion_blur: !self.no_motion_blur,
                 quality: self.quality.as_deref().and_then(carsim_app::Quality::parse),
                 autodrive: self.autodrive,
+                replay: self.replay,
             },
             report: self.report,
         })
@@ -567,9 +601,9 @@ struct RenderFlags {
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_name = "WxH")]
     size: String,
-    /// The camera: chase (behind the player) or top (the whole track).
-    #[arg(long, value_enum, default_value_t = CameraArg::Chase)]
-    camera: CameraArg,
+    /// The camera, as in the replay theatre (`carsim play --replay`).
+    #[arg(long, value_enum, default_value_t = RenderCameraArg::Chase)]
+    camera: RenderCameraArg,
     /// Draw without motion blur (it is on by default: each frame is blurred along the
     /// motion since the one before, as a film camera's half-open shutter would).
     #[arg(long)]

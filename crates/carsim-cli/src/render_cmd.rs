@@ -2,73 +2,12 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
-use carsim_core::CarParams;
+use anyhow::{Context, Result};
+use carsim_app::replay::{ReplayScene, Theatre, TheatreCamera};
 use carsim_files::Kind;
-use carsim_render::{CameraKind, CarView, Hud, HudMode, Renderer, Soundtrack, VideoWriter};
+use carsim_render::{Renderer, Soundtrack, VideoWriter, View};
 use carsim_telemetry::Recording;
-use carsim_telemetry::{CarStateMessage, EventMessage};
-use carsim_world::{Pose3, Track, TrackStatics};
 use indicatif::{ProgressBar, ProgressStyle};
-use nalgebra::Vector3;
-
-/// The pose of a recorded state.
-fn pose(s: &CarStateMessage) -> Pose3 {
-    Pose3::from_angles(Vector3::new(s.x, s.y, s.z), s.heading, s.pitch, s.roll)
-}
-
-/// The smallest turn from `from` to `to`, rad.
-fn angle_between(from: f64, to: f64) -> f64 {
-    (to - from + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
-}
-
-/// A car's lap clock, from its recorded lap events: when each lap began (lap 1 at its
-/// `lap_started` event, each next one a lap time later, as the race timed it) and each
-/// completed lap's time.
-#[derive(Debug, Default, PartialEq)]
-struct LapClock {
-    starts: Vec<f64>,
-    laps: Vec<f64>,
-}
-
-impl LapClock {
-    fn of(events: &[EventMessage], car: usize) -> Self {
-        let mut clock = LapClock::default();
-        for event in events {
-            match *event {
-                EventMessage::LapStarted { car: c, time } if c == car => {
-                    clock.starts = vec![time];
-                    clock.laps.clear();
-                }
-                EventMessage::LapCompleted {
-                    car: c, lap_time, ..
-                } if c == car => {
-                    if let Some(&start) = clock.starts.last() {
-                        clock.starts.push(start + lap_time);
-                        clock.laps.push(lap_time);
-                    }
-                }
-                _ => {}
-            }
-        }
-        clock
-    }
-
-    /// What a time trial's HUD shows at race time `now`, with `completed` laps done: the lap
-    /// in progress (0 before the first lap begins) and the best lap so far.
-    fn trial_hud(&self, completed: u32, now: f64) -> HudMode {
-        let done = (completed as usize).min(self.laps.len());
-        let current = self
-            .starts
-            .get(done)
-            .or(self.starts.last())
-            .map_or(0.0, |start| (now - start).max(0.0));
-        HudMode::Trial {
-            current,
-            best: self.laps[..done].iter().copied().reduce(f64::min),
-        }
-    }
-}
 
 /// Whether `name` is one of the frames this command writes (`frame-NNNNN.png`).
 fn is_frame(name: &str) -> bool {
@@ -112,8 +51,8 @@ pub struct RenderArgs<'a> {
     pub fps: f64,
     /// Frame size.
     pub size: (u32, u32),
-    /// The camera.
-    pub camera: CameraKind,
+    /// The camera (the replay theatre's: the same shots, eased and cut alike).
+    pub camera: TheatreCamera,
     /// Blur motion between frames.
     pub motion_blur: bool,
     /// Give the MP4 its soundtrack.
@@ -168,17 +107,14 @@ fn time_range(
 pub fn run(args: &RenderArgs<'_>) -> Result<()> {
     let file = args.file;
     check_request(args)?;
-    let rec = Recording::load(file)?;
-    crate::status::warn_cut_off(file, &rec);
+    let scene = ReplayScene::open(file)?;
+    let rec = scene.recording();
+    crate::status::warn_cut_off(file, rec);
     // Everything that can be refused is read before any file is made.
-    let steps = rec.states.iter().map(Vec::len).min().unwrap_or(0);
-    if steps == 0 {
-        bail!("{}: the recording holds no car states", file.display());
-    }
-    let go = crate::soundtrack::go_time(&rec);
-    let (from, to) = time_range(args.range, go, steps as f64 * rec.meta.dt)?;
+    let go = crate::soundtrack::go_time(rec);
+    let (from, to) = time_range(args.range, go, scene.duration())?;
     let sound = if args.audio.is_some() || (args.video.is_some() && args.video_sound) {
-        crate::soundtrack::render(&rec)
+        crate::soundtrack::render(rec)
             .with_context(|| format!("{}: cannot make its soundtrack", file.display()))?
     } else {
         Vec::new()
@@ -202,15 +138,12 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
     if args.out.is_none() && args.video.is_none() && args.gif.is_none() {
         return Ok(());
     }
-    let track = Track::from_toml_str(&rec.track_toml, &format!("{}:track.toml", file.display()))?;
-    let params = CarParams::from_toml_str(&rec.car_toml, &format!("{}:car.toml", file.display()))?;
-    let mut videos = open_videos(args, &rec, &sound, from)?;
+    let mut videos = open_videos(args, rec, &sound, from)?;
     if let Some(out) = args.out {
         prepare_frames_folder(out)?;
     }
     let started = std::time::Instant::now();
-    let scene = (TrackStatics::new(track), &params);
-    let frames = draw_frames(args, &rec, scene, (from, to), &mut videos)?;
+    let frames = draw_frames(args, scene, (from, to), &mut videos)?;
     let mut written = Vec::new();
     if let Some(out) = args.out {
         written.push(format!("{frames} PNGs in {}", out.display()));
@@ -324,19 +257,16 @@ fn prepare_frames_folder(out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Draws the frames of `range` (s after GO) on the recording's track with its car into the
-/// PNG folder and the videos, and returns how many.
+/// Draws the frames of `range` (s after GO) of the recording into the PNG folder and the
+/// videos, with the replay theatre's camera following the player's car, and returns how many.
 fn draw_frames(
     args: &RenderArgs<'_>,
-    rec: &Recording,
-    (statics, params): (std::sync::Arc<TrackStatics>, &CarParams),
+    scene: ReplayScene,
     (from, to): (f64, f64),
     videos: &mut [(VideoWriter, &Path)],
 ) -> Result<usize> {
     let (fps, size) = (args.fps, args.size);
-    let steps = rec.states.iter().map(Vec::len).min().unwrap_or(0);
-    let dt = rec.meta.dt;
-    let renderer = Renderer::new(&statics)?;
+    let renderer = Renderer::new(scene.statics())?;
     renderer.set_motion_blur(args.motion_blur);
     let frames = ((to - from) * fps).ceil().max(1.0) as usize;
     let bar = ProgressBar::new(frames as u64);
@@ -345,62 +275,27 @@ fn draw_frames(
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let time_at = |frame: usize| from + frame as f64 / fps;
-    // Before GO (the countdown) the cars stand where the first step left them, on the grid.
-    let step_at = |frame: usize| ((time_at(frame).max(0.0) / dt).round() as usize).min(steps - 1);
-    let counted_down = crate::soundtrack::go_time(rec) > 0.0;
-    // Wheel rotation follows the distance each car has rolled.
-    let mut rolled = vec![0.0; rec.states.len()];
-    let mut step_done = 0;
-    let mut camera_heading = rec.states[0][step_at(0)].heading;
-    let lap_clock = LapClock::of(&rec.events, 0);
+    let mut theatre = Theatre::new(scene);
+    theatre.set_camera(args.camera);
     for frame in 0..frames {
-        let step = step_at(frame);
-        for (car, states) in rec.states.iter().enumerate() {
-            rolled[car] += states[step_done.min(step)..=step]
-                .iter()
-                .map(|s| s.speed * dt)
-                .sum::<f64>();
+        let time = time_at(frame);
+        theatre.play_to(time);
+        let shown = theatre.frame(1.0 / fps);
+        if shown.cut && frame > 0 {
+            renderer.forget_motion();
         }
-        step_done = step + 1;
-        let views: Vec<CarView> = rec
-            .states
-            .iter()
-            .enumerate()
-            .map(|(car, states)| {
-                let s = &states[step];
-                CarView::new(
-                    params,
-                    pose(s),
-                    carsim_render::livery(car),
-                    s.wheel_angle,
-                    rolled[car],
-                )
-                .braking(s.brake)
-                .marking(carsim_render::tyre_marks(
-                    s.lateral_slip,
-                    s.wheelspin,
-                    s.grounded,
-                ))
-            })
-            .collect();
-        let player = &rec.states[0][step];
-        // The chase camera eases toward the car's heading with a 0.4 s time constant.
-        camera_heading +=
-            angle_between(camera_heading, player.heading) * (1.0 - (-1.0 / (fps * 0.4)).exp());
-        let mut hud = hud_of(rec, player, &lap_clock);
-        if counted_down {
-            hud.banner = carsim_render::countdown_banner(time_at(frame));
-        }
-        renderer.set_time(time_at(frame));
-        let image = renderer.frame_of(
-            statics.track(),
-            &views,
-            args.camera,
-            (pose(player), camera_heading),
-            size.0,
-            size.1,
-            Some(&hud),
-        )?;
+        let view = View {
+            cars: &shown.cars,
+            camera: shown.camera,
+            follow: shown.follow,
+            orbit: None,
+            shot: shown.shot,
+            room_for_hud: true,
+        };
+        let hud = theatre.scene().hud(0, time);
+        renderer.set_time(time);
+        let statics = theatre.scene().statics();
+        let image = renderer.frame_of_view(statics.track(), &view, size.0, size.1, Some(&hud))?;
         if let Some(out) = args.out {
             let path = out.join(format!("frame-{frame:05}.png"));
             crate::status::save_png(&image, &path, false)?;
@@ -422,67 +317,4 @@ fn draw_frames(
     }
     bar.finish_and_clear();
     Ok(frames)
-}
-
-/// The HUD of the player's recorded state: speed, rpm, gear, and the lap and place (a race) or
-/// the lap clock (a trial).
-fn hud_of(rec: &Recording, player: &CarStateMessage, lap_clock: &LapClock) -> Hud {
-    let mode = if rec.meta.mode == "trial" {
-        lap_clock.trial_hud(player.lap, player.time)
-    } else {
-        HudMode::Race {
-            lap: (player.lap + 1).min(rec.meta.laps),
-            laps: rec.meta.laps,
-            // The race's own standings, as recorded.
-            position: player.position,
-            cars: rec.states.len(),
-        }
-    };
-    Hud {
-        speed_kmh: player.speed * 3.6,
-        rpm: player.rpm,
-        gear: player.gear_label.to_string(),
-        throttle: player.throttle,
-        mode,
-        banner: None,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_trials_hud_shows_the_lap_in_progress_and_the_best_lap_so_far() {
-        let lap = |lap, lap_time| EventMessage::LapCompleted {
-            car: 0,
-            lap,
-            lap_time,
-            splits: Vec::new(),
-        };
-        let events = [
-            EventMessage::Go,
-            EventMessage::LapStarted { car: 1, time: 2.0 },
-            EventMessage::LapStarted { car: 0, time: 4.5 },
-            lap(1, 64.0),
-            EventMessage::LapCompleted {
-                car: 1,
-                lap: 1,
-                lap_time: 50.0,
-                splits: Vec::new(),
-            },
-            lap(2, 62.5),
-            lap(3, 63.0),
-        ];
-        let clock = LapClock::of(&events, 0);
-        let trial = |current, best| HudMode::Trial { current, best };
-        // On the way from the grid to the line: no lap yet.
-        assert_eq!(clock.trial_hud(0, 3.0), trial(0.0, None));
-        // 10 s into lap 1, which began at 4.5 s.
-        assert_eq!(clock.trial_hud(0, 14.5), trial(10.0, None));
-        // Lap 2 began at 4.5 + 64 = 68.5 s; the best so far is lap 1's.
-        assert_eq!(clock.trial_hud(1, 70.5), trial(2.0, Some(64.0)));
-        // Lap 4 began at 68.5 + 62.5 + 63 = 194 s; the best is lap 2's, not car 1's 50 s.
-        assert_eq!(clock.trial_hud(3, 200.0), trial(6.0, Some(62.5)));
-    }
 }

@@ -4,21 +4,10 @@
 use std::sync::Arc;
 
 use anyhow::{Result, bail};
+use carsim_app::replay::car_sound;
 use carsim_audio::{CarSound, Mixer, SAMPLE_RATE, chase_listener, music::Theme};
-use carsim_telemetry::{CarStateMessage, EventMessage, Recording};
+use carsim_telemetry::{EventMessage, Recording};
 use nalgebra::Vector3;
-
-fn sound(s: &CarStateMessage) -> CarSound {
-    let (sin, cos) = carsim_core::math::sin_cos(s.heading);
-    CarSound {
-        position: Vector3::new(s.x, s.y, s.z),
-        velocity: Vector3::new(cos, sin, 0.0) * s.speed,
-        rpm: s.rpm,
-        throttle: s.throttle,
-        lateral_slip: s.lateral_slip,
-        wheelspin: s.wheelspin,
-    }
-}
 
 /// When GO sounds in the recording's soundtrack, s from its start: after the countdown.
 pub fn go_time(rec: &Recording) -> f64 {
@@ -40,7 +29,7 @@ pub fn render(rec: &Recording) -> Result<Vec<f32>> {
     let frames = countdown_frames + steps;
     let mut mixer = Mixer::new();
     mixer.play_music(Some(Arc::new(Theme::Race.score()?)));
-    let mut sounds: Vec<CarSound> = rec.states.iter().map(|s| sound(&s[0])).collect();
+    let mut sounds: Vec<CarSound> = rec.states.iter().map(|s| car_sound(&s[0])).collect();
     for s in &mut sounds {
         s.velocity = Vector3::zeros();
     }
@@ -51,7 +40,7 @@ pub fn render(rec: &Recording) -> Result<Vec<f32>> {
         let step = frame.saturating_sub(countdown_frames);
         if step >= 1 {
             for (car, states) in rec.states.iter().enumerate() {
-                sounds[car] = sound(&states[step - 1]);
+                sounds[car] = car_sound(&states[step - 1]);
             }
         }
         let player = &sounds[0];

@@ -216,6 +216,104 @@ pub fn bumper(pose: &Pose3, aspect: f64) -> Camera {
     )
 }
 
+/// A camera placed by the caller instead of one of the [`CameraKind`]s: a replay's free and
+/// trackside cameras. Both look at the followed car.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shot {
+    /// Circling the followed car: `yaw` rad round it from the chase camera's place behind
+    /// it (positive: toward its left), `pitch` rad above the horizon, `distance` m from it.
+    Around {
+        /// Round the car from behind, rad.
+        yaw: f64,
+        /// Above the horizon, rad.
+        pitch: f64,
+        /// From the car, m.
+        distance: f64,
+    },
+    /// Standing at `eye` beside the track, turned toward the car and zoomed so that the car
+    /// fills about the same part of the frame near or far, as a television camera does.
+    Trackside {
+        /// Where the camera stands.
+        eye: Vector3<f64>,
+    },
+}
+
+/// The lowest and highest a free camera looks down on the car from, rad: from just above the
+/// road to straight down (short of it, where "up" would be undefined).
+pub const AROUND_PITCH: (f64, f64) = (0.03, 1.5);
+/// The nearest and farthest a free camera stands from the car, m.
+pub const AROUND_DISTANCE: (f64, f64) = (3.0, 80.0);
+
+/// The free camera of [`Shot::Around`]: `smoothed_heading` is the chase camera's eased
+/// heading, which yaw 0 stands behind.
+pub fn around(
+    pose: &Pose3,
+    smoothed_heading: f64,
+    (yaw, pitch, distance): (f64, f64, f64),
+    aspect: f64,
+) -> Camera {
+    let pitch = pitch.clamp(AROUND_PITCH.0, AROUND_PITCH.1);
+    let distance = distance.clamp(AROUND_DISTANCE.0, AROUND_DISTANCE.1);
+    let target = pose.position + Vector3::new(0.0, 0.0, 0.8);
+    // From the car toward the camera: behind it, turned by the yaw, raised by the pitch.
+    let toward = smoothed_heading + std::f64::consts::PI + yaw;
+    let flat = Vector3::new(toward.cos(), toward.sin(), 0.0) * pitch.cos();
+    let eye = target + (flat + Vector3::new(0.0, 0.0, pitch.sin())) * distance;
+    look(
+        eye,
+        target,
+        Vector3::z(),
+        aspect,
+        55_f64.to_radians(),
+        (0.3, 3000.0),
+    )
+}
+
+/// How much of the frame's height a trackside camera gives the car's surroundings, m: the
+/// zoom keeps this span at the car's distance in view, as a camera operator frames a car.
+const TRACKSIDE_FRAMING: f64 = 14.0;
+
+/// The trackside camera of [`Shot::Trackside`].
+pub fn trackside(eye: Vector3<f64>, pose: &Pose3, aspect: f64) -> Camera {
+    let target = pose.position + Vector3::new(0.0, 0.0, 0.8);
+    let distance = (target - eye).norm().max(1.0);
+    let fovy = (2.0 * (0.5 * TRACKSIDE_FRAMING / distance).atan())
+        .clamp(4_f64.to_radians(), 60_f64.to_radians());
+    look(eye, target, Vector3::z(), aspect, fovy, (0.5, 3000.0))
+}
+
+/// Half the side of the square around the followed car that the sun's shadow map covers, m:
+/// the cars a chase camera shows near enough to see their shadows' shape.
+pub(crate) const SUN_REACH: f64 = 30.0;
+
+/// The sun's clip-from-world for the shadow map: an orthographic view along the light (toward
+/// the sun, `light`) onto the square [`SUN_REACH`] around `centre`, its depth spanning 200 m
+/// from 100 m sunward of it. The square is moved to whole texels of a map `texels` wide, so
+/// that as the car moves its shadow's edges keep their pixels instead of crawling.
+pub(crate) fn sun(centre: Vector3<f64>, light: [f32; 3], texels: u32) -> Matrix4<f64> {
+    let toward = Vector3::new(
+        f64::from(light[0]),
+        f64::from(light[1]),
+        f64::from(light[2]),
+    )
+    .normalize();
+    let up = if toward.z.abs() > 0.99 {
+        Vector3::y()
+    } else {
+        Vector3::z()
+    };
+    let right = toward.cross(&up).normalize();
+    let above = right.cross(&toward);
+    let texel = 2.0 * SUN_REACH / f64::from(texels.max(1));
+    let snap = |v: f64| (v / texel).round() * texel - v;
+    let centre = centre + right * snap(centre.dot(&right)) + above * snap(centre.dot(&above));
+    let eye = centre + toward * 100.0;
+    let view = Matrix4::look_at_rh(&Point3::from(eye), &Point3::from(centre), &up);
+    let r = SUN_REACH;
+    let proj = nalgebra::Orthographic3::new(-r, r, -r, r, 0.0, 200.0).to_homogeneous();
+    depth_zero_to_one() * proj * view
+}
+
 /// How much of a colour the orbit camera's fog leaves at the track's centre: the chase
 /// camera's density, seen from an orbit 0.4–3 km out, washed the menu's track into the sky.
 pub(crate) const ORBIT_CLEARNESS: f64 = 0.8;

@@ -53,6 +53,10 @@ struct Uniforms {
     fog: [f32; 4],
     screen: [f32; 4],
     inverse_view_proj: [[f32; 4]; 4],
+    sun_view_proj: [[f32; 4]; 4],
+    /// x: 1 where the sun's shadow map is drawn this frame (0: none); y: the depth bias of
+    /// its test.
+    sun: [f32; 4],
 }
 
 /// What the blur pass reads besides the scene: the scene's size, the shutter, the cap, and the
@@ -74,6 +78,12 @@ const MOTION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg16Float;
 /// The longest trail drawn, pixels: beyond it (a camera cut, a reset) motion is capped.
 const MAX_BLUR_PIXELS: f32 = 40.0;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// The sun's shadow map's side, texels: over the 60 m square it covers, 6 cm a texel, finer
+/// than a car's details at the distance a chase camera sees them.
+pub(crate) const SUN_MAP_TEXELS: u32 = 1024;
+/// How much nearer the sun a point must be than the nearest caster to be lit, in the map's
+/// depth (its 200 m span): 4 cm, so that a car's own faces do not shade themselves in stripes.
+const SUN_DEPTH_BIAS: f32 = 0.0002;
 
 /// Toward the sun (not normalised; the shader normalises it).
 pub(crate) const LIGHT: [f32; 3] = [0.35, -0.45, 0.82];
@@ -89,6 +99,10 @@ pub(crate) struct Gpu {
 /// The pipelines for one colour format, and their uniforms.
 pub(crate) struct Pipelines {
     pipeline: wgpu::RenderPipeline,
+    /// The cars' depth seen from the sun, and the pipeline and bind group that draw it.
+    sun_map: wgpu::TextureView,
+    sun_pipeline: wgpu::RenderPipeline,
+    sun_bind_group: wgpu::BindGroup,
     shadow_pipeline: wgpu::RenderPipeline,
     sky_pipeline: wgpu::RenderPipeline,
     uniforms: wgpu::Buffer,
@@ -136,6 +150,16 @@ pub(crate) struct Draw<'a> {
     pub(crate) sky: bool,
     pub(crate) buffers: &'a [(&'a wgpu::Buffer, std::ops::Range<u32>)],
     pub(crate) shadows: Option<(&'a wgpu::Buffer, u32)>,
+    /// The sun's shadow map: its clip-from-world and what casts into it (the cars' vertices).
+    pub(crate) sun: Option<SunShadows<'a>>,
+}
+
+/// The cars seen from the sun, for their shadows.
+pub(crate) struct SunShadows<'a> {
+    /// The sun's clip-from-world ([`crate::camera::sun`]).
+    pub(crate) view_proj: nalgebra::Matrix4<f64>,
+    /// The vertices that cast shadows, and how many.
+    pub(crate) casters: (&'a wgpu::Buffer, u32),
 }
 
 impl Gpu {
@@ -198,11 +222,78 @@ impl Pipelines {
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("uniforms"),
-            entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT)],
+            entries: &[
+                uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
+            ],
+        });
+        let sun_map = device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("sun's shadow map"),
+                size: wgpu::Extent3d {
+                    width: SUN_MAP_TEXELS,
+                    height: SUN_MAP_TEXELS,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: DEPTH_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            })
+            .create_view(&Default::default());
+        // Linear filtering of the comparisons: each pixel averages four texels' tests, a
+        // shadow's edge a texel soft instead of stair-stepped.
+        let sun_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("sun's shadow map"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
         });
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("uniforms"),
             layout: &layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&sun_map),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&sun_sampler),
+                },
+            ],
+        });
+        // The sun's pass binds the uniforms alone: the map it draws into cannot be bound too.
+        let sun_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("sun"),
+            entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX)],
+        });
+        let sun_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sun"),
+            layout: &sun_layout,
             entries: &[wgpu::BindGroupEntry {
                 binding: 0,
                 resource: uniforms.as_entire_binding(),
@@ -277,6 +368,7 @@ impl Pipelines {
             })
         };
         let pipeline = make_pipeline("fs_main", None, true);
+        let sun_pipeline = sun_pipeline(device, &shader, &sun_layout, &attributes);
         let shadow_pipeline =
             make_pipeline("fs_shadow", Some(wgpu::BlendState::ALPHA_BLENDING), false);
         // The sky: drawn after the scene at the far plane, where nothing was drawn (the depth
@@ -322,6 +414,9 @@ impl Pipelines {
         let (blur_pipeline, blur_layout, blur_uniforms) = blur_pipeline(device, format);
         Pipelines {
             pipeline,
+            sun_map,
+            sun_pipeline,
+            sun_bind_group,
             shadow_pipeline,
             sky_pipeline,
             uniforms,
@@ -480,8 +575,23 @@ impl Pipelines {
                     .try_inverse()
                     .unwrap_or_else(nalgebra::Matrix4::identity),
             ),
+            sun_view_proj: columns(
+                &draw
+                    .sun
+                    .as_ref()
+                    .map_or_else(nalgebra::Matrix4::identity, |s| s.view_proj),
+            ),
+            sun: [
+                if draw.sun.is_some() { 1.0 } else { 0.0 },
+                SUN_DEPTH_BIAS,
+                0.0,
+                0.0,
+            ],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        if let Some(sun) = &draw.sun {
+            self.draw_sun_map(encoder, sun);
+        }
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("scene"),
             color_attachments: &[
@@ -540,6 +650,82 @@ impl Pipelines {
             pass.draw(0..count, 0..1);
         }
     }
+}
+
+impl Pipelines {
+    /// Draws the casters' depth seen from the sun into the shadow map.
+    fn draw_sun_map(&self, encoder: &mut wgpu::CommandEncoder, sun: &SunShadows<'_>) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("sun's shadow map"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.sun_map,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        let (buffer, count) = sun.casters;
+        if count > 0 {
+            pass.set_pipeline(&self.sun_pipeline);
+            pass.set_bind_group(0, &self.sun_bind_group, &[]);
+            pass.set_vertex_buffer(0, buffer.slice(..));
+            pass.draw(0..count, 0..1);
+        }
+    }
+}
+
+/// The depth-only pipeline that draws the casters into the sun's shadow map, with a depth
+/// bias that grows with a face's slope to the sun (where a texel spans the most depth).
+fn sun_pipeline(
+    device: &wgpu::Device,
+    shader: &wgpu::ShaderModule,
+    layout: &wgpu::BindGroupLayout,
+    attributes: &[wgpu::VertexAttribute],
+) -> wgpu::RenderPipeline {
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("sun"),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("sun"),
+        layout: Some(&pipeline_layout),
+        vertex: wgpu::VertexState {
+            module: shader,
+            entry_point: Some("vs_sun"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Vertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes,
+            })],
+        },
+        primitive: wgpu::PrimitiveState {
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: wgpu::DepthBiasState {
+                constant: 2,
+                slope_scale: 2.0,
+                clamp: 0.0,
+            },
+        }),
+        multisample: Default::default(),
+        fragment: None,
+        multiview_mask: None,
+        cache: None,
+    })
 }
 
 /// A uniform buffer at `binding`, seen by the shader stages `visibility`.

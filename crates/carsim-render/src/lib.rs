@@ -14,7 +14,7 @@
 //! | frames at a frame rate, blurred | [`Renderer::set_motion_blur`], [`View`] |
 //! | a video with its sound | [`VideoWriter`] (feature `video`) |
 //! | the cars as the renderer sees them | [`car_views`], [`CarView`], [`livery`], [`colours`], [`tyre_marks`] |
-//! | a camera of your own | [`cameras`] |
+//! | a camera of your own | [`cameras`], or a [`Shot`] in a [`View`] (free and trackside cameras, [`TrackCameras`]) |
 #![cfg_attr(docsrs, feature(doc_cfg))]
 #![forbid(unsafe_code)]
 // Off the physics step path: the platform's floating-point functions are fine here.
@@ -27,17 +27,19 @@ mod gpu;
 mod hud;
 mod scene;
 mod skid_marks;
+mod trackside;
 mod tyre_smoke;
 #[cfg(feature = "video")]
 mod video;
 #[cfg(feature = "video")]
 mod video_sound;
 
-pub use camera::CameraKind;
+pub use camera::{CameraKind, Shot};
 pub use gpu::RenderError;
 pub use hud::{Hud, HudMode, countdown_banner, draw as draw_hud};
 pub use scene::{BRAKE_LIGHT_PEDAL, CarView, colours};
 pub use skid_marks::tyre_marks;
+pub use trackside::{TRACKSIDE_SPACING, TrackCameras};
 #[cfg(feature = "video")]
 #[cfg_attr(docsrs, doc(cfg(feature = "video")))]
 pub use video::{MAX_VIDEO_SIZE, Soundtrack, VideoError, VideoFormat, VideoWriter};
@@ -50,7 +52,8 @@ pub mod prelude {
 /// The cameras themselves, for drawing from a pose of your own: [`View`] takes one.
 pub mod cameras {
     pub use crate::camera::{
-        Camera, Occluder, bumper, chase, chase_clear, chase_inside, orbit, top, top_extent,
+        AROUND_DISTANCE, AROUND_PITCH, Camera, Occluder, around, bumper, chase, chase_clear,
+        chase_inside, orbit, top, top_extent, trackside,
     };
 }
 
@@ -95,6 +98,8 @@ pub struct Renderer {
     /// The scene's size as a fraction of the frame's (1: full size).
     render_scale: std::cell::Cell<f64>,
     motion: std::cell::RefCell<Motion>,
+    /// Whether the cars cast shadows through the sun's shadow map (on by default).
+    sun_shadows: std::cell::Cell<bool>,
     /// The skid marks laid frame after frame.
     skid_marks: std::cell::RefCell<skid_marks::SkidMarks>,
     /// The tyre smoke in the air.
@@ -124,6 +129,34 @@ struct Motion {
     eye: nalgebra::Vector3<f64>,
 }
 
+/// A frame's vertices uploaded and its cameras: what [`Renderer::prepare`] gives.
+struct Prepared {
+    /// The cars' vertices.
+    cars: wgpu::Buffer,
+    /// The blob shadows', skid marks' and smoke's.
+    shadows: wgpu::Buffer,
+    /// The camera.
+    camera: Camera,
+    /// How many vertices each buffer holds.
+    counts: (u32, u32),
+    /// The sun's clip-from-world, where its shadow map is drawn.
+    sun: Option<nalgebra::Matrix4<f64>>,
+}
+
+impl Prepared {
+    /// The sun's shadow map of this frame, if drawn: the cars cast into it.
+    fn sun(&self) -> Option<gpu::SunShadows<'_>> {
+        self.sun.map(|view_proj| gpu::SunShadows {
+            view_proj,
+            casters: (&self.cars, self.counts.0),
+        })
+    }
+}
+
+/// How dark the blob under a car is where the sun's shadow map also shades it, as a share of
+/// the blob alone.
+const CONTACT_SHADOW: f32 = 0.5;
+
 /// The most a car or the camera moves between two frames, m; more is a jump (a reset, a cut),
 /// drawn sharp.
 const MAX_MOTION: f64 = 10.0;
@@ -140,9 +173,20 @@ pub struct View<'a> {
     pub follow: (carsim_world::Pose3, f64),
     /// Instead of the camera: circle the track, this angle round it, rad (a menu's background).
     pub orbit: Option<f64>,
+    /// Instead of the camera: one placed by the caller, looking at the followed car (a
+    /// replay's free and trackside cameras).
+    pub shot: Option<Shot>,
     /// Whether a HUD will be drawn over the frame: the top view then fits the track into the
     /// part the HUD leaves free.
     pub room_for_hud: bool,
+}
+
+impl View<'_> {
+    /// Whether this is the view from above: the top camera, with neither an orbit nor a
+    /// placed shot instead of it.
+    fn seen_from_above(&self) -> bool {
+        self.camera == CameraKind::Top && self.orbit.is_none() && self.shot.is_none()
+    }
 }
 
 /// The cars of a view other than the followed one, as the chase camera sees over them.
@@ -243,6 +287,7 @@ impl Renderer {
             window_scene: std::cell::RefCell::new(None),
             render_scale: std::cell::Cell::new(1.0),
             motion: std::cell::RefCell::new(Motion::default()),
+            sun_shadows: std::cell::Cell::new(true),
             skid_marks: std::cell::RefCell::new(skid_marks::SkidMarks::default()),
             smoke: std::cell::RefCell::new(tyre_smoke::TyreSmoke::default()),
             time: std::cell::Cell::new(None),
@@ -263,6 +308,13 @@ impl Renderer {
         let mut motion = self.motion.borrow_mut();
         motion.shutter = if on { MOTION_BLUR_SHUTTER } else { 0.0 };
         motion.previous = None;
+    }
+
+    /// Turns the cars' shadows from the sun on (a shadow map around the followed car: the
+    /// shadows have the cars' shapes and fall on the road and on the other cars) or off (each
+    /// car then has a soft blob under it). On by default; the view from above has blobs.
+    pub fn set_sun_shadows(&self, on: bool) {
+        self.sun_shadows.set(on);
     }
 
     /// Draws the scene at `scale` (0.25 to 1) of the frame's width and height and scales it up
@@ -311,6 +363,15 @@ impl Renderer {
     pub fn forget_motion(&self) {
         self.motion.borrow_mut().previous = None;
         self.skid_marks.borrow_mut().break_lines();
+    }
+
+    /// Starts the picture afresh at another moment (a replay that jumped): no motion blur
+    /// from the last frame, and no skid marks or tyre smoke, which belong to the moment left.
+    pub fn cut_to_another_moment(&self) {
+        self.forget_motion();
+        self.skid_marks.borrow_mut().clear();
+        self.smoke.borrow_mut().clear();
+        self.drawn_time.set(None);
     }
 
     /// The adapter in use.
@@ -383,9 +444,10 @@ impl Renderer {
             camera,
             follow: chase,
             orbit: None,
+            shot: None,
             room_for_hud: true,
         };
-        self.headless_frame(track, &view, width, height, hud)
+        self.frame_of_view(track, &view, width, height, hud)
     }
 
     /// The whole track and its cars from above, filling the frame, with no HUD: a picture of
@@ -407,13 +469,17 @@ impl Renderer {
             camera: CameraKind::Top,
             follow: (origin, 0.0),
             orbit: None,
+            shot: None,
             room_for_hud: false,
         };
-        self.headless_frame(world.track(), &view, width, height, None)
+        self.frame_of_view(world.track(), &view, width, height, None)
     }
 
     /// A frame of `view` drawn off screen and read back, the HUD drawn over it if given.
-    fn headless_frame(
+    ///
+    /// # Errors
+    /// As [`Renderer::frame_of`].
+    pub fn frame_of_view(
         &self,
         track: &carsim_world::Track,
         view: &View<'_>,
@@ -421,7 +487,6 @@ impl Renderer {
         height: u32,
         hud: Option<&Hud>,
     ) -> Result<RgbaImage, RenderError> {
-        let camera = view.camera;
         let most = self.max_frame_side();
         if width == 0 || height == 0 || width > most || height > most {
             return Err(RenderError::Size {
@@ -431,17 +496,24 @@ impl Renderer {
                 adapter: self.adapter().to_owned(),
             });
         }
-        let (car_buffer, shadow_buffer, cam, counts) = self.prepare(track, view, width, height);
-        let buffers = self.buffers(camera, &cam, &car_buffer, counts.0);
+        let prepared = self.prepare(track, view, width, height);
+        let cam = prepared.camera;
+        let buffers = self.buffers(
+            view.seen_from_above(),
+            &cam,
+            &prepared.cars,
+            prepared.counts.0,
+        );
         let (previous_view_proj, shutter) = self.remember(&cam, view);
         let draw = gpu::Draw {
             camera: &cam,
             previous_view_proj,
             shutter,
             size: self.scene_size((width, height)),
-            sky: camera != CameraKind::Top,
+            sky: !view.seen_from_above(),
             buffers: &buffers,
-            shadows: Some((&shadow_buffer, counts.1)),
+            shadows: Some((&prepared.shadows, prepared.counts.1)),
+            sun: prepared.sun(),
         };
         let mut image = self
             .headless
@@ -463,8 +535,14 @@ impl Renderer {
         track: &carsim_world::Track,
         view: &View<'_>,
     ) {
-        let (car_buffer, shadow_buffer, cam, counts) = self.prepare(track, view, size.0, size.1);
-        let buffers = self.buffers(view.camera, &cam, &car_buffer, counts.0);
+        let prepared = self.prepare(track, view, size.0, size.1);
+        let cam = prepared.camera;
+        let buffers = self.buffers(
+            view.seen_from_above(),
+            &cam,
+            &prepared.cars,
+            prepared.counts.0,
+        );
         let (previous_view_proj, shutter) = self.remember(&cam, view);
         let scene_size = self.scene_size(size);
         let draw = gpu::Draw {
@@ -472,9 +550,10 @@ impl Renderer {
             previous_view_proj,
             shutter,
             size: scene_size,
-            sky: view.camera != CameraKind::Top || view.orbit.is_some(),
+            sky: !view.seen_from_above(),
             buffers: &buffers,
-            shadows: Some((&shadow_buffer, counts.1)),
+            shadows: Some((&prepared.shadows, prepared.counts.1)),
+            sun: prepared.sun(),
         };
         let mut depth = self.depth.borrow_mut();
         let depth_view = gpu::Depth::view(&mut depth, &self.gpu.device, scene_size);
@@ -522,25 +601,46 @@ impl Renderer {
         view: &View<'_>,
         width: u32,
         height: u32,
-    ) -> (wgpu::Buffer, wgpu::Buffer, Camera, (u32, u32)) {
+    ) -> Prepared {
         let aspect = width as f64 / height.max(1) as f64;
-        let cam = match (view.orbit, view.camera) {
-            (Some(angle), _) => camera::orbit(track, angle, aspect),
-            (None, CameraKind::Chase) => camera::chase_clear(
+        let cam = match (view.orbit, view.shot, view.camera) {
+            (Some(angle), _, _) => camera::orbit(track, angle, aspect),
+            (
+                None,
+                Some(Shot::Around {
+                    yaw,
+                    pitch,
+                    distance,
+                }),
+                _,
+            ) => camera::around(
+                &view.follow.0,
+                view.follow.1,
+                (yaw, pitch, distance),
+                aspect,
+            ),
+            (None, Some(Shot::Trackside { eye }), _) => {
+                camera::trackside(eye, &view.follow.0, aspect)
+            }
+            (None, None, CameraKind::Chase) => camera::chase_clear(
                 &view.follow.0,
                 view.follow.1,
                 aspect,
                 self.statics.walls(),
                 &occluders(view),
             ),
-            (None, CameraKind::Bumper) => camera::bumper(&view.follow.0, aspect),
-            (None, CameraKind::Top) => camera::top(track, aspect, view.room_for_hud),
+            (None, None, CameraKind::Bumper) => camera::bumper(&view.follow.0, aspect),
+            (None, None, CameraKind::Top) => camera::top(track, aspect, view.room_for_hud),
         };
         // From above, a car true to size is a few pixels: it is drawn larger, as a marker
         // about `TOP_VIEW_CAR_PIXELS` long.
         let marker = view.cars.first().map_or(1.0, |v| {
             car_scale(
-                view.camera,
+                if view.seen_from_above() {
+                    CameraKind::Top
+                } else {
+                    CameraKind::Chase
+                },
                 track,
                 v.size[0],
                 height,
@@ -550,7 +650,7 @@ impl Renderer {
         });
         let (mut cars, mut shadows) = (Vec::new(), Vec::new());
         // From above cars are markers, larger than life: their tyres lay no marks there.
-        if view.camera != CameraKind::Top || view.orbit.is_some() {
+        if !view.seen_from_above() {
             let mut marks = self.skid_marks.borrow_mut();
             marks.lay(view.cars);
             marks.vertices(&mut shadows);
@@ -558,18 +658,33 @@ impl Renderer {
             smoke.advance(view.cars, self.frame_time());
             smoke.vertices(&cam.eye, &mut shadows);
         }
+        // The sun's shadow map covers the square around the followed car; a car beyond it
+        // (or every car, with the map off) has a blob under it instead.
+        let sun = (self.sun_shadows.get() && !view.seen_from_above() && view.orbit.is_none())
+            .then(|| camera::sun(view.follow.0.position, gpu::LIGHT, gpu::SUN_MAP_TEXELS));
+        let in_sun_map = |car: &CarView| {
+            let d = car.pose.position - view.follow.0.position;
+            sun.is_some() && d.x.abs().max(d.y.abs()) < 0.8 * camera::SUN_REACH
+        };
         let before = self.previous_poses();
         for (k, car) in view.cars.iter().enumerate() {
             let car = car.scaled(marker);
             let (from, shadows_from) = (cars.len(), shadows.len());
-            if view.camera == CameraKind::Top && view.orbit.is_none() {
+            if view.seen_from_above() {
                 // From above, an arrow in its colour shows where a car is and where it heads.
                 // The player's on top where they overlap (on the grid).
                 let above = (view.cars.len() - k) as f64 * 0.1;
                 scene::arrow_vertices(&car, above, &mut cars);
             } else {
                 scene::car_vertices(&car, &mut cars);
-                scene::shadow_vertices(&car, gpu::LIGHT, &mut shadows);
+                // Under a car whose sun shadow is drawn, a fainter blob still darkens the road
+                // where the body hides the sky (the contact shadow that seats it on the road).
+                let blob = if in_sun_map(&car) {
+                    CONTACT_SHADOW
+                } else {
+                    1.0
+                };
+                scene::shadow_vertices(&car, gpu::LIGHT, blob, &mut shadows);
             }
             // A car's own motion: where the same points of it were a frame before.
             let previous = car.previous.or_else(|| before.get(k).copied());
@@ -581,30 +696,32 @@ impl Renderer {
                 scene::carry_back(&mut shadows[shadows_from..], &car.pose, &previous);
             }
         }
-        (
-            self.gpu.upload(&cars),
-            self.gpu.upload(&shadows),
-            cam,
-            (cars.len() as u32, shadows.len() as u32),
-        )
+        Prepared {
+            cars: self.gpu.upload(&cars),
+            shadows: self.gpu.upload(&shadows),
+            camera: cam,
+            counts: (cars.len() as u32, shadows.len() as u32),
+            sun,
+        }
     }
 
     /// The track's cells in view of `cam` (from above, all but the hillside skirts) and the
     /// cars.
     fn buffers<'a>(
         &'a self,
-        camera: CameraKind,
+        from_above: bool,
         cam: &Camera,
         cars: &'a wgpu::Buffer,
         car_vertices: u32,
     ) -> Vec<(&'a wgpu::Buffer, std::ops::Range<u32>)> {
         // Seen from above, the hillside skirts cannot be told from the plain: leave them out.
-        let mut buffers: Vec<_> = match camera {
-            CameraKind::Top => vec![(&self.track, 0..self.skirts_start)],
-            _ => culling::visible(&self.cells, &cam.view_proj, &cam.eye)
+        let mut buffers: Vec<_> = if from_above {
+            vec![(&self.track, 0..self.skirts_start)]
+        } else {
+            culling::visible(&self.cells, &cam.view_proj, &cam.eye)
                 .into_iter()
                 .map(|r| (&self.track, r))
-                .collect(),
+                .collect()
         };
         buffers.push((cars, 0..car_vertices));
         buffers

@@ -655,8 +655,9 @@ const SHADOW_ALPHA: f32 = 0.6;
 /// wheels, 3 cm up, and a ring around it fading out, all in proportion to the car (so a car
 /// drawn larger as a marker keeps its shadow). Its vertices carry the alpha in the colour's
 /// first channel (the shadow pipeline draws black with that alpha); it leans a little away
-/// from the sun.
-pub fn shadow_vertices(car: &CarView, light: [f32; 3], out: &mut Vec<Vertex>) {
+/// from the sun. `strength` (0 to 1) scales its darkness: fainter where the sun's shadow map
+/// shades the car too.
+pub fn shadow_vertices(car: &CarView, light: [f32; 3], strength: f32, out: &mut Vec<Vertex>) {
     let [forward, left, up] = car.pose.axes;
     let [length, width, height] = car.size;
     let lean = 0.2 * height / f64::from(light[2]).max(0.2);
@@ -684,7 +685,7 @@ pub fn shadow_vertices(car: &CarView, light: [f32; 3], out: &mut Vec<Vertex>) {
     };
     let mut tri = |a: Vertex, b: Vertex, c: Vertex| out.extend([a, b, c]);
     let (i, o) = (
-        inner.map(|p| vertex(p, SHADOW_ALPHA)),
+        inner.map(|p| vertex(p, SHADOW_ALPHA * strength.clamp(0.0, 1.0))),
         outer.map(|p| vertex(p, 0.0)),
     );
     tri(i[0], i[1], i[2]);

@@ -11,9 +11,16 @@ struct Uniforms {
     screen: vec4<f32>,
     // World from clip: the sky's rays.
     inverse_view_proj: mat4x4<f32>,
+    // The sun's clip-from-world, for its shadow map.
+    sun_view_proj: mat4x4<f32>,
+    // x: 1 where the shadow map was drawn this frame; y: its test's depth bias.
+    sun: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> u: Uniforms;
+// The cars' depth seen from the sun, and the sampler that compares against it.
+@group(0) @binding(1) var sun_map: texture_depth_2d;
+@group(0) @binding(2) var sun_test: sampler_comparison;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -29,6 +36,8 @@ struct VertexOut {
     @location(2) world: vec3<f32>,
     @location(3) now: vec4<f32>,
     @location(4) before: vec4<f32>,
+    // Where it is in the sun's shadow map (an orthographic view: it interpolates linearly).
+    @location(5) sun: vec3<f32>,
 };
 
 // How far a trail can reach, pixels: the scene's alpha says how far each pixel moved, as a
@@ -49,7 +58,27 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.world = v.position;
     out.now = out.clip;
     out.before = u.previous_view_proj * vec4<f32>(v.previous, 1.0);
+    out.sun = (u.sun_view_proj * vec4<f32>(v.position, 1.0)).xyz;
     return out;
+}
+
+// The cars' depth from the sun: the shadow map.
+@vertex
+fn vs_sun(v: VertexIn) -> @builtin(position) vec4<f32> {
+    return u.sun_view_proj * vec4<f32>(v.position, 1.0);
+}
+
+// How much of the sun reaches a point: 0 in a car's shadow, 1 in the open or outside the map
+// (the linear comparison sampler averages four texels' tests at a shadow's edge).
+fn sunlit(p: vec3<f32>) -> f32 {
+    if (u.sun.x == 0.0) {
+        return 1.0;
+    }
+    let uv = vec2<f32>(0.5 * p.x + 0.5, 0.5 - 0.5 * p.y);
+    if (uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || p.z > 1.0) {
+        return 1.0;
+    }
+    return textureSampleCompareLevel(sun_map, sun_test, uv, p.z - u.sun.y);
 }
 
 // Screen motion since the previous frame, in texture coordinates (y down).
@@ -64,7 +93,7 @@ fn motion(v: VertexOut) -> vec2<f32> {
 @fragment
 fn fs_main(v: VertexOut) -> FragmentOut {
     let n = normalize(v.normal);
-    let diffuse = max(dot(n, normalize(u.light.xyz)), 0.0);
+    let diffuse = max(dot(n, normalize(u.light.xyz)), 0.0) * sunlit(v.sun);
     var colour = v.colour * (0.4 + 0.6 * diffuse);
     let fog = 1.0 - exp(-u.fog.a * distance(v.world, u.eye.xyz));
     colour = mix(colour, u.fog.rgb, clamp(fog, 0.0, 1.0));

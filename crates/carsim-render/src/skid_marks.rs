@@ -107,6 +107,12 @@ impl SkidMarks {
         self.ends.clear();
     }
 
+    /// Removes every mark (a replay that jumped: the marks laid belong to another moment).
+    pub(crate) fn clear(&mut self) {
+        self.marks.clear();
+        self.ends.clear();
+    }
+
     /// How many segments are kept.
     #[cfg(test)]
     pub(crate) fn len(&self) -> usize {

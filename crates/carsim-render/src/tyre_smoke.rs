@@ -83,6 +83,12 @@ impl TyreSmoke {
         }
     }
 
+    /// Removes every puff.
+    pub(crate) fn clear(&mut self) {
+        self.puffs.clear();
+        self.last.clear();
+    }
+
     /// How many puffs are in the air.
     #[cfg(test)]
     pub(crate) fn len(&self) -> usize {

@@ -2,6 +2,8 @@
 // Each test file uses only some of these.
 #![allow(dead_code)]
 
+pub mod window;
+
 use std::process::{Command, Output};
 
 /// Runs `carsim` with `args`.

@@ -1,0 +1,157 @@
+//! A real window under Xvfb for the window tests: the virtual X server, real key events
+//! (xdotool), screenshots (ImageMagick's `import`) and what to look for in them.
+//!
+//! `.ci/run` installs the tools and sets `CARSIM_REQUIRE_WINDOW=1`, which turns their absence
+//! into a failure instead of a skip.
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Whether a missing tool fails the test (CI) instead of skipping it.
+pub fn required() -> bool {
+    std::env::var("CARSIM_REQUIRE_WINDOW").as_deref() == Ok("1")
+}
+
+/// Whether `tool` is on the PATH.
+pub fn have(tool: &str) -> bool {
+    Command::new("sh")
+        .args(["-c", &format!("command -v {tool}")])
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// A virtual X server, stopped when dropped.
+pub struct Xvfb {
+    child: Child,
+    /// The display's name, `:N`.
+    pub display: String,
+}
+
+impl Xvfb {
+    /// Starts one on a free display, 1280×720, and waits until a client can connect.
+    pub fn start() -> Xvfb {
+        // -displayfd: Xvfb picks a free display and writes its number once it is ready.
+        let mut child = Command::new("Xvfb")
+            .args([
+                "-displayfd",
+                "1",
+                "-screen",
+                "0",
+                "1280x720x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("Xvfb starts");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .expect("Xvfb says its display");
+        let display = format!(":{}", line.trim());
+        assert!(line.trim().parse::<u32>().is_ok(), "Xvfb said {line:?}");
+        let x = Xvfb { child, display };
+        // Xvfb names its display when it is ready, but once in CI the game still found no X
+        // server there: wait until a client has connected.
+        let ready = Instant::now();
+        while !x.run("xdotool", &["getdisplaygeometry"]).status.success() {
+            assert!(
+                ready.elapsed() < Duration::from_secs(10),
+                "no X client could connect to Xvfb on {}",
+                x.display
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        x
+    }
+
+    /// Runs `program` on this display.
+    pub fn run(&self, program: &str, args: &[&str]) -> std::process::Output {
+        Command::new(program)
+            .args(args)
+            .env("DISPLAY", &self.display)
+            .output()
+            .unwrap_or_else(|e| panic!("{program}: {e}"))
+    }
+
+    /// Real key events (XTEST) to the focused window.
+    pub fn keys(&self, action: &str, keys: &[&str]) {
+        for k in keys {
+            let out = self.run("xdotool", &[action, k]);
+            assert!(out.status.success(), "xdotool {action} {k}: {out:?}");
+            std::thread::sleep(Duration::from_millis(250));
+        }
+    }
+
+    /// The whole screen, saved to `path`.
+    pub fn screenshot(&self, path: &Path) -> image::RgbImage {
+        let out = self.run("import", &["-window", "root", path.to_str().unwrap()]);
+        assert!(out.status.success(), "import: {out:?}");
+        image::open(path).unwrap().to_rgb8()
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// The share of pixels in a rectangle that pass `test`.
+pub fn share(
+    img: &image::RgbImage,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+    test: impl Fn([u8; 3]) -> bool,
+) -> f64 {
+    let mut n = 0;
+    let mut hit = 0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            n += 1;
+            if test(img.get_pixel(x, y).0) {
+                hit += 1;
+            }
+        }
+    }
+    f64::from(hit) / f64::from(n)
+}
+
+/// A pixel's (x, y).
+pub type Pixel = (u32, u32);
+
+/// Share of the pixel pairs across a translucent dark plate's top and left edges (`inside`,
+/// `outside`) whose inside pixel is clearly darker than its outside neighbour: the plate
+/// darkens whatever lies behind it, and the two pixels of a pair have the same background.
+pub fn darkened_edge(img: &image::RgbImage, pairs: &[(Pixel, Pixel)]) -> f64 {
+    let brightness = |(x, y): Pixel| {
+        img.get_pixel(x, y)
+            .0
+            .iter()
+            .map(|&c| f64::from(c))
+            .sum::<f64>()
+            / 3.0
+    };
+    let darker = pairs
+        .iter()
+        .filter(|&&(inside, outside)| brightness(inside) < 0.75 * brightness(outside))
+        .count();
+    darker as f64 / pairs.len() as f64
+}
+
+/// The menu's highlight colour (the selected item's frame and text).
+pub fn accent([r, g, b]: [u8; 3]) -> bool {
+    r > 230 && (170..220).contains(&g) && b < 80
+}
+
+/// Waits until `done`, failing after `limit`.
+pub fn wait_for(what: &str, limit: Duration, mut done: impl FnMut() -> bool) {
+    let start = Instant::now();
+    while !done() {
+        assert!(start.elapsed() < limit, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(300));
+    }
+}
