@@ -1,8 +1,9 @@
-//! The picture's quality, adapted to the machine: at "auto", the frame times choose whether
-//! the motion blur is on and then the render scale (the share of the window's width and height
-//! the scene is drawn at before it is scaled up; the HUD and menus stay sharp). A software
-//! renderer on two cores draws a 1280×720 frame with motion blur at 18–22 frames a second and
-//! without it at about 30.
+//! The picture's quality, adapted to the machine: at "auto", the frame times choose the motion
+//! blur's samples and whether it is on, whether the scene has its detail (the sun's shadows,
+//! the ground's texture), and then the render scale (the share of the window's width and
+//! height the scene is drawn at before it is scaled up; the HUD and menus stay sharp). A
+//! software renderer on two cores draws a 1280×720 frame with all of it at about 18 frames a
+//! second, without the blur at about 27, and without the detail too at about 36.
 
 use std::time::Duration;
 
@@ -45,39 +46,45 @@ impl Quality {
     }
 }
 
-/// One step of quality: the render scale, whether the motion blur may be on, and whether the
-/// cars cast shadows from the sun.
+/// One step of quality: the render scale, whether the motion blur may be on and its samples,
+/// and whether the scene has its detail (the cars' shadows from the sun and the ground's texture).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct QualityLevel {
     /// The scene's share of the window's width and height.
     pub render_scale: f64,
     /// Whether the motion blur may be on (it still follows the player's own setting).
     pub motion_blur: bool,
-    /// Whether the cars' shadows come from the sun's shadow map (otherwise a blob under each).
-    pub sun_shadows: bool,
+    /// The most samples the motion blur takes along a trail (2 to 6).
+    pub blur_samples: u8,
+    /// Whether the cars cast shadows from the sun (otherwise a blob under each) and the
+    /// ground is textured.
+    pub detail: bool,
 }
 
-/// The steps, best first: the motion blur goes first, at full scale, then the sun's shadows,
-/// then the scale comes down. Measured under Xvfb on lavapipe (1280×720, two cores), the blur
-/// took a third of the frame (52.5 ms against 32.8 without) and the shadow map about a tenth
-/// (3 ms), while half scale without blur (24–30 FPS) was no faster than full scale without it
+/// The steps, best first: the motion blur's samples halve, then the blur goes, at full scale,
+/// then the scene's detail, then the scale comes down. Measured under Xvfb on lavapipe (1280×720, two cores), the blur
+/// took a third of the frame (52.5 ms against 32.8 without) and the detail 10 ms of 24,
+/// while half scale without blur (24–30 FPS) was no faster than full scale without it
 /// (27–35 FPS): below full scale the scene is drawn offscreen and scaled up, which costs
 /// about what the smaller scene saves there. The smaller scales stay for machines whose frame
 /// is bound by the pixels it shades.
-pub const LEVELS: [QualityLevel; 6] = [
-    level(1.0, true, true),
-    level(1.0, false, true),
-    level(1.0, false, false),
-    level(0.85, false, false),
-    level(0.7, false, false),
-    level(0.5, false, false),
+pub const LEVELS: [QualityLevel; 7] = [
+    level(1.0, 6, true),
+    level(1.0, 3, true),
+    level(1.0, 0, true),
+    level(1.0, 0, false),
+    level(0.85, 0, false),
+    level(0.7, 0, false),
+    level(0.5, 0, false),
 ];
 
-const fn level(render_scale: f64, motion_blur: bool, sun_shadows: bool) -> QualityLevel {
+/// A level: its render scale, the motion blur's most samples (0: no blur) and the detail.
+const fn level(render_scale: f64, blur_samples: u8, detail: bool) -> QualityLevel {
     QualityLevel {
         render_scale,
-        motion_blur,
-        sun_shadows,
+        motion_blur: blur_samples > 0,
+        blur_samples: if blur_samples > 0 { blur_samples } else { 6 },
+        detail,
     }
 }
 
@@ -94,8 +101,10 @@ const SETTLE: usize = 10;
 const HEADROOM: f64 = 0.75;
 /// After a step up had to be taken back, that step is not tried again for this many windows.
 const BACKOFF_WINDOWS: u32 = 40;
-/// A step down pays if the frames after it take less than this share of those before it.
-const PAID: f64 = 0.95;
+/// A step down pays if the frames after it saved at least this share of what the level's cost
+/// promised (a smaller scale that only adds the pass scaling it up saves nothing, and is taken
+/// back; the blur's fewer samples promise little, and keep what they save).
+const PAID: f64 = 0.5;
 
 /// Chooses the quality level from frame times.
 #[derive(Debug, Clone)]
@@ -192,7 +201,7 @@ impl QualityController {
         // limits the frame, a smaller scale only adds the pass that scales it up) is taken
         // back, and nothing below it is tried for a while.
         if let Some((from, was)) = self.last_drop.take()
-            && median >= PAID * was
+            && median >= was * (1.0 - PAID * (1.0 - cost(self.level) / cost(from)))
         {
             self.level = from;
             self.floor = from;
@@ -231,14 +240,19 @@ impl QualityController {
 }
 
 /// A level's cost, from the frame's parts measured on lavapipe as shares of a frame with the
-/// blur and without shadows: a fixed 30 % (the HUD, presenting, the CPU's work), 32 % that
-/// scales with the pixels the scene shades, 38 % for the motion blur and 8 % for the sun's
-/// shadow map.
+/// blur and without the detail: a fixed 30 % (the HUD, presenting, the CPU's work), 32 % that
+/// scales with the pixels the scene shades, 38 % for the motion blur at six samples (a fifth
+/// of it the samples, the rest the pass itself: the `frame` bench drew 51.7 ms a frame with
+/// six, 49.7 with three) and 20 % for the detail.
 fn cost(level: usize) -> f64 {
     let l = LEVELS[level];
-    let blur = if l.motion_blur { 0.38 } else { 0.0 };
-    let shadows = if l.sun_shadows { 0.08 } else { 0.0 };
-    0.3 + 0.32 * l.render_scale * l.render_scale + blur + shadows
+    let blur = if l.motion_blur {
+        0.38 * (0.8 + 0.2 * f64::from(l.blur_samples) / 6.0)
+    } else {
+        0.0
+    };
+    let detail = if l.detail { 0.2 } else { 0.0 };
+    0.3 + 0.32 * l.render_scale * l.render_scale + blur + detail
 }
 
 #[cfg(test)]
@@ -301,20 +315,31 @@ mod tests {
         // 45 ms a frame at full quality (lavapipe's 18–22 FPS): without the blur 28 ms fit.
         let mut controller = QualityController::new(Quality::Auto);
         let levels = run(&mut controller, 1.35, 600);
-        assert_eq!(controller.level(), LEVELS[1], "{levels:?}");
+        assert_eq!(controller.level(), LEVELS[2], "{levels:?}");
         assert_eq!(controller.level().render_scale, 1.0);
         assert!(!controller.level().motion_blur);
         assert_eq!(changes(&levels), 1, "one step, taken once");
     }
 
     #[test]
-    fn where_the_blur_alone_is_not_enough_the_shadows_go_next_at_full_scale() {
-        // Without the blur 35 ms a frame, a little too slow; without the shadows too, 31 ms.
+    fn where_a_little_too_slow_the_blur_keeps_half_its_samples() {
+        // 34 ms a frame at full quality; with three samples a trail, 32.9.
+        let mut controller = QualityController::new(Quality::Auto);
+        let levels = run(&mut controller, 1.03, 600);
+        let settled = controller.level();
+        assert_eq!(settled, LEVELS[1], "{levels:?}");
+        assert!(settled.motion_blur && settled.blur_samples == 3 && settled.detail);
+        assert_eq!(changes(&levels[200..]), 0);
+    }
+
+    #[test]
+    fn where_the_blur_alone_is_not_enough_the_detail_goes_next_at_full_scale() {
+        // Without the blur 37 ms a frame, too slow; without the detail too, 28 ms.
         let mut controller = QualityController::new(Quality::Auto);
         let levels = run(&mut controller, 1.65, 600);
         let settled = controller.level();
-        assert_eq!(settled, LEVELS[2], "{levels:?}");
-        assert!(!settled.motion_blur && !settled.sun_shadows);
+        assert_eq!(settled, LEVELS[3], "{levels:?}");
+        assert!(!settled.motion_blur && !settled.detail);
         assert_eq!(settled.render_scale, 1.0);
         assert_eq!(changes(&levels[200..]), 0);
     }
@@ -336,7 +361,7 @@ mod tests {
             controller.frame(Duration::from_secs_f64(ms / 1e3));
             levels.push(LEVELS.iter().position(|x| *x == l).unwrap());
         }
-        // Full scale without the blur, with or without the shadows (which this machine's
+        // Full scale without the blur, with or without the detail (which this machine's
         // frames do not tell apart).
         let at_full = levels[500..]
             .iter()

@@ -6,7 +6,7 @@ use egui::{Align2, Color32, FontId, RichText, Sense, Stroke};
 
 use crate::replay::Theatre;
 use crate::session::lap_time;
-use crate::ui::{ACCENT, Instruments, PANEL, countdown, instruments};
+use crate::ui::{ACCENT, Instruments, PANEL, big, countdown, instruments, top_right_panel};
 
 /// The timeline's size, points.
 const TIMELINE: [f32; 2] = [640.0, 14.0];
@@ -53,62 +53,45 @@ pub fn draw(ctx: &egui::Context, theatre: &Theatre) -> Option<f64> {
 fn lap_panel(ctx: &egui::Context, theatre: &Theatre, mode: &HudMode) {
     let scene = theatre.scene();
     let followed = theatre.followed();
-    egui::Area::new(egui::Id::unique("theatre-mode"))
-        .anchor(Align2::RIGHT_TOP, [-16.0, 16.0])
-        .show(ctx, |ui| {
-            egui::Frame::new()
-                .fill(PANEL)
-                .corner_radius(8.0)
-                .inner_margin(12.0)
-                .show(ui, |ui| {
-                    let big = |t: String| {
-                        RichText::new(t)
-                            .font(FontId::monospace(22.0))
-                            .color(Color32::WHITE)
-                    };
-                    ui.label(
-                        RichText::new(format!("REPLAY · {}", car_name(followed)))
-                            .size(15.0)
-                            .strong()
-                            .color(ACCENT),
-                    );
-                    match *mode {
-                        HudMode::Race {
-                            lap,
-                            laps,
-                            position,
-                            cars,
-                        } => {
-                            ui.label(big(format!("Lap {lap}/{laps}")));
-                            ui.label(big(format!("Pos {position}/{cars}")));
-                        }
-                        HudMode::Trial { current, best } => {
-                            ui.label(big(format!("Time {}", lap_time(current))));
-                            let best = best.map_or("—".to_owned(), lap_time);
-                            ui.label(big(format!("Best {best}")));
-                        }
-                    }
-                    if scene.cars() > 1 {
-                        ui.add_space(6.0);
-                        for standing in scene.standings(theatre.step()) {
-                            let colour = if standing.car == followed {
-                                ACCENT
-                            } else {
-                                Color32::LIGHT_GRAY
-                            };
-                            ui.label(
-                                RichText::new(format!(
-                                    "{}. {}",
-                                    standing.position,
-                                    car_name(standing.car)
-                                ))
-                                .font(FontId::monospace(15.0))
-                                .color(colour),
-                            );
-                        }
-                    }
-                });
-        });
+    top_right_panel(ctx, "theatre-mode", |ui| {
+        ui.label(
+            RichText::new(format!("REPLAY · {}", car_name(followed)))
+                .size(15.0)
+                .strong()
+                .color(ACCENT),
+        );
+        match *mode {
+            HudMode::Race {
+                lap,
+                laps,
+                position,
+                cars,
+            } => {
+                ui.label(big(format!("Lap {lap}/{laps}")));
+                ui.label(big(format!("Pos {position}/{cars}")));
+            }
+            HudMode::Trial { current, best } => {
+                ui.label(big(format!("Time {}", lap_time(current))));
+                let best = best.map_or("—".to_owned(), lap_time);
+                ui.label(big(format!("Best {best}")));
+            }
+        }
+        if scene.cars() > 1 {
+            ui.add_space(6.0);
+            for standing in scene.standings(theatre.step()) {
+                let colour = if standing.car == followed {
+                    ACCENT
+                } else {
+                    Color32::LIGHT_GRAY
+                };
+                ui.label(
+                    RichText::new(format!("{}. {}", standing.position, car_name(standing.car)))
+                        .font(FontId::monospace(15.0))
+                        .color(colour),
+                );
+            }
+        }
+    });
 }
 
 /// A car's name: the player's, or an AI car's number.

@@ -320,52 +320,39 @@ fn hud(ctx: &egui::Context, session: &Session, state: State, fps: f64) {
         },
     );
     // Top right: the mode's panel.
-    egui::Area::new(egui::Id::unique("mode"))
-        .anchor(Align2::RIGHT_TOP, [-16.0, 16.0])
-        .show(ctx, |ui| {
-            egui::Frame::new()
-                .fill(PANEL)
-                .corner_radius(8.0)
-                .inner_margin(12.0)
-                .show(ui, |ui| {
-                    let big = |t: String| {
-                        RichText::new(t)
-                            .font(FontId::monospace(22.0))
-                            .color(Color32::WHITE)
-                    };
-                    let timer = race.timer(player);
-                    match session.mode() {
-                        Mode::Race => {
-                            let laps = race.config().laps;
-                            let lap = (car.gates().laps_completed() + 1).min(laps);
-                            ui.label(big(format!("Lap {lap}/{laps}")));
-                            let position = race.position(player).unwrap_or(1);
-                            ui.label(big(format!("Pos {position}/{}", race.entrants().len())));
-                        }
-                        Mode::Trial => {
-                            let current = timer
-                                .and_then(|t| t.lap_start())
-                                .map_or(0.0, |start| (race.time() - start).max(0.0));
-                            ui.label(big(format!("Time {}", lap_time(current))));
-                            let best = session.best_lap().map_or("—".to_owned(), lap_time);
-                            ui.label(big(format!("Best {best}")));
-                        }
-                    }
-                    if car.gates().wrong_way() {
-                        ui.label(
-                            RichText::new("WRONG WAY")
-                                .size(18.0)
-                                .strong()
-                                .color(Color32::LIGHT_RED),
-                        );
-                    }
-                    ui.label(
-                        RichText::new(format!("{fps:.0} fps"))
-                            .size(11.0)
-                            .color(Color32::GRAY),
-                    );
-                });
-        });
+    top_right_panel(ctx, "mode", |ui| {
+        let timer = race.timer(player);
+        match session.mode() {
+            Mode::Race => {
+                let laps = race.config().laps;
+                let lap = (car.gates().laps_completed() + 1).min(laps);
+                ui.label(big(format!("Lap {lap}/{laps}")));
+                let position = race.position(player).unwrap_or(1);
+                ui.label(big(format!("Pos {position}/{}", race.entrants().len())));
+            }
+            Mode::Trial => {
+                let current = timer
+                    .and_then(|t| t.lap_start())
+                    .map_or(0.0, |start| (race.time() - start).max(0.0));
+                ui.label(big(format!("Time {}", lap_time(current))));
+                let best = session.best_lap().map_or("—".to_owned(), lap_time);
+                ui.label(big(format!("Best {best}")));
+            }
+        }
+        if car.gates().wrong_way() {
+            ui.label(
+                RichText::new("WRONG WAY")
+                    .size(18.0)
+                    .strong()
+                    .color(Color32::LIGHT_RED),
+            );
+        }
+        ui.label(
+            RichText::new(format!("{fps:.0} fps"))
+                .size(11.0)
+                .color(Color32::GRAY),
+        );
+    });
     // The countdown, big in the middle; GO for a second after the start (as rendered videos
     // show it).
     let shown = match race.phase() {
@@ -399,6 +386,27 @@ fn hud(ctx: &egui::Context, session: &Session, state: State, fps: f64) {
                 }
             });
     }
+}
+
+/// The large white figures of the top right panel (lap, position, times).
+pub(crate) fn big(text: String) -> RichText {
+    RichText::new(text)
+        .font(FontId::monospace(22.0))
+        .color(Color32::WHITE)
+}
+
+/// The panel top right (the mode's: lap and position, or the lap clock), its contents drawn by
+/// `contents`; `id` names it among the areas.
+pub(crate) fn top_right_panel(ctx: &egui::Context, id: &str, contents: impl FnOnce(&mut egui::Ui)) {
+    egui::Area::new(egui::Id::unique(id))
+        .anchor(Align2::RIGHT_TOP, [-16.0, 16.0])
+        .show(ctx, |ui| {
+            egui::Frame::new()
+                .fill(PANEL)
+                .corner_radius(8.0)
+                .inner_margin(12.0)
+                .show(ui, contents);
+        });
 }
 
 /// What the instrument panel shows.

@@ -379,7 +379,9 @@ impl App {
             renderer_for(gfx, &track, blur);
             if let Some((_, renderer)) = &gfx.renderer {
                 renderer.set_render_scale(level.render_scale);
-                renderer.set_sun_shadows(level.sun_shadows);
+                renderer.set_sun_shadows(level.detail);
+                renderer.set_surface_detail(level.detail);
+                renderer.set_motion_blur_samples(level.blur_samples);
                 if renderer.motion_blur() != blur {
                     renderer.set_motion_blur(blur);
                 }

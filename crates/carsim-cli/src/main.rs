@@ -515,10 +515,11 @@ struct PlayFlags {
     /// Draw without motion blur (it is on by default).
     #[arg(long)]
     no_motion_blur: bool,
-    /// The picture's quality: auto (the frame times choose the render scale, down to half the
-    /// window's width and height, and at the last step turn the motion blur off, to hold 30
-    /// frames a second), high (full scale) or low (half scale, no motion blur). The settings'
-    /// choice (auto by default) when not given.
+    /// The picture's quality: auto (while frames come slower than 30 a second, the motion
+    /// blur's samples halve and then the blur goes, then the scene's detail (the cars' shadows from the sun, the ground's
+    /// texture), then the render scale comes down to half the window's width and height), high
+    /// (full scale, detail and blur) or low (half scale, no motion blur, no detail). The settings' choice (auto by default)
+    /// when not given.
     #[arg(long, value_name = "QUALITY", value_parser = ["auto", "high", "low"])]
     quality: Option<String>,
     /// Neither read nor write a settings file.

@@ -11,22 +11,15 @@ mod common;
 
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use common::window::{Xvfb, accent, darkened_edge, have, required, share, wait_for};
+use common::window::{
+    Xvfb, accent, darkened_edge, report_of, share, skipped_without_tools, wait_for,
+};
 
 #[test]
 fn a_person_drives_a_race_in_the_window_with_real_key_events() {
-    let missing: Vec<&str> = ["Xvfb", "xdotool", "import"]
-        .into_iter()
-        .filter(|t| !have(t))
-        .collect();
-    if !missing.is_empty() {
-        assert!(
-            !required(),
-            "CARSIM_REQUIRE_WINDOW=1 but {missing:?} missing (apt-get install xvfb xdotool imagemagick)"
-        );
-        eprintln!("SKIPPED: the window test needs {missing:?}");
+    if skipped_without_tools("the window test") {
         return;
     }
     let dir = common::dir("play-window");
@@ -185,22 +178,8 @@ fn a_person_drives_a_race_in_the_window_with_real_key_events() {
         "the pause menu"
     );
     x.keys("key", &["Down", "Down", "Down", "Return"]);
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = game.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "the game did not quit: {}",
-            log()
-        );
-        std::thread::sleep(Duration::from_millis(200));
-    };
-    assert!(status.success(), "exit {status}: {}", log());
     // What the game did: one race, the car driven, recorded in the user's data directory.
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let report = report_of(&mut game, &report, &log);
     let sessions = report["sessions"].as_array().unwrap();
     assert_eq!(sessions.len(), 1, "{report}");
     // The frame times while racing, as a distribution.

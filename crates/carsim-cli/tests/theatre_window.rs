@@ -8,9 +8,9 @@ mod common;
 
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use common::window::{Xvfb, accent, have, required, share, wait_for};
+use common::window::{Xvfb, accent, report_of, share, skipped_without_tools, wait_for};
 
 /// The game watching `recording`, in a home of its own under `dir`, writing its report.
 fn watch(x: &Xvfb, dir: &Path, recording: &Path, report: &Path) -> Child {
@@ -79,24 +79,6 @@ fn focused_window(x: &Xvfb, game: &mut Child, log: &dyn Fn() -> String) -> Strin
     id
 }
 
-/// Waits for the game to end; its report.
-fn report_of(game: &mut Child, report: &Path, log: &dyn Fn() -> String) -> serde_json::Value {
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = game.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "the game did not quit: {}",
-            log()
-        );
-        std::thread::sleep(Duration::from_millis(200));
-    };
-    assert!(status.success(), "exit {status}: {}", log());
-    serde_json::from_str(&std::fs::read_to_string(report).unwrap()).unwrap()
-}
-
 fn sky([r, _, b]: [u8; 3]) -> bool {
     u16::from(b) > u16::from(r) + 30
 }
@@ -149,16 +131,7 @@ fn timeline_filled(img: &image::RgbImage) -> f64 {
 
 #[test]
 fn a_person_watches_a_replay_in_the_theatre_with_real_key_events() {
-    let missing: Vec<&str> = ["Xvfb", "xdotool", "import"]
-        .into_iter()
-        .filter(|t| !have(t))
-        .collect();
-    if !missing.is_empty() {
-        assert!(
-            !required(),
-            "CARSIM_REQUIRE_WINDOW=1 but {missing:?} missing (apt-get install xvfb xdotool imagemagick)"
-        );
-        eprintln!("SKIPPED: the theatre test needs {missing:?}");
+    if skipped_without_tools("the theatre test") {
         return;
     }
     let dir = common::dir("theatre-window");

@@ -46,14 +46,34 @@ fn frame(c: &mut Criterion) {
             });
         }
     }
+    // Without the scene's detail (the sun's shadows and the ground's texture), as the game's
+    // quality draws it on a slow device.
+    renderer.set_sun_shadows(false);
+    renderer.set_surface_detail(false);
+    group.bench_function("chase_plain_1280x720", |b| {
+        b.iter(|| {
+            renderer
+                .frame(&world, CameraKind::Chase, first, 1280, 720, Some(&hud))
+                .expect("frame")
+        })
+    });
+    renderer.set_sun_shadows(true);
+    renderer.set_surface_detail(true);
     // With the motion blur on and the scene moving: every frame is 1.5 m on from the last
     // (about 160 km/h at 30 frames a second), so each pixel averages its trail.
     renderer.set_motion_blur(true);
     let views = carsim_render::car_views(&world);
     let start = world.car(first).expect("a car").pose();
-    for (w, h) in [(640, 360), (1280, 720)] {
+    // At full quality (six samples a trail) and at the quality's next step (three).
+    for (samples, (w, h)) in [(6, (640, 360)), (6, (1280, 720)), (3, (1280, 720))] {
+        renderer.set_motion_blur_samples(samples);
         let mut k = 0u32;
-        group.bench_function(format!("chase_motion_blur_{w}x{h}"), |b| {
+        let name = if samples == 6 {
+            format!("chase_motion_blur_{w}x{h}")
+        } else {
+            format!("chase_motion_blur_{samples}_samples_{w}x{h}")
+        };
+        group.bench_function(name, |b| {
             b.iter(|| {
                 k += 1;
                 let mut pose = start;

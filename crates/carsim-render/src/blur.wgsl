@@ -10,7 +10,9 @@ struct Blur {
     max_pixels: f32,
     // The scene's pixels per pixel of the target (1 when they are the same size).
     scale: vec2<f32>,
-    padding: vec2<f32>,
+    // The most samples along a trail (2 to 6): fewer on a slow machine.
+    most_samples: f32,
+    padding: f32,
 };
 @group(0) @binding(0) var scene: texture_2d<f32>;
 @group(0) @binding(1) var motion: texture_2d<f32>;
@@ -56,9 +58,9 @@ fn fs_blur(@builtin(position) target_at: vec4<f32>) -> @location(0) vec4<f32> {
     if (length_px > blur.max_pixels) {
         trail = trail * (blur.max_pixels / length_px);
     }
-    // A sample every 5 pixels or so, at most 6: on a software renderer the texture reads are
-    // most of the pass.
-    let samples = i32(clamp(ceil(min(length_px, blur.max_pixels) / 5.0), 2.0, 6.0));
+    // A sample every 5 pixels or so, at most 6 (fewer at a lower quality): on a software
+    // renderer the texture reads are most of the pass.
+    let samples = i32(clamp(ceil(min(length_px, blur.max_pixels) / 5.0), 2.0, blur.most_samples));
     let last = vec2<i32>(blur.size) - vec2<i32>(1, 1);
     // The pixel itself, then samples from half the trail behind to half ahead of it. The
     // scene's alpha holds how far each pixel moved (1 − trail / 64 px): a sample that moved

@@ -63,6 +63,7 @@ fn face(
             normal: normal.into(),
             colour,
             previous: position.into(),
+            surface: 0.0,
         });
     }
 }

@@ -121,6 +121,7 @@ mod tests {
             normal: [0.0, 0.0, 1.0],
             colour: [1.0; 3],
             previous: [x, y, z],
+            surface: 0.0,
         }
     }
 

@@ -55,8 +55,8 @@ struct Uniforms {
     inverse_view_proj: [[f32; 4]; 4],
     sun_view_proj: [[f32; 4]; 4],
     /// x: 1 where the sun's shadow map is drawn this frame (0: none); y: the depth bias of
-    /// its test.
-    sun: [f32; 4],
+    /// its test; z: 1 where the ground is textured.
+    features: [f32; 4],
 }
 
 /// What the blur pass reads besides the scene: the scene's size, the shutter, the cap, and the
@@ -69,7 +69,8 @@ struct BlurUniforms {
     shutter: f32,
     max_pixels: f32,
     scale: [f32; 2],
-    padding: [f32; 2],
+    most_samples: f32,
+    padding: f32,
 }
 
 pub(crate) const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -77,6 +78,8 @@ pub(crate) const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8
 const MOTION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg16Float;
 /// The longest trail drawn, pixels: beyond it (a camera cut, a reset) motion is capped.
 const MAX_BLUR_PIXELS: f32 = 40.0;
+/// The most samples the blur takes along a trail, at full quality.
+pub(crate) const MOST_BLUR_SAMPLES: u8 = 6;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// The sun's shadow map's side, texels: over the 60 m square it covers, 6 cm a texel, finer
 /// than a car's details at the distance a chase camera sees them.
@@ -99,6 +102,8 @@ pub(crate) struct Gpu {
 /// The pipelines for one colour format, and their uniforms.
 pub(crate) struct Pipelines {
     pipeline: wgpu::RenderPipeline,
+    /// The scene with the sun's shadows and the ground's texture.
+    detailed_pipeline: wgpu::RenderPipeline,
     /// The cars' depth seen from the sun, and the pipeline and bind group that draw it.
     sun_map: wgpu::TextureView,
     sun_pipeline: wgpu::RenderPipeline,
@@ -152,6 +157,10 @@ pub(crate) struct Draw<'a> {
     pub(crate) shadows: Option<(&'a wgpu::Buffer, u32)>,
     /// The sun's shadow map: its clip-from-world and what casts into it (the cars' vertices).
     pub(crate) sun: Option<SunShadows<'a>>,
+    /// Whether the ground is textured.
+    pub(crate) surface_detail: bool,
+    /// The most samples the motion blur takes along a trail.
+    pub(crate) blur_samples: u8,
 }
 
 /// The cars seen from the sun, for their shadows.
@@ -208,8 +217,13 @@ impl Gpu {
 }
 
 impl Pipelines {
-    /// The scene's pipelines drawing into `format`.
-    pub(crate) fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+    /// The scene's pipelines drawing into `format`, with the ground's texture uploaded
+    /// through `queue`.
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        format: wgpu::TextureFormat,
+    ) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("carsim shader"),
             source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
@@ -240,8 +254,25 @@ impl Pipelines {
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
                     count: None,
                 },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 4,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
             ],
         });
+        let (detail, detail_sampler) = ground_detail(device, queue);
         let sun_map = device
             .create_texture(&wgpu::TextureDescriptor {
                 label: Some("sun's shadow map"),
@@ -284,6 +315,14 @@ impl Pipelines {
                     binding: 2,
                     resource: wgpu::BindingResource::Sampler(&sun_sampler),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&detail),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::Sampler(&detail_sampler),
+                },
             ],
         });
         // The sun's pass binds the uniforms alone: the map it draws into cannot be bound too.
@@ -305,17 +344,19 @@ impl Pipelines {
             immediate_size: 0,
         });
         let attributes = wgpu::vertex_attr_array![
-            0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3
+            0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3, 4 => Float32
         ];
         // The scene is opaque; shadows are blended over it, tested against its depth but not
         // writing any, so the road under them still decides what is in front.
-        let make_pipeline = |fragment: &str, blend: Option<wgpu::BlendState>, write_depth: bool| {
+        let make_pipeline = |(vertex, fragment): (&str, &str),
+                             blend: Option<wgpu::BlendState>,
+                             write_depth: bool| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(fragment),
                 layout: Some(&pipeline_layout),
                 vertex: wgpu::VertexState {
                     module: &shader,
-                    entry_point: Some("vs_main"),
+                    entry_point: Some(vertex),
                     compilation_options: Default::default(),
                     buffers: &[Some(wgpu::VertexBufferLayout {
                         array_stride: std::mem::size_of::<Vertex>() as u64,
@@ -367,10 +408,14 @@ impl Pipelines {
                 cache: None,
             })
         };
-        let pipeline = make_pipeline("fs_main", None, true);
+        let pipeline = make_pipeline(("vs_main", "fs_main"), None, true);
+        let detailed_pipeline = make_pipeline(("vs_detailed", "fs_detailed"), None, true);
         let sun_pipeline = sun_pipeline(device, &shader, &sun_layout, &attributes);
-        let shadow_pipeline =
-            make_pipeline("fs_shadow", Some(wgpu::BlendState::ALPHA_BLENDING), false);
+        let shadow_pipeline = make_pipeline(
+            ("vs_main", "fs_shadow"),
+            Some(wgpu::BlendState::ALPHA_BLENDING),
+            false,
+        );
         // The sky: drawn after the scene at the far plane, where nothing was drawn (the depth
         // still as cleared), so only the pixels that show it are shaded.
         let sky_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -414,6 +459,7 @@ impl Pipelines {
         let (blur_pipeline, blur_layout, blur_uniforms) = blur_pipeline(device, format);
         Pipelines {
             pipeline,
+            detailed_pipeline,
             sun_map,
             sun_pipeline,
             sun_bind_group,
@@ -439,7 +485,7 @@ impl Pipelines {
         scene: &SceneTargets,
         target: &wgpu::TextureView,
         target_size: (u32, u32),
-        shutter: f64,
+        (shutter, samples): (f64, u8),
     ) {
         let per_pixel = |scene: u32, target: u32| scene as f32 / target.max(1) as f32;
         let uniforms = BlurUniforms {
@@ -450,7 +496,8 @@ impl Pipelines {
                 per_pixel(scene.size.0, target_size.0),
                 per_pixel(scene.size.1, target_size.1),
             ],
-            padding: [0.0; 2],
+            most_samples: f32::from(samples.clamp(2, MOST_BLUR_SAMPLES)),
+            padding: 0.0,
         };
         queue.write_buffer(&self.blur_uniforms, 0, bytemuck::bytes_of(&uniforms));
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -522,7 +569,7 @@ impl Pipelines {
                 scene,
                 target,
                 target_size,
-                draw.shutter,
+                (draw.shutter, draw.blur_samples),
             );
         } else {
             self.encode(&gpu.queue, encoder, target, &scene.motion, depth, draw);
@@ -581,10 +628,10 @@ impl Pipelines {
                     .as_ref()
                     .map_or_else(nalgebra::Matrix4::identity, |s| s.view_proj),
             ),
-            sun: [
+            features: [
                 if draw.sun.is_some() { 1.0 } else { 0.0 },
                 SUN_DEPTH_BIAS,
-                0.0,
+                if draw.surface_detail { 1.0 } else { 0.0 },
                 0.0,
             ],
         };
@@ -633,7 +680,11 @@ impl Pipelines {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bind_group, &[]);
-        pass.set_pipeline(&self.pipeline);
+        pass.set_pipeline(if draw.sun.is_some() || draw.surface_detail {
+            &self.detailed_pipeline
+        } else {
+            &self.pipeline
+        });
         for (buffer, range) in draw.buffers {
             if !range.is_empty() {
                 pass.set_vertex_buffer(0, buffer.slice(..));
@@ -678,6 +729,43 @@ impl Pipelines {
             pass.draw(0..count, 0..1);
         }
     }
+}
+
+/// The ground's procedural texture (all its mipmaps) and the sampler that repeats it.
+fn ground_detail(device: &wgpu::Device, queue: &wgpu::Queue) -> (wgpu::TextureView, wgpu::Sampler) {
+    let levels = crate::ground_detail::levels();
+    let side = crate::ground_detail::DETAIL_TEXELS;
+    let texture = device.create_texture_with_data(
+        queue,
+        &wgpu::TextureDescriptor {
+            label: Some("ground detail"),
+            size: wgpu::Extent3d {
+                width: side,
+                height: side,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: levels.len() as u32,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::MipMajor,
+        &levels.concat(),
+    );
+    let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("ground detail"),
+        address_mode_u: wgpu::AddressMode::Repeat,
+        address_mode_v: wgpu::AddressMode::Repeat,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        // The nearest mipmap, not a blend of two: half the texel reads on a software
+        // renderer, and the noise hides the step between levels.
+        mipmap_filter: wgpu::MipmapFilterMode::Nearest,
+        ..Default::default()
+    });
+    (texture.create_view(&Default::default()), sampler)
 }
 
 /// The depth-only pipeline that draws the casters into the sun's shadow map, with a depth

@@ -24,6 +24,7 @@ mod camera;
 mod car_model;
 mod culling;
 mod gpu;
+mod ground_detail;
 mod hud;
 mod scene;
 mod skid_marks;
@@ -100,6 +101,10 @@ pub struct Renderer {
     motion: std::cell::RefCell<Motion>,
     /// Whether the cars cast shadows through the sun's shadow map (on by default).
     sun_shadows: std::cell::Cell<bool>,
+    /// Whether the ground is textured (on by default).
+    surface_detail: std::cell::Cell<bool>,
+    /// The most samples the motion blur takes along a trail.
+    blur_samples: std::cell::Cell<u8>,
     /// The skid marks laid frame after frame.
     skid_marks: std::cell::RefCell<skid_marks::SkidMarks>,
     /// The tyre smoke in the air.
@@ -278,7 +283,7 @@ impl Renderer {
         statics: &std::sync::Arc<TrackStatics>,
     ) -> Self {
         let mesh = scene::track_vertices(statics);
-        let pipelines = gpu::Pipelines::new(&gpu.device, format);
+        let pipelines = gpu::Pipelines::new(&gpu.device, &gpu.queue, format);
         let track = gpu.upload(&mesh.vertices);
         Renderer {
             pipelines,
@@ -288,6 +293,8 @@ impl Renderer {
             render_scale: std::cell::Cell::new(1.0),
             motion: std::cell::RefCell::new(Motion::default()),
             sun_shadows: std::cell::Cell::new(true),
+            surface_detail: std::cell::Cell::new(true),
+            blur_samples: std::cell::Cell::new(gpu::MOST_BLUR_SAMPLES),
             skid_marks: std::cell::RefCell::new(skid_marks::SkidMarks::default()),
             smoke: std::cell::RefCell::new(tyre_smoke::TyreSmoke::default()),
             time: std::cell::Cell::new(None),
@@ -315,6 +322,20 @@ impl Renderer {
     /// car then has a soft blob under it). On by default; the view from above has blobs.
     pub fn set_sun_shadows(&self, on: bool) {
         self.sun_shadows.set(on);
+    }
+
+    /// The most samples the motion blur takes along each pixel's trail: 2 to 6 (the default,
+    /// and the most), one every 5 pixels of trail up to it. Fewer cost a slow device less and
+    /// leave a long trail in steps.
+    pub fn set_motion_blur_samples(&self, samples: u8) {
+        self.blur_samples
+            .set(samples.clamp(2, gpu::MOST_BLUR_SAMPLES));
+    }
+
+    /// Textures the ground (a procedural grain and mottling on the asphalt, grass and gravel)
+    /// or leaves it in plain colours. On by default.
+    pub fn set_surface_detail(&self, on: bool) {
+        self.surface_detail.set(on);
     }
 
     /// Draws the scene at `scale` (0.25 to 1) of the frame's width and height and scales it up
@@ -514,6 +535,8 @@ impl Renderer {
             buffers: &buffers,
             shadows: Some((&prepared.shadows, prepared.counts.1)),
             sun: prepared.sun(),
+            surface_detail: self.surface_detail.get(),
+            blur_samples: self.blur_samples.get(),
         };
         let mut image = self
             .headless
@@ -554,6 +577,8 @@ impl Renderer {
             buffers: &buffers,
             shadows: Some((&prepared.shadows, prepared.counts.1)),
             sun: prepared.sun(),
+            surface_detail: self.surface_detail.get(),
+            blur_samples: self.blur_samples.get(),
         };
         let mut depth = self.depth.borrow_mut();
         let depth_view = gpu::Depth::view(&mut depth, &self.gpu.device, scene_size);

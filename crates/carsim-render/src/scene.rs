@@ -18,6 +18,29 @@ pub struct Vertex {
     pub colour: [f32; 3],
     /// Position at the previous frame, m (the same for the static track).
     pub previous: [f32; 3],
+    /// The ground's surface, for its procedural texture: 0 none (cars, walls, paint),
+    /// [`SURFACE_ASPHALT`], [`SURFACE_GRASS`] or [`SURFACE_GRAVEL`].
+    pub surface: f32,
+}
+
+/// The road's asphalt, fine-grained with darker patches.
+pub const SURFACE_ASPHALT: f32 = 1.0;
+/// Grass, mottled.
+pub const SURFACE_GRASS: f32 = 2.0;
+/// A gravel trap's stones, coarse-grained.
+pub const SURFACE_GRAVEL: f32 = 3.0;
+
+/// The surface a ground colour is textured as (0: untextured).
+fn surface_of(colour: [f32; 3]) -> f32 {
+    if colour == colours::ROAD {
+        SURFACE_ASPHALT
+    } else if colour == colours::TERRAIN {
+        SURFACE_GRASS
+    } else if colour == colours::GRAVEL {
+        SURFACE_GRAVEL
+    } else {
+        0.0
+    }
 }
 
 /// Sets where `vertices` (of a car now at `now`) were when the car was at `before`: the
@@ -89,12 +112,14 @@ fn triangle(
         n = -n;
     }
     let normal = f3(&(n / len));
+    let surface = surface_of(colour);
     for p in [a, b, c] {
         out.push(Vertex {
             position: f3(&p),
             normal,
             colour,
             previous: f3(&p),
+            surface,
         });
     }
 }
@@ -682,6 +707,7 @@ pub fn shadow_vertices(car: &CarView, light: [f32; 3], strength: f32, out: &mut 
         normal: f3(&up),
         colour: [alpha, 0.0, 0.0],
         previous: f3(&p),
+        surface: 0.0,
     };
     let mut tri = |a: Vertex, b: Vertex, c: Vertex| out.extend([a, b, c]);
     let (i, o) = (

@@ -134,6 +134,7 @@ impl SkidMarks {
                     normal: [0.0, 0.0, 1.0],
                     colour: [alpha, 0.0, 0.0],
                     previous: p.into(),
+                    surface: 0.0,
                 }
             });
             out.extend([a, b, c, a, c, d]);

@@ -116,6 +116,7 @@ impl TyreSmoke {
                     normal: [0.0, 0.0, 1.0],
                     colour: [alpha, GREY, 0.0],
                     previous: p.into(),
+                    surface: 0.0,
                 }
             };
             let middle = vertex(centre, alpha);

@@ -14,6 +14,46 @@ pub fn required() -> bool {
     std::env::var("CARSIM_REQUIRE_WINDOW").as_deref() == Ok("1")
 }
 
+/// Waits for the game to end with status 0, then reads its `--report` JSON.
+pub fn report_of(
+    game: &mut std::process::Child,
+    report: &Path,
+    log: &dyn Fn() -> String,
+) -> serde_json::Value {
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = game.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the game did not quit: {}",
+            log()
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    assert!(status.success(), "exit {status}: {}", log());
+    serde_json::from_str(&std::fs::read_to_string(report).unwrap()).unwrap()
+}
+
+/// Whether the window tools are missing, said as a skip (`test` names the test); with
+/// `CARSIM_REQUIRE_WINDOW=1`, their absence fails instead.
+pub fn skipped_without_tools(test: &str) -> bool {
+    let missing: Vec<&str> = ["Xvfb", "xdotool", "import"]
+        .into_iter()
+        .filter(|t| !have(t))
+        .collect();
+    if missing.is_empty() {
+        return false;
+    }
+    assert!(
+        !required(),
+        "CARSIM_REQUIRE_WINDOW=1 but {missing:?} missing (apt-get install xvfb xdotool imagemagick)"
+    );
+    eprintln!("SKIPPED: {test} needs {missing:?}");
+    true
+}
+
 /// Whether `tool` is on the PATH.
 pub fn have(tool: &str) -> bool {
     Command::new("sh")
