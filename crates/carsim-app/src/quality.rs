@@ -1,7 +1,8 @@
 //! The picture's quality, adapted to the machine: at "auto", the frame times choose the motion
 //! blur's samples and whether it is on, whether the scene has its detail (the sun's shadows,
-//! the ground's texture), and then the render scale (the share of the window's width and
-//! height the scene is drawn at before it is scaled up; the HUD and menus stay sharp). A
+//! the ground's texture), then the render scale (the share of the window's width and height
+//! the scene is drawn at before it is scaled up; the HUD and menus stay sharp), and last the
+//! draw distance. A
 //! software renderer on two cores draws a 1280×720 frame with all of it at about 18 frames a
 //! second, without the blur at about 27, and without the detail too at about 36.
 
@@ -59,16 +60,19 @@ pub struct QualityLevel {
     /// Whether the cars cast shadows from the sun (otherwise a blob under each) and the
     /// ground is textured.
     pub detail: bool,
+    /// How far the scenery and the track are drawn, m (`None`: all in view), with the fog
+    /// thickened to hide where they end.
+    pub draw_distance: Option<f64>,
 }
 
 /// The steps, best first: the motion blur's samples halve, then the blur goes, at full scale,
-/// then the scene's detail, then the scale comes down. Measured under Xvfb on lavapipe (1280×720, two cores), the blur
+/// then the scene's detail, then the scale comes down, and last the draw distance. Measured under Xvfb on lavapipe (1280×720, two cores), the blur
 /// took a third of the frame (52.5 ms against 32.8 without) and the detail 10 ms of 24,
 /// while half scale without blur (24–30 FPS) was no faster than full scale without it
 /// (27–35 FPS): below full scale the scene is drawn offscreen and scaled up, which costs
 /// about what the smaller scene saves there. The smaller scales stay for machines whose frame
 /// is bound by the pixels it shades.
-pub const LEVELS: [QualityLevel; 7] = [
+pub const LEVELS: [QualityLevel; 8] = [
     level(1.0, 6, true),
     level(1.0, 3, true),
     level(1.0, 0, true),
@@ -76,15 +80,28 @@ pub const LEVELS: [QualityLevel; 7] = [
     level(0.85, 0, false),
     level(0.7, 0, false),
     level(0.5, 0, false),
+    QualityLevel {
+        draw_distance: Some(LAST_DRAW_DISTANCE),
+        ..level(0.5, 0, false)
+    },
 ];
 
-/// A level: its render scale, the motion blur's most samples (0: no blur) and the detail.
+/// The level [`Quality::Low`] holds: half scale, no blur, no detail, all the scenery.
+const LOW: usize = 6;
+
+/// The draw distance of the last step, m: a slow machine bound by the vertices it draws sees
+/// the road ahead and what is near it, in a thicker fog.
+const LAST_DRAW_DISTANCE: f64 = 600.0;
+
+/// A level: its render scale, the motion blur's most samples (0: no blur) and the detail, with
+/// everything in view drawn.
 const fn level(render_scale: f64, blur_samples: u8, detail: bool) -> QualityLevel {
     QualityLevel {
         render_scale,
         motion_blur: blur_samples > 0,
         blur_samples: if blur_samples > 0 { blur_samples } else { 6 },
         detail,
+        draw_distance: None,
     }
 }
 
@@ -133,11 +150,7 @@ impl QualityController {
     /// A controller for the player's choice, starting at full quality (or at the lowest
     /// step for [`Quality::Low`]).
     pub fn new(quality: Quality) -> Self {
-        let level = if quality == Quality::Low {
-            LEVELS.len() - 1
-        } else {
-            0
-        };
+        let level = if quality == Quality::Low { LOW } else { 0 };
         QualityController {
             quality,
             level,
@@ -252,7 +265,10 @@ fn cost(level: usize) -> f64 {
         0.0
     };
     let detail = if l.detail { 0.2 } else { 0.0 };
-    0.3 + 0.32 * l.render_scale * l.render_scale + blur + detail
+    // Vertex work: not measured to pay on lavapipe (drawing 300 m of cells left the frame rate
+    // as it was), so a small share, and a step to it that saves nothing is taken back.
+    let everything = if l.draw_distance.is_none() { 0.05 } else { 0.0 };
+    0.3 + 0.32 * l.render_scale * l.render_scale + blur + detail + everything
 }
 
 #[cfg(test)]
@@ -344,6 +360,31 @@ mod tests {
         assert_eq!(changes(&levels[200..]), 0);
     }
 
+    #[test]
+    fn a_machine_too_slow_even_at_half_scale_draws_less_of_the_scenery_if_that_pays() {
+        // At half scale still 45 ms a frame: the last step, the draw distance, is taken.
+        let mut controller = QualityController::new(Quality::Auto);
+        run(&mut controller, 4.0, 600);
+        assert_eq!(controller.level(), LEVELS[LEVELS.len() - 1]);
+        assert!(controller.level().draw_distance.is_some());
+        // Where drawing less saves nothing (lavapipe: the vertices are not what limits the
+        // frame), the step is taken back to half scale with everything drawn: a machine
+        // settled at half scale, whose scene then grows heavier.
+        let mut controller = QualityController::new(Quality::Auto);
+        run(&mut controller, 2.7, 600);
+        assert_eq!(controller.level(), LEVELS[LOW]);
+        let mut levels = Vec::new();
+        for _ in 0..1_000 {
+            let l = controller.level();
+            let k = LEVELS.iter().position(|x| *x == l).unwrap();
+            let pixels = 33.0 * 4.0 * cost(k.min(LOW)) / cost(0);
+            controller.frame(Duration::from_secs_f64(pixels / 1e3));
+            levels.push(k);
+        }
+        let at_low = levels[500..].iter().filter(|&&k| k == LOW).count();
+        assert!(at_low * 10 >= 500 * 9, "{:?}", &levels[500..600]);
+    }
+
     /// A machine whose frame is not bound by the scene's pixels (lavapipe under Xvfb: the
     /// blur costs, the scale does not pay): without the blur it is a little too slow at any
     /// scale, and a smaller one only adds the pass that scales it up.
@@ -396,7 +437,7 @@ mod tests {
         let mut controller = QualityController::new(Quality::Auto);
         let levels = run(&mut controller, 0.3, 600);
         assert!(levels.iter().all(|&l| l == 0));
-        for (quality, level) in [(Quality::High, 0), (Quality::Low, LEVELS.len() - 1)] {
+        for (quality, level) in [(Quality::High, 0), (Quality::Low, LOW)] {
             let mut controller = QualityController::new(quality);
             let levels = run(&mut controller, 3.0, 300);
             assert!(levels.iter().all(|&l| l == level), "{quality:?}");

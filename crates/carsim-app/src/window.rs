@@ -382,6 +382,7 @@ impl App {
                 renderer.set_sun_shadows(level.detail);
                 renderer.set_surface_detail(level.detail);
                 renderer.set_motion_blur_samples(level.blur_samples);
+                renderer.set_draw_distance(level.draw_distance);
                 if renderer.motion_blur() != blur {
                     renderer.set_motion_blur(blur);
                 }

@@ -57,6 +57,16 @@ fn frame(c: &mut Criterion) {
                 .expect("frame")
         })
     });
+    // And drawing only the 600 m nearest the camera, the quality's last step.
+    renderer.set_draw_distance(Some(600.0));
+    group.bench_function("chase_plain_600m_1280x720", |b| {
+        b.iter(|| {
+            renderer
+                .frame(&world, CameraKind::Chase, first, 1280, 720, Some(&hud))
+                .expect("frame")
+        })
+    });
+    renderer.set_draw_distance(None);
     renderer.set_sun_shadows(true);
     renderer.set_surface_detail(true);
     // With the motion blur on and the scene moving: every frame is 1.5 m on from the last

@@ -88,19 +88,21 @@ pub(crate) fn in_view(view_proj: &Matrix4<f64>, low: &Vector3<f64>, high: &Vecto
 
 /// The vertex ranges of the cells in view of a camera at `eye`, nearest first (so the depth
 /// test spares the shading of what they hide: 10 % of a 640×360 chase frame), neighbours
-/// merged into one draw.
+/// merged into one draw; with a `reach`, only the cells with a point that near the eye.
 pub(crate) fn visible(
     cells: &[Cell],
     view_proj: &Matrix4<f64>,
     eye: &Vector3<f64>,
+    reach: Option<f64>,
 ) -> Vec<Range<u32>> {
     let mut ranges: Vec<Range<u32>> = Vec::new();
-    let mut seen: Vec<&Cell> = cells
-        .iter()
-        .filter(|c| in_view(view_proj, &c.low, &c.high))
-        .collect();
     // From the eye to the nearest point of each box.
     let distance = |c: &Cell| (eye.sup(&c.low).inf(&c.high) - eye).norm();
+    let mut seen: Vec<&Cell> = cells
+        .iter()
+        .filter(|c| reach.is_none_or(|r| distance(c) <= r))
+        .filter(|c| in_view(view_proj, &c.low, &c.high))
+        .collect();
     seen.sort_by(|a, b| distance(a).total_cmp(&distance(b)));
     for cell in seen {
         match ranges.last_mut() {
@@ -183,8 +185,21 @@ mod tests {
             1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.5, 0.5, 0.0, 0.0, 0.0, 1.0,
         );
         let view_proj = depth * proj * view;
-        let drawn = visible(&cells, &view_proj, &eye.coords);
+        let drawn = visible(&cells, &view_proj, &eye.coords, None);
         assert_eq!(drawn.len(), 1, "one merged range: {drawn:?}");
+        // With a reach of 200 m, what lies farther is left out, and what is nearer kept.
+        let near = visible(&cells, &view_proj, &eye.coords, Some(200.0));
+        let near_kept: Vec<&Vertex> = near
+            .iter()
+            .flat_map(|r| &vertices[r.start as usize..r.end as usize])
+            .collect();
+        assert!(
+            near_kept
+                .iter()
+                .all(|v| f64::from(v.position[0]) < 200.0 + CELL_SIZE)
+        );
+        assert!(near_kept.iter().any(|v| v.position[0] > 150.0));
+        assert!(near_kept.len() < (drawn[0].end - drawn[0].start) as usize);
         let kept = &vertices[drawn[0].start as usize..drawn[0].end as usize];
         // Conservative: every triangle with a corner on screen is drawn...
         for t in vertices.chunks_exact(3) {
@@ -220,6 +235,7 @@ mod tests {
             &cells,
             &(depth * proj * view),
             &Vector3::new(300.0, 2.5, 2.0),
+            None,
         );
         let first_x = |r: &Range<u32>| f64::from(vertices[r.start as usize].position[0]);
         assert!(drawn.len() > 5, "{drawn:?}");

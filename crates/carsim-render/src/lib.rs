@@ -105,6 +105,8 @@ pub struct Renderer {
     surface_detail: std::cell::Cell<bool>,
     /// The most samples the motion blur takes along a trail.
     blur_samples: std::cell::Cell<u8>,
+    /// How far the track is drawn, m (`None`: all of it in view).
+    draw_distance: std::cell::Cell<Option<f64>>,
     /// The skid marks laid frame after frame.
     skid_marks: std::cell::RefCell<skid_marks::SkidMarks>,
     /// The tyre smoke in the air.
@@ -157,6 +159,11 @@ impl Prepared {
         })
     }
 }
+
+/// The least draw distance [`Renderer::set_draw_distance`] takes, m.
+const MIN_DRAW_DISTANCE: f64 = 100.0;
+/// The fog's optical depth at the draw distance: e^−3, 5 % of a colour left.
+const FOG_AT_DRAW_DISTANCE: f64 = 3.0;
 
 /// How dark the blob under a car is where the sun's shadow map also shades it, as a share of
 /// the blob alone.
@@ -295,6 +302,7 @@ impl Renderer {
             sun_shadows: std::cell::Cell::new(true),
             surface_detail: std::cell::Cell::new(true),
             blur_samples: std::cell::Cell::new(gpu::MOST_BLUR_SAMPLES),
+            draw_distance: std::cell::Cell::new(None),
             skid_marks: std::cell::RefCell::new(skid_marks::SkidMarks::default()),
             smoke: std::cell::RefCell::new(tyre_smoke::TyreSmoke::default()),
             time: std::cell::Cell::new(None),
@@ -330,6 +338,18 @@ impl Renderer {
     pub fn set_motion_blur_samples(&self, samples: u8) {
         self.blur_samples
             .set(samples.clamp(2, gpu::MOST_BLUR_SAMPLES));
+    }
+
+    /// Draws the track's cells only within `metres` of the camera (at least 100), with the fog
+    /// thickened so that 5 % of a colour is left at that distance and the cut is lost in it;
+    /// `None` (the default) draws everything in view. The view from above and the menu's orbit
+    /// always show the whole track.
+    pub fn set_draw_distance(&self, metres: Option<f64>) {
+        self.draw_distance.set(
+            metres
+                .filter(|m| m.is_finite())
+                .map(|m| m.max(MIN_DRAW_DISTANCE)),
+        );
     }
 
     /// Textures the ground (a procedural grain and mottling on the asphalt, grass and gravel)
@@ -520,7 +540,7 @@ impl Renderer {
         let prepared = self.prepare(track, view, width, height);
         let cam = prepared.camera;
         let buffers = self.buffers(
-            view.seen_from_above(),
+            (view.seen_from_above(), self.reach(view)),
             &cam,
             &prepared.cars,
             prepared.counts.0,
@@ -561,7 +581,7 @@ impl Renderer {
         let prepared = self.prepare(track, view, size.0, size.1);
         let cam = prepared.camera;
         let buffers = self.buffers(
-            view.seen_from_above(),
+            (view.seen_from_above(), self.reach(view)),
             &cam,
             &prepared.cars,
             prepared.counts.0,
@@ -619,6 +639,14 @@ impl Renderer {
         }
     }
 
+    /// How far the track is drawn in `view`, m: the draw distance set, except from above and
+    /// round the menu's orbit, which show the whole track.
+    fn reach(&self, view: &View<'_>) -> Option<f64> {
+        self.draw_distance
+            .get()
+            .filter(|_| !view.seen_from_above() && view.orbit.is_none())
+    }
+
     /// The cars' and shadows' vertices uploaded, the camera, and their vertex counts.
     fn prepare(
         &self,
@@ -657,6 +685,10 @@ impl Renderer {
             (None, None, CameraKind::Bumper) => camera::bumper(&view.follow.0, aspect),
             (None, None, CameraKind::Top) => camera::top(track, aspect, view.room_for_hud),
         };
+        let mut cam = cam;
+        if let Some(reach) = self.reach(view) {
+            cam.fog = cam.fog.max(FOG_AT_DRAW_DISTANCE / reach);
+        }
         // From above, a car true to size is a few pixels: it is drawn larger, as a marker
         // about `TOP_VIEW_CAR_PIXELS` long.
         let marker = view.cars.first().map_or(1.0, |v| {
@@ -734,7 +766,7 @@ impl Renderer {
     /// cars.
     fn buffers<'a>(
         &'a self,
-        from_above: bool,
+        (from_above, reach): (bool, Option<f64>),
         cam: &Camera,
         cars: &'a wgpu::Buffer,
         car_vertices: u32,
@@ -743,7 +775,7 @@ impl Renderer {
         let mut buffers: Vec<_> = if from_above {
             vec![(&self.track, 0..self.skirts_start)]
         } else {
-            culling::visible(&self.cells, &cam.view_proj, &cam.eye)
+            culling::visible(&self.cells, &cam.view_proj, &cam.eye, reach)
                 .into_iter()
                 .map(|r| (&self.track, r))
                 .collect()
