@@ -163,9 +163,10 @@ pub struct PlayReport {
     pub lowest_render_scale: f64,
     /// Whether the motion blur was on at the end (the player's choice, and the quality's).
     pub motion_blur: bool,
-    /// Whether the scene had its detail at the end (the cars' shadows from the sun and the
-    /// ground's texture: the quality's choice).
-    pub scene_detail: bool,
+    /// Whether the cars cast shadows from the sun at the end (the quality's choice).
+    pub sun_shadows: bool,
+    /// Whether the ground was textured at the end (the quality's choice).
+    pub ground_texture: bool,
     /// Whether sound reached a device.
     pub audible: bool,
     /// The sessions played.
@@ -305,7 +306,8 @@ pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
         render_scale: app.quality.level().render_scale,
         lowest_render_scale: app.quality.lowest().render_scale,
         motion_blur: motion_blur && app.quality.level().motion_blur,
-        scene_detail: app.quality.level().detail,
+        sun_shadows: app.quality.level().sun_shadows,
+        ground_texture: app.quality.level().ground_texture,
         audible: app.audible,
         sessions: std::mem::take(&mut app.game.reports),
         notices: app.printed.clone(),

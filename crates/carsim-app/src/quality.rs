@@ -57,37 +57,45 @@ pub struct QualityLevel {
     pub motion_blur: bool,
     /// The most samples the motion blur takes along a trail (2 to 6).
     pub blur_samples: u8,
-    /// Whether the cars cast shadows from the sun (otherwise a blob under each) and the
-    /// ground is textured.
-    pub detail: bool,
+    /// Whether the cars cast shadows from the sun (otherwise a blob under each).
+    pub sun_shadows: bool,
+    /// Whether the ground is textured.
+    pub ground_texture: bool,
     /// How far the scenery and the track are drawn, m (`None`: all in view), with the fog
     /// thickened to hide where they end.
     pub draw_distance: Option<f64>,
 }
 
 /// The steps, best first: the motion blur's samples halve, then the blur goes, at full scale,
-/// then the scene's detail, then the scale comes down, and last the draw distance. Measured under Xvfb on lavapipe (1280×720, two cores), the blur
-/// took a third of the frame (52.5 ms against 32.8 without) and the detail 10 ms of 24,
+/// then the ground's texture, then the sun's shadows, then the scale comes down, and last the
+/// draw distance. Measured under Xvfb on lavapipe (1280×720, two cores), the blur took a
+/// third of the frame (52.5 ms against 32.8 without), the shadows and the texture 10 ms of 24,
 /// while half scale without blur (24–30 FPS) was no faster than full scale without it
 /// (27–35 FPS): below full scale the scene is drawn offscreen and scaled up, which costs
 /// about what the smaller scene saves there. The smaller scales stay for machines whose frame
 /// is bound by the pixels it shades.
-pub const LEVELS: [QualityLevel; 8] = [
-    level(1.0, 6, true),
-    level(1.0, 3, true),
-    level(1.0, 0, true),
-    level(1.0, 0, false),
-    level(0.85, 0, false),
-    level(0.7, 0, false),
-    level(0.5, 0, false),
+pub const LEVELS: [QualityLevel; 9] = [
+    level(1.0, 6, DETAILED),
+    level(1.0, 3, DETAILED),
+    level(1.0, 0, DETAILED),
+    level(1.0, 0, SHADOWS),
+    level(1.0, 0, PLAIN),
+    level(0.85, 0, PLAIN),
+    level(0.7, 0, PLAIN),
+    level(0.5, 0, PLAIN),
     QualityLevel {
         draw_distance: Some(LAST_DRAW_DISTANCE),
-        ..level(0.5, 0, false)
+        ..level(0.5, 0, PLAIN)
     },
 ];
 
+/// The scene's detail of a level: (the sun's shadows, the ground's texture).
+const DETAILED: (bool, bool) = (true, true);
+const SHADOWS: (bool, bool) = (true, false);
+const PLAIN: (bool, bool) = (false, false);
+
 /// The level [`Quality::Low`] holds: half scale, no blur, no detail, all the scenery.
-const LOW: usize = 6;
+const LOW: usize = 7;
 
 /// The draw distance of the last step, m: a slow machine bound by the vertices it draws sees
 /// the road ahead and what is near it, in a thicker fog.
@@ -95,12 +103,17 @@ const LAST_DRAW_DISTANCE: f64 = 600.0;
 
 /// A level: its render scale, the motion blur's most samples (0: no blur) and the detail, with
 /// everything in view drawn.
-const fn level(render_scale: f64, blur_samples: u8, detail: bool) -> QualityLevel {
+const fn level(
+    render_scale: f64,
+    blur_samples: u8,
+    (sun_shadows, ground_texture): (bool, bool),
+) -> QualityLevel {
     QualityLevel {
         render_scale,
         motion_blur: blur_samples > 0,
         blur_samples: if blur_samples > 0 { blur_samples } else { 6 },
-        detail,
+        sun_shadows,
+        ground_texture,
         draw_distance: None,
     }
 }
@@ -256,7 +269,7 @@ impl QualityController {
 /// blur and without the detail: a fixed 30 % (the HUD, presenting, the CPU's work), 32 % that
 /// scales with the pixels the scene shades, 38 % for the motion blur at six samples (a fifth
 /// of it the samples, the rest the pass itself: the `frame` bench drew 51.7 ms a frame with
-/// six, 49.7 with three) and 20 % for the detail.
+/// six, 49.7 with three), 12 % for the ground's texture and 8 % for the sun's shadows.
 fn cost(level: usize) -> f64 {
     let l = LEVELS[level];
     let blur = if l.motion_blur {
@@ -264,7 +277,9 @@ fn cost(level: usize) -> f64 {
     } else {
         0.0
     };
-    let detail = if l.detail { 0.2 } else { 0.0 };
+    let texture = if l.ground_texture { 0.12 } else { 0.0 };
+    let shadows = if l.sun_shadows { 0.08 } else { 0.0 };
+    let detail = texture + shadows;
     // Vertex work: not measured to pay on lavapipe (drawing 300 m of cells left the frame rate
     // as it was), so a small share, and a step to it that saves nothing is taken back.
     let everything = if l.draw_distance.is_none() { 0.05 } else { 0.0 };
@@ -344,18 +359,18 @@ mod tests {
         let levels = run(&mut controller, 1.03, 600);
         let settled = controller.level();
         assert_eq!(settled, LEVELS[1], "{levels:?}");
-        assert!(settled.motion_blur && settled.blur_samples == 3 && settled.detail);
+        assert!(settled.motion_blur && settled.blur_samples == 3 && settled.ground_texture);
         assert_eq!(changes(&levels[200..]), 0);
     }
 
     #[test]
-    fn where_the_blur_alone_is_not_enough_the_detail_goes_next_at_full_scale() {
-        // Without the blur 37 ms a frame, too slow; without the detail too, 28 ms.
+    fn where_the_blur_alone_is_not_enough_the_texture_goes_next_and_the_shadows_stay() {
+        // Without the blur 38 ms a frame, too slow; without the texture too, 33.
         let mut controller = QualityController::new(Quality::Auto);
         let levels = run(&mut controller, 1.65, 600);
         let settled = controller.level();
         assert_eq!(settled, LEVELS[3], "{levels:?}");
-        assert!(!settled.motion_blur && !settled.detail);
+        assert!(!settled.motion_blur && !settled.ground_texture && settled.sun_shadows);
         assert_eq!(settled.render_scale, 1.0);
         assert_eq!(changes(&levels[200..]), 0);
     }

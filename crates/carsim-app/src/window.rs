@@ -379,8 +379,8 @@ impl App {
             renderer_for(gfx, &track, blur);
             if let Some((_, renderer)) = &gfx.renderer {
                 renderer.set_render_scale(level.render_scale);
-                renderer.set_sun_shadows(level.detail);
-                renderer.set_surface_detail(level.detail);
+                renderer.set_sun_shadows(level.sun_shadows);
+                renderer.set_surface_detail(level.ground_texture);
                 renderer.set_motion_blur_samples(level.blur_samples);
                 renderer.set_draw_distance(level.draw_distance);
                 if renderer.motion_blur() != blur {

@@ -516,11 +516,11 @@ struct PlayFlags {
     #[arg(long)]
     no_motion_blur: bool,
     /// The picture's quality: auto (while frames come slower than 30 a second, the motion
-    /// blur's samples halve and then the blur goes, then the scene's detail (the cars' shadows from the sun, the ground's
-    /// texture), then the render scale comes down to half the window's width and height, and
-    /// last only the 600 m nearest the camera are drawn, in a thicker fog), high
-    /// (full scale, detail and blur) or low (half scale, no motion blur, no detail). The settings' choice (auto by default)
-    /// when not given.
+    /// blur's samples halve and then the blur goes, then the ground's texture, then the cars'
+    /// shadows from the sun, then the render scale comes down to half the window's width and
+    /// height, and last only the 600 m nearest the camera are drawn, in a thicker fog), high
+    /// (full scale, texture, shadows and blur) or low (half scale, none of them). The settings'
+    /// choice (auto by default) when not given.
     #[arg(long, value_name = "QUALITY", value_parser = ["auto", "high", "low"])]
     quality: Option<String>,
     /// Neither read nor write a settings file.

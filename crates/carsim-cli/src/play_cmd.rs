@@ -60,11 +60,12 @@ fn print_report(report: &PlayReport) {
             report.adapter.as_deref().unwrap_or("an unknown adapter")
         );
         eprintln!(
-            "quality {}: render scale {:.2} at the end (motion blur {}, shadows and textures {}), {:.2} at the lowest",
+            "quality {}: render scale {:.2} at the end (motion blur {}, sun shadows {}, ground texture {}), {:.2} at the lowest",
             report.quality,
             report.render_scale,
             if report.motion_blur { "on" } else { "off" },
-            if report.scene_detail { "on" } else { "off" },
+            if report.sun_shadows { "on" } else { "off" },
+            if report.ground_texture { "on" } else { "off" },
             report.lowest_render_scale
         );
         if let Some(t) = &report.racing_frame_times {

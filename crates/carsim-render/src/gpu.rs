@@ -104,6 +104,8 @@ pub(crate) struct Pipelines {
     pipeline: wgpu::RenderPipeline,
     /// The scene with the sun's shadows and the ground's texture.
     detailed_pipeline: wgpu::RenderPipeline,
+    /// The scene with the sun's shadows on untextured ground.
+    sunlit_pipeline: wgpu::RenderPipeline,
     /// The cars' depth seen from the sun, and the pipeline and bind group that draw it.
     sun_map: wgpu::TextureView,
     sun_pipeline: wgpu::RenderPipeline,
@@ -410,6 +412,7 @@ impl Pipelines {
         };
         let pipeline = make_pipeline(("vs_main", "fs_main"), None, true);
         let detailed_pipeline = make_pipeline(("vs_detailed", "fs_detailed"), None, true);
+        let sunlit_pipeline = make_pipeline(("vs_detailed", "fs_sunlit"), None, true);
         let sun_pipeline = sun_pipeline(device, &shader, &sun_layout, &attributes);
         let shadow_pipeline = make_pipeline(
             ("vs_main", "fs_shadow"),
@@ -460,6 +463,7 @@ impl Pipelines {
         Pipelines {
             pipeline,
             detailed_pipeline,
+            sunlit_pipeline,
             sun_map,
             sun_pipeline,
             sun_bind_group,
@@ -680,10 +684,10 @@ impl Pipelines {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bind_group, &[]);
-        pass.set_pipeline(if draw.sun.is_some() || draw.surface_detail {
-            &self.detailed_pipeline
-        } else {
-            &self.pipeline
+        pass.set_pipeline(match (draw.surface_detail, draw.sun.is_some()) {
+            (true, _) => &self.detailed_pipeline,
+            (false, true) => &self.sunlit_pipeline,
+            (false, false) => &self.pipeline,
         });
         for (buffer, range) in draw.buffers {
             if !range.is_empty() {

@@ -14,7 +14,7 @@ struct Uniforms {
     // The sun's clip-from-world, for its shadow map.
     sun_view_proj: mat4x4<f32>,
     // x: 1 where the sun's shadow map was drawn this frame; y: its test's depth bias; z: 1
-    // where the ground is textured.
+    // where the ground is textured (the pipeline drawing it is chosen by it).
     features: vec4<f32>,
 };
 
@@ -176,8 +176,8 @@ fn fs_main(v: VertexOut) -> FragmentOut {
     return shade(v, 1.0, 1.0);
 }
 
-@fragment
-fn fs_detailed(v: DetailedOut) -> FragmentOut {
+// The plain part of a detailed vertex's output.
+fn plain_of(v: DetailedOut) -> VertexOut {
     var plain: VertexOut;
     plain.clip = v.clip;
     plain.colour = v.colour;
@@ -185,13 +185,22 @@ fn fs_detailed(v: DetailedOut) -> FragmentOut {
     plain.world = v.world;
     plain.now = v.now;
     plain.before = v.before;
+    return plain;
+}
+
+// The sun's shadows and the ground's texture.
+@fragment
+fn fs_detailed(v: DetailedOut) -> FragmentOut {
     // Sampled in uniform control flow: the mipmap level comes from the neighbouring pixels.
     let near = textureSample(detail, detail_sampler, v.world.xy * 0.25);
-    var textured = 1.0;
-    if (u.features.z != 0.0) {
-        textured = surface_detail(v.surface, near, v.world.xy);
-    }
-    return shade(plain, sunlit(v.sun), textured);
+    return shade(plain_of(v), sunlit(v.sun), surface_detail(v.surface, near, v.world.xy));
+}
+
+// The sun's shadows on untextured ground: without the texture's read, which a software
+// renderer pays for even where it is skipped.
+@fragment
+fn fs_sunlit(v: DetailedOut) -> FragmentOut {
+    return shade(plain_of(v), sunlit(v.sun), 1.0);
 }
 
 // The sky: one triangle over the whole frame at the far plane, drawn where nothing else was,

@@ -101,4 +101,14 @@ fn a_car_above_the_road_casts_its_shadow_where_the_sun_puts_it() {
         (bright - plain).abs() < 0.1 * plain,
         "without the sun's shadows the road is alike on both sides: {bright:.0} and {plain:.0}"
     );
+    // On untextured ground (the quality's step without the texture, drawn by the shadows'
+    // own shader) the shadow is there alike.
+    r.set_surface_detail(false);
+    let (lit, shadowed) = (frame(false), frame(true));
+    let (dark, bright) = (around(&shadowed, at), around(&lit, at));
+    assert!(
+        dark < 0.8 * bright,
+        "on untextured ground: {dark:.0} with the sun's shadows, {bright:.0} without"
+    );
+    r.set_surface_detail(true);
 }
