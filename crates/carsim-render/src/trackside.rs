@@ -71,7 +71,7 @@ impl TrackCameras {
     }
 
     /// The camera filming a car `distance` m along the lap: its number and where it stands.
-    /// It is the first one the car has not yet passed by [`FOLLOWED_PAST`] m.
+    /// It is the first one the car has not yet passed by 30 m.
     pub fn filming(&self, distance: f64) -> Option<(usize, Vector3<f64>)> {
         let d = distance.rem_euclid(self.length);
         let k = self
