@@ -1,12 +1,17 @@
 //! A physics step allocates nothing: the world reuses its event buffer, the race its own and
-//! its standings, and the timers have room for their laps. Measured with a counting allocator
+//! its standings, and the timers have room for their laps. The ground readies each of its
+//! meshes for the wheels' rays the first time one needs it (a few allocations per mesh, once
+//! per track, shared by every world on it), so each test first drives over the track it counts. Measured with a counting allocator
 //! (per thread, so other tests cannot disturb the count).
 #![allow(unsafe_code)] // a global allocator, and a signal sent to a child, need it
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use std::sync::Arc;
+
 use carsim::prelude::*;
+use carsim::world::TrackStatics;
 
 struct Counting;
 
@@ -114,35 +119,54 @@ fn the_counting_allocator_counts_allocations_on_this_thread() {
 fn race_steps_allocate_nothing() {
     // The hill has walls close to the line and hills; with four cars over 90 s every part of
     // the step runs: shifts, gates, wall sweeps near the edges, the AI, the standings.
-    let track = carsim::world::bundled_track("hill").unwrap();
-    let mut race = Race::new(track, CarParams::boxster_s(), RaceConfig::default()).unwrap();
-    let counted = count(&mut race, 9_300);
+    let statics = TrackStatics::new(carsim::world::bundled_track("hill").unwrap());
+    let race = || {
+        Race::new(
+            Arc::clone(&statics),
+            CarParams::boxster_s(),
+            RaceConfig::default(),
+        )
+        .unwrap()
+    };
+    let first = count(&mut race(), 9_300);
+    let counted = count(&mut race(), 9_300);
     assert!(counted.steps > 9_000, "{counted:?}");
     assert!(counted.shifts >= 8, "the gearboxes shifted: {counted:?}");
     assert!(counted.gates >= 8, "the cars passed gates: {counted:?}");
     assert_eq!(counted.allocations, 0, "{counted:?}");
+    // The first race readied the meshes along its line: a few allocations a mesh, no more.
+    let meshes = statics.ground().meshes().len() as u64;
+    assert!(
+        first.allocations > 0 && first.allocations <= 4 * meshes,
+        "{} allocations readying {meshes} meshes",
+        first.allocations
+    );
 }
 
 #[test]
 fn an_externally_driven_car_against_the_walls_allocates_nothing() {
     // Steering into the wall: the sweep, the response and the push-out run every step.
-    let track = carsim::world::bundled_track("oval").unwrap();
-    let config = RaceConfig::default()
-        .with_player(PlayerDriver::External)
-        .with_countdown(0.0)
-        .with_opponents(0);
-    let mut race = Race::new(track, CarParams::boxster_s(), config).unwrap();
-    let player = race.player();
-    race.set_controls(
-        player,
-        Controls {
-            throttle: 1.0,
-            steer: 1.0,
-            ..Controls::default()
-        },
-    )
-    .unwrap();
-    let counted = count(&mut race, 3_000);
+    let statics = TrackStatics::new(carsim::world::bundled_track("oval").unwrap());
+    let into_the_wall = || {
+        let config = RaceConfig::default()
+            .with_player(PlayerDriver::External)
+            .with_countdown(0.0)
+            .with_opponents(0);
+        let mut race = Race::new(Arc::clone(&statics), CarParams::boxster_s(), config).unwrap();
+        let player = race.player();
+        race.set_controls(
+            player,
+            Controls {
+                throttle: 1.0,
+                steer: 1.0,
+                ..Controls::default()
+            },
+        )
+        .unwrap();
+        race
+    };
+    count(&mut into_the_wall(), 3_000);
+    let counted = count(&mut into_the_wall(), 3_000);
     assert!(
         counted.wall_hits >= 1,
         "the car must reach the wall for this test to mean anything: {counted:?}"

@@ -116,14 +116,33 @@ fn verify_seconds(path: &std::path::Path) -> f64 {
     }
 }
 
-/// Building the hill's statics (meshes, ground and wall trees), ms.
-fn world_start_up_ms() -> f64 {
-    let (track, _) = carsim_world::load_track("hill").expect("bundled");
-    let start = Instant::now();
-    let statics = carsim_world::TrackStatics::new(track);
-    let elapsed = start.elapsed().as_secs_f64();
-    std::hint::black_box(statics);
-    elapsed * 1e3
+/// Building the statics of the hill and of the largest circuit, Silverstone (meshes, ground
+/// and wall grids), alternately `PAIRS` times: the medians in ms, and the median per metre
+/// of the circuit's over the hill's. Alternating keeps a slow spell of the machine from
+/// landing on one track only.
+fn world_start_up() -> [f64; 3] {
+    const PAIRS: usize = 25;
+    let tracks = ["hill", "silverstone"]
+        .map(|name| carsim_world::bundled_track(name).expect("a bundled track"));
+    let mut times = [Vec::new(), Vec::new()];
+    for _ in 0..PAIRS {
+        for (track, times) in tracks.iter().zip(&mut times) {
+            let track = track.clone();
+            let start = Instant::now();
+            std::hint::black_box(carsim_world::TrackStatics::new(track));
+            times.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    let [hill, circuit] = times.map(|mut t| {
+        t.sort_by(f64::total_cmp);
+        t[t.len() / 2]
+    });
+    let per_metre = |ms: f64, track: &carsim_world::Track| ms / track.length();
+    [
+        hill,
+        circuit,
+        per_metre(circuit, &tracks[1]) / per_metre(hill, &tracks[0]),
+    ]
 }
 
 /// Snapshot and restore of a 4-car race one minute in, µs per pair.
@@ -221,10 +240,22 @@ pub fn run(runs: u32, json: bool) -> Result<()> {
         "MB",
         vec![sizes[1] as f64 / 1e6],
     ));
+    let start_ups: Vec<[f64; 3]> = (0..runs).map(|_| world_start_up()).collect();
+    let start_up = |k: usize| start_ups.iter().map(|s| s[k]).collect::<Vec<_>>();
     stats.push(stat(
-        "world start-up: the hill's meshes, ground and wall trees",
+        "world start-up: the hill (2.3 km: meshes, ground and wall grids)",
         "ms",
-        repeat(world_start_up_ms),
+        start_up(0),
+    ));
+    stats.push(stat(
+        "world start-up: Silverstone (5.9 km, the largest circuit)",
+        "ms",
+        start_up(1),
+    ));
+    stats.push(stat(
+        "world start-up per metre, Silverstone over the hill (alternate builds)",
+        "×",
+        start_up(2),
     ));
     stats.push(stat(
         "snapshot + restore of a 4-car race",

@@ -176,17 +176,19 @@ fn bench_reports_median_min_and_max() {
     let stats = json["benchmarks"].as_array().unwrap();
     assert_eq!(
         stats.len(),
-        11,
+        13,
         "four speeds, the recording's slowdowns (protobuf, JSON), the verification's, the two \
-         sizes, start-up, snapshots"
+         sizes, start-up of the hill and of Silverstone and their ratio, snapshots"
     );
     let name = |k: usize| stats[k]["name"].as_str().unwrap();
     assert!(name(4).contains("slowdown") && name(4).contains("protobuf"));
     assert!(name(5).contains("slowdown") && name(5).contains("JSON"));
     assert!(name(6).contains("verify"));
     assert!(name(7).contains("size") && name(8).contains("size"));
-    assert!(name(9).contains("start-up"));
-    assert!(name(10).contains("snapshot"));
+    assert!(name(9).contains("start-up") && name(9).contains("hill"));
+    assert!(name(10).contains("start-up") && name(10).contains("Silverstone"));
+    assert!(name(11).contains("per metre"));
+    assert!(name(12).contains("snapshot"));
     for s in stats {
         let (median, min, max) = (
             s["median"].as_f64().unwrap(),

@@ -1,7 +1,7 @@
 //! A uniform grid over things seen from above (their footprints: rectangles in x and y),
 //! built in one pass and queried two ways: the cells a ray crosses, in order (a 2D DDA), and
-//! the things whose footprints overlap a rectangle. The walls and the ground's triangles each
-//! keep one.
+//! the things whose footprints overlap a rectangle. The walls keep one; the ground keeps one
+//! layout of cells with a list per mesh, each built the first time a ray needs it.
 //!
 //! It replaced rapier's trees for both: inserting thousands of wall boxes into rapier's
 //! broad phase one by one, and building a tree per ground mesh, were two thirds of building a
@@ -15,34 +15,25 @@ pub(crate) struct Footprint {
     pub(crate) hi: [f64; 2],
 }
 
+/// A rectangle of cells: the first and last in x, then the first and last in y.
+pub(crate) type CellRange = [u32; 4];
+
 /// At most this many cells (a circuit is a few kilometres across: some tens of thousands).
 const MAX_CELLS: usize = 1 << 20;
 
-/// Footprints bucketed by square cells.
-#[derive(Debug, Clone)]
-pub(crate) struct FootprintGrid {
+/// Where the cells lie: square, `cell` metres wide, from `min`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GridLayout {
     min: [f64; 2],
     cell: f64,
     size: [usize; 2],
-    /// Cell k's things are `items[starts[k]..starts[k + 1]]`, in the order they were given.
-    starts: Vec<u32>,
-    items: Vec<u32>,
-    /// Each thing's first and last cell in x, then in y.
-    ranges: Vec<[u32; 4]>,
 }
 
-impl FootprintGrid {
-    /// Buckets the footprints into cells about `cell` metres wide (wider where the area would
-    /// need more than a million cells). A thing's number is its place in `footprints`.
-    pub(crate) fn new(footprints: &[Footprint], cell: f64) -> Self {
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for f in footprints {
-            for i in 0..2 {
-                lo[i] = lo[i].min(f.lo[i]);
-                hi[i] = hi[i].max(f.hi[i]);
-            }
-        }
-        if footprints.is_empty() {
+impl GridLayout {
+    /// Cells about `cell` metres wide over the rectangle from `lo` to `hi` (wider where the
+    /// area would need more than a million cells); one cell over nothing (`lo` above `hi`).
+    pub(crate) fn over(mut lo: [f64; 2], mut hi: [f64; 2], cell: f64) -> Self {
+        if (0..2).any(|i| lo[i] > hi[i]) {
             (lo, hi) = ([0.0; 2], [1.0; 2]);
         }
         let mut cell = cell;
@@ -50,57 +41,32 @@ impl FootprintGrid {
         while cells(cell)[0] * cells(cell)[1] > MAX_CELLS {
             cell *= 2.0;
         }
-        let mut grid = FootprintGrid {
+        GridLayout {
             min: lo,
             cell,
             size: cells(cell),
-            starts: Vec::new(),
-            items: Vec::new(),
-            ranges: Vec::new(),
-        };
-        grid.ranges = footprints
-            .iter()
-            .map(|f| grid.cell_range(f.lo, f.hi))
-            .collect();
-        // A counting sort. Count each cell's things two places on (counts[k + 2]), so that
-        // after the running sum counts[k + 1] is where cell k starts; filling moves it on to
-        // where the cell ends, which is where cell k + 1 starts. A thing's cells in one row
-        // are neighbours in `counts`, so each row is one slice.
-        let cells = grid.size[0] * grid.size[1];
-        let mut counts = vec![0u32; cells + 2];
-        for &[x0, x1, y0, y1] in &grid.ranges {
-            for y in y0..=y1 {
-                let row = grid.cell_index(0, y) + 2;
-                for count in &mut counts[row + x0 as usize..=row + x1 as usize] {
-                    *count += 1;
-                }
-            }
         }
-        for k in 1..counts.len() {
-            counts[k] += counts[k - 1];
-        }
-        let mut items = vec![0u32; counts[cells + 1] as usize];
-        for (n, &[x0, x1, y0, y1]) in grid.ranges.iter().enumerate() {
-            for y in y0..=y1 {
-                let row = grid.cell_index(0, y) + 1;
-                for slot in &mut counts[row + x0 as usize..=row + x1 as usize] {
-                    items[*slot as usize] = n as u32;
-                    *slot += 1;
-                }
-            }
-        }
-        counts.truncate(cells + 1);
-        grid.starts = counts;
-        grid.items = items;
-        grid
     }
 
-    fn cell_index(&self, x: u32, y: u32) -> usize {
-        y as usize * self.size[0] + x as usize
+    /// The rectangle around all the footprints (the layout of [`FootprintGrid::new`]).
+    pub(crate) fn around(footprints: &[Footprint], cell: f64) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for f in footprints {
+            for i in 0..2 {
+                lo[i] = lo[i].min(f.lo[i]);
+                hi[i] = hi[i].max(f.hi[i]);
+            }
+        }
+        GridLayout::over(lo, hi, cell)
     }
 
-    /// The first and last cells in x, then in y, of a rectangle (clamped to the grid).
-    fn cell_range(&self, lo: [f64; 2], hi: [f64; 2]) -> [u32; 4] {
+    /// All the cells.
+    pub(crate) fn all(&self) -> CellRange {
+        [0, self.size[0] as u32 - 1, 0, self.size[1] as u32 - 1]
+    }
+
+    /// The cells of a rectangle (clamped to the grid).
+    pub(crate) fn cell_range(&self, lo: [f64; 2], hi: [f64; 2]) -> CellRange {
         // Truncation is the floor for the non-negative (and cheaper: without SSE4.1, `floor`
         // is a call into libm, a twentieth of building a world).
         let index = |v: f64, i: usize| {
@@ -114,42 +80,21 @@ impl FootprintGrid {
         ]
     }
 
-    fn cell_items(&self, k: usize) -> &[u32] {
-        &self.items[self.starts[k] as usize..self.starts[k + 1] as usize]
-    }
-
-    /// Calls `found` once with each thing whose footprint shares a cell with the rectangle
-    /// (a superset of those that overlap it), cell by cell. A thing spanning several cells is
-    /// reported in the first of them the rectangle also covers.
-    pub(crate) fn for_each_near(&self, lo: [f64; 2], hi: [f64; 2], mut found: impl FnMut(u32)) {
-        let outside = (0..2)
-            .any(|i| hi[i] < self.min[i] || lo[i] > self.min[i] + self.cell * self.size[i] as f64);
-        if outside {
-            return;
-        }
-        let [qx0, qx1, qy0, qy1] = self.cell_range(lo, hi);
-        for y in qy0..=qy1 {
-            for x in qx0..=qx1 {
-                for &n in self.cell_items(self.cell_index(x, y)) {
-                    let [x0, _, y0, _] = self.ranges[n as usize];
-                    if x == x0.max(qx0) && y == y0.max(qy0) {
-                        found(n);
-                    }
-                }
-            }
-        }
+    /// Whether the rectangle lies wholly outside the grid.
+    fn misses(&self, lo: [f64; 2], hi: [f64; 2]) -> bool {
+        (0..2).any(|i| hi[i] < self.min[i] || lo[i] > self.min[i] + self.cell * self.size[i] as f64)
     }
 
     /// Walks the cells a ray crosses (from `origin` along `direction`, seen from above; the
     /// distances are along the ray itself, whose horizontal part `direction` is), nearest
-    /// first, up to `max_distance`. `visit` gets each cell's things and the distance at which
-    /// the ray leaves the cell, and returns `true` to stop.
+    /// first, up to `max_distance`. `visit` gets each cell (x, y) and the distance at which
+    /// the ray leaves it, and returns `true` to stop.
     pub(crate) fn walk(
         &self,
         origin: [f64; 2],
         direction: [f64; 2],
         max_distance: f64,
-        mut visit: impl FnMut(&[u32], f64) -> bool,
+        mut visit: impl FnMut([usize; 2], f64) -> bool,
     ) {
         let (o, d) = (origin, direction);
         // A ray from nowhere (a car thrown to infinity or NaN) meets nothing, and its walk
@@ -194,9 +139,8 @@ impl FootprintGrid {
         }
         loop {
             let exit = next[0].min(next[1]);
-            let k = cell[1] * self.size[0] + cell[0];
             // An exit at infinity: the ray leaves no more cells (it does not move across).
-            if visit(self.cell_items(k), exit) || exit > leave || exit == f64::INFINITY {
+            if visit(cell, exit) || exit > leave || exit == f64::INFINITY {
                 return;
             }
             let axis = usize::from(next[1] < next[0]);
@@ -207,6 +151,134 @@ impl FootprintGrid {
             cell[axis] = moved as usize;
             next[axis] += delta[axis];
         }
+    }
+}
+
+/// Lists of things per cell for a rectangle of cells: cell k's things are
+/// `items[starts[k]..starts[k + 1]]`, in the order they were given.
+#[derive(Debug, Clone)]
+pub(crate) struct CellLists {
+    area: CellRange,
+    width: usize,
+    starts: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl CellLists {
+    /// Each thing's cells (`ranges`, a thing's number its place there), bucketed over the
+    /// cells of `area`, which holds them all.
+    pub(crate) fn new(ranges: &[CellRange], area: CellRange) -> Self {
+        let [ax0, ax1, ay0, ay1] = area;
+        let width = (ax1 - ax0 + 1) as usize;
+        let cells = width * (ay1 - ay0 + 1) as usize;
+        let row = |y: u32| (y - ay0) as usize * width;
+        // A counting sort. Count each cell's things two places on (counts[k + 2]), so that
+        // after the running sum counts[k + 1] is where cell k starts; filling moves it on to
+        // where the cell ends, which is where cell k + 1 starts. A thing's cells in one row
+        // are neighbours in `counts`, so each row is one slice.
+        let mut counts = vec![0u32; cells + 2];
+        for &[x0, x1, y0, y1] in ranges {
+            let (x0, x1) = ((x0 - ax0) as usize, (x1 - ax0) as usize);
+            for y in y0..=y1 {
+                let at = row(y) + 2;
+                for count in &mut counts[at + x0..=at + x1] {
+                    *count += 1;
+                }
+            }
+        }
+        for k in 1..counts.len() {
+            counts[k] += counts[k - 1];
+        }
+        let mut items = vec![0u32; counts[cells + 1] as usize];
+        for (n, &[x0, x1, y0, y1]) in ranges.iter().enumerate() {
+            let (x0, x1) = ((x0 - ax0) as usize, (x1 - ax0) as usize);
+            for y in y0..=y1 {
+                let at = row(y) + 1;
+                for slot in &mut counts[at + x0..=at + x1] {
+                    items[*slot as usize] = n as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        counts.truncate(cells + 1);
+        CellLists {
+            area,
+            width,
+            starts: counts,
+            items,
+        }
+    }
+
+    /// The things of cell (x, y); none outside the area.
+    #[inline]
+    pub(crate) fn at(&self, [x, y]: [usize; 2]) -> &[u32] {
+        let [x0, x1, y0, y1] = self.area.map(|v| v as usize);
+        if x < x0 || x > x1 || y < y0 || y > y1 {
+            return &[];
+        }
+        let k = (y - y0) * self.width + (x - x0);
+        &self.items[self.starts[k] as usize..self.starts[k + 1] as usize]
+    }
+}
+
+/// Footprints bucketed by square cells.
+#[derive(Debug, Clone)]
+pub(crate) struct FootprintGrid {
+    layout: GridLayout,
+    lists: CellLists,
+    /// Each thing's cells.
+    ranges: Vec<CellRange>,
+}
+
+impl FootprintGrid {
+    /// Buckets the footprints into cells about `cell` metres wide (wider where the area would
+    /// need more than a million cells). A thing's number is its place in `footprints`.
+    pub(crate) fn new(footprints: &[Footprint], cell: f64) -> Self {
+        let layout = GridLayout::around(footprints, cell);
+        let ranges: Vec<CellRange> = footprints
+            .iter()
+            .map(|f| layout.cell_range(f.lo, f.hi))
+            .collect();
+        FootprintGrid {
+            lists: CellLists::new(&ranges, layout.all()),
+            layout,
+            ranges,
+        }
+    }
+
+    /// Calls `found` once with each thing whose footprint shares a cell with the rectangle
+    /// (a superset of those that overlap it), cell by cell. A thing spanning several cells is
+    /// reported in the first of them the rectangle also covers.
+    pub(crate) fn for_each_near(&self, lo: [f64; 2], hi: [f64; 2], mut found: impl FnMut(u32)) {
+        if self.layout.misses(lo, hi) {
+            return;
+        }
+        let [qx0, qx1, qy0, qy1] = self.layout.cell_range(lo, hi);
+        for y in qy0..=qy1 {
+            for x in qx0..=qx1 {
+                for &n in self.lists.at([x as usize, y as usize]) {
+                    let [x0, _, y0, _] = self.ranges[n as usize];
+                    if x == x0.max(qx0) && y == y0.max(qy0) {
+                        found(n);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Walks the cells a ray crosses, as [`GridLayout::walk`] does, giving `visit` each
+    /// cell's things.
+    pub(crate) fn walk(
+        &self,
+        origin: [f64; 2],
+        direction: [f64; 2],
+        max_distance: f64,
+        mut visit: impl FnMut(&[u32], f64) -> bool,
+    ) {
+        self.layout
+            .walk(origin, direction, max_distance, |cell, exit| {
+                visit(self.lists.at(cell), exit)
+            });
     }
 }
 

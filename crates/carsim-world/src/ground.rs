@@ -115,8 +115,8 @@ impl Facet {
 /// The ground meshes, ready for ray casts.
 pub struct GroundIndex {
     meshes: Vec<Mesh>,
-    /// Triangles, per mesh, ready for the cached test.
-    corners: Vec<Vec<Facet>>,
+    /// Each mesh's triangles, ready for the cached test once a wheel has touched the mesh.
+    facets: Vec<OnceLock<Vec<Facet>>>,
     /// All the triangles, for a search from scratch.
     grid: TriangleGrid,
     /// Rapier's colliders for the same meshes, built on first use: only
@@ -134,33 +134,33 @@ impl std::fmt::Debug for GroundIndex {
 
 impl GroundIndex {
     /// Indexes the meshes. Meshes with no triangles are skipped.
+    ///
+    /// Little is worked out here: each mesh's triangles are readied for the ray tests, and
+    /// listed in the grid's cells, the first time a ray needs them.
     pub fn new(meshes: Vec<Mesh>) -> Self {
         let meshes: Vec<Mesh> = meshes
             .into_iter()
             .filter(|m| !m.triangles.is_empty())
             .collect();
-        // Each triangle's corners are read once, for its facet and its footprint.
-        let total = meshes.iter().map(|m| m.triangles.len()).sum();
-        let mut footprints = Vec::with_capacity(total);
-        let corners = meshes
-            .iter()
-            .map(|mesh| {
-                mesh.triangles
-                    .iter()
-                    .map(|t| {
-                        let at = ground_grid::corners(mesh, t);
-                        footprints.push(ground_grid::footprint(&at));
-                        Facet::new(at)
-                    })
-                    .collect()
-            })
-            .collect();
         GroundIndex {
-            grid: TriangleGrid::new(&meshes, &footprints),
+            grid: TriangleGrid::new(&meshes),
+            facets: meshes.iter().map(|_| OnceLock::new()).collect(),
             meshes,
-            corners,
             colliders: OnceLock::new(),
         }
+    }
+
+    /// Mesh `m`'s triangles, ready for the ray tests.
+    #[inline]
+    fn facets(&self, m: u32) -> Option<&[Facet]> {
+        let facets = self.facets.get(m as usize)?.get_or_init(|| {
+            let mesh = &self.meshes[m as usize];
+            mesh.triangles
+                .iter()
+                .map(|t| Facet::new(ground_grid::corners(mesh, t)))
+                .collect()
+        });
+        Some(facets)
     }
 
     /// Rapier's colliders for the meshes, each tagged with its mesh's index.
@@ -183,7 +183,7 @@ impl GroundIndex {
 
     /// Number of triangles in all meshes.
     pub fn triangle_count(&self) -> usize {
-        self.corners.iter().map(Vec::len).sum()
+        self.meshes.iter().map(|m| m.triangles.len()).sum()
     }
 
     /// Casts a ray (unit `direction`) up to `max_distance`, trying `cached` first.
@@ -241,7 +241,7 @@ impl GroundIndex {
         cached: Option<TriangleRef>,
     ) -> Option<(TriangleRef, f64, HitSource)> {
         if let Some(tri) = cached {
-            let facets = self.corners.get(tri.mesh as usize)?;
+            let facets = self.facets(tri.mesh)?;
             let t = tri.triangle as usize;
             // The cached triangle, then the next few of the same ribbon either side (a plain
             // loop: as an iterator chain this search cost a tenth of the step).
@@ -299,9 +299,7 @@ impl GroundIndex {
     }
 
     fn facet(&self, tri: TriangleRef) -> Option<&Facet> {
-        self.corners
-            .get(tri.mesh as usize)?
-            .get(tri.triangle as usize)
+        self.facets(tri.mesh)?.get(tri.triangle as usize)
     }
 
     fn ray(
@@ -322,7 +320,7 @@ impl GroundIndex {
         direction: &Vector3<f64>,
         max_distance: f64,
     ) -> Option<(TriangleRef, f64)> {
-        let facets = self.corners.get(tri.mesh as usize)?;
+        let facets = self.facets(tri.mesh)?;
         let t = tri.triangle as usize;
         (1..=reach)
             .flat_map(|k| [t.checked_add(k), t.checked_sub(k)])
@@ -440,3 +438,7 @@ impl Facet {
         (0.0..=max_distance).contains(&t).then_some(t)
     }
 }
+
+#[cfg(test)]
+#[path = "ground_tests.rs"]
+mod tests;

@@ -69,8 +69,9 @@ pub struct TrackGeometry {
 pub fn build_geometry(track: &Track) -> TrackGeometry {
     let n = track.samples.len();
     let edges = RoadEdges::new(track);
-    let mut ground = Vec::new();
     let chunk_starts: Vec<usize> = (0..n).step_by(CHUNK_SAMPLES).collect();
+    // Road, then run-off and terrain on each side.
+    let mut ground = Vec::with_capacity(5 * chunk_starts.len());
     for &start in &chunk_starts {
         let end = (start + CHUNK_SAMPLES).min(n);
         ground.push(ribbon(track, start, end, SurfaceKind::Road, |k| {
@@ -151,8 +152,8 @@ fn runoff_kind(track: &Track) -> SurfaceKind {
 /// there is some.
 fn runoff_ribbon(track: &Track, edges: &RoadEdges, start: usize, end: usize, side: f64) -> Mesh {
     let n = track.samples.len();
-    let mut vertices = Vec::new();
-    let mut triangles = Vec::new();
+    let mut vertices = Vec::with_capacity(4 * (end - start));
+    let mut triangles = Vec::with_capacity(2 * (end - start));
     for k in start..end {
         let (a, b) = (&track.samples[k], &track.samples[(k + 1) % n]);
         if a.runoff(side) <= 0.0 && b.runoff(side) <= 0.0 {
@@ -197,8 +198,8 @@ fn ribbon(
     edges: impl Fn(usize) -> (Vector3<f64>, Vector3<f64>),
 ) -> Mesh {
     let n = track.samples.len();
-    let mut vertices = Vec::new();
-    let mut triangles = Vec::new();
+    let mut vertices = Vec::with_capacity(2 * (end - start + 1));
+    let mut triangles = Vec::with_capacity(2 * (end - start));
     for k in start..=end {
         let (right, left) = edges(k % n);
         vertices.push(right);
@@ -219,9 +220,10 @@ fn ribbon(
 /// The apron on one side, skipping bridge samples.
 fn terrain_ribbon(track: &Track, edges: &RoadEdges, start: usize, end: usize, side: f64) -> Mesh {
     let n = track.samples.len();
-    let mut vertices = Vec::new();
-    let mut triangles = Vec::new();
     let width = track.terrain_width;
+    let room = if width > 0.0 { end - start } else { 0 };
+    let mut vertices = Vec::with_capacity(4 * room);
+    let mut triangles = Vec::with_capacity(2 * room);
     let corner = |k: usize, outer: bool| {
         let out = if outer { width } else { 0.0 };
         edges.beyond_wall(k % n, side, out, TERRAIN_DROP)
@@ -353,6 +355,13 @@ fn boundary_walls(track: &Track, edges: &RoadEdges) -> Vec<WallBox> {
         let hi = [ends[0].x.max(ends[1].x), ends[0].y.max(ends[1].y)];
         let mut clear = true;
         grid.for_each_near(lo, hi, |j| {
+            // A sample whose reach misses the wall's line by a millimetre or more cannot
+            // block it (the grid's cells give a few times as many as can).
+            let r = &reaches[j as usize];
+            let misses = (0..2).any(|i| r.hi[i] + 1e-3 < lo[i] || r.lo[i] - 1e-3 > hi[i]);
+            if misses {
+                return;
+            }
             let s = &track.samples[j as usize];
             // Clear of the road and its run-off (another stretch's apron may reach onto it).
             let gap = distance(s.position.xy()) - 0.5 * s.width - widest_runoff(s);

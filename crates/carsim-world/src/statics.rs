@@ -1,13 +1,14 @@
-//! What every world on one track shares, built once: the track, its ground meshes with their
-//! bounding-volume tree, and the wall colliders. Worlds hold it behind an `Arc`, so a thousand
+//! What every world on one track shares, built once: the track, its ground meshes with the
+//! grid their rays search (each mesh readied the first time a ray needs it), and the wall
+//! colliders. Worlds hold it behind an `Arc`, so a thousand
 //! worlds on one track (a vectorised learning environment, a sweep) cost one copy of it.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use carsim_core::util::Fnv1a64;
 
 use crate::ground::GroundIndex;
-use crate::mesh::{self, TrackGeometry};
+use crate::mesh::{self, Mesh, TrackGeometry};
 use crate::track::Track;
 use crate::walls::WallIndex;
 
@@ -17,7 +18,9 @@ pub struct TrackStatics {
     track: Track,
     ground: GroundIndex,
     walls: WallIndex,
-    id: u64,
+    /// The digest of the track and its geometry, worked out when first asked for: only
+    /// snapshots need it, and hashing every vertex was a tenth of building a circuit's world.
+    id: OnceLock<u64>,
 }
 
 impl TrackStatics {
@@ -30,13 +33,12 @@ impl TrackStatics {
     /// The same from geometry built (or altered) by the caller: tests use it to cut holes in
     /// the road.
     pub fn from_geometry(track: Track, geometry: TrackGeometry) -> Arc<Self> {
-        let id = identity(&track, &geometry);
         let TrackGeometry { ground, walls } = geometry;
         Arc::new(TrackStatics {
             ground: GroundIndex::new(ground),
             walls: WallIndex::new(walls),
             track,
-            id,
+            id: OnceLock::new(),
         })
     }
 
@@ -58,11 +60,14 @@ impl TrackStatics {
     /// A digest of the track and its geometry: a snapshot taken on one track is refused on
     /// another.
     pub fn id(&self) -> u64 {
-        self.id
+        *self
+            .id
+            .get_or_init(|| identity(&self.track, self.ground.meshes(), self.walls.len()))
     }
 }
 
-fn identity(track: &Track, geometry: &TrackGeometry) -> u64 {
+/// The digest of a track and its geometry (the meshes with triangles, and how many walls).
+fn identity(track: &Track, ground: &[Mesh], walls: usize) -> u64 {
     let mut h = Fnv1a64::new();
     for s in &track.samples {
         for v in [s.position.x, s.position.y, s.position.z, s.width, s.bank] {
@@ -70,13 +75,13 @@ fn identity(track: &Track, geometry: &TrackGeometry) -> u64 {
         }
     }
     h.word(track.gates.len() as u64);
-    for m in &geometry.ground {
+    for m in ground {
         h.word(m.triangles.len() as u64);
         for v in &m.vertices {
             h.float(v.x + v.y + v.z);
         }
     }
-    h.word(geometry.walls.len() as u64);
+    h.word(walls as u64);
     h.finish()
 }
 

@@ -17,10 +17,12 @@
 //!    ([`reset`]).
 //!
 //! # Two halves
-//! The static track ([`TrackStatics`]: meshes, their BVH, walls, gates) is built once and
-//! shared behind an `Arc`; the dynamic part ([`WorldState`]: the time and the cars) is small,
-//! `Clone` and serialisable, so a world can be snapshotted and restored bit for bit. Events go
-//! into a buffer the world reuses: a step allocates nothing.
+//! The static track ([`TrackStatics`]: meshes, the grid of their triangles, walls, gates) is
+//! built once and shared behind an `Arc`; the dynamic part ([`WorldState`]: the time and the
+//! cars) is small, `Clone` and serialisable, so a world can be snapshotted and restored bit for
+//! bit. Events go into a buffer the world reuses: a step allocates nothing, once the ground
+//! has readied the meshes under the wheels (each the first time a wheel needs it, for every
+//! world on the track).
 
 mod car;
 mod contact;
@@ -140,7 +142,8 @@ impl World {
     pub fn shared(statics: Arc<TrackStatics>, settings: WorldSettings) -> Self {
         World {
             state: WorldState {
-                track_id: statics.id(),
+                // Set when a snapshot is taken: the digest is worked out only if one is.
+                track_id: 0,
                 time: 0.0,
                 cars: Vec::new(),
             },
@@ -367,7 +370,10 @@ impl World {
 
     /// The dynamic half: time and cars (a clone; cheap, the parameters are shared).
     pub fn snapshot(&self) -> WorldState {
-        self.state.clone()
+        WorldState {
+            track_id: self.statics.id(),
+            ..self.state.clone()
+        }
     }
 
     /// Continues from a snapshot.
