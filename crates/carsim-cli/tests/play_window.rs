@@ -9,12 +9,14 @@
 
 mod common;
 
+use std::ffi::OsStr;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::Duration;
 
 use common::window::{
-    Xvfb, accent, darkened_edge, report_of, share, skipped_without_tools, wait_for,
+    Xvfb, accent, darkened_edge, log_of, play, report_of, share, skipped_without_tools, wait_for,
+    window_of,
 };
 
 #[test]
@@ -23,55 +25,15 @@ fn a_person_drives_a_race_in_the_window_with_real_key_events() {
         return;
     }
     let dir = common::dir("play-window");
-    let runtime = dir.join("run");
-    std::fs::create_dir_all(&runtime).unwrap();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
     let data = dir.join("data");
     let report = dir.join("report.json");
     let x = Xvfb::start();
-    let stderr = std::fs::File::create(dir.join("stderr.txt")).unwrap();
-    let mut game = Command::new(env!("CARGO_BIN_EXE_carsim"))
-        .args([
-            "play",
-            "--size",
-            "1280x720",
-            "--report",
-            report.to_str().unwrap(),
-        ])
-        .env("DISPLAY", &x.display)
-        .env_remove("WAYLAND_DISPLAY")
-        .env("HOME", dir.as_os_str())
-        .env("XDG_DATA_HOME", &data)
-        .env("XDG_RUNTIME_DIR", &runtime)
-        .stdout(Stdio::null())
-        .stderr(stderr)
-        .spawn()
-        .unwrap();
-    let log = || std::fs::read_to_string(dir.join("stderr.txt")).unwrap_or_default();
+    let args = ["play", "--size", "1280x720", "--report"].map(OsStr::new);
+    let mut game = play(&x, &dir, &[&args[..], &[report.as_os_str()]].concat());
+    let log = || log_of(&dir);
     let shot = dir.join("shot.png");
     // The main menu over the orbiting track, its first item highlighted.
-    wait_for("the window", Duration::from_secs(120), || {
-        assert!(
-            game.try_wait().unwrap().is_none(),
-            "carsim play exited: {}",
-            log()
-        );
-        let out = x.run("xdotool", &["search", "--name", "^carsim$"]);
-        out.status.success() && !out.stdout.is_empty()
-    });
-    let window = {
-        let out = x.run("xdotool", &["search", "--name", "^carsim$"]);
-        String::from_utf8(out.stdout)
-            .unwrap()
-            .lines()
-            .next()
-            .unwrap()
-            .to_owned()
-    };
+    let window = window_of(&x, &mut game, &dir);
     wait_for("the menu", Duration::from_secs(120), || {
         assert!(
             game.try_wait().unwrap().is_none(),

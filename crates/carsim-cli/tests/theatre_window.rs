@@ -6,71 +6,46 @@
 
 mod common;
 
+use std::ffi::OsStr;
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::Child;
 use std::time::Duration;
 
-use common::window::{Xvfb, accent, report_of, share, skipped_without_tools, wait_for};
+use common::window::{
+    Xvfb, accent, log_of, play, report_of, share, skipped_without_tools, wait_for, window_of,
+};
 
 /// The game watching `recording`, in a home of its own under `dir`, writing its report.
 fn watch(x: &Xvfb, dir: &Path, recording: &Path, report: &Path) -> Child {
-    let runtime = dir.join("run");
-    std::fs::create_dir_all(&runtime).unwrap();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
-    let stderr = std::fs::File::create(dir.join("stderr.txt")).unwrap();
-    Command::new(env!("CARGO_BIN_EXE_carsim"))
-        // High quality: the picture's scale does not change between two screenshots.
-        .args([
-            "play",
-            "--no-settings",
-            "--quality",
-            "high",
-            "--size",
-            "1280x720",
-        ])
-        .arg("--replay")
-        .arg(recording)
-        .arg("--report")
-        .arg(report)
-        .env("DISPLAY", &x.display)
-        .env_remove("WAYLAND_DISPLAY")
-        .env("HOME", dir.as_os_str())
-        .env("XDG_DATA_HOME", dir.join("data"))
-        .env("XDG_RUNTIME_DIR", &runtime)
-        .stdout(Stdio::null())
-        .stderr(stderr)
-        .spawn()
-        .unwrap()
+    // High quality: the picture's scale does not change between two screenshots.
+    let args = [
+        "play",
+        "--no-settings",
+        "--quality",
+        "high",
+        "--size",
+        "1280x720",
+    ];
+    let mut args: Vec<&OsStr> = args.iter().map(OsStr::new).collect();
+    args.extend([
+        OsStr::new("--replay"),
+        recording.as_os_str(),
+        OsStr::new("--report"),
+        report.as_os_str(),
+    ]);
+    play(x, dir, &args)
 }
 
-/// Waits for the game's window and focuses it; its id.
-fn focused_window(x: &Xvfb, game: &mut Child, log: &dyn Fn() -> String) -> String {
-    let mut id = String::new();
-    wait_for("the window", Duration::from_secs(120), || {
-        assert!(
-            game.try_wait().unwrap().is_none(),
-            "carsim play exited: {}",
-            log()
-        );
-        let out = x.run("xdotool", &["search", "--name", "^carsim$"]);
-        id = String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .next()
-            .unwrap_or("")
-            .to_owned();
-        out.status.success() && !id.is_empty()
-    });
+/// Waits for the game's window and its first frame, and focuses it; its id.
+fn focused_window(x: &Xvfb, game: &mut Child, dir: &Path) -> String {
+    let id = window_of(x, game, dir);
     // The first frames take a while on a software rasteriser: wait for the sky.
     let shot = std::env::temp_dir().join(format!("carsim-theatre-wait-{}.png", std::process::id()));
     wait_for("the first frame", Duration::from_secs(120), || {
         assert!(
             game.try_wait().unwrap().is_none(),
             "carsim play exited: {}",
-            log()
+            log_of(dir)
         );
         share(&x.screenshot(&shot), (0, 0, 1280, 60), sky) > 0.5
     });
@@ -146,9 +121,9 @@ fn a_person_watches_a_replay_in_the_theatre_with_real_key_events() {
     let duration = steps as f64 * dt;
     let report = dir.join("report.json");
     let x = Xvfb::start();
+    let log = || log_of(&dir);
     let mut game = watch(&x, &dir, &recording, &report);
-    let log = || std::fs::read_to_string(dir.join("stderr.txt")).unwrap_or_default();
-    focused_window(&x, &mut game, &log);
+    focused_window(&x, &mut game, &dir);
     // Playing: past the countdown the cars move, and the picture with them.
     std::thread::sleep(Duration::from_secs(4));
     let a = x.screenshot(&dir.join("playing-1.png"));
@@ -268,7 +243,7 @@ fn a_person_watches_a_replay_in_the_theatre_with_real_key_events() {
     assert!(cut_rec.cut_off.is_some());
     let cut_steps = cut_rec.states.iter().map(Vec::len).min().unwrap();
     let mut game = watch(&x, &dir, &cut, &report);
-    focused_window(&x, &mut game, &log);
+    focused_window(&x, &mut game, &dir);
     // To the end (where it stops), 5 s back, at 4×, play: it reaches the cut in 1.25 s.
     x.keys("key", &["End", "Left", "Up", "Up", "space"]);
     std::thread::sleep(Duration::from_secs(3));

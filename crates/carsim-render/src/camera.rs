@@ -62,6 +62,12 @@ pub fn chase(pose: &Pose3, smoothed_heading: f64, aspect: f64) -> Camera {
 fn chase_from(eye: Vector3<f64>, pose: &Pose3, smoothed_heading: f64, aspect: f64) -> Camera {
     let behind = Vector3::new(smoothed_heading.cos(), smoothed_heading.sin(), 0.0);
     let target = pose.position + behind * 6.0 + Vector3::new(0.0, 0.0, 0.8);
+    close_lens(eye, target, aspect)
+}
+
+/// The lens of the cameras that stay close to the car (chase, free): 55° tall, seeing from
+/// 0.3 m to 3 km.
+fn close_lens(eye: Vector3<f64>, target: Vector3<f64>, aspect: f64) -> Camera {
     look(
         eye,
         target,
@@ -259,14 +265,7 @@ pub fn around(
     let toward = smoothed_heading + std::f64::consts::PI + yaw;
     let flat = Vector3::new(toward.cos(), toward.sin(), 0.0) * pitch.cos();
     let eye = target + (flat + Vector3::new(0.0, 0.0, pitch.sin())) * distance;
-    look(
-        eye,
-        target,
-        Vector3::z(),
-        aspect,
-        55_f64.to_radians(),
-        (0.3, 3000.0),
-    )
+    close_lens(eye, target, aspect)
 }
 
 /// How much of the frame's height a trackside camera gives the car's surroundings, m: the

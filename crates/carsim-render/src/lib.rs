@@ -537,30 +537,10 @@ impl Renderer {
                 adapter: self.adapter().to_owned(),
             });
         }
-        let prepared = self.prepare(track, view, width, height);
-        let cam = prepared.camera;
-        let buffers = self.buffers(
-            (view.seen_from_above(), self.reach(view)),
-            &cam,
-            &prepared.cars,
-            prepared.counts.0,
-        );
-        let (previous_view_proj, shutter) = self.remember(&cam, view);
-        let draw = gpu::Draw {
-            camera: &cam,
-            previous_view_proj,
-            shutter,
-            size: self.scene_size((width, height)),
-            sky: !view.seen_from_above(),
-            buffers: &buffers,
-            shadows: Some((&prepared.shadows, prepared.counts.1)),
-            sun: prepared.sun(),
-            surface_detail: self.surface_detail.get(),
-            blur_samples: self.blur_samples.get(),
-        };
-        let mut image = self
-            .headless
-            .render(&self.gpu, &self.pipelines, &draw, width, height)?;
+        let mut image = self.with_frame(track, view, (width, height), |draw| {
+            self.headless
+                .render(&self.gpu, &self.pipelines, draw, width, height)
+        })?;
         if let Some(hud) = hud {
             hud::draw(&mut image, hud);
         }
@@ -578,6 +558,31 @@ impl Renderer {
         track: &carsim_world::Track,
         view: &View<'_>,
     ) {
+        self.with_frame(track, view, size, |draw| {
+            let mut depth = self.depth.borrow_mut();
+            let depth_view = gpu::Depth::view(&mut depth, &self.gpu.device, draw.size);
+            let mut scene = self.window_scene.borrow_mut();
+            let scene = gpu::SceneTargets::view(
+                &mut scene,
+                &self.gpu.device,
+                self.pipelines.format(),
+                draw.size,
+            );
+            self.pipelines
+                .render(&self.gpu, encoder, scene, target, size, depth_view, draw);
+        });
+    }
+
+    /// Makes ready a frame of `view` for an output of `size` pixels (its camera, its cars,
+    /// shadows and buffers, the motion blur's memory of the frame before) and hands what to
+    /// draw to `render`: the one sequence a headless frame and a window's frame share.
+    fn with_frame<R>(
+        &self,
+        track: &carsim_world::Track,
+        view: &View<'_>,
+        size: (u32, u32),
+        render: impl FnOnce(&gpu::Draw<'_>) -> R,
+    ) -> R {
         let prepared = self.prepare(track, view, size.0, size.1);
         let cam = prepared.camera;
         let buffers = self.buffers(
@@ -587,30 +592,18 @@ impl Renderer {
             prepared.counts.0,
         );
         let (previous_view_proj, shutter) = self.remember(&cam, view);
-        let scene_size = self.scene_size(size);
-        let draw = gpu::Draw {
+        render(&gpu::Draw {
             camera: &cam,
             previous_view_proj,
             shutter,
-            size: scene_size,
+            size: self.scene_size(size),
             sky: !view.seen_from_above(),
             buffers: &buffers,
             shadows: Some((&prepared.shadows, prepared.counts.1)),
             sun: prepared.sun(),
             surface_detail: self.surface_detail.get(),
             blur_samples: self.blur_samples.get(),
-        };
-        let mut depth = self.depth.borrow_mut();
-        let depth_view = gpu::Depth::view(&mut depth, &self.gpu.device, scene_size);
-        let mut scene = self.window_scene.borrow_mut();
-        let scene = gpu::SceneTargets::view(
-            &mut scene,
-            &self.gpu.device,
-            self.pipelines.format(),
-            scene_size,
-        );
-        self.pipelines
-            .render(&self.gpu, encoder, scene, target, size, depth_view, &draw);
+        })
     }
 
     /// The camera a frame before and the shutter for this frame; remembers this frame's

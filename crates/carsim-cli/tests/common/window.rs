@@ -195,3 +195,54 @@ pub fn wait_for(what: &str, limit: Duration, mut done: impl FnMut() -> bool) {
         std::thread::sleep(Duration::from_millis(300));
     }
 }
+
+/// `carsim` started with `args` in the window server `x`, in a home of its own under `dir`
+/// (its data folder `dir/data`, a private runtime folder), its standard error going to
+/// `dir/stderr.txt` (read it with [`log_of`]).
+pub fn play(x: &Xvfb, dir: &Path, args: &[&std::ffi::OsStr]) -> Child {
+    let runtime = dir.join("run");
+    std::fs::create_dir_all(&runtime).unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let stderr = std::fs::File::create(dir.join("stderr.txt")).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_carsim"))
+        .args(args)
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("HOME", dir.as_os_str())
+        .env("XDG_DATA_HOME", dir.join("data"))
+        .env("XDG_RUNTIME_DIR", &runtime)
+        .stdout(Stdio::null())
+        .stderr(stderr)
+        .spawn()
+        .unwrap()
+}
+
+/// What a game started by [`play`] in `dir` has written to its standard error so far.
+pub fn log_of(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("stderr.txt")).unwrap_or_default()
+}
+
+/// Waits for the game's window to appear (failing if the game exits first, with its log);
+/// the window's id.
+pub fn window_of(x: &Xvfb, game: &mut Child, dir: &Path) -> String {
+    let mut id = String::new();
+    wait_for("the window", Duration::from_secs(120), || {
+        assert!(
+            game.try_wait().unwrap().is_none(),
+            "carsim play exited: {}",
+            log_of(dir)
+        );
+        let out = x.run("xdotool", &["search", "--name", "^carsim$"]);
+        id = String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .next()
+            .unwrap_or("")
+            .to_owned();
+        out.status.success() && !id.is_empty()
+    });
+    id
+}
