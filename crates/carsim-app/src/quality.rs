@@ -131,6 +131,10 @@ const SETTLE: usize = 10;
 const HEADROOM: f64 = 0.75;
 /// After a step up had to be taken back, that step is not tried again for this many windows.
 const BACKOFF_WINDOWS: u32 = 40;
+/// After a step up from the bottom showed that the step below pays, it is not tried again for
+/// this many windows (about three minutes at 30 frames a second), nor a step below a level it
+/// showed to be enough for as long.
+const PROBE_BACKOFF_WINDOWS: u32 = 400;
 /// A step down pays if the frames after it saved at least this share of what the level's cost
 /// promised (a smaller scale that only adds the pass scaling it up saves nothing, and is taken
 /// back; the blur's fewer samples promise little, and keep what they save).
@@ -156,6 +160,11 @@ pub struct QualityController {
     /// windows have passed: going down to them made the frames no faster.
     floor: usize,
     floor_backoff: u32,
+    /// A step up from the lowest level allowed, taken while even that was too slow to see
+    /// whether the step below it pays on its own: the level it came from and its median (s).
+    probe: Option<(usize, f64)>,
+    /// No probe is taken until this many windows have passed.
+    probe_backoff: u32,
     lowest: usize,
 }
 
@@ -175,6 +184,8 @@ impl QualityController {
             last_drop: None,
             floor: LEVELS.len() - 1,
             floor_backoff: 0,
+            probe: None,
+            probe_backoff: 0,
             lowest: level,
         }
     }
@@ -195,9 +206,10 @@ impl QualityController {
     }
 
     /// Counts a frame that took `elapsed`; at "auto", steps down when a window's median is
-    /// slower than 30 frames a second (to the first step whose pixels should fit), and up one
-    /// step when the step above would still be well within it. Returns whether the level
-    /// changed.
+    /// slower than 30 frames a second (to the first step whose pixels should fit), up one
+    /// step when the step above would still be well within it, and, at the lowest step
+    /// allowed with frames still too slow, up one step for a window to see whether the step
+    /// below pays. Returns whether the level changed.
     pub fn frame(&mut self, elapsed: Duration) -> bool {
         if self.quality != Quality::Auto {
             return false;
@@ -221,8 +233,25 @@ impl QualityController {
         if self.floor_backoff == 0 {
             self.floor = LEVELS.len() - 1;
         }
+        self.probe_backoff = self.probe_backoff.saturating_sub(1);
         let target = TARGET_FRAME.as_secs_f64();
         let before = self.level;
+        // A drop of several steps pays as a whole even where its last step saves nothing (the
+        // blur's share pays for it), and then nothing says to leave that step, since the
+        // frames are too slow to step up: so one step up from the bottom is tried, and kept
+        // if the frames grew by less than half what the step promised to save.
+        if let Some((low, was)) = self.probe.take() {
+            let up = self.level;
+            if median <= was * (1.0 + PAID * (cost(up) / cost(low) - 1.0)) {
+                self.floor = up;
+                self.floor_backoff = PROBE_BACKOFF_WINDOWS;
+            } else {
+                self.level = low;
+                self.probe_backoff = PROBE_BACKOFF_WINDOWS;
+            }
+            self.settle = SETTLE;
+            return self.level != before;
+        }
         // A step down that made the frames no faster (where the scene's pixels are not what
         // limits the frame, a smaller scale only adds the pass that scales it up) is taken
         // back, and nothing below it is tried for a while.
@@ -250,6 +279,13 @@ impl QualityController {
                 .unwrap_or(self.floor);
             self.last_raise = None;
             self.last_drop = Some((from, median));
+        } else if median > target
+            && self.level == self.floor
+            && self.level > self.ceiling
+            && self.probe_backoff == 0
+        {
+            self.probe = Some((self.level, median));
+            self.level -= 1;
         } else if self.level > self.ceiling {
             let up = self.level - 1;
             if median * cost(up) / cost(self.level) < HEADROOM * target {
@@ -398,6 +434,52 @@ mod tests {
         }
         let at_low = levels[500..].iter().filter(|&&k| k == LOW).count();
         assert!(at_low * 10 >= 500 * 9, "{:?}", &levels[500..600]);
+    }
+
+    #[test]
+    fn a_machine_too_slow_for_every_step_keeps_the_scenery_where_drawing_less_saves_nothing() {
+        // Six times too slow at full quality: no step's estimate fits, so it goes straight to
+        // the last. There drawing less of the scenery saves nothing (the frame costs what half
+        // scale with everything drawn costs): the step is taken back, though the drop as a
+        // whole paid, and nothing flips after.
+        let mut controller = QualityController::new(Quality::Auto);
+        let mut levels = Vec::new();
+        for _ in 0..2_000 {
+            let k = LEVELS
+                .iter()
+                .position(|x| *x == controller.level())
+                .unwrap();
+            let ms = 33.0 * 6.0 * cost(k.min(LOW)) / cost(0);
+            controller.frame(Duration::from_secs_f64(ms / 1e3));
+            levels.push(k);
+        }
+        assert!(
+            levels.contains(&(LEVELS.len() - 1)),
+            "it went to the last step first: {:?}",
+            &levels[..100]
+        );
+        let at_low = levels[300..].iter().filter(|&&k| k == LOW).count();
+        assert!(
+            at_low * 100 >= (levels.len() - 300) * 97,
+            "{at_low} of {} frames at half scale with everything drawn: {:?}",
+            levels.len() - 300,
+            &levels[300..400]
+        );
+        // Where the last step does pay, the one step up tried from it is taken back, and not
+        // tried again for minutes.
+        let mut controller = QualityController::new(Quality::Auto);
+        let levels = run(&mut controller, 6.0, 2_000);
+        let at_last = levels[300..]
+            .iter()
+            .filter(|&&k| k == LEVELS.len() - 1)
+            .count();
+        assert!(
+            at_last * 100 >= (levels.len() - 300) * 97,
+            "{at_last} of {} frames at the last step: {:?}",
+            levels.len() - 300,
+            &levels[300..400]
+        );
+        assert!(changes(&levels[300..]) <= 2, "{:?}", &levels[300..]);
     }
 
     /// A machine whose frame is not bound by the scene's pixels (lavapipe under Xvfb: the
