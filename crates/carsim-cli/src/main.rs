@@ -606,6 +606,10 @@ struct RenderFlags {
     /// The camera, as in the replay theatre (`carsim play --replay`).
     #[arg(long, value_enum, default_value_t = RenderCameraArg::Chase)]
     camera: RenderCameraArg,
+    /// The car the camera follows, whose instruments the HUD shows and from behind which the
+    /// sound is heard: its place in the recording, 0 (the player, in a race) first.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    car: usize,
     /// Draw without motion blur (it is on by default: each frame is blurred along the
     /// motion since the one before, as a film camera's half-open shutter would).
     #[arg(long)]
@@ -632,6 +636,7 @@ impl RenderFlags {
             fps: self.fps,
             size: snapshot::size(&self.size)?,
             camera: self.camera.into(),
+            car: self.car,
             motion_blur: !self.no_motion_blur,
             video_sound: !self.no_sound,
             force: self.force,

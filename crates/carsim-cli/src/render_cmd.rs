@@ -53,6 +53,8 @@ pub struct RenderArgs<'a> {
     pub size: (u32, u32),
     /// The camera (the replay theatre's: the same shots, eased and cut alike).
     pub camera: TheatreCamera,
+    /// The car followed (its place in the recording).
+    pub car: usize,
     /// Blur motion between frames.
     pub motion_blur: bool,
     /// Give the MP4 its soundtrack.
@@ -113,8 +115,18 @@ pub fn run(args: &RenderArgs<'_>) -> Result<()> {
     // Everything that can be refused is read before any file is made.
     let go = crate::soundtrack::go_time(rec);
     let (from, to) = time_range(args.range, go, scene.duration())?;
+    if args.car >= scene.cars() {
+        return Err(crate::status::Usage(format!(
+            "--car {}: {} holds {} cars, 0 to {}",
+            args.car,
+            file.display(),
+            scene.cars(),
+            scene.cars() - 1
+        ))
+        .into());
+    }
     let sound = if args.audio.is_some() || (args.video.is_some() && args.video_sound) {
-        crate::soundtrack::render(rec)
+        crate::soundtrack::render(rec, args.car)
             .with_context(|| format!("{}: cannot make its soundtrack", file.display()))?
     } else {
         Vec::new()
@@ -258,7 +270,7 @@ fn prepare_frames_folder(out: &Path) -> Result<()> {
 }
 
 /// Draws the frames of `range` (s after GO) of the recording into the PNG folder and the
-/// videos, with the replay theatre's camera following the player's car, and returns how many.
+/// videos, with the replay theatre's camera following the chosen car, and returns how many.
 fn draw_frames(
     args: &RenderArgs<'_>,
     scene: ReplayScene,
@@ -277,6 +289,8 @@ fn draw_frames(
     let time_at = |frame: usize| from + frame as f64 / fps;
     let mut theatre = Theatre::new(scene);
     theatre.set_camera(args.camera);
+    // The car was checked against the recording before any file was made.
+    theatre.follow(args.car);
     for frame in 0..frames {
         let time = time_at(frame);
         theatre.play_to(time);
@@ -292,7 +306,7 @@ fn draw_frames(
             shot: shown.shot,
             room_for_hud: true,
         };
-        let hud = theatre.scene().hud(0, time);
+        let hud = theatre.scene().hud(args.car, time);
         renderer.set_time(time);
         let statics = theatre.scene().statics();
         let image = renderer.frame_of_view(statics.track(), &view, size.0, size.1, Some(&hud))?;

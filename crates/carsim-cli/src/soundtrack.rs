@@ -16,12 +16,18 @@ pub fn go_time(rec: &Recording) -> f64 {
     (countdown / dt).round() * dt
 }
 
-/// The recording's sound from its first countdown step to its end, interleaved stereo at
-/// 48 kHz.
-pub fn render(rec: &Recording) -> Result<Vec<f32>> {
+/// The recording's sound from its first countdown step to its end, heard from behind car
+/// `heard_from` (its place in the recording), interleaved stereo at 48 kHz.
+pub fn render(rec: &Recording, heard_from: usize) -> Result<Vec<f32>> {
     let steps = rec.states.iter().map(Vec::len).min().unwrap_or(0);
     if steps == 0 {
         bail!("the recording holds no car states");
+    }
+    if heard_from >= rec.states.len() {
+        bail!(
+            "the recording holds {} cars, no car {heard_from}",
+            rec.states.len()
+        );
     }
     let dt = rec.meta.dt;
     let countdown = rec.meta.config.as_ref().map_or(0.0, |c| c.countdown);
@@ -43,18 +49,18 @@ pub fn render(rec: &Recording) -> Result<Vec<f32>> {
                 sounds[car] = car_sound(&states[step - 1]);
             }
         }
-        let player = &sounds[0];
-        let heading = rec.states[0][step.saturating_sub(1).min(steps - 1)].heading;
+        let followed = &sounds[heard_from];
+        let heading = rec.states[heard_from][step.saturating_sub(1).min(steps - 1)].heading;
         mixer.update(
             &sounds,
-            chase_listener(player.position, heading, player.velocity),
+            chase_listener(followed.position, heading, followed.velocity),
         );
         let now = (frame as f64 * dt * 1e9).round() as u64;
         while let Some((event, _)) = events.next_if(|(_, t)| **t <= now) {
             match event {
                 EventMessage::Shift { car, .. } => mixer.shift(*car),
                 EventMessage::WallHit { car, impact_speed } => {
-                    let at = sounds.get(*car).map_or(player.position, |s| s.position);
+                    let at = sounds.get(*car).map_or(followed.position, |s| s.position);
                     mixer.crash(*car, *impact_speed, at);
                 }
                 _ => {}

@@ -195,3 +195,71 @@ fn without_vulkan_the_snapshot_falls_back_to_gl() {
     // The status line (on stderr) names the adapter.
     assert!(err.contains("(Gl)"), "the GL backend drew it: {err}");
 }
+
+#[test]
+fn a_render_follows_the_car_asked_for_and_refuses_one_the_recording_lacks() {
+    let dir = common::dir("render-car");
+    let file = std::path::PathBuf::from(common::recorded_oval_race(&dir));
+    let words = "--from 20 --to 21 --fps 2 --size 320x180";
+    let (player, other) = (dir.join("car-0"), dir.join("car-1"));
+    if !render_frames(&file, &player, words) {
+        return;
+    }
+    assert!(render_frames(&file, &other, &format!("{words} --car 1")));
+    // The chase camera sits behind the car it follows: the player's red livery fills the
+    // middle of the lower half of its frames, and not of the other car's.
+    let red_share = |frames: &std::path::Path, k: usize| {
+        let img = image::open(frames.join(format!("frame-{k:05}.png")))
+            .unwrap()
+            .to_rgb8();
+        let (mut red, mut all) = (0, 0);
+        for y in 95..165 {
+            for x in 110..210 {
+                let [r, g, b] = img.get_pixel(x, y).0.map(f64::from);
+                red += usize::from(r > 110.0 && r > 2.2 * g && r > 2.2 * b);
+                all += 1;
+            }
+        }
+        red as f64 / f64::from(all)
+    };
+    for k in 0..2 {
+        let (mine, theirs) = (red_share(&player, k), red_share(&other, k));
+        assert!(
+            mine > 0.05 && theirs < mine / 4.0,
+            "frame {k}: red {mine:.3} behind the player, {theirs:.3} behind car 1"
+        );
+    }
+    // The sound is heard from behind the car followed: the same length, other samples.
+    let wav = |car: usize| {
+        let path = dir.join(format!("car-{car}.wav"));
+        let out = common::cli("render")
+            .arg(&file)
+            .words("--audio")
+            .arg(&path)
+            .words(&format!("--from 20 --to 21 --car {car}"))
+            .run();
+        common::ok(&out);
+        std::fs::read(&path).unwrap()
+    };
+    let (heard_by_player, heard_by_other) = (wav(0), wav(1));
+    assert_eq!(heard_by_player.len(), heard_by_other.len());
+    assert!(
+        heard_by_player != heard_by_other,
+        "the same sound behind either car"
+    );
+    // A car the recording does not hold: refused before any frame is made.
+    let none = dir.join("car-2");
+    let out = common::cli("render")
+        .arg(&file)
+        .words("--out")
+        .arg(&none)
+        .words("--car 2")
+        .run();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--car 2") && err.contains("2 cars, 0 to 1"),
+        "{err}"
+    );
+    assert!(!none.exists());
+}

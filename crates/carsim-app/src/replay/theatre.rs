@@ -168,6 +168,20 @@ impl Theatre {
         self.followed
     }
 
+    /// Follows car `car` (its place in the recording, 0 the first), as a cut; false, and the
+    /// same car followed, where the recording has no such car.
+    pub fn follow(&mut self, car: usize) -> bool {
+        if car >= self.scene.cars() {
+            return false;
+        }
+        if car != self.followed {
+            self.followed = car;
+            self.heading = None;
+            self.cut = true;
+        }
+        true
+    }
+
     /// The camera.
     pub fn camera(&self) -> TheatreCamera {
         self.camera
