@@ -3,8 +3,9 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use carsim_core::drift::{DriftReport, drift_report};
 use carsim_core::dyno::{DynoReport, DynoSetup, dyno_report};
-use carsim_core::{CarParams, Transmission};
+use carsim_core::{CarModel, CarParams, Transmission};
 use serde::Serialize;
 
 /// Loads car parameters from a TOML file, or the bundled Boxster S.
@@ -28,9 +29,38 @@ struct CarJson<'a> {
     dyno: &'a [DynoReport],
 }
 
-/// Runs every dyno setup and prints the report.
-pub fn run(params_path: Option<&Path>, json: bool) -> Result<()> {
-    let params = load_params(params_path)?;
+#[derive(Serialize)]
+struct RoadTestJson<'a> {
+    params: &'a CarParams,
+    road_test: &'a DriftReport,
+}
+
+/// Prints the car's report: for the seed's model every dyno setup, for the tyre model its
+/// road test. `model` overrides the car file's.
+pub fn run(params_path: Option<&Path>, model: Option<CarModel>, json: bool) -> Result<()> {
+    let mut params = load_params(params_path)?;
+    if let Some(model) = model {
+        params.model = model;
+    }
+    if params.model == CarModel::Std {
+        let origin =
+            params_path.map_or_else(|| "the Boxster S".to_owned(), |p| p.display().to_string());
+        let report = drift_report(&params)
+            .with_context(|| format!("{origin}: no road test of the tyre model"))?;
+        if json {
+            crate::json_out::print_object(
+                "car",
+                &RoadTestJson {
+                    params: &params,
+                    road_test: &report,
+                },
+            )?;
+        } else {
+            print_spec(&params);
+            print_road_test(&report);
+        }
+        return Ok(());
+    }
     let mut reports = Vec::new();
     for transmission in [Transmission::Automatic, Transmission::Manual] {
         for traction_limit in [true, false] {
@@ -156,4 +186,30 @@ fn print_report(r: &DynoReport) {
         })
         .collect();
     println!("  shift points        {}", shifts.join("; "));
+}
+
+fn print_road_test(r: &DriftReport) {
+    println!("\nRoad test: the tyre model (std), automatic gearbox");
+    println!(
+        "  0–100 km/h          {:.2} s (the rear tyres at up to {:.0} % of their grip, slip ratio {:.2})",
+        r.zero_to_100,
+        r.launch_grip_use * 100.0,
+        r.launch_rear_slip
+    );
+    println!("  top speed           {:.1} km/h", r.top_speed_kmh);
+    println!(
+        "  braking 100→0 km/h  {:.1} m at the limit (pedal {:.0} %), {:.1} m with a full pedal{}",
+        r.braking_100_0,
+        r.threshold_pedal * 100.0,
+        r.full_pedal_braking,
+        if r.full_pedal_locks {
+            ", wheels locked"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "  skidpad             {:.2} g on a {:.0} m circle",
+        r.skidpad_g, r.skidpad_radius
+    );
 }

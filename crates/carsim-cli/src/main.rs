@@ -66,6 +66,10 @@ pub struct SessionArgs {
     /// A car parameter file (TOML); the bundled Boxster S when omitted.
     #[arg(long, value_name = "FILE")]
     pub car: Option<PathBuf>,
+    /// The car model for every car, instead of the car file's `model`: `seed` (the seed's
+    /// traction limit and slide) or `std` (the single-track drift model with Pacejka tyres).
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
     /// Laps to drive.
     #[arg(long, default_value_t = 3, value_parser = laps_parser())]
     pub laps: u32,
@@ -159,6 +163,25 @@ impl RecordFormatArg {
         match self {
             RecordFormatArg::Protobuf => carsim_telemetry::RecordFormat::Protobuf,
             RecordFormatArg::Json => carsim_telemetry::RecordFormat::Json,
+        }
+    }
+}
+
+/// The car models `--model` chooses between.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelArg {
+    /// The seed's model ("arcade"): a traction limit and a predictable slide.
+    Seed,
+    /// The single-track drift model ("simulation"): Pacejka tyres, wheel speeds, yaw inertia
+    /// and load transfer.
+    Std,
+}
+
+impl From<ModelArg> for carsim_core::CarModel {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Seed => carsim_core::CarModel::Seed,
+            ModelArg::Std => carsim_core::CarModel::Std,
         }
     }
 }
@@ -448,6 +471,10 @@ carsim render race.mcap --out frames --audio race.wav --from 60 --to 90"
         /// A car parameter file (TOML); the bundled Boxster S when omitted.
         #[arg(long, value_name = "FILE")]
         params: Option<PathBuf>,
+        /// Report on this model instead of the car file's: `seed` runs the dyno, `std` the
+        /// tyre model's road test (launch, top speed, braking, skidpad).
+        #[arg(long, value_enum)]
+        model: Option<ModelArg>,
         /// Print JSON instead of tables.
         #[arg(long)]
         json: bool,
@@ -765,7 +792,11 @@ fn run(cli: Cli) -> Result<()> {
                 &out,
             )
         }
-        Some(Command::Car { params, json }) => car_report::run(params.as_deref(), json),
+        Some(Command::Car {
+            params,
+            model,
+            json,
+        }) => car_report::run(params.as_deref(), model.map(Into::into), json),
         Some(Command::Bench { runs, json }) => bench::run(runs, json),
         Some(Command::Completions { shell }) => {
             use clap::CommandFactory;

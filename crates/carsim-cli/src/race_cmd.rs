@@ -339,7 +339,7 @@ pub fn race(
 ) -> Result<()> {
     check_dt(session.dt)?;
     let (track, track_text) = crate::tracks::load_with_text(&session.track)?;
-    let params = load_params(session.car.as_deref())?;
+    let params = session_params(session)?;
     let mut config = RaceConfig::default();
     config.laps = session.laps;
     config.opponents = opponents;
@@ -525,7 +525,7 @@ pub fn trial(
 ) -> Result<()> {
     check_dt(session.dt)?;
     let (track, track_text) = crate::tracks::load_with_text(&session.track)?;
-    let params = load_params(session.car.as_deref())?;
+    let params = session_params(session)?;
     if let Some(explicit) = &records {
         check_records_path(explicit)?;
     }
@@ -734,4 +734,20 @@ fn print_trial(
         (false, p) => println!("  record {}", time(p)),
     }
     Ok(())
+}
+
+/// The session's car: its file (or the Boxster) with `--model` applied.
+fn session_params(session: &SessionArgs) -> Result<carsim_core::CarParams> {
+    let mut params = load_params(session.car.as_deref())?;
+    if let Some(model) = session.model {
+        params.model = model.into();
+        // The car file was valid for its own model; the other one may need more of it.
+        params.validate().with_context(|| {
+            format!(
+                "--model {}: the car cannot be driven by it",
+                params.model.name()
+            )
+        })?;
+    }
+    Ok(params)
 }

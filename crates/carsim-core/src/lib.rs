@@ -27,12 +27,13 @@
 //! | you want | look at |
 //! |---|---|
 //! | to drive a car | [`Car`] ([`Car::step`] with [`Controls`] and the [`Ground`] under it), [`CarState`] |
+//! | a car of either model (the seed's or the tyres') | [`Vehicle`], chosen by [`CarParams::model`] |
 //! | the car's numbers | [`CarParams`] (TOML, validated) and its parts in [`params`] |
 //! | the gearbox | [`Gear`], [`Transmission`], the shift logic in [`gearbox`] |
 //! | the engine's torque and rpm | [`engine`] |
 //! | what a car can do on a dyno | [`dyno`] (acceleration, top speed, shift points), [`grade`] (the steepest hill it can climb) |
 //! | the forces, alone | [`forces`] (drag, rolling, slopes, lateral) |
-//! | the single-track drift model | [`drift`] |
+//! | the single-track drift model: its right-hand side, the car it drives, the road test | [`drift`] ([`drift::DriftCar`], [`drift::drift_report`]) |
 //! | deterministic maths | [`math`] (libm, the same bits on every platform) |
 //! | the workload carsim's benchmarks time | [`workload`] |
 //!
@@ -55,13 +56,15 @@ pub mod math;
 mod ode;
 pub mod params;
 mod params_check;
+mod vehicle;
 pub mod workload;
 
 pub use car::{Car, CarState, Ground, StepOutcome};
 pub use error::ParamsError;
 pub use gearbox::{Gear, Transmission};
 pub use input::Controls;
-pub use params::CarParams;
+pub use params::{CarModel, CarParams};
+pub use vehicle::Vehicle;
 
 /// Small helpers the other carsim crates share: a stable hash, short quotes of text, and line
 /// and column numbers for error messages.

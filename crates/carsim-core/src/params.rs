@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::drift::PacejkaTyre;
 use crate::error::{ParamsError, line_column};
 
 /// The largest parameter text accepted, so a hostile file cannot exhaust memory.
@@ -33,6 +34,69 @@ pub struct CarParams {
     pub steering: SteeringParams,
     /// How raw driver inputs are weighted (the seed's "User Input" chapter).
     pub inputs: InputParams,
+    /// Which model drives the car unless a caller chooses another (`model = "std"`).
+    #[serde(default)]
+    pub model: CarModel,
+    /// What the tyre model needs beyond the body: inertias and the brakes' torque. Car files
+    /// for the seed's model alone may leave it out.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chassis: Option<ChassisParams>,
+}
+
+/// The two models a car can be driven by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CarModel {
+    /// The seed's model ("arcade"): a traction limit and a predictable slide, no tyre curve.
+    #[default]
+    Seed,
+    /// The single-track drift model with Pacejka tyres ("simulation"): wheel speeds, yaw
+    /// inertia and load transfer ([`crate::drift::DriftCar`]).
+    Std,
+}
+
+impl CarModel {
+    /// The name a car file and `--model` use.
+    pub fn name(self) -> &'static str {
+        match self {
+            CarModel::Seed => "seed",
+            CarModel::Std => "std",
+        }
+    }
+}
+
+impl std::str::FromStr for CarModel {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "seed" => Ok(CarModel::Seed),
+            "std" => Ok(CarModel::Std),
+            other => Err(format!(
+                "no car model \"{other}\"; the models are seed and std"
+            )),
+        }
+    }
+}
+
+/// What the tyre model ([`CarModel::Std`]) needs beyond [`BodyParams`]; the axle distances
+/// come from the wheelbase and the weight split, the centre of gravity's height from the body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChassisParams {
+    /// Yaw moment of inertia about the centre of gravity, kg·m².
+    pub yaw_inertia: f64,
+    /// Spin inertia of the front axle's two wheels, kg·m².
+    pub front_wheel_inertia: f64,
+    /// Spin inertia of the rear axle's two wheels with their drive shafts, kg·m².
+    pub rear_wheel_inertia: f64,
+    /// Spin inertia of the engine's crankshaft, flywheel and clutch, kg·m². In gear it turns
+    /// with the rear wheels, (gear ratio × final drive)² times as heavy there.
+    pub engine_inertia: f64,
+    /// Braking torque of the four brakes together at full pedal, N·m.
+    pub brake_torque: f64,
+    /// Share of the braking torque on the front axle.
+    pub brake_front_share: f64,
 }
 
 /// Mass, dimensions and aerodynamics.
@@ -75,6 +139,11 @@ pub struct TyreParams {
     pub kinetic_friction: f64,
     /// Rolling friction μ_r.
     pub rolling_friction: f64,
+    /// The Magic Formula the tyre model uses (`[tyres.magic_formula]`): coefficients a car
+    /// file leaves out are CommonRoad's ([`PacejkaTyre::commonroad`]). The seed's model
+    /// does not read it.
+    #[serde(default)]
+    pub magic_formula: PacejkaTyre,
 }
 
 /// The engine.
@@ -209,6 +278,7 @@ impl CarParams {
                 static_friction: 1.0,
                 kinetic_friction: 0.8,
                 rolling_friction: 0.015,
+                magic_formula: PacejkaTyre::commonroad(),
             },
             engine: EngineParams {
                 idle_rpm: 1000.0,
@@ -263,6 +333,15 @@ impl CarParams {
                 steer_speed_halving: 20.0,
                 reverse_hold_time: 0.3,
             },
+            model: CarModel::Seed,
+            chassis: Some(ChassisParams {
+                yaw_inertia: 1840.0,
+                front_wheel_inertia: 2.0,
+                rear_wheel_inertia: 2.4,
+                engine_inertia: 0.2,
+                brake_torque: 6500.0,
+                brake_front_share: 0.66,
+            }),
         }
     }
 

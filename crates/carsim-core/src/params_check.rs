@@ -149,10 +149,58 @@ impl CarParams {
             );
         }
         check.ranges(self, STEERING_AND_INPUTS);
+        self.validate_tyre_model(&mut check);
         if check.first.is_none() {
             self.check_derived(&mut check);
         }
         check.finish()
+    }
+
+    /// What the tyre model reads: the chassis (required when the car file chooses that
+    /// model) and a Magic Formula whose peak, shape and stiffness make a tyre.
+    fn validate_tyre_model(&self, check: &mut Checker) {
+        if let Some(c) = &self.chassis {
+            check.within("chassis.yaw_inertia", c.yaw_inertia, 1.0, 1e6, "kg·m²");
+            check.within(
+                "chassis.front_wheel_inertia",
+                c.front_wheel_inertia,
+                0.01,
+                1e3,
+                "kg·m²",
+            );
+            check.within(
+                "chassis.rear_wheel_inertia",
+                c.rear_wheel_inertia,
+                0.01,
+                1e3,
+                "kg·m²",
+            );
+            check.within(
+                "chassis.engine_inertia",
+                c.engine_inertia,
+                0.0,
+                100.0,
+                "kg·m²",
+            );
+            check.within("chassis.brake_torque", c.brake_torque, 1.0, 1e6, "N·m");
+            check.fraction("chassis.brake_front_share", c.brake_front_share);
+        } else if self.model == crate::CarModel::Std {
+            check.fail(
+                "chassis",
+                "the car chooses the tyre model (model = \"std\"), which needs a [chassis] section"
+                    .to_owned(),
+            );
+        }
+        let t = &self.tyres.magic_formula;
+        for (name, value) in t.coefficients() {
+            check.finite(&format!("tyres.magic_formula.{name}"), value);
+        }
+        check.within("tyres.magic_formula.p_dx1", t.p_dx1, 0.05, 5.0, "");
+        check.within("tyres.magic_formula.p_dy1", t.p_dy1, 0.05, 5.0, "");
+        check.within("tyres.magic_formula.p_cx1", t.p_cx1, 0.1, 3.0, "");
+        check.within("tyres.magic_formula.p_cy1", t.p_cy1, 0.1, 3.0, "");
+        check.within("tyres.magic_formula.p_kx1", t.p_kx1, 0.1, 1e3, "");
+        check.within("tyres.magic_formula.p_ky1", t.p_ky1, -1e3, -0.1, "");
     }
 
     /// 1 to 10 forward gears, each within range and below the one before.

@@ -20,6 +20,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use crate::feel::Feel;
 use crate::personality::Personality;
 use crate::rng::SplitMix64;
 
@@ -61,6 +62,9 @@ pub struct AiDriver {
     profile: Arc<[f64]>,
     /// Its wander across the road at each track sample, m (see [`wander_table`]).
     wander: Arc<[f64]>,
+    /// Its feel for a car with tyres (unused with the seed's model).
+    #[serde(default)]
+    feel: Feel,
 }
 
 /// The speed profile of a driver on a track: at each sample the curve speed
@@ -197,6 +201,7 @@ impl AiDriver {
             },
             profile,
             wander,
+            feel: Feel::default(),
         }
     }
 
@@ -285,11 +290,26 @@ impl AiDriver {
         } else {
             (0.0, (0.3 * (-error - 2.0) + 0.1).min(1.0))
         };
-        Controls {
+        let controls = Controls {
             throttle,
             brake,
             steer,
             ..Controls::default()
+        };
+        match car.car().tyres() {
+            Some(tyres) => {
+                let params = car.car().params();
+                self.feel.apply(
+                    controls,
+                    tyres,
+                    v,
+                    s.acceleration,
+                    params.steering.max_wheel_angle_deg.to_radians(),
+                    params.body.wheelbase,
+                    dt,
+                )
+            }
+            None => controls,
         }
     }
 }

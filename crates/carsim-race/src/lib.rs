@@ -46,6 +46,7 @@
 mod ai;
 pub mod config;
 mod digest;
+mod feel;
 pub mod laptime;
 mod personality;
 mod race;

@@ -2,7 +2,7 @@
 //! personalities keep their order, rubber-banding closes the gap to a slow player, and the
 //! same seed gives the same race to the last bit.
 
-use carsim_core::CarParams;
+use carsim_core::{CarModel, CarParams};
 use carsim_race::{
     Phase, PlayerDriver, Race, RaceConfig, RaceEvent, RaceResults, drivers::ControlsScript,
 };
@@ -23,8 +23,21 @@ fn total(results: &RaceResults, driver: &str) -> f64 {
 /// Runs a race, counting each car's wall touches: a touch is a run of wall hits with no gap
 /// of half a second.
 fn race_counting_wall_touches(track: &str, config: RaceConfig) -> (RaceResults, Vec<u32>) {
+    race_of_model_counting_wall_touches(track, CarModel::Seed, config)
+}
+
+/// The same with the car driven by `model`.
+fn race_of_model_counting_wall_touches(
+    track: &str,
+    model: CarModel,
+    config: RaceConfig,
+) -> (RaceResults, Vec<u32>) {
     let track = carsim_world::bundled_track(track).unwrap();
-    let mut race = Race::new(track, CarParams::boxster_s(), config).unwrap();
+    let params = CarParams {
+        model,
+        ..CarParams::boxster_s()
+    };
+    let mut race = Race::new(track, params, config).unwrap();
     let cars = race.world().cars().len();
     let (mut touches, mut last_hit) = (vec![0u32; cars], vec![f64::NEG_INFINITY; cars]);
     let results = race.run(|race| {
@@ -63,8 +76,19 @@ fn wall_touches_are_counted_once_each() {
 
 #[test]
 fn a_three_lap_race_finishes_on_every_track() {
+    three_lap_races_finish_on_every_track(CarModel::Seed);
+}
+
+#[test]
+fn a_three_lap_race_of_the_tyre_model_finishes_on_every_track() {
+    // The autopilot and the AI drive the tyre model with a driver's feel for its grip: no
+    // spin, no wheel locked into the gravel, no reset.
+    three_lap_races_finish_on_every_track(CarModel::Std);
+}
+
+fn three_lap_races_finish_on_every_track(model: CarModel) {
     for name in carsim_world::bundled_names() {
-        let (r, touches) = race_counting_wall_touches(name, RaceConfig::default());
+        let (r, touches) = race_of_model_counting_wall_touches(name, model, RaceConfig::default());
         // The invented tracks have their walls at the road's edge; the circuits' walls stand
         // behind 6–12 m of run-off, narrower inside tight turns.
         println!("{name}: wall touches {touches:?}, player first");

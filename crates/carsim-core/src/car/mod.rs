@@ -608,7 +608,7 @@ impl Car {
 }
 
 /// The sine and cosine of the angle whose tangent is `grade`.
-fn grade_sin_cos(grade: f64) -> (f64, f64) {
+pub(crate) fn grade_sin_cos(grade: f64) -> (f64, f64) {
     let cos = 1.0 / (1.0 + grade * grade).sqrt();
     (grade * cos, cos)
 }
@@ -620,13 +620,13 @@ fn finite_or_zero(x: f64) -> f64 {
 /// The throttle reverse leaves at `speed` (m/s, negative backwards) under a top speed of
 /// `limit` m/s: all of it up to a metre per second below the limit, then less, none at it.
 /// Real cars' reverse is geared and governed for manoeuvring, not for speed.
-fn reverse_governor(throttle: f64, speed: f64, limit: f64) -> f64 {
+pub(crate) fn reverse_governor(throttle: f64, speed: f64, limit: f64) -> f64 {
     throttle * (limit - speed.abs()).clamp(0.0, 1.0)
 }
 
 /// Throttle and brake from the pedal axis. With the automatic gearbox in reverse the pedals swap
 /// roles, so the brake pedal drives backward and the throttle pedal brakes (arcade convention).
-fn pedals(axis: f64, gear: Gear, transmission: Transmission) -> (f64, f64) {
+pub(crate) fn pedals(axis: f64, gear: Gear, transmission: Transmission) -> (f64, f64) {
     let forward = (axis.max(0.0), (-axis).max(0.0));
     match (transmission, gear) {
         (Transmission::Automatic, Gear::Reverse) => (forward.1, forward.0),
@@ -635,7 +635,7 @@ fn pedals(axis: f64, gear: Gear, transmission: Transmission) -> (f64, f64) {
 }
 
 /// An angle in (−π, π].
-fn wrap_angle(angle: f64) -> f64 {
+pub(crate) fn wrap_angle(angle: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     if angle > -PI && angle <= PI {
         angle

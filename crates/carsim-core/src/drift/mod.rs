@@ -9,11 +9,17 @@
 //! still expects): a Python test of carsim's package compares them on 10,000 random states to
 //! 1e-12. It is a model beside the seed's car ([`crate::Car`]), which stays the default.
 
+mod car;
+mod car_rhs;
+mod report;
 mod rhs;
 mod tyre;
 
 use serde::{Deserialize, Serialize};
 
+pub use car::{DriftCar, TyreState};
+pub use car_rhs::AxleForces;
+pub use report::{DriftReport, SKIDPAD_RADIUS, drift_report};
 pub use rhs::drift_rhs;
 pub use tyre::PacejkaTyre;
 

@@ -10,6 +10,7 @@ use crate::math::{atan, cos, sin};
 /// [`PacejkaTyre::commonroad`]).
 #[allow(missing_docs)] // the coefficients are Pacejka's, named as in the literature
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PacejkaTyre {
     pub p_cx1: f64,
     pub p_dx1: f64,
@@ -43,6 +44,12 @@ pub struct PacejkaTyre {
     pub r_vy4: f64,
     pub r_vy5: f64,
     pub r_vy6: f64,
+}
+
+impl Default for PacejkaTyre {
+    fn default() -> Self {
+        PacejkaTyre::commonroad()
+    }
 }
 
 impl PacejkaTyre {
@@ -82,6 +89,44 @@ impl PacejkaTyre {
             r_vy5: 1.9,
             r_vy6: -10.704,
         }
+    }
+
+    /// Every coefficient with its name, in the struct's order.
+    pub fn coefficients(&self) -> [(&'static str, f64); 32] {
+        [
+            ("p_cx1", self.p_cx1),
+            ("p_dx1", self.p_dx1),
+            ("p_dx3", self.p_dx3),
+            ("p_ex1", self.p_ex1),
+            ("p_kx1", self.p_kx1),
+            ("p_hx1", self.p_hx1),
+            ("p_vx1", self.p_vx1),
+            ("r_bx1", self.r_bx1),
+            ("r_bx2", self.r_bx2),
+            ("r_cx1", self.r_cx1),
+            ("r_ex1", self.r_ex1),
+            ("r_hx1", self.r_hx1),
+            ("p_cy1", self.p_cy1),
+            ("p_dy1", self.p_dy1),
+            ("p_dy3", self.p_dy3),
+            ("p_ey1", self.p_ey1),
+            ("p_ky1", self.p_ky1),
+            ("p_hy1", self.p_hy1),
+            ("p_hy3", self.p_hy3),
+            ("p_vy1", self.p_vy1),
+            ("p_vy3", self.p_vy3),
+            ("r_by1", self.r_by1),
+            ("r_by2", self.r_by2),
+            ("r_by3", self.r_by3),
+            ("r_cy1", self.r_cy1),
+            ("r_ey1", self.r_ey1),
+            ("r_hy1", self.r_hy1),
+            ("r_vy1", self.r_vy1),
+            ("r_vy3", self.r_vy3),
+            ("r_vy4", self.r_vy4),
+            ("r_vy5", self.r_vy5),
+            ("r_vy6", self.r_vy6),
+        ]
     }
 
     /// The longitudinal force of pure slip `kappa` at camber `gamma` under load `f_z`, N.

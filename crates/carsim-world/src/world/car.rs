@@ -1,6 +1,6 @@
 //! A car in the world: the core car and everything the world keeps about it between steps.
 
-use carsim_core::{Car, CarState, math};
+use carsim_core::{CarState, Vehicle, math};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -42,7 +42,7 @@ pub(super) struct Placement {
 /// serialisable: a world's cars are its snapshot.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct WorldCar {
-    pub(super) car: Car,
+    pub(super) car: Vehicle,
     pub(super) options: CarOptions,
     pub(super) z: f64,
     pub(super) vertical_speed: f64,
@@ -79,7 +79,7 @@ pub struct WorldCar {
 
 impl WorldCar {
     /// The core car (state, parameters).
-    pub fn car(&self) -> &Car {
+    pub fn car(&self) -> &Vehicle {
         &self.car
     }
 

@@ -34,7 +34,7 @@ mod wall_response;
 
 use std::sync::Arc;
 
-use carsim_core::{Car, CarParams, ParamsError};
+use carsim_core::{CarParams, ParamsError, Vehicle};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -278,7 +278,7 @@ impl World {
     ) -> Result<CarId, WorldError> {
         let params: Arc<CarParams> = params.into();
         // Checked parameters first: the grade limits are worked out from them.
-        let car = Car::shared(Arc::clone(&params))?.with_transmission(options.transmission);
+        let car = Vehicle::shared(Arc::clone(&params))?.with_transmission(options.transmission);
         let track = self.statics.track();
         track
             .check_drivable_by(&params)
