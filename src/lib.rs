@@ -57,7 +57,7 @@ pub use carsim_world as world;
 
 /// The types most programs use.
 pub mod prelude {
-    pub use carsim_core::{Car, CarParams, CarState, Controls, Ground};
+    pub use carsim_core::{Car, CarModel, CarParams, CarState, Controls, Ground, Vehicle};
     pub use carsim_race::{
         PHYSICS_VERSION, Phase, PlayerDriver, Race, RaceConfig, RaceEvent, RaceResults,
         RaceSnapshot, Role,

@@ -21,19 +21,31 @@ struct Goldens {
     /// A car thrown from wall to wall, full throttle, on every bundled track: the walls of
     /// both sides in curves and on straights (the AI of the default race rarely touches one).
     wall_scrape_digests: Vec<String>,
+    /// The default race with every car driven by the tyre model.
+    tyre_model_race_digest: String,
+    /// The wall scrapes with the tyre model.
+    tyre_model_wall_scrape_digests: Vec<String>,
+}
+
+/// The Boxster driven by `model`.
+fn boxster(model: CarModel) -> CarParams {
+    CarParams {
+        model,
+        ..CarParams::boxster_s()
+    }
 }
 
 /// The state digest of a race whose player's car swings full left and full right every
 /// 2.5 s at full throttle for 40 s. The player must hit a wall, and on a circuit with gravel
 /// traps drive on one, or the digest would not cover them.
-fn wall_scrape_digest(name: &str) -> String {
+fn wall_scrape_digest(name: &str, model: CarModel) -> String {
     let track = carsim::world::bundled_track(name).unwrap();
     let gravel = track.runoff_surface() == carsim::world::track::RunoffSurface::Gravel
         && track.samples().iter().any(|s| s.runoff_left > 0.0);
     let config = RaceConfig::default()
         .with_opponents(1)
         .with_player(PlayerDriver::External);
-    let mut race = Race::new(track, CarParams::boxster_s(), config).unwrap();
+    let mut race = Race::new(track, boxster(model), config).unwrap();
     let player = race.player();
     let (mut wall_hits, mut on_gravel) = (0, 0);
     while race.time() < 40.0 {
@@ -75,18 +87,28 @@ fn regenerating() -> bool {
 const HOW: &str = "if the change is deliberate, bump carsim_race::PHYSICS_VERSION and run \
                    CARSIM_REGENERATE_GOLDENS=1 cargo test -p carsim --test golden";
 
+/// The state digest of the default race (3 laps of the hill, three AI cars) in `model`.
+fn default_race_digest(model: CarModel) -> String {
+    let track = carsim::world::bundled_track("hill").unwrap();
+    Race::new(track, boxster(model), RaceConfig::default())
+        .unwrap()
+        .run(|_| {})
+        .state_digest
+}
+
 #[test]
 fn the_default_race_gives_the_golden_digest() {
-    let track = carsim::world::bundled_track("hill").unwrap();
-    let results = Race::new(track, CarParams::boxster_s(), RaceConfig::default())
-        .unwrap()
-        .run(|_| {});
+    let scrapes = |model| {
+        carsim::world::bundled_names()
+            .map(|name| wall_scrape_digest(name, model))
+            .collect()
+    };
     let now = Goldens {
         physics_version: PHYSICS_VERSION,
-        default_race_digest: results.state_digest,
-        wall_scrape_digests: carsim::world::bundled_names()
-            .map(wall_scrape_digest)
-            .collect(),
+        default_race_digest: default_race_digest(CarModel::Seed),
+        wall_scrape_digests: scrapes(CarModel::Seed),
+        tyre_model_race_digest: default_race_digest(CarModel::Std),
+        tyre_model_wall_scrape_digests: scrapes(CarModel::Std),
     };
     let path = golden("goldens.json");
     if regenerating() {
@@ -105,6 +127,17 @@ fn the_default_race_gives_the_golden_digest() {
     assert_eq!(
         kept.wall_scrape_digests, now.wall_scrape_digests,
         "the wall-scrape races' state digests changed, so the walls' response changed: {HOW}"
+    );
+    assert_eq!(
+        (
+            kept.tyre_model_race_digest,
+            kept.tyre_model_wall_scrape_digests
+        ),
+        (
+            now.tyre_model_race_digest,
+            now.tyre_model_wall_scrape_digests
+        ),
+        "the tyre model's races changed, so its physics' output changed: {HOW}"
     );
 }
 
@@ -190,4 +223,24 @@ fn the_golden_race_has_the_recorded_results() {
     let (mut race, _, _) = golden_race();
     let now = race.run(|_| {});
     assert_eq!(stored.map(|r| &**r), Some(&now), "{HOW}");
+}
+
+#[test]
+fn a_seed_cars_text_and_so_its_records_key_are_what_they_were_before_the_tyre_model() {
+    // Records and ghosts are found by the hash of the car's text as the model driving it
+    // reads it. 89d658664e80ec46 is the hash of the Boxster's text as carsim wrote it before
+    // cars had a model, a chassis and a Magic Formula (the text in the golden recording of
+    // that time): a player's records must not be lost.
+    let now = CarParams::boxster_s().as_driven().to_toml_string();
+    assert_eq!(
+        carsim::core::util::Fnv1a64::hex_of(now.as_bytes()),
+        "89d658664e80ec46",
+        "the seed Boxster's text changed, so its records and ghosts would be lost:\n{now}"
+    );
+    // The tyre model's car is another car, with records of its own.
+    let track = "[track]";
+    assert_ne!(
+        carsim::telemetry::ghost::record_key(track, &boxster(CarModel::Std)),
+        carsim::telemetry::ghost::record_key(track, &boxster(CarModel::Seed))
+    );
 }

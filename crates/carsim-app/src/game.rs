@@ -113,6 +113,8 @@ pub enum Item {
     Camera,
     /// Settings: gearbox.
     Gearbox,
+    /// Settings: the car model (arcade or simulation).
+    Model,
     /// Settings: record sessions.
     Record,
     /// Settings: the picture's quality.
@@ -133,9 +135,9 @@ pub fn items(state: State) -> &'static [Item] {
         State::Menu(Page::Race) => &[Track, Laps, Opponents, RubberBand, Start, Back],
         State::Menu(Page::Trial) => &[Track, Ghost, Start, Back],
         State::Menu(Page::Replays) => &[Recording, Watch, Back],
-        State::Menu(Page::Settings) => {
-            &[Music, Effects, Mute, Camera, Gearbox, Record, Quality, Back]
-        }
+        State::Menu(Page::Settings) => &[
+            Music, Effects, Mute, Camera, Gearbox, Model, Record, Quality, Back,
+        ],
         State::Paused => &[Resume, Restart, MainMenu, Quit],
         State::Finished => &[Restart, MainMenu, Quit],
         State::Countdown | State::Racing | State::Theatre => &[],
@@ -181,6 +183,9 @@ pub struct Game {
     recording: usize,
     /// Where the last recording watched was left, for the report.
     pub last_replay: Option<crate::ReplayReport>,
+    /// The car model `--model` chose for this run, until the player picks one in the
+    /// settings.
+    pub model_override: Option<carsim_core::CarModel>,
 }
 
 /// The most recordings the Replays menu lists (the newest).
@@ -196,6 +201,7 @@ impl Game {
             rubber_band: true,
             ghost: true,
             manual: settings.manual_gearbox,
+            model: settings.model(),
         };
         Game {
             menu: Page::Main,
@@ -215,6 +221,7 @@ impl Game {
             recordings: Vec::new(),
             recording: 0,
             last_replay: None,
+            model_override: None,
         }
     }
 
@@ -382,6 +389,7 @@ impl Game {
         self.end_session();
         self.setup.mode = mode;
         self.setup.manual = self.settings.manual_gearbox;
+        self.setup.model = self.model_override.unwrap_or(self.settings.model());
         let track = self.track_choice()?;
         let (ghost, ghost_notice) = match mode {
             Mode::Trial if self.setup.ghost => match self.ghost_for(&track) {
@@ -662,6 +670,14 @@ impl Game {
                 .to_owned();
             }
             Item::Gearbox => self.settings.manual_gearbox = !self.settings.manual_gearbox,
+            Item::Model => {
+                let now = self.model_override.take().unwrap_or(self.settings.model());
+                let next = match now {
+                    carsim_core::CarModel::Seed => carsim_core::CarModel::Std,
+                    carsim_core::CarModel::Std => carsim_core::CarModel::Seed,
+                };
+                self.settings.model = next.name().to_owned();
+            }
             Item::Record => self.settings.record_sessions = !self.settings.record_sessions,
             Item::Quality => {
                 self.settings.quality = self.settings.quality().step(by).name().to_owned()
@@ -675,6 +691,7 @@ impl Game {
                 | Item::Mute
                 | Item::Camera
                 | Item::Gearbox
+                | Item::Model
                 | Item::Record
                 | Item::Quality
         ) {

@@ -115,6 +115,8 @@ pub struct PlayOptions {
     pub autodrive: Option<f64>,
     /// Open this recording in the replay theatre instead of the main menu.
     pub replay: Option<PathBuf>,
+    /// The car model for this run, instead of the settings' (`--model`).
+    pub model: Option<carsim_core::CarModel>,
 }
 
 impl Default for PlayOptions {
@@ -137,6 +139,7 @@ impl Default for PlayOptions {
             quality: None,
             autodrive: None,
             replay: None,
+            model: None,
         }
     }
 }
@@ -282,6 +285,7 @@ pub fn run(options: PlayOptions) -> Result<PlayReport, AppError> {
     game.setup.laps = options.laps;
     game.setup.opponents = options.opponents;
     game.setup.rubber_band = options.rubber_band;
+    game.model_override = options.model;
     let motion_blur = options.motion_blur;
     let mut app = window::App::new(options, game, settings_path);
     event_loop

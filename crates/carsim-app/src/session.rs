@@ -51,6 +51,8 @@ pub struct Setup {
     pub ghost: bool,
     /// The manual gearbox.
     pub manual: bool,
+    /// The car model that drives every car of the session.
+    pub model: carsim_core::CarModel,
 }
 
 /// A track ready to drive: its shared statics and its file's text.
@@ -151,6 +153,14 @@ impl Session {
         ghost: Option<Arc<[CarInput]>>,
     ) -> Result<Session, AppError> {
         let statics = Arc::clone(&track.statics);
+        let params = if params.model == setup.model {
+            params
+        } else {
+            Arc::new(CarParams {
+                model: setup.model,
+                ..(*params).clone()
+            })
+        };
         let transmission = if setup.manual {
             carsim_core::Transmission::Manual
         } else {

@@ -23,6 +23,9 @@ pub struct Settings {
     pub camera: String,
     /// Shift gears with Q and E (or the shoulder buttons) instead of the automatic gearbox.
     pub manual_gearbox: bool,
+    /// The car model: "seed" (arcade: the seed's traction limit and predictable slide) or
+    /// "std" (simulation: Pacejka tyres, wheel speeds, weight transfer).
+    pub model: String,
     /// Record every session to MCAP in the data directory.
     pub record_sessions: bool,
     /// The picture's quality: "auto" (the frame times choose the render scale), "high" or
@@ -38,6 +41,7 @@ impl Default for Settings {
             muted: false,
             camera: "chase".to_owned(),
             manual_gearbox: false,
+            model: "seed".to_owned(),
             record_sessions: true,
             quality: "auto".to_owned(),
         }
@@ -48,6 +52,11 @@ impl Settings {
     /// The quality as a choice (auto when the file named another).
     pub fn quality(&self) -> Quality {
         Quality::parse(&self.quality).unwrap_or(Quality::Auto)
+    }
+
+    /// The car model as a choice (the seed's when the file named another).
+    pub fn model(&self) -> carsim_core::CarModel {
+        self.model.parse().unwrap_or_default()
     }
 
     /// The camera as a kind (chase when the file named another).
@@ -111,12 +120,13 @@ impl Settings {
 pub const MAX_SETTINGS_BYTES: u64 = 64 << 10;
 
 /// The fields a settings file may hold.
-const FIELDS: [&str; 7] = [
+const FIELDS: [&str; 8] = [
     "music_volume",
     "effects_volume",
     "muted",
     "camera",
     "manual_gearbox",
+    "model",
     "record_sessions",
     "quality",
 ];

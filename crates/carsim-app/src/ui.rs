@@ -67,6 +67,13 @@ fn label(game: &Game, item: Item) -> String {
                 "automatic"
             }
         ),
+        Item::Model => format!(
+            "Car model: ‹ {} ›",
+            match game.model_override.unwrap_or(game.settings.model()) {
+                carsim_core::CarModel::Seed => "arcade (the seed's model)",
+                carsim_core::CarModel::Std => "simulation (tyres)",
+            }
+        ),
         Item::Record => format!("Record sessions: ‹ {} ›", on(game.settings.record_sessions)),
         Item::Quality => format!("Quality: ‹ {} ›", game.settings.quality().name()),
         Item::Resume => "Resume".into(),

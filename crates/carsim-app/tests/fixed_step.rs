@@ -30,6 +30,7 @@ fn frames_of_any_length_step_the_physics_as_a_headless_race_does() {
         rubber_band: true,
         ghost: false,
         manual: false,
+        model: carsim_core::CarModel::Seed,
     };
     let params = Arc::new(CarParams::boxster_s());
     let storage = Storage {

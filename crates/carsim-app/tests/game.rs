@@ -515,3 +515,37 @@ fn the_replays_menu_lists_the_recordings_and_watches_one_in_the_theatre() {
     assert!(err.contains("bogus.mcap"), "{err}");
     assert_eq!(game.state(), State::Menu(Page::Replays));
 }
+
+#[test]
+fn the_settings_choose_the_car_model_and_the_next_race_drives_it() {
+    let car = |game: &Game| {
+        game.session().unwrap().race().world().cars()[0]
+            .car()
+            .model()
+    };
+    let mut arcade = game();
+    assert_eq!(arcade.settings.model(), carsim_core::CarModel::Seed);
+    arcade.start(Mode::Race).unwrap();
+    assert_eq!(car(&arcade), carsim_core::CarModel::Seed);
+
+    let mut game = game();
+    choose(&mut game, Item::Settings);
+    game.hover(Item::Model);
+    game.command(Command::Select);
+    assert_eq!(game.settings.model, "std");
+    assert!(game.take_settings_changed());
+    game.start(Mode::Race).unwrap();
+    // Every car of the race, the AI's too, is driven by the tyre model.
+    let cars = game.session().unwrap().race().world().cars();
+    assert!(cars.iter().all(|c| c.car().tyres().is_some()));
+    drive(&mut game, 10.0, |_| false);
+    let speed = game.session().unwrap().race().world().cars()[0]
+        .state()
+        .speed;
+    assert!(speed > 10.0, "the player's car moves on: {speed} m/s");
+    // `--model` for one run wins over the settings until the player picks another.
+    game.model_override = Some(carsim_core::CarModel::Seed);
+    game.start(Mode::Race).unwrap();
+    assert_eq!(car(&game), carsim_core::CarModel::Seed);
+    assert_eq!(game.settings.model, "std");
+}

@@ -11,18 +11,45 @@ use crate::mixer::{CarSound, Listener, Mixer};
 const BEHIND: f64 = 6.0;
 const ABOVE: f64 = 2.0;
 
-/// A world car's sound.
+/// A world car's sound. The seed's model squeals with its sideways slide; the tyre model with
+/// its tyres' own slip: how fast the contact patches slide beyond the grip's linear range, and a
+/// wheel spinning or locked.
 pub fn car_sound(car: &WorldCar) -> CarSound {
     let s = car.state();
     let v = s.world_velocity();
+    let (lateral_slip, wheelspin) = match car.car().tyres() {
+        Some(tyres) => {
+            let locked = s.speed.abs() > 1.0
+                && tyres.front.slip_ratio.max(tyres.rear.slip_ratio) > LOCKING_SLIP;
+            (tyre_slide(tyres, s.speed), s.wheelspin || locked)
+        }
+        None => (s.lateral_slip, s.wheelspin),
+    };
     CarSound {
         position: car.position(),
         velocity: Vector3::new(v.x, v.y, car.vertical_speed()),
         rpm: s.rpm,
         throttle: s.throttle,
-        lateral_slip: s.lateral_slip,
-        wheelspin: s.wheelspin,
+        lateral_slip,
+        wheelspin,
     }
+}
+
+/// Slip angle up to which a tyre grips nearly in proportion (CommonRoad's set: its force is
+/// within a tenth of the linear one to about 0.05 rad), and slip ratio beyond which a braked
+/// wheel counts as locking (the set peaks near 0.15).
+const LINEAR_SLIP_ANGLE: f64 = 0.05;
+const LOCKING_SLIP: f64 = 0.15;
+
+/// How fast the tyres' contact patches slide sideways beyond their linear range, m/s: the
+/// forward speed times the larger axle's slip angle past [`LINEAR_SLIP_ANGLE`].
+fn tyre_slide(tyres: &carsim_core::drift::TyreState, speed: f64) -> f64 {
+    let angle = tyres
+        .front
+        .slip_angle
+        .abs()
+        .max(tyres.rear.slip_angle.abs());
+    speed.abs() * (angle - LINEAR_SLIP_ANGLE).max(0.0)
 }
 
 /// The listener behind a car heading `heading` at `position`, moving at `velocity`.

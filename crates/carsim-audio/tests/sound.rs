@@ -362,3 +362,60 @@ fn scores_are_checked_and_errors_name_the_file() {
     let err = Score::parse(&odd, "x.toml").unwrap_err().to_string();
     assert!(err.contains("whole number"), "{err}");
 }
+
+#[test]
+fn the_tyre_models_squeal_follows_its_tyres_slip() {
+    use carsim_audio::car_sound;
+    // The tyre model's car on the oval: quiet rolling straight, squealing when the steering
+    // asks more than the grip and when the wheels lock.
+    let params = carsim_core::CarParams {
+        model: carsim_core::CarModel::Std,
+        ..carsim_core::CarParams::boxster_s()
+    };
+    let track = carsim_world::bundled_track("oval").unwrap();
+    let config = carsim_race::RaceConfig::default()
+        .with_opponents(0)
+        .with_countdown(0.0)
+        .with_player(carsim_race::PlayerDriver::External);
+    let mut race = carsim_race::Race::new(track, params, config).unwrap();
+    let player = race.player();
+    let drive = |race: &mut carsim_race::Race, controls: carsim_core::Controls, steps| {
+        let mut loudest: f64 = 0.0;
+        for _ in 0..steps {
+            race.set_controls(player, controls).unwrap();
+            race.step();
+            let car = race.world().car(player).unwrap();
+            let sound = car_sound(car);
+            loudest = loudest.max(squeal_level(sound.lateral_slip, sound.wheelspin));
+        }
+        (loudest, race.world().car(player).unwrap().state().speed)
+    };
+    let gentle = carsim_core::Controls {
+        throttle: 0.5,
+        analog: true,
+        ..Default::default()
+    };
+    let (rolling, speed) = drive(&mut race, gentle, 600);
+    assert!(
+        speed > 15.0 && rolling < 0.05,
+        "rolling at {speed:.1} m/s squeals {rolling}"
+    );
+    let hard = carsim_core::Controls {
+        throttle: 0.5,
+        steer: 1.0,
+        analog: true,
+        ..Default::default()
+    };
+    let (sliding, _) = drive(&mut race, hard, 80);
+    assert!(sliding > 0.5, "a slide squeals only {sliding}");
+    // Locking the wheels squeals too.
+    let (rolled, _) = drive(&mut race, gentle, 400);
+    assert!(rolled >= 0.0);
+    let stop = carsim_core::Controls {
+        brake: 1.0,
+        analog: true,
+        ..Default::default()
+    };
+    let (locked, _) = drive(&mut race, stop, 60);
+    assert!(locked >= 0.35, "locked wheels squeal only {locked}");
+}

@@ -550,6 +550,11 @@ struct PlayFlags {
     /// choice (auto by default) when not given.
     #[arg(long, value_name = "QUALITY", value_parser = ["auto", "high", "low"])]
     quality: Option<String>,
+    /// The car model for this run: `seed` (arcade: the seed's traction limit and slide) or
+    /// `std` (simulation: Pacejka tyres, wheel speeds, weight transfer). The settings' choice
+    /// (arcade by default) when not given.
+    #[arg(long, value_enum)]
+    model: Option<ModelArg>,
     /// Neither read nor write a settings file.
     #[arg(long)]
     no_settings: bool,
@@ -592,6 +597,7 @@ impl PlayFlags {
                 quality: self.quality.as_deref().and_then(carsim_app::Quality::parse),
                 autodrive: self.autodrive,
                 replay: self.replay,
+                model: self.model.map(Into::into),
             },
             report: self.report,
         })

@@ -34,8 +34,10 @@ pub struct CarParams {
     pub steering: SteeringParams,
     /// How raw driver inputs are weighted (the seed's "User Input" chapter).
     pub inputs: InputParams,
-    /// Which model drives the car unless a caller chooses another (`model = "std"`).
-    #[serde(default)]
+    /// Which model drives the car unless a caller chooses another (`model = "std"`). Left
+    /// out of the text when it is the seed's, so that a seed car's text is what it was before
+    /// there were two models (its records and ghosts are keyed by it).
+    #[serde(default, skip_serializing_if = "CarModel::is_seed")]
     pub model: CarModel,
     /// What the tyre model needs beyond the body: inertias and the brakes' torque. Car files
     /// for the seed's model alone may leave it out.
@@ -56,6 +58,11 @@ pub enum CarModel {
 }
 
 impl CarModel {
+    /// Whether it is the seed's model.
+    pub fn is_seed(&self) -> bool {
+        *self == CarModel::Seed
+    }
+
     /// The name a car file and `--model` use.
     pub fn name(self) -> &'static str {
         match self {
@@ -141,8 +148,8 @@ pub struct TyreParams {
     pub rolling_friction: f64,
     /// The Magic Formula the tyre model uses (`[tyres.magic_formula]`): coefficients a car
     /// file leaves out are CommonRoad's ([`PacejkaTyre::commonroad`]). The seed's model
-    /// does not read it.
-    #[serde(default)]
+    /// does not read it; its text leaves the set out when it is CommonRoad's.
+    #[serde(default, skip_serializing_if = "PacejkaTyre::is_commonroad")]
     pub magic_formula: PacejkaTyre,
 }
 
@@ -375,6 +382,17 @@ impl CarParams {
         })?;
         params.validate().map_err(|e| e.with_origin(origin))?;
         Ok(params)
+    }
+
+    /// The parameters the model that drives the car reads: for the seed's model, without the
+    /// tyre model's `[chassis]` (records and ghosts are kept per car by this text, so a seed
+    /// car's key is what it was before there were two models).
+    pub fn as_driven(&self) -> CarParams {
+        let mut p = self.clone();
+        if p.model == CarModel::Seed {
+            p.chassis = None;
+        }
+        p
     }
 
     /// The parameters as TOML text (the format of `assets/cars/*.toml`).

@@ -24,6 +24,7 @@ struct EnvOptions<'py> {
     ray_range: f64,
     reward: Option<HashMap<String, f64>>,
     car: Option<Bound<'py, PyAny>>,
+    model: Option<String>,
 }
 
 impl<'py> EnvOptions<'py> {
@@ -40,6 +41,7 @@ impl<'py> EnvOptions<'py> {
             ray_range: 100.0,
             reward: None,
             car: None,
+            model: None,
         };
         for (key, value) in kwargs.into_iter().flat_map(|kwargs| kwargs.iter()) {
             let key: String = key.extract()?;
@@ -63,6 +65,7 @@ impl<'py> EnvOptions<'py> {
                 "ray_range" => options.ray_range = value.extract().map_err(typed)?,
                 "reward" => options.reward = value.extract().map_err(typed)?,
                 "car" => options.car = (!value.is_none()).then_some(value),
+                "model" => options.model = value.extract().map_err(typed)?,
                 _ => {
                     return Err(pyo3::exceptions::PyTypeError::new_err(format!(
                         "{caller}() got an unexpected keyword argument '{key}'"
@@ -122,7 +125,10 @@ fn env_config(track: Option<&Bound<'_, PyAny>>, options: EnvOptions<'_>) -> PyRe
     }
     config.max_time = options.max_time;
     config.ray_range = options.ray_range;
-    config.params = Arc::new(crate::track::car(options.car.as_ref())?);
+    config.params = Arc::new(crate::track::car_of_model(
+        options.car.as_ref(),
+        options.model.as_deref(),
+    )?);
     let mut weights = Reward::default();
     for (key, value) in options.reward.unwrap_or_default() {
         match key.as_str() {

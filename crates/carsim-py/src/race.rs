@@ -227,7 +227,7 @@ impl Race {
     #[new]
     #[pyo3(signature = (track = None, *, laps = 3, opponents = 3, seed = 1, rubber_band = true,
         mode = "race", player = "external", skill = 0.8, countdown = None, car = None,
-        record = None, force = false, record_format = "protobuf"))]
+        model = None, record = None, force = false, record_format = "protobuf"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         track: Option<&Bound<'_, PyAny>>,
@@ -240,6 +240,7 @@ impl Race {
         skill: f64,
         countdown: Option<f64>,
         car: Option<&Bound<'_, PyAny>>,
+        model: Option<&str>,
         record: Option<&str>,
         force: bool,
         record_format: &str,
@@ -256,6 +257,7 @@ impl Race {
                 skill,
                 countdown,
                 car,
+                model,
                 record,
                 force,
                 record_format,
@@ -479,7 +481,7 @@ impl Race {
             Some(t) => resolve(t)?,
             None => resolve_name(carsim_world::DEFAULT_TRACK)?,
         };
-        let params = crate::track::car(options.car)?;
+        let params = crate::track::car_of_model(options.car, options.model)?;
         let config = config(
             options.mode,
             statics.track().length(),
@@ -527,6 +529,8 @@ struct RaceOptions<'a, 'py> {
     skill: f64,
     countdown: Option<f64>,
     car: Option<&'a Bound<'py, PyAny>>,
+    /// `"seed"` or `"std"`, instead of the car file's model.
+    model: Option<&'a str>,
     record: Option<&'a str>,
     force: bool,
     record_format: &'a str,
@@ -536,7 +540,8 @@ struct RaceOptions<'a, 'py> {
 /// the results; `record` a path to record it to MCAP. Same arguments as `Race`.
 #[pyfunction]
 #[pyo3(signature = (track = None, *, laps = 3, opponents = 3, seed = 1, rubber_band = true,
-    skill = 0.8, car = None, record = None, force = false, record_format = "protobuf"))]
+    skill = 0.8, car = None, model = None, record = None, force = false,
+    record_format = "protobuf"))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_race(
     py: Python<'_>,
@@ -547,6 +552,7 @@ pub(crate) fn run_race(
     rubber_band: bool,
     skill: f64,
     car: Option<&Bound<'_, PyAny>>,
+    model: Option<&str>,
     record: Option<&str>,
     force: bool,
     record_format: &str,
@@ -561,6 +567,7 @@ pub(crate) fn run_race(
         skill,
         countdown: None,
         car,
+        model,
         record,
         force,
         record_format,
@@ -572,7 +579,7 @@ pub(crate) fn run_race(
 /// Runs a time trial headless (the autopilot drives) and returns the results.
 #[pyfunction]
 #[pyo3(signature = (track = None, *, laps = 3, seed = 1, skill = 0.8, car = None,
-    record = None, force = false, record_format = "protobuf"))]
+    model = None, record = None, force = false, record_format = "protobuf"))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_trial(
     py: Python<'_>,
@@ -581,6 +588,7 @@ pub(crate) fn run_trial(
     seed: u64,
     skill: f64,
     car: Option<&Bound<'_, PyAny>>,
+    model: Option<&str>,
     record: Option<&str>,
     force: bool,
     record_format: &str,
@@ -595,6 +603,7 @@ pub(crate) fn run_trial(
         skill,
         countdown: None,
         car,
+        model,
         record,
         force,
         record_format,

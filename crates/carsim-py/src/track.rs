@@ -100,6 +100,24 @@ pub(crate) fn car(car: Option<&Bound<'_, PyAny>>) -> PyResult<CarParams> {
     car_file(&path)
 }
 
+/// The car of a `car` argument driven by the model `model` names (`"seed"` or `"std"`), or by
+/// the car file's own model when it is `None`.
+pub(crate) fn car_of_model(
+    car: Option<&Bound<'_, PyAny>>,
+    model: Option<&str>,
+) -> PyResult<CarParams> {
+    let mut params = self::car(car)?;
+    if let Some(model) = model {
+        params.model = model
+            .parse()
+            .map_err(|e: String| value_error(format!("model: {e}")))?;
+        params
+            .validate()
+            .map_err(|e| value_error(format!("model={model:?}: {e}")))?;
+    }
+    Ok(params)
+}
+
 fn car_file(path: &std::path::Path) -> PyResult<CarParams> {
     let named =
         |e: &dyn std::fmt::Display| carsim_error(format!("car file {}: {e}", path.display()));

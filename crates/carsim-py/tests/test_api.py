@@ -388,3 +388,30 @@ def test_states_and_events_have_the_recordings_plain_shapes(tmp_path):
     # The same shapes as the recording's events.
     recorded = carsim.summary(str(path))["events"]
     assert recorded[: len(kinds)][:4] == events[:4]
+
+
+def test_the_tyre_model_is_chosen_by_model_and_its_tyres_are_in_every_state(tmp_path):
+    path = tmp_path / "std.mcap"
+    results = carsim.run_race("oval", laps=1, opponents=1, model="std", record=str(path))
+    assert all(row["finished"] and row["resets"] == 0 for row in results["rows"])
+    assert carsim.verify(str(path))["status"] == "verified"
+    with carsim.Race("oval", laps=1, opponents=1, model="std", countdown=0.0) as race:
+        race.set_controls(throttle=1.0)
+        race.step(200)
+        state = race.car_state(0)
+        # A full-throttle start spins the rear tyres: negative slip, forward force, a load.
+        assert state["rear_slip_ratio"] < 0 and state["rear_longitudinal_force"] > 1000
+        assert state["rear_load"] > state["front_load"] > 0
+        assert state["side_slip"] is not None and state["yaw_rate"] is not None
+    with carsim.Race("oval", laps=1, opponents=0) as race:
+        race.step(10)
+        # The seed's model has no tyres to report.
+        assert race.car_state(0)["rear_slip_ratio"] is None
+    with pytest.raises(ValueError, match="seed and std"):
+        carsim.run_race("oval", laps=1, model="tyres")
+    # A car file without a chassis cannot take the tyre model, and says so.
+    with pytest.raises(ValueError, match=r"needs a \[chassis\] section"):
+        text = (Path(__file__).parents[3] / "assets" / "cars" / "boxster-s.toml").read_text()
+        mine = tmp_path / "no-chassis.toml"
+        mine.write_text(text.split("\n[chassis]\n")[0])
+        carsim.run_race("oval", laps=1, car=str(mine), model="std")

@@ -222,3 +222,21 @@ def test_pixel_observations_show_the_road_and_the_sky_and_pass_the_checker():
     assert np.array_equal(np.stack(frames), np.stack(replay))
     with pytest.raises(ValueError, match="8 to 4096"):
         RaceEnv("oval", obs_type="pixels", pixel_size=(4, 4))
+
+
+def test_the_env_drives_the_tyre_model_too():
+    # The same simple driver finishes a lap of the oval in either model; the tyre model's
+    # car is a different car (its states differ from the seed's from the first throttle).
+    laps = {}
+    for model in ("seed", "std"):
+        env = RaceEnv("oval", model=model)
+        obs, _ = env.reset(seed=0)
+        for _ in range(10_000):
+            obs, reward, terminated, truncated, info = env.step(driver(obs))
+            if terminated or truncated:
+                break
+        assert terminated and not truncated, model
+        laps[model] = info["finish_time"]
+    assert laps["seed"] != laps["std"] and all(30 < t < 70 for t in laps.values()), laps
+    with pytest.raises(ValueError, match="seed and std"):
+        RaceEnv("oval", model="arcade")

@@ -43,8 +43,15 @@ def recording(tmp_path_factory, request):
 #: The fields of a recorded state, as carsim's `car_state()` names them too.
 STATE_FIELDS = (
     "step time x y z heading pitch roll speed acceleration rpm gear gear_label throttle brake "
-    "steer wheel_angle grounded lateral_slip wheelspin lap gate distance position rubber_band"
+    "steer wheel_angle grounded lateral_slip wheelspin lap gate distance position rubber_band "
+    "yaw_rate side_slip front_slip_angle rear_slip_angle front_slip_ratio rear_slip_ratio "
+    "front_load rear_load front_longitudinal_force rear_longitudinal_force front_lateral_force "
+    "rear_lateral_force"
 ).split()
+#: The fields a state may lack: the AI's rubber band, the tyre model's values.
+OPTIONAL_FIELDS = set(STATE_FIELDS[STATE_FIELDS.index("rubber_band"):])
+#: What `car_state()` gives for every car though a recording has it only for the tyre model's.
+ALWAYS_IN_CAR_STATE = {"yaw_rate"}
 
 
 def bits(value):
@@ -52,14 +59,16 @@ def bits(value):
     return struct.pack("<d", value) if isinstance(value, float) else value
 
 
-@pytest.fixture(scope="module")
-def stepped(tmp_path_factory):
+@pytest.fixture(scope="module", params=["seed", "std"])
+def stepped(tmp_path_factory, request):
     """A race recorded in protobuf while carsim's own state of each car is kept at every step:
     car 0 driven from here (its inputs recorded, steering a negative zero at first), car 1 by
-    the AI."""
-    path = tmp_path_factory.mktemp("mcap") / "stepped.mcap"
+    the AI; with either car model (the tyre model's states have its tyres' values too)."""
+    path = tmp_path_factory.mktemp("mcap") / f"stepped-{request.param}.mcap"
     states = {0: [], 1: []}
-    with carsim.Race("oval", laps=1, opponents=1, seed=5, countdown=1.0, record=str(path)) as race:
+    with carsim.Race(
+        "oval", laps=1, opponents=1, seed=5, countdown=1.0, record=str(path), model=request.param
+    ) as race:
         last = race.steps
         for k in range(1600):
             race.set_controls(throttle=0.7, steer=-0.0 if k < 800 else 0.05)
@@ -94,7 +103,9 @@ def test_the_official_python_reader_decodes_every_protobuf_state_as_carsim_had_i
         assert len(read[car]) == len(states) > 1000
         for decoded, state in zip(read[car], states):
             for field in STATE_FIELDS:
-                if field == "rubber_band" and not decoded.HasField("rubber_band"):
+                if field in OPTIONAL_FIELDS and not decoded.HasField(field):
+                    if field in ALWAYS_IN_CAR_STATE:
+                        continue
                     value = None
                 else:
                     value = getattr(decoded, field)
@@ -115,6 +126,8 @@ def test_foxgloves_own_reader_decodes_every_protobuf_state_as_carsim_had_it(step
             # JSON numbers carry no negative zero: compared as numbers, every digit kept.
             expected = state[field]
             got = decoded.get(field)
+            if field in ALWAYS_IN_CAR_STATE and got is None:
+                continue
             if isinstance(expected, float):
                 assert got == expected or (math.isnan(expected) and math.isnan(got)), field
             else:

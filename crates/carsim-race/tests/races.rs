@@ -445,18 +445,30 @@ fn every_car_finishes_on_a_track_at_the_limits_of_the_format() {
 /// the race to the AI.
 #[test]
 fn riding_the_walls_at_full_throttle_loses_the_race() {
+    riding_the_walls_loses(CarModel::Seed);
+}
+
+/// The walls cost the tyre model's car what they cost the seed's.
+#[test]
+fn riding_the_walls_at_full_throttle_loses_the_race_with_the_tyre_model() {
+    riding_the_walls_loses(CarModel::Std);
+}
+
+fn riding_the_walls_loses(model: CarModel) {
     let script = ControlsScript::parse("time,throttle,brake,steer\n0,1,0,0\n", "no-steer.csv")
         .expect("a script");
     for name in ["oval", "hill", "figure8"] {
-        let autopilot = race(
+        let (autopilot, _) = race_of_model_counting_wall_touches(
             name,
+            model,
             RaceConfig::default()
                 .with_opponents(0)
                 .with_player(PlayerDriver::Autopilot { skill: 1.0 }),
         );
         let flying = autopilot.rows[0].best_lap.expect("the autopilot laps");
-        let (r, touches) = race_counting_wall_touches(
+        let (r, touches) = race_of_model_counting_wall_touches(
             name,
+            model,
             RaceConfig::default().with_player(PlayerDriver::Script(script.clone().into())),
         );
         let player = r.rows.iter().find(|row| row.driver == "Player").unwrap();

@@ -67,6 +67,30 @@ struct ProstCarState {
     position: u64,
     #[prost(double, optional, tag = "25")]
     rubber_band: Option<f64>,
+    #[prost(double, optional, tag = "26")]
+    yaw_rate: Option<f64>,
+    #[prost(double, optional, tag = "27")]
+    side_slip: Option<f64>,
+    #[prost(double, optional, tag = "28")]
+    front_slip_angle: Option<f64>,
+    #[prost(double, optional, tag = "29")]
+    rear_slip_angle: Option<f64>,
+    #[prost(double, optional, tag = "30")]
+    front_slip_ratio: Option<f64>,
+    #[prost(double, optional, tag = "31")]
+    rear_slip_ratio: Option<f64>,
+    #[prost(double, optional, tag = "32")]
+    front_load: Option<f64>,
+    #[prost(double, optional, tag = "33")]
+    rear_load: Option<f64>,
+    #[prost(double, optional, tag = "34")]
+    front_longitudinal_force: Option<f64>,
+    #[prost(double, optional, tag = "35")]
+    rear_longitudinal_force: Option<f64>,
+    #[prost(double, optional, tag = "36")]
+    front_lateral_force: Option<f64>,
+    #[prost(double, optional, tag = "37")]
+    rear_lateral_force: Option<f64>,
 }
 
 /// `carsim.Inputs` as prost derives it.
@@ -156,6 +180,18 @@ impl Values {
             distance: self.float(),
             position: self.next() as usize % 9,
             rubber_band: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            yaw_rate: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            side_slip: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            front_slip_angle: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            rear_slip_angle: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            front_slip_ratio: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            rear_slip_ratio: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            front_load: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            rear_load: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            front_longitudinal_force: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            rear_longitudinal_force: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            front_lateral_force: (!self.next().is_multiple_of(3)).then(|| self.float()),
+            rear_lateral_force: (!self.next().is_multiple_of(3)).then(|| self.float()),
         }
     }
 
@@ -196,7 +232,23 @@ fn state_bits(s: &CarStateMessage) -> Vec<(&'static str, u64)> {
     .into_iter()
     .map(|(name, v)| (name, v.to_bits()))
     .collect::<Vec<_>>();
-    bits.push(("rubber_band", s.rubber_band.map_or(u64::MAX, f64::to_bits)));
+    for (name, value) in [
+        ("rubber_band", s.rubber_band),
+        ("yaw_rate", s.yaw_rate),
+        ("side_slip", s.side_slip),
+        ("front_slip_angle", s.front_slip_angle),
+        ("rear_slip_angle", s.rear_slip_angle),
+        ("front_slip_ratio", s.front_slip_ratio),
+        ("rear_slip_ratio", s.rear_slip_ratio),
+        ("front_load", s.front_load),
+        ("rear_load", s.rear_load),
+        ("front_longitudinal_force", s.front_longitudinal_force),
+        ("rear_longitudinal_force", s.rear_longitudinal_force),
+        ("front_lateral_force", s.front_lateral_force),
+        ("rear_lateral_force", s.rear_lateral_force),
+    ] {
+        bits.push((name, value.map_or(u64::MAX, f64::to_bits)));
+    }
     bits
 }
 
@@ -239,6 +291,18 @@ fn every_field_round_trips_bit_for_bit_and_prost_reads_the_same_values() {
             distance: p.distance,
             position: usize::try_from(p.position).unwrap(),
             rubber_band: p.rubber_band,
+            yaw_rate: p.yaw_rate,
+            side_slip: p.side_slip,
+            front_slip_angle: p.front_slip_angle,
+            rear_slip_angle: p.rear_slip_angle,
+            front_slip_ratio: p.front_slip_ratio,
+            rear_slip_ratio: p.rear_slip_ratio,
+            front_load: p.front_load,
+            rear_load: p.rear_load,
+            front_longitudinal_force: p.front_longitudinal_force,
+            rear_longitudinal_force: p.rear_longitudinal_force,
+            front_lateral_force: p.front_lateral_force,
+            rear_lateral_force: p.rear_lateral_force,
         };
         assert_eq!(state_bits(&prost_state), state_bits(&state));
         assert_eq!(prost_state, state);

@@ -7,7 +7,12 @@
 //! (`vehicle_dynamics_std` of the `commonroad-vehicle-models` package, 3.0.2, the current
 //! function rather than its `vehicle_dynamics_std_old`, which that package's own derivative test
 //! still expects): a Python test of carsim's package compares them on 10,000 random states to
-//! 1e-12. It is a model beside the seed's car ([`crate::Car`]), which stays the default.
+//! 1e-12.
+//!
+//! [`DriftCar`] is that model driving a car: the seed's engine, gearbox, brakes, drag and
+//! slopes, with the Pacejka tyres in place of the seed's traction limit and slide. A car file's
+//! `model = "std"` chooses it ([`crate::Vehicle`]); the seed's car ([`crate::Car`]) stays the
+//! default. [`drift_report`] is its road test against the real car.
 
 mod car;
 mod car_rhs;

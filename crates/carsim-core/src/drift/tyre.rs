@@ -91,6 +91,15 @@ impl PacejkaTyre {
         }
     }
 
+    /// Whether these are CommonRoad's coefficients, bit for bit.
+    pub fn is_commonroad(&self) -> bool {
+        let theirs = PacejkaTyre::commonroad().coefficients();
+        self.coefficients()
+            .iter()
+            .zip(theirs.iter())
+            .all(|(a, b)| a.1.to_bits() == b.1.to_bits())
+    }
+
     /// Every coefficient with its name, in the struct's order.
     pub fn coefficients(&self) -> [(&'static str, f64); 32] {
         [

@@ -48,6 +48,7 @@ class Race:
         skill: float = 0.8,
         countdown: float | None = None,
         car: str | dict[str, float] | None = None,
+        model: Literal["seed", "std"] | None = None,
         record: str | None = None,
         force: bool = False,
         record_format: Literal["protobuf", "json"] = "protobuf",
@@ -93,6 +94,7 @@ class EnvOptions(TypedDict, total=False):
     ray_range: float  # 100.0 m
     reward: dict[str, float] | None  # None: the default weights
     car: str | dict[str, float] | None  # None: the Boxster S
+    model: Literal["seed", "std"] | None  # None: the car file's (the Boxster's: "seed")
 
 class Env:
     """One learning environment (`carsim.gym.RaceEnv` wraps it for Gymnasium)."""
@@ -152,6 +154,7 @@ def run_race(
     rubber_band: bool = True,
     skill: float = 0.8,
     car: str | dict[str, float] | None = None,
+    model: Literal["seed", "std"] | None = None,
     record: str | None = None,
     force: bool = False,
     record_format: Literal["protobuf", "json"] = "protobuf",
@@ -163,6 +166,7 @@ def run_trial(
     seed: int = 1,
     skill: float = 0.8,
     car: str | dict[str, float] | None = None,
+    model: Literal["seed", "std"] | None = None,
     record: str | None = None,
     force: bool = False,
     record_format: Literal["protobuf", "json"] = "protobuf",

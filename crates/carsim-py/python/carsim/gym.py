@@ -106,6 +106,7 @@ class RaceEnv(gym.Env):
         ray_range=100.0,
         reward=None,
         car=None,
+        model=None,
         obs_type="state",
         pixel_size=(96, 96),
         render_mode=None,
@@ -130,6 +131,7 @@ class RaceEnv(gym.Env):
             ray_range=ray_range,
             reward=reward,
             car=car,
+            model=model,
         )
         self.observation_space, self.action_space = _spaces(self._env)
         self.obs_type = obs_type

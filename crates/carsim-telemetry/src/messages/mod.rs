@@ -217,6 +217,7 @@ mod tests {
             distance: 0.0,
             position: 1,
             rubber_band: None,
+            ..CarStateMessage::default()
         };
         state.write_json(&mut bytes);
         let text = String::from_utf8(bytes).unwrap();

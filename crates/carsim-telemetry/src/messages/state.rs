@@ -10,7 +10,7 @@ use super::fields::recorded_message;
 
 recorded_message! {
     /// A car's state after a physics step.
-    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
     pub struct CarStateMessage as "carsim.CarState" {
         /// Physics step since GO (1 after the first).
         step: u64 = 1,
@@ -69,6 +69,32 @@ recorded_message! {
         /// The AI's rubber-band factor on its pace; absent (JSON: null) for cars not driven by
         /// the AI.
         rubber_band: Option<f64> = 25,
+        /// Yaw rate, rad/s, positive turning left; absent (JSON: null) for cars of the seed's
+        /// model, as are all the tyre model's values below.
+        yaw_rate: Option<f64> = 26,
+        /// Side-slip angle at the centre of gravity, rad, positive when the car moves to the
+        /// left of its heading (a left-hand drift's rear steps out to the right: negative).
+        side_slip: Option<f64> = 27,
+        /// Front tyres' slip angle, rad.
+        front_slip_angle: Option<f64> = 28,
+        /// Rear tyres' slip angle, rad.
+        rear_slip_angle: Option<f64> = 29,
+        /// Front tyres' slip ratio 1 − r·ω/u: negative spinning, positive braking, 1 locked.
+        front_slip_ratio: Option<f64> = 30,
+        /// Rear tyres' slip ratio.
+        rear_slip_ratio: Option<f64> = 31,
+        /// Vertical load on the front axle, N.
+        front_load: Option<f64> = 32,
+        /// Vertical load on the rear axle, N.
+        rear_load: Option<f64> = 33,
+        /// Front tyres' force along the wheels, N, positive forward.
+        front_longitudinal_force: Option<f64> = 34,
+        /// Rear tyres' force along the wheels, N.
+        rear_longitudinal_force: Option<f64> = 35,
+        /// Front tyres' force across the wheels, N, positive to the left.
+        front_lateral_force: Option<f64> = 36,
+        /// Rear tyres' force across the wheels, N.
+        rear_lateral_force: Option<f64> = 37,
     }
 }
 
@@ -82,6 +108,7 @@ impl CarStateMessage {
         let s = wc.state();
         let pose = wc.pose();
         let gates = wc.gates();
+        let tyres = wc.car().tyres();
         CarStateMessage {
             step: race.steps(),
             time: race.time(),
@@ -108,6 +135,18 @@ impl CarStateMessage {
             distance: wc.track_point().distance,
             position: race.position(car).unwrap_or(0),
             rubber_band: race.ai_state(car).map(|a| a.rubber_band),
+            yaw_rate: tyres.map(|_| s.yaw_rate),
+            side_slip: tyres.map(|t| t.side_slip),
+            front_slip_angle: tyres.map(|t| t.front.slip_angle),
+            rear_slip_angle: tyres.map(|t| t.rear.slip_angle),
+            front_slip_ratio: tyres.map(|t| t.front.slip_ratio),
+            rear_slip_ratio: tyres.map(|t| t.rear.slip_ratio),
+            front_load: tyres.map(|t| t.front.load),
+            rear_load: tyres.map(|t| t.rear.load),
+            front_longitudinal_force: tyres.map(|t| t.front.longitudinal_force),
+            rear_longitudinal_force: tyres.map(|t| t.rear.longitudinal_force),
+            front_lateral_force: tyres.map(|t| t.front.lateral_force),
+            rear_lateral_force: tyres.map(|t| t.rear.lateral_force),
         }
     }
 }

@@ -18,7 +18,7 @@ use crate::write::recorder::werr;
 /// engine, keeps records of its own).
 pub fn record_key(track_text: &str, params: &carsim_core::CarParams) -> String {
     let track = crate::meta::content_hash(track_text.as_bytes());
-    let car = crate::meta::content_hash(params.to_toml_string().as_bytes());
+    let car = crate::meta::content_hash(params.as_driven().to_toml_string().as_bytes());
     format!(
         "{}-{}",
         &track[..8.min(track.len())],

@@ -184,6 +184,7 @@ mod tests {
             distance: 2980.0,
             position: 2,
             rubber_band: Some(1.05),
+            ..CarStateMessage::default()
         }
     }
 

@@ -40,6 +40,9 @@ pub fn inputs_topic(car: usize) -> String {
 }
 
 /// A message on its way to the workers, who encode it.
+// Nearly every pending item is a state, so boxing the largest variant would cost an allocation
+// per message for nothing.
+#[allow(clippy::large_enum_variant)]
 enum Pending {
     State(CarStateMessage),
     Input(InputMessage),
