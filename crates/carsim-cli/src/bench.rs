@@ -60,14 +60,46 @@ fn world_steps_per_second() -> f64 {
     (steps * field.cars().len()) as f64 / start.elapsed().as_secs_f64()
 }
 
-/// The default race unrecorded: its real-time factor and the seconds it took.
-fn plain_race() -> (f64, f64) {
+/// Steps of the tyre model's car alone, rolling round a circle at part throttle as the core's
+/// workload does (its substeps are fewest at speed, most just above walking pace).
+fn tyre_model_steps_per_second() -> f64 {
+    let mut car = carsim_core::drift::DriftCar::new(CarParams::boxster_s()).expect("valid");
+    car.set_gear(carsim_core::Gear::Forward(3));
+    car.set_velocity(20.0, 0.0);
+    let controls = carsim_core::Controls {
+        throttle: 0.35,
+        steer: 0.1,
+        analog: true,
+        ..carsim_core::Controls::default()
+    };
+    let ground = carsim_core::Ground::flat();
+    let steps = 200_000;
+    let start = Instant::now();
+    for _ in 0..steps {
+        car.step(0.01, &controls, &ground);
+    }
+    std::hint::black_box(car.state());
+    steps as f64 / start.elapsed().as_secs_f64()
+}
+
+/// The default race unrecorded with every car driven by `model`: its real-time factor and the
+/// seconds it took.
+fn race_of_model(model: carsim_core::CarModel) -> (f64, f64) {
     let track = carsim_world::bundled_track("hill").expect("a bundled track");
-    let mut race = Race::new(track, CarParams::boxster_s(), RaceConfig::default()).expect("valid");
+    let params = CarParams {
+        model,
+        ..CarParams::boxster_s()
+    };
+    let mut race = Race::new(track, params, RaceConfig::default()).expect("valid");
     let start = Instant::now();
     let results = race.run(|_| {});
     let seconds = start.elapsed().as_secs_f64();
     (results.race_time / seconds, seconds)
+}
+
+/// The default race unrecorded: its real-time factor and the seconds it took.
+fn plain_race() -> (f64, f64) {
+    race_of_model(carsim_core::CarModel::Seed)
 }
 
 /// A temporary file, removed when dropped.
@@ -261,6 +293,16 @@ pub fn run(runs: u32, json: bool) -> Result<()> {
         "snapshot + restore of a 4-car race",
         "µs",
         repeat(snapshot_restore_us),
+    ));
+    stats.push(stat(
+        "tyre model car-steps/s (one DriftCar::step: RK4 substeps, Pacejka tyres)",
+        "steps/s",
+        repeat(tyre_model_steps_per_second),
+    ));
+    stats.push(stat(
+        "real-time factor of the same race with the tyre model (--model std)",
+        "×",
+        repeat(|| race_of_model(carsim_core::CarModel::Std).0),
     ));
     if json {
         crate::json_out::print_list("bench", "benchmarks", &stats)?;

@@ -176,9 +176,10 @@ fn bench_reports_median_min_and_max() {
     let stats = json["benchmarks"].as_array().unwrap();
     assert_eq!(
         stats.len(),
-        13,
+        15,
         "four speeds, the recording's slowdowns (protobuf, JSON), the verification's, the two \
-         sizes, start-up of the hill and of Silverstone and their ratio, snapshots"
+         sizes, start-up of the hill and of Silverstone and their ratio, snapshots, the tyre \
+         model's car-steps and race"
     );
     let name = |k: usize| stats[k]["name"].as_str().unwrap();
     assert!(name(4).contains("slowdown") && name(4).contains("protobuf"));
@@ -189,6 +190,8 @@ fn bench_reports_median_min_and_max() {
     assert!(name(10).contains("start-up") && name(10).contains("Silverstone"));
     assert!(name(11).contains("per metre"));
     assert!(name(12).contains("snapshot"));
+    assert!(name(13).contains("tyre model car-steps"));
+    assert!(name(14).contains("tyre model"));
     for s in stats {
         let (median, min, max) = (
             s["median"].as_f64().unwrap(),

@@ -151,6 +151,17 @@ pub(crate) fn manual_down(gear: Gear) -> Option<Gear> {
     }
 }
 
+/// Panics for a forward gear the drivetrain does not have (0, or above its top gear): a
+/// caller's mistake, as an index out of range is.
+pub(crate) fn assert_gear_exists(gear: Gear, drivetrain: &DrivetrainParams) {
+    if let Gear::Forward(n) = gear {
+        assert!(
+            n >= 1 && usize::from(n) <= drivetrain.gear_ratios.len(),
+            "gear {n} does not exist"
+        );
+    }
+}
+
 /// Forward speed below which the automatic gearbox counts the car as stopped, m/s.
 const STOPPED_SPEED: f64 = 0.1;
 

@@ -81,6 +81,14 @@ fn approach(value: f64, target: f64, max_change: f64) -> f64 {
 }
 
 impl InputShaper {
+    /// The same axes within their ranges (a saved car's, a test's).
+    pub(crate) fn clamped(self) -> Self {
+        InputShaper {
+            pedal_axis: self.pedal_axis.clamp(-1.0, 1.0),
+            steer_axis: self.steer_axis.clamp(-1.0, 1.0),
+        }
+    }
+
     /// Advances the shaped axes by `dt` toward the raw `controls`, at forward speed `speed`.
     pub fn update(&mut self, p: &InputParams, controls: &Controls, speed: f64, dt: f64) {
         let target = sanitize(controls.throttle, 0.0, 1.0) - sanitize(controls.brake, 0.0, 1.0);

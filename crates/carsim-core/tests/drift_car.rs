@@ -288,11 +288,13 @@ fn a_car_without_a_chassis_cannot_take_the_tyre_model() {
     p.model = CarModel::Std;
     let e = p.validate().unwrap_err().to_string();
     assert!(e.contains("chassis"), "{e}");
-    let text = CarParams::boxster_s()
-        .to_toml_string()
-        .replace("model = \"seed\"", "model = \"tyres\"");
+    // A model the car file names that does not exist is a syntax error naming the file.
+    let text = format!(
+        "model = \"tyres\"\n{}",
+        CarParams::boxster_s().to_toml_string()
+    );
     let e = CarParams::from_toml_str(&text, "mine.toml")
         .unwrap_err()
         .to_string();
-    assert!(e.contains("mine.toml"), "{e}");
+    assert!(e.contains("mine.toml:1") && e.contains("tyres"), "{e}");
 }

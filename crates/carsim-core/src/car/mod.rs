@@ -324,10 +324,7 @@ impl Car {
 
     /// Replaces the weighted inputs (to restore a saved car, or to start a test at full pedal).
     pub fn set_inputs(&mut self, inputs: InputShaper) {
-        self.shaper = InputShaper {
-            pedal_axis: inputs.pedal_axis.clamp(-1.0, 1.0),
-            steer_axis: inputs.steer_axis.clamp(-1.0, 1.0),
-        };
+        self.shaper = inputs.clamped();
     }
 
     /// Places the car (a world's reset or collision response); speeds are kept.
@@ -369,12 +366,7 @@ impl Car {
     /// # Panics
     /// For a forward gear the gearbox does not have (0, or above the top gear).
     pub fn set_gear(&mut self, gear: Gear) {
-        if let Gear::Forward(n) = gear {
-            assert!(
-                n >= 1 && usize::from(n) <= self.params.drivetrain.gear_ratios.len(),
-                "gear {n} does not exist"
-            );
-        }
+        crate::gearbox::assert_gear_exists(gear, &self.params.drivetrain);
         self.state.gear = gear;
         self.refresh_rpm();
     }

@@ -276,22 +276,14 @@ impl DriftCar {
     /// # Panics
     /// For a forward gear the gearbox does not have.
     pub fn set_gear(&mut self, gear: Gear) {
-        if let Gear::Forward(n) = gear {
-            assert!(
-                n >= 1 && usize::from(n) <= self.params.drivetrain.gear_ratios.len(),
-                "gear {n} does not exist"
-            );
-        }
+        crate::gearbox::assert_gear_exists(gear, &self.params.drivetrain);
         self.state.gear = gear;
         self.publish(None);
     }
 
     /// Replaces the weighted inputs (to start a test at full pedal).
     pub fn set_inputs(&mut self, inputs: InputShaper) {
-        self.shaper = InputShaper {
-            pedal_axis: inputs.pedal_axis.clamp(-1.0, 1.0),
-            steer_axis: inputs.steer_axis.clamp(-1.0, 1.0),
-        };
+        self.shaper = inputs.clamped();
     }
 
     /// Advances the car by `dt` seconds with the driver's raw `controls` on `ground`.
