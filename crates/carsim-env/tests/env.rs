@@ -320,7 +320,12 @@ fn impossible_settings_are_refused_by_name() {
 
 /// The total reward and the time of one lap of the oval driven by `policy`.
 fn one_lap(policy: impl Fn(&[f32; OBS_LEN]) -> [f32; 3]) -> (f64, f64) {
-    let mut env = Env::new(oval()).unwrap();
+    one_lap_of(oval(), policy)
+}
+
+/// The same in the environment `config`.
+fn one_lap_of(config: EnvConfig, policy: impl Fn(&[f32; OBS_LEN]) -> [f32; 3]) -> (f64, f64) {
+    let mut env = Env::new(config).unwrap();
     let mut total = 0.0;
     for _ in 0..20_000 {
         let step = env.step(policy(env.obs()));
@@ -335,10 +340,24 @@ fn one_lap(policy: impl Fn(&[f32; OBS_LEN]) -> [f32; 3]) -> (f64, f64) {
 
 #[test]
 fn holding_the_wall_scores_less_per_lap_than_driving_the_line() {
+    holding_the_wall_scores_less(oval());
+}
+
+#[test]
+fn holding_the_wall_scores_less_per_lap_than_driving_the_line_with_the_tyre_model() {
+    let mut config = oval();
+    config.params = std::sync::Arc::new(carsim_core::CarParams {
+        model: carsim_core::CarModel::Std,
+        ..carsim_core::CarParams::boxster_s()
+    });
+    holding_the_wall_scores_less(config);
+}
+
+fn holding_the_wall_scores_less(config: EnvConfig) {
     // Full throttle and no steering: the car rides the outer wall round both turns, which
     // scraping makes slower than the road (it was the best policy when walls cost nothing).
-    let (wall, wall_time) = one_lap(|_| [0.0, 1.0, 0.0]);
-    let (line, line_time) = one_lap(driver);
+    let (wall, wall_time) = one_lap_of(config.clone(), |_| [0.0, 1.0, 0.0]);
+    let (line, line_time) = one_lap_of(config, driver);
     println!(
         "holding the wall: {wall:.1} in {wall_time:.1} s; the line: {line:.1} in {line_time:.1} s"
     );
