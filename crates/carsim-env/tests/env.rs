@@ -318,12 +318,7 @@ fn impossible_settings_are_refused_by_name() {
     assert!(VecEnv::new(&oval(), 0).is_err());
 }
 
-/// The total reward and the time of one lap of the oval driven by `policy`.
-fn one_lap(policy: impl Fn(&[f32; OBS_LEN]) -> [f32; 3]) -> (f64, f64) {
-    one_lap_of(oval(), policy)
-}
-
-/// The same in the environment `config`.
+/// The total reward and the time of one lap driven by `policy` in the environment `config`.
 fn one_lap_of(config: EnvConfig, policy: impl Fn(&[f32; OBS_LEN]) -> [f32; 3]) -> (f64, f64) {
     let mut env = Env::new(config).unwrap();
     let mut total = 0.0;
